@@ -1,3 +1,38 @@
-//! Traditional APF and the improved APF method with the optimal additional control force.
+//! Traditional APF and the improved APF method with the optimal additional control force,
+//! after Chen, Luo, Mei, Yu & Su (2016), "UAV path planning using artificial potential field
+//! method updated by optimal control theory", with the errata of `method.md`.
 //!
-//! Placeholder: this crate is filled by issue 4. It exports nothing yet.
+//! The UAV is a particle of mass `m` with state `x = [p; v]` stepped every `dt` by
+//! `p(k+1) = p(k) + dt v(k) + dt^2/2 a(k)`, `v(k+1) = v(k) + dt a(k)` (eq. 5-7), where
+//! `a(k) = r(p(k), v(k)) + u(k)` is the field's acceleration plus the additional control.
+//!
+//! * The **traditional APF** flies `u = 0`.
+//! * The **improved method** chooses `u(0..n-1)` to minimise
+//!   `J = alpha/2 sum |p(k+1) - p(k)|^2 + beta/2 sum |a(k)|^2` subject to `|u(k)| <= u_m` and
+//!   `p(n) = p_t`, by sequential LQ problems on the field linearised along the latest
+//!   trajectory, solved by [`ocp_lq`], and always rolled out on the true nonlinear field.
+//!
+//! The appendix theorem (bounded speed and acceleration) is [`theorem::appendix_theorem`].
+
+pub mod result;
+pub mod settings;
+pub mod theorem;
+
+pub use result::{Cost, IterationStats, Method, Metrics, Plan, Sample, Status};
+pub use settings::{ControlBound, Horizon, Linearisation, Settings, TerminalVelocity};
+
+/// Bad input to a planner: the plan cannot even start.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum PlanError {
+    /// A setting is out of its range.
+    #[error("invalid planner setting `{name}`: {reason}")]
+    InvalidSetting {
+        /// The setting's name.
+        name: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The start is not a valid place to plan from.
+    #[error("invalid start: {0}")]
+    InvalidStart(String),
+}

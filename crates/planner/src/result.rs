@@ -1,0 +1,168 @@
+//! What a planner returns: the sampled plan, its status and the figures of the summary.
+
+use nalgebra::Vector3;
+
+/// How a planning run ended (interfaces.md section 3, `status`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// The plan reached the target within `arrive_tolerance` (tested on the segment between
+    /// samples, so a fast plan that steps over the arrival sphere still counts).
+    Arrived,
+    /// A dead point: no progress over the detection window while the field is balanced away
+    /// from the target. For the improved method: no plan within the control bound reaches the
+    /// target (the `reason` says why).
+    Stuck,
+    /// The step budget `max_steps` ran out before arrival or a dead point.
+    MaxSteps,
+    /// A planned point or segment entered an obstacle or went below the ground.
+    Collided,
+}
+
+impl Status {
+    /// The status as written in the summary JSON: `arrived`, `stuck`, `max_steps`, `collided`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Arrived => "arrived",
+            Status::Stuck => "stuck",
+            Status::MaxSteps => "max_steps",
+            Status::Collided => "collided",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Which method produced a plan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The traditional APF: the damped particle in the field, `u = 0`.
+    Traditional,
+    /// The improved method: the field plus the optimal additional control `u(k)`.
+    Improved,
+}
+
+impl Method {
+    /// The method's name as used on the command line and in file names.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Traditional => "traditional",
+            Method::Improved => "improved",
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One step of a plan: the state at time `t = k dt` and the accelerations applied from it.
+///
+/// The last sample of a plan carries the final state; its `a` and `u` are zero (nothing is
+/// applied after the end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Step index `k`.
+    pub k: usize,
+    /// Time `k dt`, s.
+    pub t: f64,
+    /// Position `p(k)`, m.
+    pub p: Vector3<f64>,
+    /// Velocity `v(k)`, m/s.
+    pub v: Vector3<f64>,
+    /// Total acceleration `a(k) = r(p(k), v(k)) + u(k)`, m/s^2 (eq. 7).
+    pub a: Vector3<f64>,
+    /// Additional control `u(k)`, m/s^2 (zero for the traditional method).
+    pub u: Vector3<f64>,
+}
+
+/// The cost `J` of method.md section 3 on the flown plan, weights included.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Cost {
+    /// `alpha/2 sum_k |p(k+1) - p(k)|^2`.
+    pub distance: f64,
+    /// `beta/2 sum_k |a(k)|^2`.
+    pub accel: f64,
+}
+
+impl Cost {
+    /// `J = distance + accel`.
+    pub fn total(&self) -> f64 {
+        self.distance + self.accel
+    }
+}
+
+/// The figures a summary reports of one plan (interfaces.md section 3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// Number of steps taken (`samples.len() - 1`).
+    pub steps: usize,
+    /// `steps * dt`, s.
+    pub flight_time_s: f64,
+    /// `sum_k |p(k+1) - p(k)|`, m.
+    pub path_length_m: f64,
+    /// `|p(end) - p_t|`, m.
+    pub final_distance_m: f64,
+    /// The smallest clearance (distance to the nearest obstacle or the ground, negative inside)
+    /// of any planned point other than the start and the target (a start on the ground has
+    /// clearance 0 at take-off; touching the pad is not a collision), m. Infinite when the plan
+    /// has no interior points or the scene has no obstacles and no ground.
+    pub min_clearance_m: f64,
+    /// `max_k |v(k)|`, m/s.
+    pub max_speed_mps: f64,
+    /// `max_k |a(k)|`, m/s^2.
+    pub max_accel_mps2: f64,
+    /// `max_k |u(k)|`, m/s^2.
+    pub max_control_mps2: f64,
+    /// The cost `J` with its two parts.
+    pub cost: Cost,
+}
+
+/// A finished plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// Which method produced it.
+    pub method: Method,
+    /// How it ended.
+    pub status: Status,
+    /// A sentence saying why it ended so, for a person.
+    pub reason: String,
+    /// The samples `k = 0..=steps`.
+    pub samples: Vec<Sample>,
+    /// The summary figures.
+    pub metrics: Metrics,
+    /// Wall-clock planning time, ms (the only non-deterministic field).
+    pub plan_time_ms: f64,
+    /// Iteration statistics of the improved method (`None` for the traditional one).
+    pub iterations: Option<IterationStats>,
+}
+
+/// What the improved method's sequential LQ iteration did.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct IterationStats {
+    /// The horizon `n` of the returned plan.
+    pub horizon: usize,
+    /// Horizons tried by the search over `n`.
+    pub horizons_tried: usize,
+    /// Initial trajectories tried.
+    pub candidates_tried: usize,
+    /// LQ problems solved in all.
+    pub lq_solves: usize,
+    /// Re-linearisations of the returned plan.
+    pub relinearisations: usize,
+    /// Field evaluations in all (accelerations and Jacobians).
+    pub field_evaluations: usize,
+    /// Time in field evaluations, ms.
+    pub field_time_ms: f64,
+    /// Time in LQ solves, ms.
+    pub lq_time_ms: f64,
+    /// Time in rollouts on the true field, ms.
+    pub rollout_time_ms: f64,
+    /// The name of the initial trajectory the returned plan grew from.
+    pub candidate: String,
+}

@@ -1,0 +1,155 @@
+//! The appendix theorem (method.md section 7): bounded speed and acceleration, in discrete time.
+//!
+//! With `|sum_i F_c,i| <= C1`, `|F_y| <= C2`, `|u(k)| <= u_m` and
+//! `v(k+1) = (1 - mu dt/m) v(k) + dt (F(k)/m + u(k))`:
+//!
+//! **Theorem.** If `mu dt <= m`, `|v(0)| <= V := (C1 + C2 + m u_m)/mu` and
+//! `m u_m <= min(mu v_m - C1 - C2, m a_m - C1 - C2 - mu v_m)`, then for every `k`
+//! `|v(k)| <= v_m` and `|a(k)| <= a_m`.
+//!
+//! The paper proves it in continuous time only; the discrete condition `mu dt <= m` is needed
+//! (for `mu dt > m` the damping overshoots and the speed bound can fail).
+
+/// What the theorem is evaluated on. Units: kg, N s/m, N, m/s^2, m/s, s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TheoremInput {
+    /// Mass `m`, kg.
+    pub mass: f64,
+    /// Damping `mu`, N s/m.
+    pub damping: f64,
+    /// Bound `C1` on the total repulsion `|sum_i F_c,i|`, N.
+    pub c1: f64,
+    /// Bound `C2` on the attraction `|F_y|` (`= k_a`), N.
+    pub c2: f64,
+    /// Bound on the applied additional control `|u(k)|`, m/s^2 (for a box bound of half-width
+    /// `b` per component this is `sqrt(3) b`).
+    pub u_max: f64,
+    /// Speed bound to guarantee, `v_m`, m/s.
+    pub v_max: f64,
+    /// Acceleration bound to guarantee, `a_m`, m/s^2.
+    pub a_max: f64,
+    /// Time step `dt`, s.
+    pub dt: f64,
+    /// Initial speed `|v(0)|`, m/s.
+    pub initial_speed: f64,
+}
+
+/// The theorem's figures for one input.
+#[allow(
+    clippy::struct_excessive_bools,
+    reason = "each flag is one hypothesis of the theorem, reported on its own"
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TheoremReport {
+    /// The input it was evaluated on.
+    pub input: TheoremInput,
+    /// The discrete-time condition `mu dt <= m` holds.
+    pub discrete_condition: bool,
+    /// `V = (C1 + C2 + m u_m)/mu`: the invariant speed bound, m/s.
+    pub speed_bound: f64,
+    /// `(C1 + C2 + mu V)/m + u_m`: the acceleration bound that follows from `V`, m/s^2.
+    pub accel_bound: f64,
+    /// `|v(0)| <= V`.
+    pub initial_speed_ok: bool,
+    /// `m u_m <= mu v_m - C1 - C2` (so `V <= v_m`).
+    pub speed_condition: bool,
+    /// `m u_m <= m a_m - C1 - C2 - mu v_m`.
+    pub accel_condition: bool,
+    /// The largest `u_m` meeting both inequalities,
+    /// `min(mu v_m - C1 - C2, m a_m - C1 - C2 - mu v_m) / m`; negative when no `u_m >= 0` does.
+    pub largest_u_max: f64,
+    /// Every hypothesis holds, so `|v(k)| <= v_m` and `|a(k)| <= a_m` for every `k`.
+    pub guaranteed: bool,
+}
+
+/// Evaluates the appendix theorem. Pure arithmetic: non-finite or non-positive mass or damping
+/// give `guaranteed = false` (the caller validates its input).
+pub fn appendix_theorem(input: TheoremInput) -> TheoremReport {
+    let TheoremInput {
+        mass: m,
+        damping: mu,
+        c1,
+        c2,
+        u_max,
+        v_max,
+        a_max,
+        dt,
+        initial_speed,
+    } = input;
+    let discrete_condition = mu > 0.0 && dt > 0.0 && mu * dt <= m;
+    let speed_bound = (c1 + c2 + m * u_max) / mu;
+    let accel_bound = (c1 + c2 + mu * speed_bound) / m + u_max;
+    let speed_margin = mu * v_max - c1 - c2;
+    let accel_margin = m * a_max - c1 - c2 - mu * v_max;
+    let speed_condition = m * u_max <= speed_margin;
+    let accel_condition = m * u_max <= accel_margin;
+    let initial_speed_ok = initial_speed <= speed_bound;
+    let largest_u_max = speed_margin.min(accel_margin) / m;
+    let finite = [m, mu, c1, c2, u_max, v_max, a_max, dt, initial_speed]
+        .iter()
+        .all(|x| x.is_finite())
+        && m > 0.0;
+    TheoremReport {
+        input,
+        discrete_condition,
+        speed_bound,
+        accel_bound,
+        initial_speed_ok,
+        speed_condition,
+        accel_condition,
+        largest_u_max,
+        guaranteed: finite
+            && discrete_condition
+            && speed_condition
+            && accel_condition
+            && initial_speed_ok
+            && u_max >= 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input() -> TheoremInput {
+        TheoremInput {
+            mass: 1.0,
+            damping: 0.2,
+            c1: 3.0,
+            c2: 1.0,
+            u_max: 0.1,
+            v_max: 30.0,
+            a_max: 12.0,
+            dt: 1.0,
+            initial_speed: 0.0,
+        }
+    }
+
+    #[test]
+    fn figures_match_the_formulas() {
+        let r = appendix_theorem(input());
+        // V = (3 + 1 + 0.1) / 0.2 = 20.5; a = (4 + 0.2 * 20.5)/1 + 0.1 = 8.2.
+        assert!((r.speed_bound - 20.5).abs() < 1e-12);
+        assert!((r.accel_bound - 8.2).abs() < 1e-12);
+        // min(0.2*30 - 4, 12 - 4 - 6) = min(2, 2) = 2.
+        assert!((r.largest_u_max - 2.0).abs() < 1e-12);
+        assert!(r.guaranteed);
+    }
+
+    #[test]
+    fn each_hypothesis_is_needed() {
+        let mut i = input();
+        i.dt = 6.0; // mu dt = 1.2 > m
+        assert!(!appendix_theorem(i).guaranteed);
+        let mut i = input();
+        i.u_max = 2.5; // above the largest admissible 2.0
+        assert!(!appendix_theorem(i).guaranteed);
+        let mut i = input();
+        i.initial_speed = 21.0; // above V = 20.5
+        assert!(!appendix_theorem(i).guaranteed);
+        let mut i = input();
+        i.a_max = 9.0; // accel margin 9 - 4 - 6 < 0
+        let r = appendix_theorem(i);
+        assert!(!r.accel_condition && !r.guaranteed && r.largest_u_max < 0.0);
+    }
+}
