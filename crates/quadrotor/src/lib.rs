@@ -45,7 +45,7 @@ pub use controller::{Controller, ControllerSettings, PositionCommand, YawMode};
 pub use error::QuadError;
 pub use mixer::{Mixer, MixerOutput};
 pub use model::{MAX_PHYSICS_STEP, Model, State, StateDerivative};
-pub use params::{RotorLayout, STANDARD_GRAVITY, VehicleParams};
+pub use params::{PRESET_NAMES, RotorLayout, STANDARD_GRAVITY, VehicleParams};
 pub use reference::{Interpolation, Reference, ReferencePoint, ReferenceSample};
 pub use tracker::{
     Flight, FlightStatus, Infeasibility, InfeasibilityKind, SimSettings, TrackSample, Tracker,

@@ -90,6 +90,13 @@ impl State {
             .atan2((q.w * q.w + q.k * q.k).sqrt())
     }
 
+    /// `(x^2 + y^2) / (w^2 + z^2)` of the quaternion: `tan^2(tilt / 2)`, a cheap quantity
+    /// that increases with the tilt (infinite when upside down).
+    pub(crate) fn tilt_key(&self) -> f64 {
+        let q = self.attitude.quaternion();
+        (q.i * q.i + q.j * q.j) / (q.w * q.w + q.k * q.k)
+    }
+
     /// Roll, pitch, yaw (Z-Y-X Euler angles), rad.
     pub fn euler_angles(&self) -> (f64, f64, f64) {
         self.attitude.euler_angles()
@@ -218,7 +225,8 @@ impl Model {
         let omega = x.fixed_rows::<3>(10).into_owned();
         let w = x.fixed_rows::<4>(13).into_owned();
 
-        let rot = UnitQuaternion::new_normalize(q);
+        // The intermediate RK4 stages carry slightly non-unit quaternions: rotate with q/|q|.
+        let rot = UnitQuaternion::new_normalize(q).to_rotation_matrix();
         let (thrust, torque) = self.wrench(&w);
         let v_b = rot.inverse_transform_vector(&v);
         let drag_b = -p.drag_linear.component_mul(&v_b)
@@ -226,7 +234,7 @@ impl Model {
                 .component_mul(&v_b.abs())
                 .component_mul(&v_b);
         let force_b = Vector3::new(0.0, 0.0, thrust) + drag_b;
-        let mut accel = rot.transform_vector(&force_b) / p.mass;
+        let mut accel = (rot * force_b) / p.mass;
         accel.z -= p.gravity;
 
         let q_dot = q * Quaternion::from_imag(omega) * 0.5;

@@ -66,7 +66,22 @@ impl Default for VehicleParams {
     }
 }
 
+/// Names accepted by [`VehicleParams::preset`], in the order of the constructors.
+pub const PRESET_NAMES: [&str; 3] = ["px4_sih", "hummingbird", "crazyflie2"];
+
 impl VehicleParams {
+    /// The parameter set called `name` (one of [`PRESET_NAMES`]: `"px4_sih"`,
+    /// `"hummingbird"`, `"crazyflie2"`), for loading a vehicle by name from a scenario file;
+    /// `None` for any other name.
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "px4_sih" => Some(Self::px4_sih()),
+            "hummingbird" => Some(Self::hummingbird()),
+            "crazyflie2" => Some(Self::crazyflie2()),
+            _ => None,
+        }
+    }
+
     /// The 1 kg-class default vehicle (the paper plans for `m = 1 kg`).
     ///
     /// Source: the default parameters of the PX4 "Simulation-In-Hardware" (SIH) quadrotor:

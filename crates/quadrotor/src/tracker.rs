@@ -279,7 +279,8 @@ impl Tracker {
     /// reported as [`FlightStatus::Infeasible`].
     ///
     /// # Errors
-    /// [`QuadError::InvalidInitialState`] when `initial` is not finite.
+    /// [`QuadError::InvalidInitialState`] when `initial` is not finite, its quaternion is not
+    /// of unit norm or a rotor speed lies outside the limits.
     pub fn fly(
         &self,
         reference: &Reference,
@@ -293,6 +294,20 @@ impl Tracker {
         let mut state = if let Some(s) = initial {
             if !s.is_finite() {
                 return Err(QuadError::InvalidInitialState("a component is not finite"));
+            }
+            if (s.attitude.norm() - 1.0).abs() > 1e-9 {
+                return Err(QuadError::InvalidInitialState(
+                    "the attitude quaternion is not of unit norm",
+                ));
+            }
+            let tol = 1e-9 * params.rotor_speed_max;
+            if s.rotor_speeds
+                .iter()
+                .any(|w| *w < params.rotor_speed_min - tol || *w > params.rotor_speed_max + tol)
+            {
+                return Err(QuadError::InvalidInitialState(
+                    "a rotor speed is outside the rotor-speed limits",
+                ));
             }
             s
         } else {
@@ -316,7 +331,7 @@ impl Tracker {
         let mut samples = Vec::with_capacity(n_steps / self.output_every + 2);
         let mut max_error = (state.position - r0.position).norm();
         let mut sum_sq = max_error * max_error;
-        let mut max_tilt = state.tilt();
+        let mut max_tilt_key = state.tilt_key();
         let mut saturated_time = 0.0;
         samples.push(record(t0, &r0.position, &state));
 
@@ -349,7 +364,7 @@ impl Tracker {
             let e = (state.position - r_pos).norm();
             max_error = max_error.max(e);
             sum_sq += e * e;
-            max_tilt = max_tilt.max(state.tilt());
+            max_tilt_key = max_tilt_key.max(state.tilt_key());
             if (k + 1) % self.output_every == 0 || k + 1 == n_steps {
                 samples.push(record(t_next, &r_pos, &state));
             }
@@ -362,7 +377,7 @@ impl Tracker {
         let metrics = TrackingMetrics {
             max_error_m: max_error,
             rms_error_m: (sum_sq / (steps_done + 1) as f64).sqrt(),
-            max_tilt_rad: max_tilt,
+            max_tilt_rad: 2.0 * max_tilt_key.sqrt().atan(),
             saturated_time_s: saturated_time,
             duration_s: steps_done as f64 * h,
         };

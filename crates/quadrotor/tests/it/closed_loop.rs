@@ -96,6 +96,15 @@ fn curved_800_m_plan_at_5_mps_default_vehicle_within_half_a_metre() {
     assert!(flight.metrics.max_error_m < 0.5);
     assert!(flight.metrics.max_error_m < 0.05);
     assert!(flight.metrics.max_tilt_rad < 35f64.to_radians() + 0.02);
+    // The tilt metric (every physics step) bounds the recorded samples' tilt,
+    // `cos(tilt) = cos(roll) cos(pitch)`, and is close to its maximum.
+    let sample_tilt = flight
+        .samples
+        .iter()
+        .map(|s| (s.roll.cos() * s.pitch.cos()).acos())
+        .fold(0.0, f64::max);
+    assert!(flight.metrics.max_tilt_rad >= sample_tilt - 1e-9);
+    assert!(flight.metrics.max_tilt_rad < sample_tilt + 0.01);
     // One sample every 0.1 s from 0 to 160 s.
     assert_eq!(flight.samples.len(), 1601);
     for (k, s) in flight.samples.iter().enumerate() {

@@ -279,6 +279,14 @@ fn shipped_sets_are_valid() {
         v.validate().unwrap();
         ControllerSettings::for_vehicle(&v).validate().unwrap();
     }
+    for name in quadrotor::PRESET_NAMES {
+        assert!(VehicleParams::preset(name).is_some(), "{name}");
+    }
+    assert_eq!(
+        VehicleParams::preset("hummingbird"),
+        Some(VehicleParams::hummingbird())
+    );
+    assert_eq!(VehicleParams::preset("Hummingbird"), None);
     let v = VehicleParams::default();
     assert!((v.hover_rotor_speed() - (v.mass * v.gravity / (4.0 * v.k_f)).sqrt()).abs() < 1e-12);
     assert!((v.max_total_thrust() - 20.0).abs() < 1e-9);

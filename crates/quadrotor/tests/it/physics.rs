@@ -71,7 +71,7 @@ fn thrust_only_vertical_acceleration() {
 /// Torque-free rotation (rotors stopped, no angular drag) conserves the world-frame angular
 /// momentum `L = R J omega` and the energy `omega' J omega / 2`. For RK4 at h = 2 ms with
 /// `|omega| h` about 0.01 the relative drift over 10 s stays under 1e-9 (measured about
-/// 1e-12). A full, non-diagonal inertia exercises the gyroscopic term `omega x J omega`.
+/// 1.6e-11 for L, 1e-12 for the energy). A full, non-diagonal inertia exercises the gyroscopic term `omega x J omega`.
 #[test]
 fn torque_free_rotation_conserves_angular_momentum() {
     let mut v = VehicleParams::hummingbird();
@@ -197,4 +197,49 @@ fn mixer_gives_up_yaw_first() {
     for w in out.rotor_speeds.iter() {
         assert!(*w >= v.rotor_speed_min && *w <= v.rotor_speed_max);
     }
+}
+
+/// Drag: coasting level at hover thrust with linear drag `D`, the horizontal velocity decays
+/// as `v0 exp(-D t / m)`; falling level with the rotors stopped and quadratic drag `D2` on
+/// body z, the speed tends to `sqrt(m g / D2)`; spinning about body z with angular drag `K`,
+/// the rate decays as `w0 exp(-K t / J_zz)`. Tolerances 1e-9 relative (1e-6 for the
+/// terminal speed after 30 s, ten time constants).
+#[test]
+fn drag_terms_match_their_closed_forms() {
+    let v = VehicleParams::default();
+    let model = Model::new(v.clone()).unwrap();
+    let mut s = State::hover(&v, Vector3::zeros(), 0.0);
+    s.velocity.x = 5.0;
+    let w = Vector4::repeat(v.hover_rotor_speed());
+    fly_open_loop(&model, &mut s, &w, 2.0);
+    let expected = 5.0 * (-v.drag_linear.x * 2.0 / v.mass).exp();
+    assert!(
+        (s.velocity.x - expected).abs() < 1e-9 * expected,
+        "{}",
+        s.velocity.x
+    );
+
+    let mut v2 = VehicleParams::hummingbird();
+    v2.drag_quadratic = Vector3::new(0.0, 0.0, 0.05);
+    let model = Model::new(v2.clone()).unwrap();
+    let mut s = State::hover(&v2, Vector3::zeros(), 0.0);
+    s.rotor_speeds = Vector4::zeros();
+    fly_open_loop(&model, &mut s, &Vector4::zeros(), 30.0);
+    let terminal = (v2.mass * v2.gravity / 0.05).sqrt();
+    assert!(
+        (s.velocity.z + terminal).abs() < 1e-6 * terminal,
+        "{}",
+        s.velocity.z
+    );
+
+    let model = Model::new(v.clone()).unwrap();
+    let mut s = State::hover(&v, Vector3::zeros(), 0.0);
+    s.body_rates = Vector3::new(0.0, 0.0, 4.0);
+    fly_open_loop(&model, &mut s, &w, 1.0);
+    let expected = 4.0 * (-v.angular_drag.z / v.inertia[(2, 2)]).exp();
+    assert!(
+        (s.body_rates.z - expected).abs() < 1e-9 * expected,
+        "{}",
+        s.body_rates.z
+    );
 }
