@@ -1,0 +1,288 @@
+//! Field identities: attraction, repulsion law, damping, Jacobian, breakdown, clearance,
+//! segments, broad phase = linear scan.
+
+use apf_field::{BroadPhase, Field, FieldParams, Ground, Obstacle, Repulsion, Source};
+use nalgebra::{Matrix3, UnitQuaternion};
+
+use crate::common::{Lcg, V, central_gradient, central_jacobian, mixed_field, v};
+
+#[test]
+fn attraction_has_magnitude_k_a_and_vanishes_at_the_target() {
+    let target = v(10.0, 20.0, 30.0);
+    let field = Field::new(
+        FieldParams {
+            attraction_gain: 2.5,
+            damping: 0.4,
+            mass: 2.0,
+        },
+        target,
+        vec![],
+        None,
+    )
+    .unwrap();
+    let mut rng = Lcg(1);
+    for _ in 0..100 {
+        let p = rng.vec(-500.0, 500.0);
+        let f = field.field_force(&p);
+        assert!((f.norm() - 2.5).abs() < 1e-12);
+        assert!((f.normalize() - (target - p).normalize()).norm() < 1e-12);
+        // r = (F_y - mu v)/m.
+        let vel = rng.vec(-5.0, 5.0);
+        let r = field.acceleration(&p, &vel);
+        assert!((r - (f - vel * 0.4) / 2.0).norm() < 1e-12);
+    }
+    assert_eq!(field.field_force(&target), V::zeros());
+    assert_eq!(field.field_jacobian(&target), Matrix3::zeros());
+    assert_eq!(field.attraction_bound(), 2.5);
+    assert_eq!(field.repulsion_bound(), 0.0);
+    assert!(field.clearance(&target).is_none());
+}
+
+#[test]
+fn repulsion_follows_eq_4_and_vanishes_beyond_d0() {
+    let rep = Repulsion::new(30.0, 0.1, 30.0).unwrap();
+    let c = v(0.0, 0.0, 0.0);
+    let ball = Obstacle::ball(c, 10.0).unwrap().with_repulsion(rep);
+    let field = Field::new(
+        FieldParams {
+            attraction_gain: 0.0,
+            damping: 0.0,
+            mass: 1.0,
+        },
+        v(1000.0, 0.0, 0.0),
+        vec![ball],
+        None,
+    )
+    .unwrap();
+    for d in [0.5, 5.0, 15.0, 29.999] {
+        let p = v(0.0, 10.0 + d, 0.0);
+        let f = field.field_force(&p);
+        let expect = 30.0 * 0.1 * (-0.1 * d).exp();
+        assert!((f - v(0.0, expect, 0.0)).norm() < 1e-12, "d = {d}");
+    }
+    assert_eq!(field.field_force(&v(0.0, 40.001, 0.0)), V::zeros());
+    // Inside: the maximal magnitude eps l, out along the nearest boundary point.
+    let f = field.field_force(&v(0.0, 0.0, -4.0));
+    assert!((f - v(0.0, 0.0, -3.0)).norm() < 1e-12);
+    assert_eq!(field.repulsion_bound(), 3.0);
+}
+
+#[test]
+fn breakdown_terms_add_up_and_name_the_obstacles() {
+    let field = mixed_field();
+    let p = v(120.0, 60.0, 20.0);
+    let vel = v(1.0, -2.0, 0.5);
+    let b = field.breakdown(&p, &vel).unwrap();
+    assert_eq!(b.terms.len(), field.obstacles().len() + 1);
+    assert_eq!(b.terms[0].name.as_deref(), Some("ball"));
+    assert_eq!(b.terms[1].name.as_deref(), Some("building"));
+    assert_eq!(b.terms.last().unwrap().source, Source::Ground);
+    let sum: V = b.terms.iter().map(|t| t.force).sum::<V>() + b.attraction + b.damping;
+    assert!((sum - b.total_force).norm() < 1e-12);
+    assert!((b.acceleration - field.acceleration(&p, &vel)).norm() < 1e-12);
+    assert!((b.damping + vel * 0.3).norm() < 1e-15);
+    for t in &b.terms {
+        let d0 = match t.source {
+            Source::Obstacle(i) => field.obstacles()[i].repulsion().safety_distance,
+            Source::Ground => field.ground().unwrap().repulsion().safety_distance,
+        };
+        if t.proximity.signed_distance > d0 {
+            assert_eq!(t.force, V::zeros());
+        }
+    }
+    assert!(field.breakdown(&v(f64::NAN, 0.0, 0.0), &vel).is_err());
+}
+
+#[test]
+fn jacobian_equals_central_differences_for_every_shape() {
+    let field = mixed_field();
+    let mut rng = Lcg(21);
+    let mut checked = [0usize; 8];
+    for _ in 0..4000 {
+        let p = v(
+            rng.range(0.0, 300.0),
+            rng.range(0.0, 220.0),
+            rng.range(1.0, 80.0),
+        );
+        let b = field.breakdown(&p, &V::zeros()).unwrap();
+        // Away from d0 and from the surfaces.
+        let near_jump = b.terms.iter().any(|t| {
+            let d0 = match t.source {
+                Source::Obstacle(i) => field.obstacles()[i].repulsion().safety_distance,
+                Source::Ground => field.ground().unwrap().repulsion().safety_distance,
+            };
+            (t.proximity.signed_distance - d0).abs() < 0.05
+                || t.proximity.signed_distance.abs() < 0.05
+        });
+        if near_jump {
+            continue;
+        }
+        let h = 1e-4;
+        let (f, jac) = field.field_and_jacobian(&p);
+        assert!((f - field.field_acceleration(&p)).norm() < 1e-15);
+        let jfd = central_jacobian(|x| field.field_acceleration(x), &p, h);
+        let err = (jac - jfd).norm();
+        if err > 1e-5 * (1.0 + jac.norm()) {
+            // A nearest feature switching inside the stencil: both one-sided derivatives are
+            // valid there; confirm with a smaller step that it is a switch.
+            let jfd2 = central_jacobian(|x| field.field_acceleration(x), &p, 1e-7);
+            assert!(
+                (jac - jfd2).norm() < 1e-3 * (1.0 + jac.norm()) || (jfd - jfd2).norm() > 1e-6,
+                "{p:?}\nanalytic {jac}\ncentral {jfd}"
+            );
+            continue;
+        }
+        for t in &b.terms {
+            if t.force != V::zeros() {
+                let k = match t.source {
+                    Source::Obstacle(i) => i,
+                    Source::Ground => 7,
+                };
+                checked[k] += 1;
+            }
+        }
+    }
+    // Every obstacle kind was within d0 of some checked points.
+    for (k, &n) in checked.iter().enumerate() {
+        if k != 6 {
+            assert!(n >= 5, "obstacle {k}: only {n} checked points: {checked:?}");
+        }
+    }
+}
+
+#[test]
+fn force_is_minus_the_gradient_of_the_potential() {
+    let field = mixed_field();
+    let mut rng = Lcg(23);
+    let mut checked = 0;
+    for _ in 0..2000 {
+        let p = v(
+            rng.range(0.0, 300.0),
+            rng.range(0.0, 220.0),
+            rng.range(1.0, 80.0),
+        );
+        let b = field.breakdown(&p, &V::zeros()).unwrap();
+        let near_jump = b.terms.iter().any(|t| {
+            let d0 = match t.source {
+                Source::Obstacle(i) => field.obstacles()[i].repulsion().safety_distance,
+                Source::Ground => field.ground().unwrap().repulsion().safety_distance,
+            };
+            (t.proximity.signed_distance - d0).abs() < 0.01
+                || t.proximity.signed_distance.abs() < 0.01
+        });
+        if near_jump {
+            continue;
+        }
+        let grad = central_gradient(|x| field.potential(x), &p, 1e-5);
+        let f = field.field_force(&p);
+        assert!(
+            (f + grad).norm() < 1e-5 * (1.0 + f.norm()),
+            "{p:?}: {f:?} vs {:?}",
+            -grad
+        );
+        checked += 1;
+    }
+    assert!(checked > 1500);
+}
+
+#[test]
+fn broad_phase_equals_linear_scan() {
+    let mut rng = Lcg(31);
+    let mut obstacles = Vec::new();
+    for i in 0..300 {
+        let c = rng.vec(0.0, 1000.0);
+        let o = if i % 2 == 0 {
+            Obstacle::ball(c, rng.range(2.0, 20.0)).unwrap()
+        } else {
+            let rot = UnitQuaternion::from_euler_angles(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-3.0, 3.0),
+            );
+            Obstacle::cuboid(c, rng.vec(2.0, 20.0), rot).unwrap()
+        };
+        obstacles.push(o);
+    }
+    let bvh = Field::new(
+        FieldParams::default(),
+        v(500.0, 500.0, 500.0),
+        obstacles,
+        Some(Ground::plane(0.0).unwrap()),
+    )
+    .unwrap();
+    let linear = bvh.clone().with_broad_phase(BroadPhase::LinearScan);
+    let mut active = 0;
+    for _ in 0..2000 {
+        let p = rng.vec(-20.0, 1020.0);
+        let (fa, ja) = bvh.field_and_jacobian(&p);
+        let (fb, jb) = linear.field_and_jacobian(&p);
+        // The same terms, summed in another order.
+        assert!((fa - fb).norm() <= 1e-12);
+        assert!((ja - jb).norm() <= 1e-12 * (1.0 + ja.norm()));
+        assert!((bvh.potential(&p) - linear.potential(&p)).abs() <= 1e-9);
+        if (fa - bvh.params().attraction_gain * (bvh.target() - p).normalize()).norm() > 1e-9 {
+            active += 1;
+        }
+        // Clearance by the tree equals the minimum over all obstacles and the ground.
+        let c = bvh.clearance(&p).unwrap();
+        let brute = bvh
+            .obstacles()
+            .iter()
+            .map(|o| o.proximity(&p).signed_distance)
+            .fold(p.z, f64::min);
+        assert!((c.distance - brute).abs() < 1e-12);
+    }
+    assert!(active > 100, "{active} points felt a repulsion");
+}
+
+#[test]
+fn segment_queries_find_the_obstacle() {
+    let ball = Obstacle::ball(v(50.0, 0.0, 50.0), 10.0).unwrap();
+    let field = Field::new(FieldParams::default(), v(0.0, 0.0, 0.0), vec![ball], None).unwrap();
+    let a = v(0.0, 15.0, 50.0);
+    let b = v(100.0, 15.0, 50.0);
+    // The segment passes 15 m from the centre: clearance 5 m at x = 50.
+    let s = field
+        .segment_clearance(&a, &b, 1e-6, 10_000)
+        .unwrap()
+        .unwrap();
+    assert!((s.clearance.distance - 5.0).abs() < 1e-5, "{s:?}");
+    assert!((s.t - 0.5).abs() < 1e-3);
+    assert!(s.lower_bound <= s.clearance.distance && s.lower_bound > 5.0 - 1e-5);
+    assert!(field.segment_is_clear(&a, &b, 4.9, 1e-3).unwrap());
+    assert!(!field.segment_is_clear(&a, &b, 5.1, 1e-3).unwrap());
+    // Through the ball: not clear at any margin >= 0.
+    assert!(
+        !field
+            .segment_is_clear(&v(0.0, 0.0, 50.0), &b, 0.0, 1e-3)
+            .unwrap()
+    );
+    assert!(field.segment_is_clear(&a, &b, f64::NAN, 1e-3).is_err());
+    assert!(field.segment_clearance(&a, &b, 0.0, 10).is_err());
+    // A degenerate segment is its point.
+    let s = field.segment_clearance(&a, &a, 1e-6, 100).unwrap().unwrap();
+    assert!((s.clearance.distance - field.clearance(&a).unwrap().distance).abs() < 1e-12);
+}
+
+#[test]
+fn ground_height_and_accessors() {
+    let field = mixed_field();
+    assert_eq!(field.ground_height(12.0, -4.0), Some(0.0));
+    assert_eq!(field.mass(), 1.5);
+    assert_eq!(field.damping(), 0.3);
+    let c1: f64 = field
+        .obstacles()
+        .iter()
+        .map(|o| o.repulsion().epsilon * o.repulsion().decay)
+        .sum::<f64>()
+        + 10.0 * 0.2;
+    assert!((field.repulsion_bound() - c1).abs() < 1e-12);
+    for o in field.obstacles() {
+        let b = o.bounds();
+        assert!((0..3).all(|k| b.min[k] < b.max[k]));
+    }
+    // Below the ground: the clearance is negative and names the ground.
+    let c = field.clearance(&v(280.0, 20.0, -2.0)).unwrap();
+    assert_eq!(c.source, Source::Ground);
+    assert!((c.distance + 2.0).abs() < 1e-12);
+}
