@@ -63,7 +63,8 @@ pub struct ControllerSettings {
     /// (default 0.25 m): a large error (a step) is the proportional term's job, and the
     /// integral then stays free of wind-up.
     pub integral_zone: f64,
-    /// Largest commanded tilt, rad (default 35 degrees). In `(0, 80 degrees]`.
+    /// Largest commanded tilt, rad (default 45 degrees: the default vehicle needs about 27
+    /// degrees against its drag at 5 m/s, plus the plan's acceleration). In `(0, 80 degrees]`.
     pub tilt_max: f64,
     /// Roll/pitch attitude gain `K_R`, 1/s^2 (scaled by the inertia).
     pub kr_rp: f64,
@@ -111,7 +112,7 @@ impl ControllerSettings {
             ki_z: 0.2 * wp * wp * wp,
             integral_limit: 2.0,
             integral_zone: 0.25,
-            tilt_max: 35f64.to_radians(),
+            tilt_max: 45f64.to_radians(),
             kr_rp: wa * wa,
             kw_rp: 1.6 * wa,
             kr_yaw: wy * wy,

@@ -18,8 +18,9 @@ pub struct SimSettings {
     /// Interval between recorded [`TrackSample`]s, s (default 0.1 s). A whole multiple of the
     /// physics step.
     pub output_interval: f64,
-    /// Extra time flown after the reference's last sample (holding its last position), s
-    /// (default 0).
+    /// Extra time flown after the reference's last sample, s (default 0). The reference
+    /// then holds its last position at rest, so a plan that ends with speed shows the stop in
+    /// the error metrics.
     pub settle_time: f64,
 }
 

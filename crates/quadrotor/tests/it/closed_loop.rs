@@ -95,7 +95,8 @@ fn curved_800_m_plan_at_5_mps_default_vehicle_within_half_a_metre() {
     assert!(flight.metrics.max_error_m < 2.0);
     assert!(flight.metrics.max_error_m < 0.5);
     assert!(flight.metrics.max_error_m < 0.05);
-    assert!(flight.metrics.max_tilt_rad < 35f64.to_radians() + 0.02);
+    // Drag (5 N at 5 m/s) and the turns need about 28 degrees of tilt.
+    assert!(flight.metrics.max_tilt_rad < 30f64.to_radians());
     // The tilt metric (every physics step) bounds the recorded samples' tilt,
     // `cos(tilt) = cos(roll) cos(pitch)`, and is close to its maximum.
     let sample_tilt = flight
@@ -209,7 +210,7 @@ fn downward_and_tilt_infeasibility_kinds() {
         down.kind,
         InfeasibilityKind::DownwardBeyondGravity { required_vertical_n } if required_vertical_n < 0.0
     ));
-    let tilt = t.check_feasibility(&climb(0.0, v.gravity)).unwrap();
+    let tilt = t.check_feasibility(&climb(0.0, 1.5 * v.gravity)).unwrap();
     let InfeasibilityKind::TiltAboveLimit {
         required_rad,
         limit_rad,
@@ -217,8 +218,8 @@ fn downward_and_tilt_infeasibility_kinds() {
     else {
         panic!("expected TiltAboveLimit, got {:?}", tilt.kind);
     };
-    assert!((required_rad - 45f64.to_radians()).abs() < 1e-9);
-    assert!((limit_rad - 35f64.to_radians()).abs() < 1e-12);
+    assert!((required_rad - 1.5f64.atan()).abs() < 1e-9);
+    assert!((limit_rad - 45f64.to_radians()).abs() < 1e-12);
     assert_eq!(t.check_feasibility(&climb(1.0, 0.0)), None);
 }
 
@@ -238,4 +239,82 @@ fn progress_reports_increasing_fractions() {
     assert!(seen.windows(2).all(|w| w[1] > w[0]));
     assert!(seen[0] > 0.0);
     assert_eq!(*seen.last().unwrap(), 1.0);
+}
+
+/// Other loop rates work: physics at 1 ms, position loop at 50 Hz, attitude at 250 Hz, output
+/// every 1 s (the planner's dt) still fly the curved plan within 0.5 m; output rows fall on
+/// whole seconds.
+#[test]
+fn other_loop_rates_and_output_interval() {
+    let v = VehicleParams::default();
+    let settings = ControllerSettings {
+        position_period: 0.02,
+        attitude_period: 0.004,
+        ..ControllerSettings::for_vehicle(&v)
+    };
+    let sim = SimSettings {
+        physics_step: 0.001,
+        output_interval: 1.0,
+        settle_time: 0.0,
+    };
+    let t = Tracker::new(v, settings, sim).unwrap();
+    let flight = t.fly(&curved_plan(), None, None).unwrap();
+    assert_eq!(flight.status, FlightStatus::Completed);
+    assert!(flight.metrics.max_error_m < 0.5, "{:?}", flight.metrics);
+    assert_eq!(flight.samples.len(), 161);
+    for (k, s) in flight.samples.iter().enumerate() {
+        assert!((s.t - k as f64).abs() < 1e-9);
+    }
+    assert!((flight.metrics.duration_s - 160.0).abs() < 1e-9);
+    println!("50/250 Hz loops, 1 ms physics: {:?}", flight.metrics);
+}
+
+/// `settle_time` flies on after the last sample toward the final position at rest: a plan
+/// that ends at rest 1 m away is reached (error under 1 cm after 8 s of settling).
+#[test]
+fn settle_time_extends_the_flight() {
+    let v = VehicleParams::default();
+    let sim = SimSettings {
+        settle_time: 8.0,
+        ..SimSettings::default()
+    };
+    let t = Tracker::new(v.clone(), ControllerSettings::for_vehicle(&v), sim).unwrap();
+    let start = Vector3::new(0.0, 0.0, 10.0);
+    let reference = Reference::constant(start + Vector3::x(), 2.0).unwrap();
+    let flight = t
+        .fly(&reference, Some(State::hover(&v, start, 0.0)), None)
+        .unwrap();
+    assert!((flight.metrics.duration_s - 10.0).abs() < 1e-9);
+    assert_eq!(flight.samples.len(), 101);
+    assert!(flight.samples.last().unwrap().error < 0.01);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+
+    /// Random planner-like references (1 s samples of the particle model, speed about
+    /// 5 m/s, a fresh random horizontal acceleration of up to 1.5 m/s^2 and vertical of up to
+    /// 0.5 m/s^2 every second, 60 s) are feasible for the default vehicle and flown within
+    /// 0.5 m.
+    #[test]
+    fn random_planner_references_are_tracked(
+        accels in proptest::collection::vec(
+            (0.0f64..1.5, 0.0f64..std::f64::consts::TAU, -0.5f64..0.5), 60),
+    ) {
+        let mut p = Vector3::new(0.0, 0.0, 50.0);
+        let mut vel = Vector3::new(5.0, 0.0, 0.0);
+        let mut samples = Vec::new();
+        for (k, (mag, dir, az)) in accels.iter().enumerate() {
+            // Pull the speed back toward 5 m/s so the plan stays planner-like.
+            let a = Vector3::new(mag * dir.cos(), mag * dir.sin(), *az)
+                + vel * (0.3 * (5.0 - vel.norm()) / vel.norm());
+            samples.push(ReferenceSample { t: k as f64, position: p, velocity: vel, acceleration: a });
+            p += vel + a * 0.5;
+            vel += a;
+        }
+        let reference = Reference::cubic(samples).unwrap();
+        let flight = tracker(&VehicleParams::default()).fly(&reference, None, None).unwrap();
+        proptest::prop_assert_eq!(flight.status, FlightStatus::Completed);
+        proptest::prop_assert!(flight.metrics.max_error_m < 0.5, "{:?}", flight.metrics);
+    }
 }

@@ -243,3 +243,38 @@ fn drag_terms_match_their_closed_forms() {
         s.body_rates.z
     );
 }
+
+/// RK4 is fourth order: for a tumbling manoeuvre (unequal rotor commands, motor lag, drag)
+/// over 1 s, the end-state differences between steps `h`, `h/2`, `h/4` (h = 2 ms) shrink by
+/// a factor near `2^4 = 16` (asserted between 10 and 22).
+#[test]
+fn rk4_converges_at_fourth_order() {
+    let v = VehicleParams::default();
+    let model = Model::new(v.clone()).unwrap();
+    let wh = v.hover_rotor_speed();
+    let w = Vector4::new(1.1 * wh, 0.95 * wh, 1.02 * wh, 0.9 * wh);
+    let run = |h: f64| {
+        let mut s = State::hover(&v, Vector3::zeros(), 0.2);
+        s.velocity = Vector3::new(3.0, -1.0, 0.5);
+        let n = (1.0 / h).round() as usize;
+        for _ in 0..n {
+            model.step(&mut s, &w, h);
+        }
+        s
+    };
+    let diff = |a: &State, b: &State| {
+        (a.position - b.position).norm()
+            + (a.velocity - b.velocity).norm()
+            + (a.body_rates - b.body_rates).norm()
+            + a.attitude.angle_to(&b.attitude)
+    };
+    let (s1, s2, s4) = (run(H), run(H / 2.0), run(H / 4.0));
+    let (d12, d24) = (diff(&s1, &s2), diff(&s2, &s4));
+    let ratio = d12 / d24;
+    println!("RK4 differences {d12:e}, {d24:e}, ratio {ratio}");
+    assert!(
+        s1.body_rates.norm() > 1.0,
+        "the manoeuvre should rotate the body"
+    );
+    assert!((10.0..22.0).contains(&ratio), "ratio {ratio}");
+}
