@@ -292,22 +292,23 @@ fn settle_time_extends_the_flight() {
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
 
-    /// Random planner-like references (1 s samples of the particle model, speed about
-    /// 5 m/s, a fresh random horizontal acceleration of up to 1.5 m/s^2 and vertical of up to
-    /// 0.5 m/s^2 every second, 60 s) are feasible for the default vehicle and flown within
-    /// 0.5 m.
+    /// Random planner-like references (1 s samples of the particle model for 60 s at about
+    /// 5 m/s: every second a fresh random turning acceleration of up to 1.5 m/s^2
+    /// perpendicular to the velocity, a vertical one of up to 0.5 m/s^2, and a pull back to
+    /// 5 m/s horizontally and to level flight) are feasible for the default vehicle (at most
+    /// about 35 degrees of tilt with its drag) and flown within 0.5 m.
     #[test]
     fn random_planner_references_are_tracked(
-        accels in proptest::collection::vec(
-            (0.0f64..1.5, 0.0f64..std::f64::consts::TAU, -0.5f64..0.5), 60),
+        accels in proptest::collection::vec((-1.5f64..1.5, -0.5f64..0.5), 60),
     ) {
         let mut p = Vector3::new(0.0, 0.0, 50.0);
         let mut vel = Vector3::new(5.0, 0.0, 0.0);
         let mut samples = Vec::new();
-        for (k, (mag, dir, az)) in accels.iter().enumerate() {
-            // Pull the speed back toward 5 m/s so the plan stays planner-like.
-            let a = Vector3::new(mag * dir.cos(), mag * dir.sin(), *az)
-                + vel * (0.3 * (5.0 - vel.norm()) / vel.norm());
+        for (k, (turn, az)) in accels.iter().enumerate() {
+            let vh = Vector3::new(vel.x, vel.y, 0.0);
+            let a = Vector3::new(-vh.y, vh.x, 0.0) * (turn / vh.norm())
+                + vh * (0.5 * (5.0 - vh.norm()) / vh.norm())
+                + Vector3::new(0.0, 0.0, az - 0.5 * vel.z);
             samples.push(ReferenceSample { t: k as f64, position: p, velocity: vel, acceleration: a });
             p += vel + a * 0.5;
             vel += a;
