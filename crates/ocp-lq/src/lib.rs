@@ -1,3 +1,107 @@
-//! A generic discrete-time linear-quadratic optimal control solver (Riccati recursion).
+//! A discrete-time linear-quadratic (LQ) optimal-control solver: Riccati recursion, exact
+//! terminal equality, and box or ball input constraints solved to optimality.
 //!
-//! Placeholder: this crate is filled by issue 2. It exports nothing yet.
+//! # The problem
+//!
+//! A system moves in steps `k = 0, 1, ..., N-1`. Its *state* `x(k)` (a vector of `nx` numbers,
+//! say a position and a velocity) changes under an *input* `u(k)` (`nu` numbers, say a
+//! force) by a linear rule, and every step has a quadratic cost:
+//!
+//! ```text
+//! minimise   sum_{k<N} [ 1/2 x'Q x + x'S u + 1/2 u'R u + q'x + r'u ](k)
+//!            + 1/2 x(N)'Q_N x(N) + q_N'x(N)
+//! subject to x(k+1) = A(k) x(k) + B(k) u(k) + c(k),   x(0) = x0,
+//!            C x(N) = d                               (optional: reach a target exactly),
+//!            lower <= u(k) <= upper  or  |u(k)| <= u_max   (optional input constraint).
+//! ```
+//!
+//! Every matrix may change from step to step. The answer is the best input sequence, the
+//! states it produces, the cost, and a *feedback policy* `u(k) = K(k) x(k) + k(k)` that says
+//! how the best input reacts when the state is not where the plan expected it.
+//!
+//! # How to use it
+//!
+//! 1. Describe the problem with [`Problem`]: `horizon` (`N`), `x0`, a list of [`Stage`]s (one
+//!    per step, or a single one used at every step), a [`Terminal`] cost with an optional
+//!    [`TerminalEquality`], and an [`InputConstraint`].
+//! 2. Build a [`Solver`] once for the sizes (it owns all memory) with [`Settings`] (the
+//!    defaults are fine).
+//! 3. Call [`Solver::solve`] as often as you like; it returns a borrowed [`Solution`]:
+//!    [`Solution::status`], `x`, `u`, `cost`, `terminal_multiplier`, `gains`, `offsets`,
+//!    `iterations` and KKT [`Residuals`].
+//!
+//! Sizes are nalgebra dimensions: static (`U6`, `U3`; `SMatrix` data, the fast path, no heap
+//! allocation in a solve) or runtime ([`Dyn`](nalgebra::Dyn); `DMatrix` data).
+//!
+//! ```
+//! use ocp_lq::nalgebra::{Matrix1, Matrix2, Matrix2x1, OMatrix, DVector, U1, U2, Vector2, Dyn};
+//! use ocp_lq::{InputConstraint, Problem, Settings, Solver, Stage, Status, Terminal, TerminalEquality};
+//!
+//! // A cart on a line: state (position, velocity), input an acceleration, step 0.1 s.
+//! let dt = 0.1;
+//! let stage = Stage::new(
+//!     Matrix2::new(1.0, dt, 0.0, 1.0),        // A
+//!     Matrix2x1::new(0.5 * dt * dt, dt),      // B
+//!     Matrix2::identity() * 0.0,              // Q: no state cost on the way
+//!     Matrix1::new(1.0),                      // R: effort
+//! );
+//! let mut terminal = Terminal::new(Matrix2::zeros());
+//! // Arrive at position 1 with zero velocity: C = I, d = (1, 0).
+//! terminal.equality = Some(TerminalEquality {
+//!     c: OMatrix::<f64, Dyn, U2>::identity(2),
+//!     d: DVector::from_vec(vec![1.0, 0.0]),
+//! });
+//! let mut problem = Problem {
+//!     horizon: 50,
+//!     x0: Vector2::zeros(),
+//!     stages: vec![stage],
+//!     terminal,
+//!     input_constraint: InputConstraint::None,
+//! };
+//! let mut solver = Solver::new(U2, U1, 50, Settings::default())?;
+//! let sol = solver.solve(&problem)?;
+//! assert_eq!(sol.status, Status::Solved);
+//! assert!((sol.x[50][0] - 1.0).abs() < 1e-9 && sol.x[50][1].abs() < 1e-9);
+//! let free_cost = sol.cost;
+//!
+//! // The same with |u| <= 0.2 (the free optimum needs 0.235): an interior-point method, still O(N) per iteration.
+//! problem.input_constraint = InputConstraint::Ball { radius: 0.2 };
+//! let sol = solver.solve(&problem)?;
+//! assert_eq!(sol.status, Status::Solved);
+//! assert!(sol.u.iter().all(|u| u.norm() <= 0.2 + 1e-9));
+//! assert!(sol.cost > free_cost);
+//! # Ok::<(), ocp_lq::LqError>(())
+//! ```
+//!
+//! # What you get, and what it means
+//!
+//! * **Exact solve** (no input constraint): one backward Riccati pass and one forward pass,
+//!   `O(N nx^3)`, exact up to rounding. A terminal equality is handled exactly through its
+//!   multiplier, never by a large penalty (see [`Solver`] for the recursion).
+//! * **Input constraints** ([`InputMode::Optimal`], the default): a primal-dual interior-point
+//!   method whose every Newton step is one Riccati pass; it stops when the scaled KKT residual
+//!   is below [`Settings::tolerance`]. If the input bound makes the terminal equality
+//!   impossible, the status is [`Status::Infeasible`], backed by a proof.
+//! * **The clipping heuristic** ([`InputMode::Clip`]): the unconstrained optimum's policy
+//!   with every input clipped to the set. Cheap, feasible for the input bound, not optimal.
+//! * **Bad input** (wrong shapes, NaN, a non-convex problem, an unreachable or rank-deficient
+//!   terminal equality, bad settings) is an [`LqError`] naming what is wrong and where. The
+//!   solver never panics on any [`Problem`].
+//! * **Reuse**: [`Solver::resolve`] re-solves a problem whose `x0`, `d` or linear terms
+//!   changed without refactorising.
+
+mod error;
+mod ipm;
+mod linalg;
+mod problem;
+mod settings;
+mod solution;
+mod solver;
+
+pub use error::{Location, LqError};
+pub use problem::{InputConstraint, LqAllocator, Problem, Stage, Terminal, TerminalEquality};
+pub use settings::{InputMode, Settings};
+pub use solution::{Residuals, Solution, Status};
+pub use solver::Solver;
+
+pub use nalgebra;

@@ -1,0 +1,460 @@
+//! The Riccati-based primal-dual interior-point method for input constraints.
+//!
+//! Each input constraint is written `g(u) <= 0` with slacks `s > 0` and multipliers `z > 0`:
+//! a box as `g = [lower - u; u - upper]` (`2 nu` rows), a ball as the single smooth convex
+//! row `g = 1/2 (|u|^2 - radius^2)` (equivalent to the second-order cone
+//! `(radius, u) in SOC`). The KKT conditions are
+//!
+//! ```text
+//! R u + S'x + r + B'lambda(k+1) + G(u)'z = 0,    g(u) + s = 0,    s o z = 0,   s, z >= 0
+//! ```
+//!
+//! plus the dynamics, the costate recursion and `C x(N) = d`. A Newton step on them with the
+//! complementarity relaxed to `s o z = sigma mu`, after eliminating `ds`, `dz`, is the LQ
+//! problem of the original form with
+//!
+//! ```text
+//! R  <-  R + H_b,            H_b = sum_i z_i grad^2 g_i + G' diag(z / s) G
+//! r  <-  r + G'w - H_b u,    w   = z + (r_c + z o r_p) / s
+//! ```
+//!
+//! (`r_p = g(u) + s`, `r_c` the complementarity right-hand side), solved by the solver's
+//! Riccati recursion for the full-step target `(x+, u+, nu+)`. For a box `H_b` is diagonal,
+//! `diag(z_l/s_l + z_u/s_u)`; for a ball `H_b = z I + (z/s) u u'`. Mehrotra's
+//! predictor-corrector reuses one factorisation for both solves. Steps keep `s, z > 0` by the
+//! fraction-to-boundary rule. Dynamics hold at every iterate; the terminal residual and the
+//! ball's primal residual shrink by `(1 - alpha)` per step.
+//!
+//! Infeasibility is proven, not guessed: with the current multiplier `nu` (which diverges when
+//! the problem is infeasible), the solver evaluates
+//! `min_{u(k) in U} nu'(C x(N) - d) = mu(0)'x0 + sum_k [mu(k+1)'c(k) + min_{u in U} (B'mu(k+1))'u] - nu'd`
+//! with `mu(N) = C'nu`, `mu(k) = A'mu(k+1)` (closed form for a box and a ball); a positive
+//! value (for `nu` or `-nu`) is a Farkas certificate that no admissible input reaches
+//! `C x(N) = d`.
+
+use nalgebra::{DefaultAllocator, Dim};
+
+use crate::solver::{Vect, constraint_rows, cost, rollout};
+use crate::{InputConstraint, LqAllocator, LqError, Problem, Solver, Status};
+
+impl<NX: Dim, NU: Dim> Solver<NX, NU>
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    /// Solves the input-constrained problem to optimality (see the module documentation).
+    pub(crate) fn solve_ipm(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
+        let n = problem.horizon;
+        let nu = self.nu.value();
+        let m = constraint_rows(&problem.input_constraint, nu);
+        let nm = n * m;
+        for v in [
+            &mut self.s,
+            &mut self.z,
+            &mut self.ds,
+            &mut self.dz,
+            &mut self.ds_aff,
+            &mut self.dz_aff,
+            &mut self.rp,
+        ] {
+            v.resize(nm, 0.0);
+        }
+        let cons = &problem.input_constraint;
+        let has_eq = problem.terminal.equality.is_some();
+        let d_scale = problem
+            .terminal
+            .equality
+            .as_ref()
+            .map_or(0.0, |e| e.d.amax());
+        let ball_scale = match cons {
+            InputConstraint::Ball { radius } => radius * radius,
+            _ => 0.0,
+        };
+        self.ipm_initial_point(problem, m);
+        let tau = self.settings.step_fraction;
+        let mut status = Status::MaxIterations;
+        let mut iterations = 0;
+        let mut stalls = 0;
+        for it in 0..=self.settings.max_iterations {
+            if self.ipm_converged(problem, m, d_scale, ball_scale) {
+                status = Status::Solved;
+                break;
+            }
+            if it == self.settings.max_iterations {
+                break;
+            }
+            iterations = it + 1;
+            // Barrier Hessians and the factorisation.
+            for k in 0..n {
+                barrier_hessian(
+                    cons,
+                    &self.sol.u[k],
+                    &self.s[k * m..(k + 1) * m],
+                    &self.z[k * m..(k + 1) * m],
+                    &mut self.hb[k],
+                );
+            }
+            self.factor(problem, true)?;
+            let mu = self.s[..nm]
+                .iter()
+                .zip(&self.z[..nm])
+                .map(|(s, z)| s * z)
+                .sum::<f64>()
+                / nm as f64;
+            // Predictor: r_c = -s o z.
+            for i in 0..nm {
+                self.ds[i] = -self.s[i] * self.z[i];
+            }
+            self.newton_step(problem, m);
+            self.directions(problem, m, true);
+            let a_aff = max_step(&self.s[..nm], &self.ds_aff[..nm])
+                .min(max_step(&self.z[..nm], &self.dz_aff[..nm]))
+                .min(1.0);
+            let mu_aff = self.s[..nm]
+                .iter()
+                .zip(&self.z[..nm])
+                .zip(self.ds_aff[..nm].iter().zip(&self.dz_aff[..nm]))
+                .map(|((s, z), (ds, dz))| (s + a_aff * ds) * (z + a_aff * dz))
+                .sum::<f64>()
+                / nm as f64;
+            let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+            // Corrector: r_c = sigma mu - s o z - ds_aff o dz_aff.
+            for i in 0..nm {
+                self.ds[i] = sigma * mu - self.s[i] * self.z[i] - self.ds_aff[i] * self.dz_aff[i];
+            }
+            self.newton_step(problem, m);
+            self.directions(problem, m, false);
+            let a_max = max_step(&self.s[..nm], &self.ds[..nm])
+                .min(max_step(&self.z[..nm], &self.dz[..nm]));
+            let alpha = (tau * a_max).min(1.0);
+            self.ipm_update(problem, m, alpha);
+            if has_eq && self.infeasibility_certificate(problem) {
+                status = Status::Infeasible;
+                break;
+            }
+            stalls = if alpha < 1e-10 { stalls + 1 } else { 0 };
+            if stalls >= 5 {
+                status = Status::NumericalError;
+                break;
+            }
+        }
+        self.ipm_finish(problem, status, iterations);
+        Ok(())
+    }
+
+    /// Computes the residuals (`r_p` into `self.rp`) and tests them against the tolerance.
+    fn ipm_converged(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        m: usize,
+        d_scale: f64,
+        ball_scale: f64,
+    ) -> bool {
+        let n = problem.horizon;
+        let nm = n * m;
+        let cons = &problem.input_constraint;
+        let tol = self.settings.tolerance;
+        // Residuals at the current iterate.
+        let res = self.residuals(problem, Some(()));
+        for k in 0..n {
+            let r = &mut self.rp[k * m..(k + 1) * m];
+            constraint_values(cons, &self.sol.u[k], r);
+            for (ri, si) in r.iter_mut().zip(&self.s[k * m..(k + 1) * m]) {
+                *ri += si;
+            }
+        }
+        let rp_max = self.rp[..nm].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let scale = 1.0 + self.stat_scale;
+        if res.stationarity <= tol * scale
+            && res.terminal <= tol * (1.0 + d_scale)
+            && rp_max <= tol * (1.0 + ball_scale)
+            && res.complementarity <= tol * scale
+        {
+            return true;
+        }
+        false
+    }
+
+    /// Takes the step `alpha` towards the targets and along `ds`, `dz`.
+    fn ipm_update(&mut self, problem: &Problem<NX, NU>, m: usize, alpha: f64) {
+        let n = problem.horizon;
+        let nm = n * m;
+        // Update.
+        for k in 0..=n {
+            let (x, xt) = (&mut self.sol.x[k], &self.xt[k]);
+            x.axpy(alpha, xt, 1.0);
+        }
+        for k in 0..n {
+            let (u, ut) = (&mut self.sol.u[k], &self.ut[k]);
+            u.axpy(alpha, ut, 1.0);
+        }
+        for i in 0..nm {
+            self.s[i] += alpha * self.ds[i];
+            self.z[i] += alpha * self.dz[i];
+        }
+        self.nu_vec.axpy(alpha, &self.nu_t, 1.0);
+    }
+
+    /// The initial point: the centre of the set, its open-loop rollout, `s = -g(u)`, `z = 1`,
+    /// `nu = 0`.
+    fn ipm_initial_point(&mut self, problem: &Problem<NX, NU>, m: usize) {
+        let n = problem.horizon;
+        let nm = n * m;
+        let cons = &problem.input_constraint;
+        for k in 0..n {
+            let uk = &mut self.sol.u[k];
+            match cons {
+                InputConstraint::Box { lower, upper } => {
+                    uk.copy_from(lower);
+                    *uk += upper;
+                    *uk *= 0.5;
+                }
+                _ => uk.fill(0.0),
+            }
+        }
+        open_loop(problem, &mut self.sol.x, &self.sol.u);
+        for k in 0..n {
+            constraint_values(cons, &self.sol.u[k], &mut self.s[k * m..(k + 1) * m]);
+        }
+        for v in &mut self.s[..nm] {
+            *v = -*v;
+        }
+        self.z[..nm].fill(1.0);
+        self.nu_vec.fill(0.0);
+    }
+
+    /// Policy, multiplier, cost and residuals of the last interior-point iterate.
+    fn ipm_finish(&mut self, problem: &Problem<NX, NU>, status: Status, iterations: usize) {
+        let n = problem.horizon;
+        // The policy of the final factorisation, with k(k) = u(k) - K(k) x(k).
+        for k in 0..n {
+            self.sol.gains[k].copy_from(&self.gain[k]);
+            let off = &mut self.sol.offsets[k];
+            off.copy_from(&self.sol.u[k]);
+            off.gemv(-1.0, &self.gain[k], &self.sol.x[k], 1.0);
+        }
+        self.sol.terminal_multiplier.copy_from(&self.nu_vec);
+        self.sol.input_multipliers.clear();
+        self.sol
+            .input_multipliers
+            .extend_from_slice(&self.z[..self.s.len()]);
+        self.sol.status = status;
+        self.sol.iterations = iterations;
+        self.sol.cost = cost(problem, &self.sol.x, &self.sol.u);
+        self.sol.residuals = self.residuals(problem, Some(()));
+    }
+
+    /// With `self.ds` holding `r_c`: sets `rb(k) = r_d(k) + G'((r_c + z o r_p) / s)`, runs the
+    /// linear pass and the forward pass of the increment problem into `xt = dx`, `ut = du`,
+    /// `nu_t = dnu`.
+    fn newton_step(&mut self, problem: &Problem<NX, NU>, m: usize) {
+        let cons = &problem.input_constraint;
+        let n = problem.horizon;
+        for k in 0..n {
+            let rb = &mut self.rb[k];
+            rb.copy_from(&self.rd[k]);
+            let u = &self.sol.u[k];
+            let (s, z) = (&self.s[k * m..(k + 1) * m], &self.z[k * m..(k + 1) * m]);
+            let (rc, rp) = (&self.ds[k * m..(k + 1) * m], &self.rp[k * m..(k + 1) * m]);
+            match cons {
+                InputConstraint::None => {}
+                InputConstraint::Box { .. } => {
+                    let nu = u.nrows();
+                    for i in 0..nu {
+                        let (il, iu) = (i, nu + i);
+                        let wl = (rc[il] + z[il] * rp[il]) / s[il];
+                        let wu = (rc[iu] + z[iu] * rp[iu]) / s[iu];
+                        rb[i] += wu - wl;
+                    }
+                }
+                InputConstraint::Ball { .. } => {
+                    let w = (rc[0] + z[0] * rp[0]) / s[0];
+                    rb.axpy(w, u, 1.0);
+                }
+            }
+        }
+        self.linear_pass(problem, true);
+        self.solve_multiplier(problem, true);
+        let g = problem.terminal.equality.as_ref().map(|_| &self.g);
+        rollout(
+            problem,
+            &self.gain,
+            &self.kff,
+            g.map(|g| (&self.gain_g[..], g)),
+            true,
+            &mut self.xt,
+            &mut self.ut,
+        );
+    }
+
+    /// `ds = -r_p - G du`, `dz = (r_c - z o ds) / s` with `du = ut`, into the affine
+    /// (`aff`) or the final direction buffers. Reads `r_c` from `self.ds`.
+    fn directions(&mut self, problem: &Problem<NX, NU>, m: usize, aff: bool) {
+        let cons = &problem.input_constraint;
+        for k in 0..problem.horizon {
+            let (u, ut) = (&self.sol.u[k], &self.ut[k]);
+            let nu = u.nrows();
+            let mut ball_gdu = 0.0;
+            if let InputConstraint::Ball { .. } = cons {
+                for i in 0..nu {
+                    ball_gdu += u[i] * ut[i];
+                }
+            }
+            for j in 0..m {
+                let idx = k * m + j;
+                let gdu = match cons {
+                    InputConstraint::Box { .. } if j < nu => -ut[j],
+                    InputConstraint::Box { .. } => ut[j - nu],
+                    _ => ball_gdu,
+                };
+                let ds = -self.rp[idx] - gdu;
+                let dz = (self.ds[idx] - self.z[idx] * ds) / self.s[idx];
+                if aff {
+                    self.ds_aff[idx] = ds;
+                    self.dz_aff[idx] = dz;
+                } else {
+                    self.ds[idx] = ds;
+                    self.dz[idx] = dz;
+                }
+            }
+        }
+    }
+
+    /// Whether the current terminal multiplier (or its negative) proves infeasibility.
+    fn infeasibility_certificate(&mut self, problem: &Problem<NX, NU>) -> bool {
+        let Some(eq) = problem.terminal.equality.as_ref() else {
+            return false;
+        };
+        if self.nu_vec.amax() == 0.0 {
+            return false;
+        }
+        let n = problem.horizon;
+        // mu(N) = C' nu, mu(k) = A' mu(k+1); accumulate value and magnitude.
+        self.lam[n].gemv_tr(1.0, &eq.c, &self.nu_vec, 0.0);
+        let nud = self.nu_vec.dot(&eq.d);
+        let mut lin = -nud; // the nu-linear part, independent of u
+        let mut mag = nud.abs();
+        let mut support_pos = 0.0; // sum_k min_u (B'mu)'u
+        let mut support_neg = 0.0; // sum_k min_u -(B'mu)'u
+        for k in (0..n).rev() {
+            let st = problem.stage(k);
+            let (head, tail) = self.lam.split_at_mut(k + 1);
+            let mu_next = &tail[0];
+            let t = st.c.dot(mu_next);
+            lin += t;
+            mag += t.abs();
+            self.tu_cert.gemv_tr(1.0, &st.b, mu_next, 0.0);
+            let (lo, hi) = support(&problem.input_constraint, &self.tu_cert);
+            support_pos += lo;
+            support_neg += -hi;
+            mag += lo.abs().max(hi.abs());
+            head[k].gemv_tr(1.0, &st.a, mu_next, 0.0);
+        }
+        let t = self.lam[0].dot(&problem.x0);
+        lin += t;
+        mag += t.abs();
+        let thresh = 1e-9 * mag;
+        // nu'(C x - d) >= lin + support_pos > 0, or -nu'(C x - d) >= -lin + support_neg > 0.
+        lin + support_pos > thresh || -lin + support_neg > thresh
+    }
+}
+
+/// `(min, max)` of `a'u` over the input set.
+fn support<NU: Dim>(c: &InputConstraint<NU>, a: &Vect<NU>) -> (f64, f64)
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    match c {
+        InputConstraint::None => (f64::NEG_INFINITY, f64::INFINITY),
+        InputConstraint::Box { lower, upper } => {
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for i in 0..a.nrows() {
+                let (p, q) = (a[i] * lower[i], a[i] * upper[i]);
+                lo += p.min(q);
+                hi += p.max(q);
+            }
+            (lo, hi)
+        }
+        InputConstraint::Ball { radius } => {
+            let v = radius * a.norm();
+            (-v, v)
+        }
+    }
+}
+
+/// `x(k+1) = A x + B u + c` from `x0` for fixed inputs.
+fn open_loop<NX: Dim, NU: Dim>(problem: &Problem<NX, NU>, x: &mut [Vect<NX>], u: &[Vect<NU>])
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    x[0].copy_from(&problem.x0);
+    for k in 0..problem.horizon {
+        let st = problem.stage(k);
+        let (xh, xt) = x.split_at_mut(k + 1);
+        let xn = &mut xt[0];
+        xn.copy_from(&st.c);
+        xn.gemv(1.0, &st.a, &xh[k], 1.0);
+        xn.gemv(1.0, &st.b, &u[k], 1.0);
+    }
+}
+
+/// The constraint values `g(u)` into `out`.
+fn constraint_values<NU: Dim>(c: &InputConstraint<NU>, u: &Vect<NU>, out: &mut [f64])
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    match c {
+        InputConstraint::None => {}
+        InputConstraint::Box { lower, upper } => {
+            let nu = u.nrows();
+            for i in 0..nu {
+                out[i] = lower[i] - u[i];
+                out[nu + i] = u[i] - upper[i];
+            }
+        }
+        InputConstraint::Ball { radius } => {
+            out[0] = 0.5 * (u.norm_squared() - radius * radius);
+        }
+    }
+}
+
+/// `H_b = sum_i z_i grad^2 g_i + G' diag(z/s) G` into `h`.
+fn barrier_hessian<NU: Dim>(
+    c: &InputConstraint<NU>,
+    u: &Vect<NU>,
+    s: &[f64],
+    z: &[f64],
+    h: &mut crate::solver::Mat<NU, NU>,
+) where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU, NU> + nalgebra::allocator::Allocator<NU>,
+{
+    h.fill(0.0);
+    match c {
+        InputConstraint::None => {}
+        InputConstraint::Box { .. } => {
+            let nu = u.nrows();
+            for i in 0..nu {
+                h[(i, i)] = z[i] / s[i] + z[nu + i] / s[nu + i];
+            }
+        }
+        InputConstraint::Ball { .. } => {
+            let nu = u.nrows();
+            let w = z[0] / s[0];
+            for j in 0..nu {
+                for i in 0..nu {
+                    h[(i, j)] = w * u[i] * u[j];
+                }
+                h[(j, j)] += z[0];
+            }
+        }
+    }
+}
+
+/// Largest `a <= 1/tau`-free step with `v + a dv >= 0` (infinity if `dv >= 0`).
+fn max_step(v: &[f64], dv: &[f64]) -> f64 {
+    v.iter().zip(dv).fold(
+        f64::INFINITY,
+        |a, (v, d)| {
+            if *d < 0.0 { a.min(-v / d) } else { a }
+        },
+    )
+}

@@ -1,0 +1,829 @@
+//! The solver: workspace, Riccati recursion with a terminal equality, dispatch.
+
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+
+use crate::linalg::{cholesky_in_place, cholesky_solve, lower_solve, lower_tr_solve, symmetrize};
+use crate::{
+    InputConstraint, InputMode, LqAllocator, LqError, Problem, Residuals, Settings, Solution,
+    Status,
+};
+
+pub(crate) type Mat<R, C> = OMatrix<f64, R, C>;
+pub(crate) type Vect<D> = OVector<f64, D>;
+/// The gains `K_g(k)` on the terminal gradient and the gradient `g = C'nu`.
+pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>);
+
+/// A reusable LQ solver for one pair of sizes `(nx, nu)`.
+///
+/// Build it once ([`Solver::new`], [`Solver::for_problem`]) and call [`Solver::solve`] as often
+/// as needed. `NX`, `NU` are nalgebra dimensions: `Const<N>` (e.g. `U6`, `U3`) for the static
+/// fast path, [`Dyn`] for sizes chosen at run time.
+///
+/// # Allocation
+/// The solver owns every buffer: per-stage Riccati factors, interior-point variables and the
+/// [`Solution`]. They grow (allocate) only when a solve has a longer horizon than every solve
+/// before, when the number of terminal-equality rows changes, or, for [`Dyn`] sizes, when new
+/// stages are added. A solve of a horizon already seen allocates nothing with static sizes.
+///
+/// # Method
+/// *Exact solve* (no input constraint). The backward Riccati recursion, for `k = N-1 .. 0`,
+/// with `P(N) = Q_N`, `p(N) = q_N`:
+///
+/// ```text
+/// H_uu = R + B'P B            (Cholesky L L', never inverted)
+/// H_ux = S' + B'P A
+/// K    = -H_uu^{-1} H_ux
+/// P(k) = Q + A'P A + H_ux' K
+/// h_u  = r + B'(P c + p),   k0 = -H_uu^{-1} h_u
+/// p(k) = q + A'(P c + p) + K' h_u
+/// ```
+///
+/// (`P`, `p` of stage `k+1` on the right). The terminal equality `C x(N) = d` is handled
+/// exactly by its multiplier `nu`: with the terminal gradient `g = C'nu` added to `q_N`,
+/// `p(k)` is affine in `g`, `p(k) = p0(k) + G(k)' g` with `G(N) = I`,
+/// `G(k) = G(k+1) (A + B K)` (the closed-loop transition to `N`); the input gains on `g` are
+/// `K_g(k) = -H_uu^{-1} B' G(k+1)'`, and
+/// `W(k) = W(k+1) - G(k+1) B H_uu^{-1} B' G(k+1)'`, `W(N) = 0`, is minus the closed-loop
+/// controllability Gramian, so that `x(N) = x0(N) + W(0) g` where `x0(N)` is the final state of
+/// the policy with `g = 0`. The multiplier solves the `nc x nc` system
+/// `(-C W(0) C') nu = C x0(N) - d` (Cholesky; singular means unreachable). Cost `O(N nx^3)`.
+///
+/// *Input constraints* ([`InputMode::Optimal`]): a Mehrotra predictor-corrector primal-dual
+/// interior-point method whose Newton systems are LQ problems of the same form with `R`
+/// replaced by `R + H_b` (`H_b` the barrier Hessian) and `r` by a corrected linear term, each
+/// solved by the recursion above: `O(N)` per iteration.
+#[derive(Debug, Clone)]
+pub struct Solver<NX: Dim, NU: Dim>
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    pub(crate) settings: Settings,
+    pub(crate) nx: NX,
+    pub(crate) nu: NU,
+    /// `P(k)`, `k = 0..=N`.
+    pub(crate) p_mat: Vec<Mat<NX, NX>>,
+    /// `p(k)`, `k = 0..=N`.
+    pub(crate) p_vec: Vec<Vect<NX>>,
+    /// `K(k)`.
+    pub(crate) gain: Vec<Mat<NU, NX>>,
+    /// Cholesky factor of `H_uu(k)`, lower triangle.
+    pub(crate) chol: Vec<Mat<NU, NU>>,
+    /// `K_g(k)`, gains on the terminal gradient `g`.
+    pub(crate) gain_g: Vec<Mat<NU, NX>>,
+    /// `k0(k)`.
+    pub(crate) kff: Vec<Vect<NU>>,
+    // temporaries of the backward pass
+    pa: Mat<NX, NX>,
+    pb: Mat<NX, NU>,
+    hux: Mat<NU, NX>,
+    acl: Mat<NX, NX>,
+    gam: Mat<NX, NX>,
+    gam2: Mat<NX, NX>,
+    btg: Mat<NU, NX>,
+    wmat: Mat<NX, NX>,
+    tx: Vect<NX>,
+    tu: Vect<NU>,
+    tu2: Vect<NU>,
+    pub(crate) tu_cert: Vect<NU>,
+    /// `g = C'nu`.
+    pub(crate) g: Vect<NX>,
+    /// Cholesky factor of `-C W(0) C'`.
+    mchol: DMatrix<f64>,
+    cw: OMatrix<f64, Dyn, NX>,
+    pub(crate) nu_vec: DVector<f64>,
+    /// Barrier Hessians `H_b(k)` and linear terms added to `r(k)` by the interior-point method.
+    pub(crate) hb: Vec<Mat<NU, NU>>,
+    pub(crate) rb: Vec<Vect<NU>>,
+    /// Stationarity residuals `r_d(k)` of the interior-point iterate.
+    pub(crate) rd: Vec<Vect<NU>>,
+    /// Interior-point slacks and multipliers, `m` per stage, and directions.
+    pub(crate) s: Vec<f64>,
+    pub(crate) z: Vec<f64>,
+    pub(crate) ds: Vec<f64>,
+    pub(crate) dz: Vec<f64>,
+    pub(crate) ds_aff: Vec<f64>,
+    pub(crate) dz_aff: Vec<f64>,
+    /// Primal residuals `g(u) + s` of the interior-point method.
+    pub(crate) rp: Vec<f64>,
+    /// Scale of the stationarity residual (largest term), set by `residuals`.
+    pub(crate) stat_scale: f64,
+    /// Step targets of the interior-point method.
+    pub(crate) xt: Vec<Vect<NX>>,
+    pub(crate) ut: Vec<Vect<NU>>,
+    pub(crate) nu_t: DVector<f64>,
+    /// Costates `lambda(k)`, `k = 0..=N`.
+    pub(crate) lam: Vec<Vect<NX>>,
+    /// `(horizon, nc)` of the last exact factorisation that [`Solver::resolve`] may reuse.
+    reusable: Option<(usize, usize)>,
+    pub(crate) sol: Solution<NX, NU>,
+}
+
+impl<NX: Dim, NU: Dim> Solver<NX, NU>
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    /// A solver for state dimension `nx` and input dimension `nu` (`U6`, `U3` or `Dyn(n)`),
+    /// with buffers for `horizon` stages (more are allocated when needed).
+    ///
+    /// # Errors
+    /// [`LqError::InvalidSettings`] if `settings` do not [validate](Settings::validate).
+    pub fn new(nx: NX, nu: NU, horizon: usize, settings: Settings) -> Result<Self, LqError> {
+        settings.validate()?;
+        let mut s = Self {
+            settings,
+            nx,
+            nu,
+            p_mat: Vec::new(),
+            p_vec: Vec::new(),
+            gain: Vec::new(),
+            chol: Vec::new(),
+            gain_g: Vec::new(),
+            kff: Vec::new(),
+            pa: Mat::zeros_generic(nx, nx),
+            pb: Mat::zeros_generic(nx, nu),
+            hux: Mat::zeros_generic(nu, nx),
+            acl: Mat::zeros_generic(nx, nx),
+            gam: Mat::zeros_generic(nx, nx),
+            gam2: Mat::zeros_generic(nx, nx),
+            btg: Mat::zeros_generic(nu, nx),
+            wmat: Mat::zeros_generic(nx, nx),
+            tx: Vect::zeros_generic(nx, U1),
+            tu: Vect::zeros_generic(nu, U1),
+            tu2: Vect::zeros_generic(nu, U1),
+            tu_cert: Vect::zeros_generic(nu, U1),
+            g: Vect::zeros_generic(nx, U1),
+            mchol: DMatrix::zeros(0, 0),
+            cw: OMatrix::zeros_generic(Dyn(0), nx),
+            nu_vec: DVector::zeros_generic(Dyn(0), U1),
+            hb: Vec::new(),
+            rb: Vec::new(),
+            rd: Vec::new(),
+            s: Vec::new(),
+            z: Vec::new(),
+            ds: Vec::new(),
+            dz: Vec::new(),
+            ds_aff: Vec::new(),
+            dz_aff: Vec::new(),
+            rp: Vec::new(),
+            stat_scale: 0.0,
+            xt: Vec::new(),
+            ut: Vec::new(),
+            nu_t: DVector::zeros_generic(Dyn(0), U1),
+            lam: Vec::new(),
+            reusable: None,
+            sol: Solution {
+                status: Status::Solved,
+                x: Vec::new(),
+                u: Vec::new(),
+                cost: 0.0,
+                terminal_multiplier: DVector::zeros_generic(Dyn(0), U1),
+                gains: Vec::new(),
+                offsets: Vec::new(),
+                input_multipliers: Vec::new(),
+                iterations: 0,
+                residuals: Residuals::default(),
+            },
+        };
+        s.reserve(horizon);
+        Ok(s)
+    }
+
+    /// A solver sized for `problem` (its `nx`, `nu` and horizon).
+    ///
+    /// # Errors
+    /// [`LqError::InvalidSettings`] for bad settings; [`LqError::StageCount`] if the problem
+    /// has no stage to read `nu` from.
+    pub fn for_problem(problem: &Problem<NX, NU>, settings: Settings) -> Result<Self, LqError> {
+        let Some(st) = problem.stages.first() else {
+            return Err(LqError::StageCount {
+                horizon: problem.horizon,
+                found: 0,
+            });
+        };
+        let (nx, nu) = st.b.shape_generic();
+        Self::new(nx, nu, problem.horizon, settings)
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Replaces the settings.
+    ///
+    /// # Errors
+    /// [`LqError::InvalidSettings`] if they do not validate (the old ones are kept).
+    pub fn set_settings(&mut self, settings: Settings) -> Result<(), LqError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
+    /// The last solution (also returned by [`Solver::solve`]).
+    pub fn solution(&self) -> &Solution<NX, NU> {
+        &self.sol
+    }
+
+    /// `P(k)`, the Hessian of the cost-to-go `V_k(x) = 1/2 x'P(k)x + p(k)'x + const` of the last
+    /// factorisation (for the interior-point method: of its last Newton system). `None` if
+    /// `k` exceeds the last horizon.
+    pub fn cost_to_go_hessian(&self, k: usize) -> Option<&OMatrix<f64, NX, NX>> {
+        if k <= self.sol.u.len() {
+            self.p_mat.get(k)
+        } else {
+            None
+        }
+    }
+
+    /// Grows every per-stage buffer to `n` stages.
+    fn reserve(&mut self, n: usize) {
+        let (nx, nu) = (self.nx, self.nu);
+        let zx = || Vect::<NX>::zeros_generic(nx, U1);
+        let zu = || Vect::<NU>::zeros_generic(nu, U1);
+        while self.p_mat.len() < n + 1 {
+            self.p_mat.push(Mat::zeros_generic(nx, nx));
+        }
+        while self.p_vec.len() < n + 1 {
+            self.p_vec.push(zx());
+        }
+        while self.lam.len() < n + 1 {
+            self.lam.push(zx());
+        }
+        while self.xt.len() < n + 1 {
+            self.xt.push(zx());
+        }
+        while self.gain.len() < n {
+            self.gain.push(Mat::zeros_generic(nu, nx));
+        }
+        while self.gain_g.len() < n {
+            self.gain_g.push(Mat::zeros_generic(nu, nx));
+        }
+        while self.chol.len() < n {
+            self.chol.push(Mat::zeros_generic(nu, nu));
+        }
+        while self.hb.len() < n {
+            self.hb.push(Mat::zeros_generic(nu, nu));
+        }
+        while self.kff.len() < n {
+            self.kff.push(zu());
+        }
+        while self.rb.len() < n {
+            self.rb.push(zu());
+        }
+        while self.rd.len() < n {
+            self.rd.push(zu());
+        }
+        while self.ut.len() < n {
+            self.ut.push(zu());
+        }
+        self.sol.x.resize_with(n + 1, zx);
+        self.sol.u.resize_with(n, zu);
+        self.sol.offsets.resize_with(n, zu);
+        self.sol.gains.resize_with(n, || Mat::zeros_generic(nu, nx));
+    }
+
+    /// Sizes the buffers for `problem`, after checking it.
+    fn prepare(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
+        problem.validate()?;
+        let (nx, nu) = (problem.nx(), problem.nu());
+        if nx != self.nx.value() || nu != self.nu.value() {
+            return Err(LqError::SolverSize {
+                solver_nx: self.nx.value(),
+                solver_nu: self.nu.value(),
+                nx,
+                nu,
+            });
+        }
+        let n = problem.horizon;
+        if self.p_mat.len() < n + 1 {
+            self.reserve(n);
+        }
+        // Exact lengths for the solution (within capacity: no allocation once grown).
+        let (nxd, nud) = (self.nx, self.nu);
+        self.sol
+            .x
+            .resize_with(n + 1, || Vect::zeros_generic(nxd, U1));
+        self.sol.u.resize_with(n, || Vect::zeros_generic(nud, U1));
+        self.sol
+            .offsets
+            .resize_with(n, || Vect::zeros_generic(nud, U1));
+        self.sol
+            .gains
+            .resize_with(n, || Mat::zeros_generic(nud, nxd));
+        let nc = problem
+            .terminal
+            .equality
+            .as_ref()
+            .map_or(0, |e| e.c.nrows());
+        if self.nu_vec.len() != nc {
+            self.nu_vec = DVector::zeros_generic(Dyn(nc), U1);
+            self.nu_t = DVector::zeros_generic(Dyn(nc), U1);
+            self.sol.terminal_multiplier = DVector::zeros_generic(Dyn(nc), U1);
+            self.mchol = DMatrix::zeros(nc, nc);
+            self.cw = OMatrix::zeros_generic(Dyn(nc), self.nx);
+        }
+        Ok(())
+    }
+
+    /// Solves `problem`: exactly by the Riccati recursion without an input constraint, by the
+    /// interior-point method with one ([`InputMode::Optimal`]), or by the paper's clipping
+    /// heuristic ([`InputMode::Clip`]).
+    ///
+    /// # Errors
+    /// Every error of [`Problem::validate`]; [`LqError::SolverSize`] if the sizes differ from
+    /// the solver's; [`LqError::NotPositiveDefinite`] if some `R + B'PB` is not positive
+    /// definite; [`LqError::UnreachableConstraint`] if no input sequence can steer `C x(N)`.
+    /// An infeasible combination of input constraint and terminal equality is not an error but
+    /// [`Status::Infeasible`].
+    pub fn solve(&mut self, problem: &Problem<NX, NU>) -> Result<&Solution<NX, NU>, LqError> {
+        self.reusable = None;
+        self.prepare(problem)?;
+        match (&problem.input_constraint, self.settings.input_mode) {
+            (InputConstraint::None, _) => {
+                self.solve_exact(problem)?;
+                let nc = self.nu_vec.len();
+                self.reusable = Some((problem.horizon, nc));
+            }
+            (_, InputMode::Clip) => self.solve_clipped(problem)?,
+            (_, InputMode::Optimal) => self.solve_ipm(problem)?,
+        }
+        Ok(&self.sol)
+    }
+
+    /// Re-solves an input-unconstrained problem after changing only `x0`, `d`, `c(k)`, `q(k)`,
+    /// `r(k)` or `q_N`, reusing the factorisation of the last [`Solver::solve`] (no `O(N nx^3)`
+    /// work; the linear pass and the rollout are `O(N nx^2)`).
+    ///
+    /// The caller guarantees that `A`, `B`, `Q`, `S`, `R`, `Q_N` and `C` are those of the last
+    /// solve; they are not compared.
+    ///
+    /// # Errors
+    /// [`LqError::NoFactorisation`] if the last solve was not an exact solve of a problem of
+    /// the same horizon and number of terminal rows, or it failed; every error of
+    /// [`Problem::validate`].
+    pub fn resolve(&mut self, problem: &Problem<NX, NU>) -> Result<&Solution<NX, NU>, LqError> {
+        let nc = problem
+            .terminal
+            .equality
+            .as_ref()
+            .map_or(0, |e| e.c.nrows());
+        if self.reusable != Some((problem.horizon, nc))
+            || !matches!(problem.input_constraint, InputConstraint::None)
+        {
+            return Err(LqError::NoFactorisation);
+        }
+        self.prepare(problem)?;
+        self.linear_pass(problem, false);
+        self.forward_exact(problem);
+        self.finish_exact(problem, Status::Solved);
+        Ok(&self.sol)
+    }
+
+    /// Exact Riccati solve, ignoring the input constraint.
+    pub(crate) fn solve_exact(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
+        self.factor(problem, false)?;
+        self.linear_pass(problem, false);
+        self.forward_exact(problem);
+        self.finish_exact(problem, Status::Solved);
+        Ok(())
+    }
+
+    /// Fills gains, offsets, cost, multiplier and residuals of an exact solve.
+    fn finish_exact(&mut self, problem: &Problem<NX, NU>, status: Status) {
+        let n = problem.horizon;
+        for k in 0..n {
+            self.sol.gains[k].copy_from(&self.gain[k]);
+        }
+        self.sol.terminal_multiplier.copy_from(&self.nu_vec);
+        self.sol.status = status;
+        self.sol.input_multipliers.clear();
+        self.sol.iterations = 1;
+        self.sol.cost = cost(problem, &self.sol.x, &self.sol.u);
+        self.sol.residuals = self.residuals(problem, None);
+    }
+
+    /// Backward pass: `P(k)`, `K(k)`, Cholesky factors of `H_uu(k)`, and for a terminal
+    /// equality `K_g(k)` and the Cholesky factor of `-C W(0) C'`. With `barrier`, `H_b(k)` is
+    /// added to `R(k)`.
+    pub(crate) fn factor(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        barrier: bool,
+    ) -> Result<(), LqError> {
+        let n = problem.horizon;
+        let tol = self.settings.pivot_tolerance;
+        let eq = problem.terminal.equality.as_ref();
+        self.p_mat[n].copy_from(&problem.terminal.q);
+        if eq.is_some() {
+            self.gam.fill_with_identity();
+            self.wmat.fill(0.0);
+        }
+        for k in (0..n).rev() {
+            let st = problem.stage(k);
+            let (head, tail) = self.p_mat.split_at_mut(k + 1);
+            let p_next = &tail[0];
+            let p_k = &mut head[k];
+            // PA, PB
+            self.pa.gemm(1.0, p_next, &st.a, 0.0);
+            self.pb.gemm(1.0, p_next, &st.b, 0.0);
+            // H_uu = R (+ H_b) + B'PB, into chol[k]
+            let l = &mut self.chol[k];
+            l.copy_from(&st.r);
+            if barrier {
+                *l += &self.hb[k];
+            }
+            l.gemm_tr(1.0, &st.b, &self.pb, 1.0);
+            // H_ux = S' + B'PA
+            self.hux.tr_copy_from(&st.s);
+            self.hux.gemm_tr(1.0, &st.b, &self.pa, 1.0);
+            // P(k) = Q + A'PA
+            p_k.copy_from(&st.q);
+            p_k.gemm_tr(1.0, &st.a, &self.pa, 1.0);
+            if !cholesky_in_place(l, tol) {
+                return Err(LqError::NotPositiveDefinite { stage: k });
+            }
+            // K = -H_uu^{-1} H_ux
+            let kg = &mut self.gain[k];
+            kg.copy_from(&self.hux);
+            cholesky_solve(l, kg);
+            kg.neg_mut();
+            // P(k) += H_ux' K
+            p_k.gemm_tr(1.0, &self.hux, kg, 1.0);
+            symmetrize(p_k);
+            if eq.is_some() {
+                // G(k+1)' is `gam`; A_cl = A + B K
+                self.acl.copy_from(&st.a);
+                self.acl.gemm(1.0, &st.b, kg, 1.0);
+                self.gam2.gemm_tr(1.0, &self.acl, &self.gam, 0.0);
+                self.btg.gemm_tr(1.0, &st.b, &self.gam, 0.0);
+                lower_solve(l, &mut self.btg);
+                self.wmat.gemm_tr(-1.0, &self.btg, &self.btg, 1.0);
+                let kgg = &mut self.gain_g[k];
+                kgg.copy_from(&self.btg);
+                lower_tr_solve(l, kgg);
+                kgg.neg_mut();
+                std::mem::swap(&mut self.gam, &mut self.gam2);
+            }
+        }
+        if let Some(eq) = eq {
+            // M = -C W(0) C'
+            self.cw.gemm(1.0, &eq.c, &self.wmat, 0.0);
+            let nc = eq.c.nrows();
+            for i in 0..nc {
+                for j in 0..nc {
+                    let mut v = 0.0;
+                    for c in 0..eq.c.ncols() {
+                        v -= self.cw[(i, c)] * eq.c[(j, c)];
+                    }
+                    self.mchol[(i, j)] = v;
+                }
+            }
+            symmetrize(&mut self.mchol);
+            if !cholesky_in_place(&mut self.mchol, tol) {
+                return Err(LqError::UnreachableConstraint);
+            }
+        }
+        Ok(())
+    }
+
+    /// Linear part of the backward pass: `p(k)` and `k0(k)`. With `delta` (the
+    /// interior-point Newton step in increments), the problem's `c`, `q`, `r`, `q_N` are
+    /// replaced by zero except for `r(k) = rb(k)`.
+    pub(crate) fn linear_pass(&mut self, problem: &Problem<NX, NU>, delta: bool) {
+        let n = problem.horizon;
+        if delta {
+            self.p_vec[n].fill(0.0);
+        } else {
+            self.p_vec[n].copy_from(&problem.terminal.q_lin);
+        }
+        for k in (0..n).rev() {
+            let st = problem.stage(k);
+            // t = P c + p
+            self.tx.copy_from(&self.p_vec[k + 1]);
+            // h_u = r + B' t
+            if delta {
+                self.tu.copy_from(&self.rb[k]);
+            } else {
+                self.tx.gemv(1.0, &self.p_mat[k + 1], &st.c, 1.0);
+                self.tu.copy_from(&st.r_lin);
+            }
+            self.tu.gemv_tr(1.0, &st.b, &self.tx, 1.0);
+            // k0 = -H_uu^{-1} h_u
+            let kf = &mut self.kff[k];
+            kf.copy_from(&self.tu);
+            cholesky_solve(&self.chol[k], kf);
+            kf.neg_mut();
+            // p(k) = q + A' t + K' h_u
+            let (head, _) = self.p_vec.split_at_mut(k + 1);
+            let pk = &mut head[k];
+            if delta {
+                pk.gemv_tr(1.0, &st.a, &self.tx, 0.0);
+            } else {
+                pk.copy_from(&st.q_lin);
+                pk.gemv_tr(1.0, &st.a, &self.tx, 1.0);
+            }
+            pk.gemv_tr(1.0, &self.gain[k], &self.tu, 1.0);
+        }
+    }
+
+    /// Forward pass of an exact solve into the solution buffers: the multiplier (if any), the
+    /// trajectory and the offsets `k(k) = k0(k) + K_g(k) g`.
+    fn forward_exact(&mut self, problem: &Problem<NX, NU>) {
+        let n = problem.horizon;
+        self.solve_multiplier(problem, false);
+        let with_g = problem.terminal.equality.is_some();
+        for k in 0..n {
+            let off = &mut self.sol.offsets[k];
+            off.copy_from(&self.kff[k]);
+            if with_g {
+                off.gemv(1.0, &self.gain_g[k], &self.g, 1.0);
+            }
+        }
+        rollout(
+            problem,
+            &self.gain,
+            &self.sol.offsets,
+            None,
+            false,
+            &mut self.sol.x,
+            &mut self.sol.u,
+        );
+    }
+
+    /// Computes `nu` and `g = C'nu` (zero without an equality): rolls the `g = 0` policy out
+    /// into the solution buffers, then solves `(-C W C') nu = C x0(N) - d`; writes
+    /// `self.nu_vec`. With `delta` (interior-point increments) it rolls out from `dx(0) = 0`
+    /// with `c = 0` into the step buffers and solves for the increment `dnu` of the
+    /// multiplier that makes `C (x(N) + dx(N)) = d`; writes `self.nu_t`.
+    pub(crate) fn solve_multiplier(&mut self, problem: &Problem<NX, NU>, delta: bool) {
+        self.g.fill(0.0);
+        let Some(eq) = problem.terminal.equality.as_ref() else {
+            return;
+        };
+        let n = problem.horizon;
+        let (xs, us, nuv) = if delta {
+            (&mut self.xt, &mut self.ut, &mut self.nu_t)
+        } else {
+            (&mut self.sol.x, &mut self.sol.u, &mut self.nu_vec)
+        };
+        rollout(problem, &self.gain, &self.kff, None, delta, xs, us);
+        // nu = M^{-1} (C x0(N) - d)  (delta: dnu = M^{-1} (C dx0(N) + C x(N) - d))
+        nuv.copy_from(&eq.d);
+        nuv.gemv(1.0, &eq.c, &xs[n], -1.0);
+        if delta {
+            nuv.gemv(1.0, &eq.c, &self.sol.x[n], 1.0);
+        }
+        cholesky_solve(&self.mchol, nuv);
+        self.g.gemv_tr(1.0, &eq.c, nuv, 0.0);
+    }
+
+    /// KKT residuals of the solution buffers with multiplier `self.nu_vec` and, for the
+    /// interior-point method, the constraint multipliers `z` (given as `Some`).
+    pub(crate) fn residuals(&mut self, problem: &Problem<NX, NU>, ipm: Option<()>) -> Residuals {
+        let n = problem.horizon;
+        let x = &self.sol.x;
+        let u = &self.sol.u;
+        // lambda(N) = Q_N x(N) + q_N + C' nu
+        let lam = &mut self.lam;
+        lam[n].copy_from(&problem.terminal.q_lin);
+        lam[n].gemv(1.0, &problem.terminal.q, &x[n], 1.0);
+        let mut terminal = 0.0_f64;
+        if let Some(eq) = &problem.terminal.equality {
+            lam[n].gemv_tr(1.0, &eq.c, &self.nu_vec, 1.0);
+            for i in 0..eq.c.nrows() {
+                let v = eq.c.row(i).tr_dot(&x[n]) - eq.d[i];
+                terminal = terminal.max(v.abs());
+            }
+        }
+        let mut stationarity = 0.0_f64;
+        let mut scale = 0.0_f64;
+        let m = constraint_rows(&problem.input_constraint, self.nu.value());
+        for k in (0..n).rev() {
+            let st = problem.stage(k);
+            // r_d = R u + S'x + r + B' lambda(k+1) (+ G'z)
+            let t = &mut self.tu;
+            t.copy_from(&st.r_lin);
+            t.gemv(1.0, &st.r, &u[k], 1.0);
+            t.gemv_tr(1.0, &st.s, &x[k], 1.0);
+            scale = scale.max(t.amax());
+            self.tu2.gemv_tr(1.0, &st.b, &lam[k + 1], 0.0);
+            scale = scale.max(self.tu2.amax());
+            *t += &self.tu2;
+            if ipm.is_some() {
+                add_constraint_gradient(
+                    &problem.input_constraint,
+                    &u[k],
+                    &self.z[k * m..(k + 1) * m],
+                    t,
+                );
+            }
+            stationarity = stationarity.max(t.amax());
+            if ipm.is_some() {
+                self.rd[k].copy_from(t);
+            }
+            // lambda(k) = Q x + S u + q + A' lambda(k+1)
+            let (head, tail) = lam.split_at_mut(k + 1);
+            let lk = &mut head[k];
+            lk.copy_from(&st.q_lin);
+            lk.gemv(1.0, &st.q, &x[k], 1.0);
+            lk.gemv(1.0, &st.s, &u[k], 1.0);
+            lk.gemv_tr(1.0, &st.a, &tail[0], 1.0);
+        }
+        let input_violation = input_violation(&problem.input_constraint, u);
+        let complementarity = if ipm.is_some() {
+            self.s[..n * m]
+                .iter()
+                .zip(&self.z[..n * m])
+                .fold(0.0_f64, |a, (s, z)| a.max((s * z).abs()))
+        } else {
+            0.0
+        };
+        self.stat_scale = scale;
+        Residuals {
+            stationarity,
+            terminal,
+            input_violation,
+            complementarity,
+        }
+    }
+
+    /// [`InputMode::Clip`]: the input-unconstrained optimum's policy, clipped, in closed loop.
+    fn solve_clipped(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
+        self.factor(problem, false)?;
+        self.linear_pass(problem, false);
+        self.forward_exact(problem);
+        let n = problem.horizon;
+        self.sol.x[0].copy_from(&problem.x0);
+        for k in 0..n {
+            let st = problem.stage(k);
+            let (xh, xt) = self.sol.x.split_at_mut(k + 1);
+            let uk = &mut self.sol.u[k];
+            uk.copy_from(&self.sol.offsets[k]);
+            uk.gemv(1.0, &self.gain[k], &xh[k], 1.0);
+            project(&problem.input_constraint, uk);
+            let xn = &mut xt[0];
+            xn.copy_from(&st.c);
+            xn.gemv(1.0, &st.a, &xh[k], 1.0);
+            xn.gemv(1.0, &st.b, uk, 1.0);
+        }
+        self.finish_exact(problem, Status::Clipped);
+        Ok(())
+    }
+}
+
+/// Rows of the input constraint per stage: `2 nu` for a box, 1 for a ball, 0 for none.
+pub(crate) fn constraint_rows<NU: Dim>(c: &InputConstraint<NU>, nu: usize) -> usize
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    match c {
+        InputConstraint::None => 0,
+        InputConstraint::Box { .. } => 2 * nu,
+        InputConstraint::Ball { .. } => 1,
+    }
+}
+
+/// `t += G(u)' z` for the constraint functions `g(u) <= 0`: box `g = [lower - u; u - upper]`,
+/// ball `g = 1/2 (|u|^2 - radius^2)`.
+pub(crate) fn add_constraint_gradient<NU: Dim>(
+    c: &InputConstraint<NU>,
+    u: &Vect<NU>,
+    z: &[f64],
+    t: &mut Vect<NU>,
+) where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    match c {
+        InputConstraint::None => {}
+        InputConstraint::Box { .. } => {
+            let nu = u.nrows();
+            for i in 0..nu {
+                t[i] += z[nu + i] - z[i];
+            }
+        }
+        InputConstraint::Ball { .. } => {
+            t.axpy(z[0], u, 1.0);
+        }
+    }
+}
+
+/// Largest violation of the input constraint over all stages.
+pub(crate) fn input_violation<NU: Dim>(c: &InputConstraint<NU>, u: &[Vect<NU>]) -> f64
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    match c {
+        InputConstraint::None => 0.0,
+        InputConstraint::Box { lower, upper } => u.iter().fold(0.0_f64, |a, uk| {
+            let mut v = a;
+            for i in 0..uk.nrows() {
+                v = v.max(lower[i] - uk[i]).max(uk[i] - upper[i]);
+            }
+            v
+        }),
+        InputConstraint::Ball { radius } => {
+            u.iter().fold(0.0_f64, |a, uk| a.max(uk.norm() - radius))
+        }
+    }
+}
+
+/// Projects `u` on the input set: componentwise clamp (box), radial scaling (ball).
+pub(crate) fn project<NU: Dim>(c: &InputConstraint<NU>, u: &mut Vect<NU>)
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    match c {
+        InputConstraint::None => {}
+        InputConstraint::Box { lower, upper } => {
+            for i in 0..u.nrows() {
+                u[i] = u[i].clamp(lower[i], upper[i]);
+            }
+        }
+        InputConstraint::Ball { radius } => {
+            let nrm = u.norm();
+            if nrm > *radius {
+                *u *= *radius / nrm;
+            }
+        }
+    }
+}
+
+/// Rolls out `u(k) = K(k) x(k) + off(k) [+ K_g(k) g]`, `x(k+1) = A x + B u + c` from `x0`
+/// (with `delta`: from `0` with `c = 0`).
+pub(crate) fn rollout<NX: Dim, NU: Dim>(
+    problem: &Problem<NX, NU>,
+    gain: &[Mat<NU, NX>],
+    off: &[Vect<NU>],
+    with_g: Option<GradientGains<'_, NX, NU>>,
+    delta: bool,
+    x: &mut [Vect<NX>],
+    u: &mut [Vect<NU>],
+) where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    if delta {
+        x[0].fill(0.0);
+    } else {
+        x[0].copy_from(&problem.x0);
+    }
+    for k in 0..problem.horizon {
+        let st = problem.stage(k);
+        let (xh, xt) = x.split_at_mut(k + 1);
+        let uk = &mut u[k];
+        uk.copy_from(&off[k]);
+        uk.gemv(1.0, &gain[k], &xh[k], 1.0);
+        if let Some((gg, g)) = with_g {
+            uk.gemv(1.0, &gg[k], g, 1.0);
+        }
+        let xn = &mut xt[0];
+        if delta {
+            xn.gemv(1.0, &st.a, &xh[k], 0.0);
+        } else {
+            xn.copy_from(&st.c);
+            xn.gemv(1.0, &st.a, &xh[k], 1.0);
+        }
+        xn.gemv(1.0, &st.b, uk, 1.0);
+    }
+}
+
+/// The cost `J(x, u)` of the problem.
+pub(crate) fn cost<NX: Dim, NU: Dim>(
+    problem: &Problem<NX, NU>,
+    x: &[Vect<NX>],
+    u: &[Vect<NU>],
+) -> f64
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    let n = problem.horizon;
+    let mut j = 0.0;
+    for k in 0..n {
+        let st = problem.stage(k);
+        let (xk, uk) = (&x[k], &u[k]);
+        j += 0.5 * bilinear(xk, &st.q, xk)
+            + bilinear(xk, &st.s, uk)
+            + 0.5 * bilinear(uk, &st.r, uk)
+            + st.q_lin.dot(xk)
+            + st.r_lin.dot(uk);
+    }
+    let t = &problem.terminal;
+    j + 0.5 * bilinear(&x[n], &t.q, &x[n]) + t.q_lin.dot(&x[n])
+}
+
+/// `a' M b` without temporaries.
+fn bilinear<R: Dim, C: Dim>(a: &Vect<R>, m: &Mat<R, C>, b: &Vect<C>) -> f64
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<R, C>
+        + nalgebra::allocator::Allocator<R>
+        + nalgebra::allocator::Allocator<C>,
+{
+    let mut v = 0.0;
+    for j in 0..m.ncols() {
+        let mut col = 0.0;
+        for i in 0..m.nrows() {
+            col += a[i] * m[(i, j)];
+        }
+        v += col * b[j];
+    }
+    v
+}
