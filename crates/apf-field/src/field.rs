@@ -5,21 +5,25 @@ use std::collections::BinaryHeap;
 
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::bounding_volume::Aabb;
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, TraversalAction};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query::PointQuery;
 
 use crate::convert::to_parry;
 use crate::convex::Bounds;
 use crate::error::{FieldError, finite, finite_vec};
+use crate::grid::Grid;
 use crate::obstacle::{Ground, Obstacle};
 use crate::params::{FieldParams, Proximity, Repulsion};
 
 /// How a field evaluation finds the obstacles within their `d0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BroadPhase {
-    /// parry's `Bvh` over each obstacle's bounding box grown by its `d0`: an evaluation visits
-    /// only the obstacles whose grown box holds the point. The default.
+    /// A uniform grid of buckets over each obstacle's bounding box grown by its `d0`: an
+    /// evaluation looks up one cell and tests the few boxes listed there. The default.
     #[default]
+    Grid,
+    /// parry's `Bvh` over the grown boxes: an evaluation descends to the boxes holding the
+    /// point.
     Bvh,
     /// Every obstacle's grown box is tested in turn (the baseline of the benches).
     LinearScan,
@@ -101,6 +105,7 @@ pub struct Field {
     /// Each obstacle's box grown by its `d0`.
     grown: Vec<Bounds>,
     grown_bvh: Bvh,
+    grid: Grid,
     tight_bvh: Bvh,
     broad_phase: BroadPhase,
 }
@@ -153,11 +158,12 @@ impl Field {
             params,
             target,
             grown_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &grown_aabbs),
+            grid: Grid::new(&grown),
             tight_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &tight_aabbs),
             grown,
             obstacles,
             ground,
-            broad_phase: BroadPhase::Bvh,
+            broad_phase: BroadPhase::Grid,
         })
     }
 
@@ -232,6 +238,11 @@ impl Field {
             }
         };
         match self.broad_phase {
+            BroadPhase::Grid => self.grid.for_each_candidate(p, |i| {
+                if self.grown[i].contains(p) {
+                    visit(i);
+                }
+            }),
             BroadPhase::Bvh => {
                 let pp = to_parry(p);
                 for leaf in self
@@ -352,23 +363,41 @@ impl Field {
     /// The signed distance from `p` to the nearest obstacle or the ground (negative inside;
     /// inside several, the deepest), or `None` when the field has neither obstacles nor ground.
     pub fn clearance(&self, p: &Vector3<f64>) -> Option<Clearance> {
-        let mut best: Option<Clearance> = None;
-        if let Some(g) = &self.ground {
+        let mut best: Option<Clearance> = self.ground.as_ref().map(|g| {
             let prox = g.proximity(p);
-            best = Some(Clearance {
+            Clearance {
                 distance: prox.signed_distance,
                 source: Source::Ground,
                 point: prox.point,
+            }
+        });
+        let pp = to_parry(p);
+        // Best-first over the tight boxes for the nearest obstacle nearer than the ground.
+        let limit = best.map_or(f64::INFINITY, |b| b.distance.max(0.0));
+        let nearest = self.tight_bvh.find_best(
+            limit,
+            |node, _| node.aabb().distance_to_local_point(pp, true),
+            |i, _| {
+                let prox = self.obstacles[i as usize].proximity(p);
+                Some((prox.signed_distance, prox))
+            },
+        );
+        if let Some((i, (d, prox))) = nearest
+            && best.is_none_or(|b| d < b.distance)
+        {
+            best = Some(Clearance {
+                distance: d,
+                source: Source::Obstacle(i as usize),
+                point: prox.point,
             });
         }
-        let pp = to_parry(p);
-        self.tight_bvh.traverse(|node| {
-            let bound = node.aabb().distance_to_local_point(pp, true);
-            let limit = best.map_or(f64::INFINITY, |b| b.distance.max(0.0));
-            if bound.partial_cmp(&limit).is_none_or(Ordering::is_gt) {
-                return TraversalAction::Prune;
-            }
-            if let Some(i) = node.leaf_data() {
+        // Inside (or touching) something: the best-first search stops at the first solid
+        // holding the point; look at every obstacle whose box holds it for the deepest.
+        if best.is_some_and(|b| b.distance <= 0.0) {
+            for i in self
+                .tight_bvh
+                .leaves(|node| node.aabb().contains_local_point(pp))
+            {
                 let prox = self.obstacles[i as usize].proximity(p);
                 if best.is_none_or(|b| prox.signed_distance < b.distance) {
                     best = Some(Clearance {
@@ -378,8 +407,7 @@ impl Field {
                     });
                 }
             }
-            TraversalAction::Continue
-        });
+        }
         best
     }
 

@@ -23,6 +23,7 @@ mod convert;
 mod convex;
 mod error;
 mod field;
+mod grid;
 mod mesh;
 mod obstacle;
 mod params;

@@ -98,6 +98,7 @@ fn jacobian_equals_central_differences_for_every_shape() {
     let field = mixed_field();
     let mut rng = Lcg(21);
     let mut checked = [0usize; 8];
+    let (mut smooth, mut switches) = (0usize, 0usize);
     for _ in 0..4000 {
         let p = v(
             rng.range(0.0, 300.0),
@@ -130,8 +131,10 @@ fn jacobian_equals_central_differences_for_every_shape() {
                 (jac - jfd2).norm() < 1e-3 * (1.0 + jac.norm()) || (jfd - jfd2).norm() > 1e-6,
                 "{p:?}\nanalytic {jac}\ncentral {jfd}"
             );
+            switches += 1;
             continue;
         }
+        smooth += 1;
         for t in &b.terms {
             if t.force != V::zeros() {
                 let k = match t.source {
@@ -142,6 +145,11 @@ fn jacobian_equals_central_differences_for_every_shape() {
             }
         }
     }
+    // Feature switches inside the stencil are rare.
+    assert!(
+        switches * 20 < smooth,
+        "{switches} switches, {smooth} smooth points"
+    );
     // Every obstacle kind was within d0 of some checked points.
     for (k, &n) in checked.iter().enumerate() {
         if k != 6 {
@@ -203,19 +211,32 @@ fn broad_phase_equals_linear_scan() {
         };
         obstacles.push(o);
     }
-    let bvh = Field::new(
+    // One huge obstacle, tested by every query outside the grid's buckets.
+    obstacles.push(
+        Obstacle::cuboid(
+            v(500.0, 500.0, -400.0),
+            v(600.0, 600.0, 380.0),
+            UnitQuaternion::identity(),
+        )
+        .unwrap(),
+    );
+    let grid = Field::new(
         FieldParams::default(),
         v(500.0, 500.0, 500.0),
         obstacles,
         Some(Ground::plane(0.0).unwrap()),
     )
     .unwrap();
-    let linear = bvh.clone().with_broad_phase(BroadPhase::LinearScan);
+    let linear = grid.clone().with_broad_phase(BroadPhase::LinearScan);
+    let bvh = grid.clone().with_broad_phase(BroadPhase::Bvh);
     let mut active = 0;
+    let mut inside = 0;
     for _ in 0..2000 {
         let p = rng.vec(-20.0, 1020.0);
         let (fa, ja) = bvh.field_and_jacobian(&p);
         let (fb, jb) = linear.field_and_jacobian(&p);
+        let (fg, jg) = grid.field_and_jacobian(&p);
+        assert!((fg - fb).norm() <= 1e-12 && (jg - jb).norm() <= 1e-12 * (1.0 + jb.norm()));
         // The same terms, summed in another order.
         assert!((fa - fb).norm() <= 1e-12);
         assert!((ja - jb).norm() <= 1e-12 * (1.0 + ja.norm()));
@@ -231,7 +252,9 @@ fn broad_phase_equals_linear_scan() {
             .map(|o| o.proximity(&p).signed_distance)
             .fold(p.z, f64::min);
         assert!((c.distance - brute).abs() < 1e-12);
+        inside += usize::from(c.distance < 0.0);
     }
+    assert!(inside > 10, "{inside} points inside something");
     assert!(active > 100, "{active} points felt a repulsion");
 }
 
@@ -285,4 +308,100 @@ fn ground_height_and_accessors() {
     let c = field.clearance(&v(280.0, 20.0, -2.0)).unwrap();
     assert_eq!(c.source, Source::Ground);
     assert!((c.distance + 2.0).abs() < 1e-12);
+}
+
+/// The analytic Jacobian of each feature kind (face, edge, vertex; ball; cylinder side, cap,
+/// rim; hull face, edge, vertex; inside) equals central differences of the force.
+#[test]
+fn jacobian_by_feature_equals_central_differences() {
+    let rep = Repulsion::new(30.0, 0.1, 30.0).unwrap();
+    let rot = UnitQuaternion::from_euler_angles(0.3, 0.2, -0.4);
+    let c = v(0.0, 0.0, 0.0);
+    let h = v(10.0, 6.0, 8.0);
+    let hull_pts: Vec<V> = [
+        v(-10.0, -6.0, -8.0),
+        v(10.0, -6.0, -8.0),
+        v(10.0, 6.0, -8.0),
+        v(-10.0, 6.0, -8.0),
+        v(-4.0, -3.0, 8.0),
+        v(4.0, -3.0, 8.0),
+        v(4.0, 3.0, 8.0),
+        v(-4.0, 3.0, 8.0),
+    ]
+    .to_vec();
+    let cases: Vec<(Obstacle, Vec<V>)> = vec![
+        (
+            Obstacle::cuboid(c, h, rot).unwrap(),
+            // face, edge, vertex (local), inside near a face
+            [
+                v(15.0, 1.0, 2.0),
+                v(14.0, 9.0, 1.0),
+                v(13.0, 9.0, 12.0),
+                v(8.0, 1.0, 0.5),
+            ]
+            .iter()
+            .map(|q| rot * q)
+            .collect(),
+        ),
+        (
+            Obstacle::ball(c, 7.0).unwrap(),
+            vec![v(9.0, 3.0, -2.0), v(2.0, 1.0, 1.5)],
+        ),
+        (
+            Obstacle::cylinder(c, 6.0, 10.0).unwrap(),
+            // side, cap, rim, inside near the side, inside near a cap
+            vec![
+                v(9.0, 2.0, 3.0),
+                v(1.0, 2.0, 14.0),
+                v(8.0, 3.0, -13.0),
+                v(4.0, 1.5, 0.0),
+                v(0.5, 1.0, 8.5),
+            ],
+        ),
+        (
+            Obstacle::convex_hull(&hull_pts).unwrap(),
+            // below the bottom face, beside a slanted face, past an edge, past a vertex, inside
+            vec![
+                v(1.0, 0.5, -12.0),
+                v(0.5, 9.0, 1.0),
+                v(12.0, 9.0, -10.0),
+                v(7.0, 6.0, 12.0),
+                v(0.5, 0.7, -6.5),
+            ],
+        ),
+        (
+            crate::common::box_mesh(c, h),
+            vec![
+                v(15.0, 1.0, 2.0),
+                v(14.0, 9.0, 1.0),
+                v(13.0, 9.0, 12.0),
+                v(8.0, 1.0, 0.5),
+                v(-13.0, -8.0, 9.0),
+            ],
+        ),
+    ];
+    for (o, points) in cases {
+        let kind = o.kind();
+        let field = Field::new(
+            FieldParams {
+                attraction_gain: 0.0,
+                damping: 0.0,
+                mass: 1.0,
+            },
+            v(100.0, 0.0, 0.0),
+            vec![o.with_repulsion(rep)],
+            None,
+        )
+        .unwrap();
+        for p in points {
+            let (_, jac) = field.field_and_jacobian(&p);
+            let jfd = central_jacobian(|x| field.field_acceleration(x), &p, 1e-5);
+            assert!(
+                (jac - jfd).norm() < 1e-6 * (1.0 + jac.norm()),
+                "{kind:?} at {p:?}:\nanalytic {jac}\ncentral {jfd}"
+            );
+            // Every case is within d0: the test compares non-zero forces.
+            assert!(field.field_force(&p).norm() > 0.1);
+        }
+    }
 }
