@@ -7,7 +7,7 @@
 
 use std::cmp::Ordering;
 
-use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{Ball, ConvexPolyhedron, Cuboid, Cylinder};
 
@@ -301,7 +301,13 @@ impl Part {
     /// The nearest point of the part's boundary to `p`, the signed distance, the inside flag,
     /// the force direction and its derivative (see [`Proximity`]).
     pub fn proximity(&self, p: &Vector3<f64>) -> Proximity {
-        let q = self.iso.inverse_transform_point(&Point3::from(*p)).coords;
+        self.proximity_opt(p, true)
+    }
+
+    /// As [`Part::proximity`]; without `jacobian` the `normal_jacobian` is left zero.
+    pub(crate) fn proximity_opt(&self, p: &Vector3<f64>, jacobian: bool) -> Proximity {
+        let t = self.iso.translation.vector;
+        let q = self.rot.tr_mul(&(p - t));
         let local = match &self.geom {
             Geometry::Ball(b) => ball_local(*b, &q),
             Geometry::Cuboid(c) => cuboid_local(c, &q),
@@ -309,11 +315,35 @@ impl Part {
             Geometry::Hull(h) => hull_local(h, &q),
         };
         Proximity {
-            point: self.iso.transform_point(&Point3::from(local.point)).coords,
+            point: self.rot * local.point + t,
             signed_distance: local.signed_distance,
             inside: local.inside,
             normal: self.rot * local.normal,
-            normal_jacobian: self.rot * local.jac * self.rot.transpose(),
+            normal_jacobian: if jacobian {
+                self.rot * local.jac * self.rot.transpose()
+            } else {
+                Matrix3::zeros()
+            },
+        }
+    }
+
+    /// A sphere (centre, radius) holding the part.
+    pub(crate) fn bounding_sphere(&self) -> (Vector3<f64>, f64) {
+        let c = self.iso.translation.vector;
+        match &self.geom {
+            Geometry::Ball(b) => (c, b.radius),
+            Geometry::Cuboid(q) => (c, to_na(q.half_extents).norm()),
+            Geometry::Cylinder(y) => (c, y.radius.hypot(y.half_height)),
+            Geometry::Hull(h) => {
+                let centre = (h.bounds.min + h.bounds.max) / 2.0;
+                let r = h
+                    .poly
+                    .points()
+                    .iter()
+                    .map(|v| (to_na(*v) - centre).norm())
+                    .fold(0.0, f64::max);
+                (centre, r)
+            }
         }
     }
 }

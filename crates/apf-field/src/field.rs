@@ -11,7 +11,7 @@ use parry3d_f64::query::PointQuery;
 use crate::convert::to_parry;
 use crate::convex::Bounds;
 use crate::error::{FieldError, finite, finite_vec};
-use crate::grid::Grid;
+use crate::grid::{Grid, Zone};
 use crate::obstacle::{Ground, Obstacle};
 use crate::params::{FieldParams, Proximity, Repulsion};
 
@@ -102,8 +102,8 @@ pub struct Field {
     target: Vector3<f64>,
     obstacles: Vec<Obstacle>,
     ground: Option<Ground>,
-    /// Each obstacle's box grown by its `d0`.
-    grown: Vec<Bounds>,
+    /// Each obstacle's box and bounding sphere grown by its `d0`.
+    zones: Vec<Zone>,
     grown_bvh: Bvh,
     grid: Grid,
     tight_bvh: Bvh,
@@ -148,19 +148,27 @@ impl Field {
         if let Some(g) = &ground {
             g.repulsion().validate()?;
         }
-        let grown: Vec<Bounds> = obstacles
+        let zones: Vec<Zone> = obstacles
             .iter()
-            .map(|o| o.bounds().inflated(o.repulsion().safety_distance))
+            .map(|o| {
+                let d0 = o.repulsion().safety_distance;
+                let (center, radius) = o.bounding_sphere();
+                Zone {
+                    bounds: o.bounds().inflated(d0),
+                    center,
+                    radius: radius + d0,
+                }
+            })
             .collect();
-        let grown_aabbs: Vec<Aabb> = grown.iter().map(aabb).collect();
+        let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
         let tight_aabbs: Vec<Aabb> = obstacles.iter().map(|o| aabb(&o.bounds())).collect();
         Ok(Self {
             params,
             target,
             grown_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &grown_aabbs),
-            grid: Grid::new(&grown),
+            grid: Grid::new(&zones),
             tight_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &tight_aabbs),
-            grown,
+            zones,
             obstacles,
             ground,
             broad_phase: BroadPhase::Grid,
@@ -229,32 +237,35 @@ impl Field {
     }
 
     /// Calls `f` for every obstacle (and the ground) within its `d0` of `p`, or containing it.
-    fn for_each_active(&self, p: &Vector3<f64>, mut f: impl FnMut(Source, &Repulsion, &Proximity)) {
+    fn for_each_active(
+        &self,
+        p: &Vector3<f64>,
+        jacobian: bool,
+        mut f: impl FnMut(Source, &Repulsion, &Proximity),
+    ) {
         let mut visit = |i: usize| {
             let o = &self.obstacles[i];
-            let prox = o.proximity(p);
+            let prox = o.proximity_opt(p, jacobian);
             if prox.inside || prox.signed_distance <= o.repulsion().safety_distance {
                 f(Source::Obstacle(i), o.repulsion(), &prox);
             }
         };
         match self.broad_phase {
-            BroadPhase::Grid => self.grid.for_each_candidate(p, |i| {
-                if self.grown[i].contains(p) {
-                    visit(i);
-                }
-            }),
+            BroadPhase::Grid => self.grid.for_each_containing(p, visit),
             BroadPhase::Bvh => {
                 let pp = to_parry(p);
                 for leaf in self
                     .grown_bvh
                     .leaves(|node| node.aabb().contains_local_point(pp))
                 {
-                    visit(leaf as usize);
+                    if self.zones[leaf as usize].holds(p) {
+                        visit(leaf as usize);
+                    }
                 }
             }
             BroadPhase::LinearScan => {
-                for (i, b) in self.grown.iter().enumerate() {
-                    if b.contains(p) {
+                for (i, z) in self.zones.iter().enumerate() {
+                    if z.holds(p) {
                         visit(i);
                     }
                 }
@@ -270,7 +281,7 @@ impl Field {
     /// `F_y + sum_i F_c,i` (N): the field force without damping.
     pub fn field_force(&self, p: &Vector3<f64>) -> Vector3<f64> {
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, |_, rep, prox| f += rep.force(prox));
+        self.for_each_active(p, false, |_, rep, prox| f += rep.force(prox));
         f
     }
 
@@ -289,7 +300,7 @@ impl Field {
     /// derivative of the feature found.
     pub fn field_and_jacobian(&self, p: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
         let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, |_, rep, prox| {
+        self.for_each_active(p, true, |_, rep, prox| {
             f += rep.force(prox);
             jac += rep.force_jacobian(prox);
         });
@@ -310,7 +321,7 @@ impl Field {
     /// `field_force = -grad potential` wherever the field is smooth.
     pub fn potential(&self, p: &Vector3<f64>) -> f64 {
         let mut u = self.params.attraction_gain * (self.target - p).norm();
-        self.for_each_active(p, |_, rep, prox| u += rep.potential(prox));
+        self.for_each_active(p, false, |_, rep, prox| u += rep.potential(prox));
         u
     }
 

@@ -1,7 +1,8 @@
 //! A uniform grid of buckets over the obstacles' grown boxes: the default broad phase.
 //!
-//! Each obstacle is listed in every cell its box (grown by its `d0`) overlaps; a query looks
-//! up the one cell holding the point and tests the boxes listed there. The cell size is the
+//! Each obstacle is listed in every cell its box (grown by its `d0`) overlaps, with a copy of
+//! its zone (grown box and grown bounding sphere) so that a query sweeps contiguous memory; a
+//! query looks up the one cell holding the point and tests the zones listed there. The cell size is the
 //! median box extent (at least the size that keeps the grid within `8 M + 64` cells), so a
 //! typical box overlaps at most 2 x 2 x 2 cells and a query touches a bounded number of
 //! candidates whatever `M`. A box that would cover more than [`LARGE`] cells is kept in a
@@ -20,10 +21,37 @@ pub(crate) struct Grid {
     inv_cell: f64,
     dims: [usize; 3],
     bounds: Option<Bounds>,
-    /// CSR layout: the boxes of cell `c` are `entries[starts[c]..starts[c + 1]]`.
+    /// CSR layout: the boxes of cell `c` are `entries[starts[c]..starts[c + 1]]`, each
+    /// stored with its box so that a query sweeps contiguous memory.
     starts: Vec<u32>,
-    entries: Vec<u32>,
-    large: Vec<u32>,
+    entries: Vec<Entry>,
+    large: Vec<Entry>,
+}
+
+/// The zone of one obstacle: its box and its bounding sphere, both grown by its `d0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Zone {
+    /// The grown box.
+    pub(crate) bounds: Bounds,
+    /// The bounding sphere's centre.
+    pub(crate) center: Vector3<f64>,
+    /// The bounding sphere's radius plus `d0`.
+    pub(crate) radius: f64,
+}
+
+impl Zone {
+    /// Whether `p` may be within `d0` of the obstacle (in its box and in its sphere).
+    #[inline]
+    pub(crate) fn holds(&self, p: &Vector3<f64>) -> bool {
+        self.bounds.contains(p) && (p - self.center).norm_squared() <= self.radius * self.radius
+    }
+}
+
+/// A zone and the index of its obstacle.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    zone: Zone,
+    index: u32,
 }
 
 /// The cell holding the fractional coordinate `f`, clamped to `0..n` (NaN gives 0).
@@ -38,7 +66,8 @@ fn index_u32(i: usize) -> u32 {
 }
 
 impl Grid {
-    pub(crate) fn new(boxes: &[Bounds]) -> Self {
+    pub(crate) fn new(zones: &[Zone]) -> Self {
+        let boxes: Vec<Bounds> = zones.iter().map(|z| z.bounds).collect();
         let Some(first) = boxes.first() else {
             return Self::default();
         };
@@ -66,7 +95,10 @@ impl Grid {
             let r = [range(b, 0), range(b, 1), range(b, 2)];
             let covered: usize = r.iter().map(|(lo, hi)| hi - lo + 1).product();
             if covered > LARGE {
-                large.push(index_u32(i));
+                large.push(Entry {
+                    zone: zones[i],
+                    index: index_u32(i),
+                });
                 continue;
             }
             bucketed.push((i, r));
@@ -83,13 +115,20 @@ impl Grid {
         }
         let starts = counts;
         let mut fill: Vec<u32> = starts[..ncells].to_vec();
-        let mut entries = vec![0u32; starts[ncells] as usize];
+        let placeholder = Entry {
+            zone: zones[0],
+            index: 0,
+        };
+        let mut entries = vec![placeholder; starts[ncells] as usize];
         for (i, r) in bucketed {
             for z in r[2].0..=r[2].1 {
                 for y in r[1].0..=r[1].1 {
                     for x in r[0].0..=r[0].1 {
                         let c = (z * dims[1] + y) * dims[0] + x;
-                        entries[fill[c] as usize] = index_u32(i);
+                        entries[fill[c] as usize] = Entry {
+                            zone: zones[i],
+                            index: index_u32(i),
+                        };
                         fill[c] += 1;
                     }
                 }
@@ -106,9 +145,9 @@ impl Grid {
         }
     }
 
-    /// Calls `f` with every box index whose box may hold `p` (a superset of those that do),
-    /// bucketed boxes in increasing index order, then the large ones.
-    pub(crate) fn for_each_candidate(&self, p: &Vector3<f64>, mut f: impl FnMut(usize)) {
+    /// Calls `f` with the index of every zone that holds `p`: bucketed ones in increasing
+    /// index order, then the large ones.
+    pub(crate) fn for_each_containing(&self, p: &Vector3<f64>, mut f: impl FnMut(usize)) {
         let Some(all) = &self.bounds else {
             return;
         };
@@ -119,11 +158,11 @@ impl Grid {
         let y = cell_of((p.y - self.origin.y) * self.inv_cell, self.dims[1]);
         let z = cell_of((p.z - self.origin.z) * self.inv_cell, self.dims[2]);
         let c = (z * self.dims[1] + y) * self.dims[0] + x;
-        for &i in &self.entries[self.starts[c] as usize..self.starts[c + 1] as usize] {
-            f(i as usize);
-        }
-        for &i in &self.large {
-            f(i as usize);
+        let cell = &self.entries[self.starts[c] as usize..self.starts[c + 1] as usize];
+        for e in cell.iter().chain(&self.large) {
+            if e.zone.holds(p) {
+                f(e.index as usize);
+            }
         }
     }
 }

@@ -112,6 +112,18 @@ impl ClosedMesh {
         self.bounds
     }
 
+    /// A sphere (centre, radius) holding the mesh.
+    pub(crate) fn bounding_sphere(&self) -> (Vector3<f64>, f64) {
+        let centre = (self.bounds.min + self.bounds.max) / 2.0;
+        let r = self
+            .mesh
+            .vertices()
+            .iter()
+            .map(|v| (to_na(*v) - centre).norm())
+            .fold(0.0, f64::max);
+        (centre, r)
+    }
+
     /// The nearest boundary point: with `m = (p - p~)/d`, `dm/dp = 0` on a face,
     /// `(I - m m' - t t')/d` on an edge of tangent `t`, `(I - m m')/d` on a vertex; the force
     /// direction is `n = m` outside and `-m` inside, so `dn/dp = +-dm/dp`.

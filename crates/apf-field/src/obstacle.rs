@@ -184,12 +184,37 @@ impl Obstacle {
 
     /// The nearest-point relation of `p` to this obstacle (see [`Proximity`]).
     pub fn proximity(&self, p: &Vector3<f64>) -> Proximity {
+        self.proximity_opt(p, true)
+    }
+
+    /// A sphere (centre, radius) holding the obstacle.
+    pub(crate) fn bounding_sphere(&self) -> (Vector3<f64>, f64) {
         match &self.shape {
-            Shape::Convex(part) => part.proximity(p),
+            Shape::Convex(part) => part.bounding_sphere(),
+            Shape::Compound(parts, b) => {
+                let centre = (b.min + b.max) / 2.0;
+                let r = parts
+                    .iter()
+                    .map(|q| {
+                        let (c, r) = q.bounding_sphere();
+                        (c - centre).norm() + r
+                    })
+                    .fold(0.0, f64::max);
+                (centre, r)
+            }
+            Shape::Mesh(m) => m.bounding_sphere(),
+        }
+    }
+
+    /// As [`Obstacle::proximity`]; without `jacobian` the `normal_jacobian` of convex
+    /// shapes is left zero (the hot path of the field evaluation).
+    pub(crate) fn proximity_opt(&self, p: &Vector3<f64>, jacobian: bool) -> Proximity {
+        match &self.shape {
+            Shape::Convex(part) => part.proximity_opt(p, jacobian),
             Shape::Compound(parts, _) => {
                 let mut best: Option<Proximity> = None;
                 for part in parts {
-                    let prox = part.proximity(p);
+                    let prox = part.proximity_opt(p, jacobian);
                     let better = match &best {
                         None => true,
                         Some(b) => prox.signed_distance < b.signed_distance,
