@@ -14,9 +14,15 @@
 //!
 //! The appendix theorem (bounded speed and acceleration) is [`theorem::appendix_theorem`].
 
+pub mod improved;
+mod linearise;
+mod metrics;
+mod model;
+pub mod receding;
 pub mod result;
 pub mod settings;
 pub mod theorem;
+pub mod traditional;
 
 pub use result::{Cost, IterationStats, Method, Metrics, Plan, Sample, Status};
 pub use settings::{ControlBound, Horizon, Linearisation, Settings, TerminalVelocity};
@@ -35,4 +41,16 @@ pub enum PlanError {
     /// The start is not a valid place to plan from.
     #[error("invalid start: {0}")]
     InvalidStart(String),
+}
+
+/// `ceil(x)` as a step count in `1..=max`: non-finite or non-positive `x` gives 1.
+pub(crate) fn ceil_steps(x: f64, max: usize) -> usize {
+    if !(x.is_finite() && x > 0.0) {
+        return 1;
+    }
+    let capped = x.ceil().min(max as f64);
+    // In [1, max] after the checks above, so the conversion is exact.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n = capped as usize;
+    n.clamp(1, max.max(1))
 }

@@ -10,6 +10,81 @@
 //! The paper proves it in continuous time only; the discrete condition `mu dt <= m` is needed
 //! (for `mu dt > m` the damping overshoots and the speed bound can fail).
 
+use apf_field::{Bounds, Field};
+
+use crate::{ControlBound, Settings};
+
+/// A bound `C1` of `|sum_i F_c,i|` over the whole space, tighter than `sum_i eps_i l_i`.
+///
+/// Obstacle `i` pushes only inside its bounding box grown by its `d0` (its *zone*); the ground
+/// only below its highest point plus its `d0`. At any point, the obstacles that push all have
+/// zones that overlap the zone of any one of them, `i`, so
+/// `|sum F_c| <= max_i (eps_i l_i + sum_{j: zone_j meets zone_i} eps_j l_j)`. Without any
+/// obstacle or ground it is 0.
+pub fn repulsion_bound(field: &Field) -> f64 {
+    // Zones as boxes; the ground's is unbounded sideways and below.
+    let mut zones: Vec<(Bounds, f64)> = field
+        .obstacles()
+        .iter()
+        .map(|o| {
+            let r = o.repulsion();
+            (o.bounds().inflated(r.safety_distance), r.max_force())
+        })
+        .collect();
+    if let Some(g) = field.ground() {
+        let r = g.repulsion();
+        let top = match g.bounds() {
+            Some(b) => b.max.z,
+            None => field.ground_height(0.0, 0.0).unwrap_or(0.0),
+        } + r.safety_distance;
+        let big = f64::INFINITY;
+        zones.push((
+            Bounds {
+                min: nalgebra::Vector3::new(-big, -big, -big),
+                max: nalgebra::Vector3::new(big, big, top),
+            },
+            r.max_force(),
+        ));
+    }
+    let meets =
+        |a: &Bounds, b: &Bounds| (0..3).all(|i| a.min[i] <= b.max[i] && b.min[i] <= a.max[i]);
+    zones
+        .iter()
+        .enumerate()
+        .map(|(i, (zi, fi))| {
+            fi + zones
+                .iter()
+                .enumerate()
+                .filter(|(j, (zj, _))| *j != i && meets(zi, zj))
+                .map(|(_, (_, fj))| fj)
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The theorem for a field and the planner's settings: `C1` from [`repulsion_bound`],
+/// `C2 = k_a`, `u_m` the bound on `|u|` that the settings enforce (`u_max` for the ball,
+/// `sqrt(3) u_max` for the box and the paper's clip), `v_m`, `a_m`, `dt` and `|v(0)|` from
+/// the settings.
+pub fn theorem_for(field: &Field, settings: &Settings) -> TheoremReport {
+    let params = field.params();
+    let u_norm = match settings.control_bound {
+        ControlBound::Ball => settings.u_max,
+        ControlBound::Box | ControlBound::PaperClip => 3f64.sqrt() * settings.u_max,
+    };
+    appendix_theorem(TheoremInput {
+        mass: params.mass,
+        damping: params.damping,
+        c1: repulsion_bound(field),
+        c2: params.attraction_gain,
+        u_max: u_norm,
+        v_max: settings.v_max,
+        a_max: settings.a_max,
+        dt: settings.dt,
+        initial_speed: settings.start_velocity.norm(),
+    })
+}
+
 /// What the theorem is evaluated on. Units: kg, N s/m, N, m/s^2, m/s, s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TheoremInput {

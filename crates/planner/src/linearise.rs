@@ -1,0 +1,132 @@
+//! The LQ problem of one re-linearisation (method.md section 4), built for `ocp-lq`.
+//!
+//! Error coordinates `x = [e; v]`, `e = p - p_t`. Along a trajectory `x̄(k)` the field's
+//! acceleration is written `r(x) ~ H(k) x + w(k)` with `H = [G_p, -(mu/m) I]`:
+//!
+//! * [`Linearisation::Sdc`] (the paper's eq. 19): `G_p = f(p̄) ē'/(ē'ē)`, `w = 0`;
+//! * [`Linearisation::Jacobian`]: `G_p = df/dp(p̄)`, `w = f(p̄) - G_p ē` (exact to first order).
+//!
+//! With `a = H x + w + u`, `A = [[I, dt I], [0, I]]`, `B = [[dt^2/2 I], [dt I]]`,
+//! `M = dt [0, I] + dt^2/2 H` and `N = dt^2/2 I` the step is
+//! `x(k+1) = (A + B H) x + B u + B w` and `p(k+1) - p(k) = M x + N u + N w`, so the stage cost
+//! `alpha/2 |p(k+1) - p(k)|^2 + beta/2 |a|^2` is, up to a constant,
+//!
+//! ```text
+//! 1/2 x'Q x + x'S u + 1/2 u'R u + q'x + r'u
+//! Q = alpha M'M + beta H'H        S = alpha M'N + beta H'      R = (alpha dt^4/4 + beta) I
+//! q = (alpha M'N + beta H') w     r = (alpha N'N + beta I) w
+//! ```
+//!
+//! (the corrected eq. 28: the paper drops the cross term `beta H'` of `|H x + u|^2`).
+
+use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, Vector3, Vector6};
+use ocp_lq::{Stage, Terminal, TerminalEquality};
+
+use crate::Linearisation;
+use crate::model::Model;
+
+/// The static sizes of the planner's LQ problems.
+pub(crate) type Nx = nalgebra::Const<6>;
+/// The input dimension.
+pub(crate) type Nu = nalgebra::Const<3>;
+
+/// The error-coordinate state `[p - p_t; v]`.
+pub(crate) fn state(p: Vector3<f64>, v: Vector3<f64>, target: Vector3<f64>) -> Vector6<f64> {
+    let e = p - target;
+    Vector6::new(e.x, e.y, e.z, v.x, v.y, v.z)
+}
+
+/// The field's acceleration along the trajectory as `r(x) ~ H x + w`.
+pub(crate) struct Linear {
+    pub h: Matrix3x6<f64>,
+    pub w: Vector3<f64>,
+}
+
+/// Linearises the field at `x̄ = [ē; v̄]` (position `p̄ = ē + p_t`).
+pub(crate) fn linearise(model: &Model<'_>, p: Vector3<f64>, kind: Linearisation) -> Linear {
+    let e = p - model.target();
+    let (gp, w) = match kind {
+        Linearisation::Jacobian => {
+            let (f, j) = model.field_accel_and_jacobian(p);
+            (j, f - j * e)
+        }
+        Linearisation::Sdc => {
+            let f = model.field_accel(p);
+            let ee = e.norm_squared();
+            let gp = if ee > 0.0 {
+                f * e.transpose() / ee
+            } else {
+                Matrix3::zeros()
+            };
+            (gp, Vector3::zeros())
+        }
+    };
+    let mut h = Matrix3x6::zeros();
+    h.fixed_view_mut::<3, 3>(0, 0).copy_from(&gp);
+    let gv = -(model.damping() / model.mass());
+    h.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(Matrix3::identity() * gv));
+    Linear { h, w }
+}
+
+/// The stage of the LQ problem for one linearisation (formulas in the module doc).
+pub(crate) fn stage(lin: &Linear, dt: f64, alpha: f64, beta: f64) -> Stage<Nx, Nu> {
+    let i3 = Matrix3::identity();
+    let mut a = Matrix6::identity();
+    a.fixed_view_mut::<3, 3>(0, 3).copy_from(&(i3 * dt));
+    let mut b = Matrix6x3::zeros();
+    b.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(i3 * (0.5 * dt * dt)));
+    b.fixed_view_mut::<3, 3>(3, 0).copy_from(&(i3 * dt));
+    let h = &lin.h;
+    let mut m = Matrix3x6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&(i3 * dt));
+    let m = m + h * (0.5 * dt * dt);
+    let n = 0.5 * dt * dt;
+    let q = alpha * m.transpose() * m + beta * h.transpose() * h;
+    let s: Matrix6x3<f64> = alpha * n * m.transpose() + beta * h.transpose();
+    let r = i3 * (alpha * n * n + beta);
+    let q_lin = s * lin.w;
+    let r_lin = r * lin.w;
+    Stage {
+        a: a + b * h,
+        c: b * lin.w,
+        b,
+        q: 0.5 * (q + q.transpose()),
+        s,
+        r,
+        q_lin,
+        r_lin,
+    }
+}
+
+/// The terminal part: no terminal cost, and `e(n) = 0` (3 rows) or `x(n) = 0` (6 rows).
+pub(crate) fn terminal_equality(zero_velocity: bool) -> Terminal<Nx> {
+    let rows = if zero_velocity { 6 } else { 3 };
+    let mut c = nalgebra::OMatrix::<f64, nalgebra::Dyn, Nx>::zeros(rows);
+    for i in 0..rows {
+        c[(i, i)] = 1.0;
+    }
+    Terminal {
+        q: Matrix6::zeros(),
+        q_lin: Vector6::zeros(),
+        equality: Some(TerminalEquality {
+            c,
+            d: nalgebra::DVector::zeros(rows),
+        }),
+    }
+}
+
+/// The elastic fallback: no equality, a heavy terminal weight on the same rows instead.
+pub(crate) fn terminal_penalty(zero_velocity: bool, weight: f64) -> Terminal<Nx> {
+    let mut q = Matrix6::zeros();
+    let rows = if zero_velocity { 6 } else { 3 };
+    for i in 0..rows {
+        q[(i, i)] = weight;
+    }
+    Terminal {
+        q,
+        q_lin: Vector6::zeros(),
+        equality: None,
+    }
+}

@@ -1,0 +1,227 @@
+//! The receding-horizon form of the improved method (the paper's "real-time control" reading,
+//! method.md section 6).
+//!
+//! At every step `k`: freeze the linearisation `r ~ H x + w` at the current state (the same
+//! [`Linearisation`](crate::Linearisation) as the sequential method), solve the
+//! time-invariant LQ problem over the [`Window`], apply the first control `u(0)` projected on
+//! the bound `|u| <= u_m`, and step the TRUE nonlinear field. The LQ problems here are solved
+//! without the input constraint (one exact Riccati solve per step, so a step costs `O(window)`)
+//! and only the applied control is projected: this is the real-time reading, not the
+//! constrained optimum of the sequential method.
+
+use std::time::Instant;
+
+use apf_field::Field;
+use nalgebra::{Matrix6, Vector3};
+use ocp_lq::{InputConstraint, Problem, Solver};
+
+use crate::linearise::{self, Nu, Nx, state};
+use crate::model::{Model, step};
+use crate::result::{IterationStats, Method, Plan, Sample, Status};
+use crate::traditional::final_sample;
+use crate::{ControlBound, Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
+
+/// The horizon of each step's LQ problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Window {
+    /// The remaining horizon `n - k` with the exact terminal condition `e(n) = 0`; `n` is the
+    /// fixed horizon of the settings, or for `Horizon::Auto` the straight-line time
+    /// `ceil(|p_t - p_s| / (dt k_a/mu))` plus a quarter.
+    Shrinking,
+    /// A window of this many steps with the terminal cost `alpha/2 |e|^2` in place of the
+    /// equality; the run ends on arrival or at `max_steps`.
+    Fixed(usize),
+}
+
+/// One receding-horizon controller: the LQ solver allocated once and reused at every step.
+pub struct Controller<'f> {
+    model: Model<'f>,
+    settings: Settings,
+    solver: Solver<Nx, Nu>,
+}
+
+impl<'f> Controller<'f> {
+    /// A controller over `field` with `settings`.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidSetting`] if the settings do not validate.
+    pub fn new(field: &'f Field, settings: &Settings) -> Result<Self, PlanError> {
+        let model = Model::new(field, settings)?;
+        let solver = Solver::new(
+            nalgebra::Const::<6>,
+            nalgebra::Const::<3>,
+            128,
+            ocp_lq::Settings::default(),
+        )
+        .map_err(|e| PlanError::InvalidSetting {
+            name: "lq",
+            reason: e.to_string(),
+        })?;
+        Ok(Controller {
+            model,
+            settings: settings.clone(),
+            solver,
+        })
+    }
+
+    /// The control to apply at the state `(p, v)` with `steps` steps left in the window:
+    /// linearise at `p`, solve the time-invariant LQ problem over `steps` stages with the exact
+    /// terminal condition (`exact`) or the terminal cost `alpha/2 |e|^2`, project `u(0)` on the
+    /// bound. `None` if the LQ solve fails or `steps` is 0.
+    pub fn control(
+        &mut self,
+        p: Vector3<f64>,
+        v: Vector3<f64>,
+        steps: usize,
+        exact: bool,
+    ) -> Option<Vector3<f64>> {
+        let settings = &self.settings;
+        let target = self.model.target();
+        let lin = linearise::linearise(&self.model, p, settings.linearisation);
+        let stage = linearise::stage(&lin, settings.dt, settings.alpha, settings.beta);
+        let zero_v = settings.terminal_velocity == TerminalVelocity::Zero;
+        let terminal = if exact {
+            linearise::terminal_equality(zero_v)
+        } else {
+            let mut q = Matrix6::zeros();
+            for i in 0..3 {
+                q[(i, i)] = settings.alpha.max(1e-6);
+            }
+            ocp_lq::Terminal::new(q)
+        };
+        let problem = Problem {
+            horizon: steps,
+            x0: state(p, v, target),
+            stages: vec![stage],
+            terminal,
+            input_constraint: InputConstraint::None,
+        };
+        if steps == 0 {
+            return None;
+        }
+        let sol = self.solver.solve(&problem).ok()?;
+        let u = *sol.u.first()?;
+        Some(project(u, &self.settings))
+    }
+}
+
+/// Projects `u` on the control bound of the settings.
+fn project(u: Vector3<f64>, settings: &Settings) -> Vector3<f64> {
+    let um = settings.u_max;
+    match settings.control_bound {
+        ControlBound::Ball => {
+            let n = u.norm();
+            if n > um { u * (um / n) } else { u }
+        }
+        ControlBound::Box | ControlBound::PaperClip => u.map(|c| c.clamp(-um, um)),
+    }
+}
+
+/// Plans with the receding-horizon form from `start`.
+///
+/// # Errors
+/// [`PlanError`] for invalid settings, a zero window, or a start that is not finite or lies
+/// inside an obstacle.
+pub fn plan(
+    field: &Field,
+    start: Vector3<f64>,
+    settings: &Settings,
+    window: Window,
+) -> Result<Plan, PlanError> {
+    let clock = Instant::now();
+    let model = Model::new(field, settings)?;
+    model.check_start(start)?;
+    if window == Window::Fixed(0) {
+        return Err(PlanError::InvalidSetting {
+            name: "window",
+            reason: "must be at least 1 step".into(),
+        });
+    }
+    let mut ctl = Controller::new(field, settings)?;
+    let dt = settings.dt;
+    let target = model.target();
+    let n_total = match (window, settings.horizon) {
+        (Window::Fixed(_), _) => settings.max_steps,
+        (Window::Shrinking, Horizon::Fixed(n)) => n,
+        (Window::Shrinking, Horizon::Auto) => {
+            let n0 = ceil_steps(
+                (target - start).norm() / (dt * model.cruise_speed()),
+                settings.max_steps,
+            );
+            (n0 + n0 / 4).clamp(1, settings.max_steps)
+        }
+    };
+    let mut stats = IterationStats {
+        horizon: n_total,
+        ..IterationStats::default()
+    };
+    let mut samples: Vec<Sample> = Vec::with_capacity(n_total + 1);
+    let mut p = start;
+    let mut v = settings.start_velocity;
+    let mut closed = false;
+    let mut end = (
+        Status::MaxSteps,
+        format!("the horizon of {n_total} steps ran out"),
+    );
+    for k in 0..n_total {
+        let (steps, exact) = match window {
+            Window::Shrinking => (n_total - k, true),
+            Window::Fixed(w) => (w, false),
+        };
+        let t_lq = Instant::now();
+        let Some(u) = ctl.control(p, v, steps, exact) else {
+            end = (
+                Status::Stuck,
+                "the LQ problem of a step could not be solved".into(),
+            );
+            break;
+        };
+        stats.lq_solves += 1;
+        stats.lq_time_ms += t_lq.elapsed().as_secs_f64() * 1e3;
+        let a = model.acceleration(p, v) + u;
+        stats.field_evaluations += 2;
+        samples.push(Sample {
+            k,
+            t: k as f64 * dt,
+            p,
+            v,
+            a,
+            u,
+        });
+        let (p1, v1) = step(p, v, a, dt);
+        if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
+            let (pe, ve) = step(p, v, a, tau * dt);
+            p = pe;
+            v = ve;
+            samples.push(final_sample(k + 1, (k as f64 + tau) * dt, p, v));
+            closed = true;
+            end = (
+                Status::Arrived,
+                format!("reached the target within {} m", settings.arrive_tolerance),
+            );
+            break;
+        }
+        if let Some(hit) = model.collision_on_segment(p, p1) {
+            samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p1, v1));
+            closed = true;
+            end = (Status::Collided, hit);
+            break;
+        }
+        p = p1;
+        v = v1;
+    }
+    if !closed {
+        let k = samples.len();
+        samples.push(final_sample(k, k as f64 * dt, p, v));
+    }
+    let metrics = metrics::compute(&samples, &model, settings);
+    Ok(Plan {
+        method: Method::Improved,
+        status: end.0,
+        reason: end.1,
+        samples,
+        metrics,
+        plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
+        iterations: Some(stats),
+    })
+}

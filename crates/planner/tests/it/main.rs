@@ -1,0 +1,6 @@
+//! Acceptance tests of the planner: the identities it must meet, with stated tolerances.
+
+mod common;
+mod lq_identity;
+mod methods;
+mod theorem;
