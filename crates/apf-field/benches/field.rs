@@ -136,7 +136,8 @@ fn terrain(c: &mut Criterion) {
         Some(ground),
     )
     .expect("valid field");
-    // Points 0..60 m above the surface (half of them within d0), over the grid.
+    // Random points 0..60 m above the surface (half of them within d0), over the grid: each
+    // query lands on cold memory, the worst case.
     let mut rng = Lcg(99);
     let points: Vec<Vector3<f64>> = (0..QUERIES)
         .map(|_| {
@@ -156,6 +157,15 @@ fn terrain(c: &mut Criterion) {
         .iter()
         .map(|p| parry3d_f64::math::Vector::new(p.x - half, p.z, half - p.y))
         .collect();
+    // A coherent sequence, as a planner queries: a path 5 m per step at 0..60 m above ground.
+    let path: Vec<Vector3<f64>> = (0..QUERIES)
+        .map(|k| {
+            let s = k as f64 * 5.0 / 2f64.sqrt() / 4.0;
+            let (x, y) = (100.0 + s, 200.0 + s);
+            let h = field.ground_height(x, y).expect("over the grid");
+            Vector3::new(x, y, h + 30.0 + 30.0 * (k as f64 / 40.0).sin())
+        })
+        .collect();
     let v = Vector3::zeros();
     let mut group = c.benchmark_group("terrain_2000x2000");
     group.sample_size(20);
@@ -166,6 +176,13 @@ fn terrain(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % QUERIES;
             black_box(field.acceleration(black_box(&points[k]), &v))
+        });
+    });
+    group.bench_function("field_acceleration_pyramid_path", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            k = (k + 1) % QUERIES;
+            black_box(field.acceleration(black_box(&path[k]), &v))
         });
     });
     group.bench_function("field_jacobian_pyramid", |b| {

@@ -51,8 +51,9 @@ pub(crate) struct Terrain {
     center: Vector2<f64>,
     half_w: f64,
     half_d: f64,
-    /// `levels[k - 1]`: (min, max) height over blocks of `2^k x 2^k` cells, row-major over
-    /// `dims[k - 1]`.
+    /// `levels[k - 1]`: (min, max) height over blocks of `2^k x 2^k` cells, `dims[k - 1]`
+    /// blocks stored in quad order (see [`quad_index`]) so that the four children of a block
+    /// share one cache line.
     levels: Vec<Vec<(f64, f64)>>,
     dims: Vec<(usize, usize)>,
     bounds: Bounds,
@@ -72,6 +73,12 @@ fn local_to_world_rot() -> Matrix3<f64> {
 fn cell_index(f: f64, n: usize) -> usize {
     // `f.floor()` is clamped to [0, n - 1] first, so the cast is exact.
     f.floor().clamp(0.0, (n - 1) as f64) as usize
+}
+
+/// Where block `(i, j)` of a level `cols` blocks wide is stored: blocks are grouped by 2 x 2
+/// quads (the children of one parent block), quads row-major.
+fn quad_index(i: usize, j: usize, cols: usize) -> usize {
+    ((i >> 1) * cols.div_ceil(2) + (j >> 1)) * 4 + ((i & 1) << 1) + (j & 1)
 }
 
 /// A nearest surface point: distance, local point, triangle vertices, location on it.
@@ -164,14 +171,15 @@ impl Terrain {
         let mut prev: Option<Vec<(f64, f64)>> = None;
         while pz > 1 || px > 1 {
             let (cz, cx) = (pz.div_ceil(2), px.div_ceil(2));
-            let mut level = vec![(f64::INFINITY, f64::NEG_INFINITY); cz * cx];
+            let mut level =
+                vec![(f64::INFINITY, f64::NEG_INFINITY); 4 * cz.div_ceil(2) * cx.div_ceil(2)];
             for bi in 0..pz {
                 for bj in 0..px {
                     let mm = match &prev {
                         None => self.cell_minmax(bi, bj),
-                        Some(p) => p[bi * px + bj],
+                        Some(p) => p[quad_index(bi, bj, px)],
                     };
-                    let e = &mut level[(bi / 2) * cx + bj / 2];
+                    let e = &mut level[quad_index(bi / 2, bj / 2, cx)];
                     e.0 = e.0.min(mm.0);
                     e.1 = e.1.max(mm.1);
                 }
@@ -227,7 +235,7 @@ impl Terrain {
         let (lo, hi) = if level == 0 {
             self.cell_minmax(bi, bj)
         } else {
-            self.levels[level - 1][bi * self.dims[level - 1].1 + bj]
+            self.levels[level - 1][quad_index(bi, bj, self.dims[level - 1].1)]
         };
         let span = self.cell * (1usize << level) as f64;
         let x0 = -self.half_w + bj as f64 * span;
