@@ -34,6 +34,7 @@
 
 use nalgebra::{DefaultAllocator, Dim};
 
+use crate::linalg::gemv_t;
 use crate::solver::{Vect, constraint_rows, cost, rollout};
 use crate::{InputConstraint, LqAllocator, LqError, Problem, Solver, Status};
 
@@ -93,39 +94,21 @@ where
                     &mut self.hb[k],
                 );
             }
-            self.factor(problem, true)?;
-            let mu = self.s[..nm]
-                .iter()
-                .zip(&self.z[..nm])
-                .map(|(s, z)| s * z)
-                .sum::<f64>()
-                / nm as f64;
-            // Predictor: r_c = -s o z.
-            for i in 0..nm {
-                self.ds[i] = -self.s[i] * self.z[i];
+            if let Err(e) = self.factor(problem, true) {
+                // On the first iteration the problem itself is not convex in u; later, a
+                // factorisation that fails after succeeding is a numerical breakdown (the
+                // barrier terms span too many orders of magnitude).
+                if it == 0 {
+                    return Err(e);
+                }
+                status = if has_eq && self.infeasibility_certificate(problem) {
+                    Status::Infeasible
+                } else {
+                    Status::NumericalError
+                };
+                break;
             }
-            self.newton_step(problem, m);
-            self.directions(problem, m, true);
-            let a_aff = max_step(&self.s[..nm], &self.ds_aff[..nm])
-                .min(max_step(&self.z[..nm], &self.dz_aff[..nm]))
-                .min(1.0);
-            let mu_aff = self.s[..nm]
-                .iter()
-                .zip(&self.z[..nm])
-                .zip(self.ds_aff[..nm].iter().zip(&self.dz_aff[..nm]))
-                .map(|((s, z), (ds, dz))| (s + a_aff * ds) * (z + a_aff * dz))
-                .sum::<f64>()
-                / nm as f64;
-            let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
-            // Corrector: r_c = sigma mu - s o z - ds_aff o dz_aff.
-            for i in 0..nm {
-                self.ds[i] = sigma * mu - self.s[i] * self.z[i] - self.ds_aff[i] * self.dz_aff[i];
-            }
-            self.newton_step(problem, m);
-            self.directions(problem, m, false);
-            let a_max = max_step(&self.s[..nm], &self.ds[..nm])
-                .min(max_step(&self.z[..nm], &self.dz[..nm]));
-            let alpha = (tau * a_max).min(1.0);
+            let alpha = self.mehrotra_step(problem, m, tau);
             self.ipm_update(problem, m, alpha);
             if has_eq && self.infeasibility_certificate(problem) {
                 status = Status::Infeasible;
@@ -139,6 +122,44 @@ where
         }
         self.ipm_finish(problem, status, iterations);
         Ok(())
+    }
+
+    /// One Mehrotra predictor-corrector step on the current factorisation: leaves the
+    /// directions in `xt`, `ut`, `nu_t`, `ds`, `dz` and returns the step length.
+    fn mehrotra_step(&mut self, problem: &Problem<NX, NU>, m: usize, tau: f64) -> f64 {
+        let nm = problem.horizon * m;
+        let mu = self.s[..nm]
+            .iter()
+            .zip(&self.z[..nm])
+            .map(|(s, z)| s * z)
+            .sum::<f64>()
+            / nm as f64;
+        // Predictor: r_c = -s o z.
+        for i in 0..nm {
+            self.ds[i] = -self.s[i] * self.z[i];
+        }
+        self.newton_step(problem, m);
+        self.directions(problem, m, true);
+        let a_aff = max_step(&self.s[..nm], &self.ds_aff[..nm])
+            .min(max_step(&self.z[..nm], &self.dz_aff[..nm]))
+            .min(1.0);
+        let mu_aff = self.s[..nm]
+            .iter()
+            .zip(&self.z[..nm])
+            .zip(self.ds_aff[..nm].iter().zip(&self.dz_aff[..nm]))
+            .map(|((s, z), (ds, dz))| (s + a_aff * ds) * (z + a_aff * dz))
+            .sum::<f64>()
+            / nm as f64;
+        let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+        // Corrector: r_c = sigma mu - s o z - ds_aff o dz_aff.
+        for i in 0..nm {
+            self.ds[i] = sigma * mu - self.s[i] * self.z[i] - self.ds_aff[i] * self.dz_aff[i];
+        }
+        self.newton_step(problem, m);
+        self.directions(problem, m, false);
+        let a_max =
+            max_step(&self.s[..nm], &self.ds[..nm]).min(max_step(&self.z[..nm], &self.dz[..nm]));
+        (tau * a_max).min(1.0)
     }
 
     /// Computes the residuals (`r_p` into `self.rp`) and tests them against the tolerance.
@@ -342,12 +363,12 @@ where
             let t = st.c.dot(mu_next);
             lin += t;
             mag += t.abs();
-            self.tu_cert.gemv_tr(1.0, &st.b, mu_next, 0.0);
+            gemv_t(&mut self.tu_cert, &st.b, mu_next, false);
             let (lo, hi) = support(&problem.input_constraint, &self.tu_cert);
             support_pos += lo;
             support_neg += -hi;
             mag += lo.abs().max(hi.abs());
-            head[k].gemv_tr(1.0, &st.a, mu_next, 0.0);
+            gemv_t(&mut head[k], &st.a, mu_next, false);
         }
         let t = self.lam[0].dot(&problem.x0);
         lin += t;

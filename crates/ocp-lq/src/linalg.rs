@@ -1,102 +1,91 @@
 //! Small dense kernels that work in place (no allocation).
 
-use nalgebra::{Dim, Matrix, Storage, StorageMut};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix, OMatrix, OVector, StorageMut};
 
-/// In-place Cholesky factorisation `M = L L'` of a symmetric matrix; on success the lower
-/// triangle (with the diagonal) holds `L` and the strict upper triangle is set to zero.
+/// In-place Cholesky factorisation `M = L L'` of a symmetric matrix. On success the strict
+/// lower triangle holds `L`, the diagonal holds the **reciprocals** `1 / L_jj` (so that the
+/// solves below multiply instead of divide), and the strict upper triangle is zero.
 ///
 /// Returns `false` (leaving `m` partly overwritten) when a pivot `d_j` (the diagonal of the
 /// Schur complement) is not above `rel_tol * M_jj`, i.e. when `M` is not (numerically)
 /// positive definite, or when an entry is not finite. The test is per row, so it is
-/// invariant to a diagonal scaling of `M` (interior-point barrier terms scale rows very
-/// differently).
-pub(crate) fn cholesky_in_place<D: Dim, S: StorageMut<f64, D, D>>(
-    m: &mut Matrix<f64, D, D, S>,
-    rel_tol: f64,
-) -> bool {
+/// invariant to a diagonal scaling of `M`.
+pub(crate) fn cholesky_in_place<D: Dim>(m: &mut OMatrix<f64, D, D>, rel_tol: f64) -> bool
+where
+    DefaultAllocator: Allocator<D, D>,
+{
     let n = m.nrows();
+    let a = m.as_mut_slice();
     for j in 0..n {
-        let mut d = m[(j, j)];
+        let mut d = a[j + j * n];
         let floor = rel_tol * d.abs();
         for k in 0..j {
-            d -= m[(j, k)] * m[(j, k)];
+            d -= a[j + k * n] * a[j + k * n];
         }
         if d.is_nan() || d <= floor || !d.is_finite() {
             return false;
         }
-        let ljj = d.sqrt();
-        m[(j, j)] = ljj;
-        let inv = 1.0 / ljj;
+        let inv = 1.0 / d.sqrt();
+        a[j + j * n] = inv;
         for i in (j + 1)..n {
-            let mut v = m[(i, j)];
+            let mut v = a[i + j * n];
             for k in 0..j {
-                v -= m[(i, k)] * m[(j, k)];
+                v -= a[i + k * n] * a[j + k * n];
             }
-            m[(i, j)] = v * inv;
-            m[(j, i)] = 0.0;
+            a[i + j * n] = v * inv;
+            a[j + i * n] = 0.0;
         }
     }
     true
 }
 
-/// Solves `L L' X = B` in place for `X`, with `L` the lower triangle of `l`.
-pub(crate) fn cholesky_solve<D: Dim, S: Storage<f64, D, D>, C: Dim, S2: StorageMut<f64, D, C>>(
-    l: &Matrix<f64, D, D, S>,
-    b: &mut Matrix<f64, D, C, S2>,
-) {
+/// Solves `L Y = B` in place (forward substitution) with the factor of [`cholesky_in_place`].
+pub(crate) fn lower_solve<D: Dim, C: Dim>(l: &OMatrix<f64, D, D>, b: &mut OMatrix<f64, D, C>)
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
+{
     let n = l.nrows();
-    for col in 0..b.ncols() {
-        // forward: L y = b
-        for i in 0..n {
-            let mut v = b[(i, col)];
-            for k in 0..i {
-                v -= l[(i, k)] * b[(k, col)];
+    let ls = l.as_slice();
+    for col in b.as_mut_slice().chunks_exact_mut(n) {
+        for k in 0..n {
+            let lk = &ls[k * n..(k + 1) * n];
+            let v = col[k] * lk[k];
+            col[k] = v;
+            for (ci, li) in col[k + 1..].iter_mut().zip(&lk[k + 1..]) {
+                *ci -= li * v;
             }
-            b[(i, col)] = v / l[(i, i)];
-        }
-        // backward: L' x = y
-        for i in (0..n).rev() {
-            let mut v = b[(i, col)];
-            for k in (i + 1)..n {
-                v -= l[(k, i)] * b[(k, col)];
-            }
-            b[(i, col)] = v / l[(i, i)];
         }
     }
 }
 
-/// Solves `L Y = B` in place for `Y` (forward substitution), `L` the lower triangle of `l`.
-pub(crate) fn lower_solve<D: Dim, S: Storage<f64, D, D>, C: Dim, S2: StorageMut<f64, D, C>>(
-    l: &Matrix<f64, D, D, S>,
-    b: &mut Matrix<f64, D, C, S2>,
-) {
+/// Solves `L' X = Y` in place (backward substitution) with the factor of
+/// [`cholesky_in_place`].
+pub(crate) fn lower_tr_solve<D: Dim, C: Dim>(l: &OMatrix<f64, D, D>, b: &mut OMatrix<f64, D, C>)
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
+{
     let n = l.nrows();
-    for col in 0..b.ncols() {
-        for i in 0..n {
-            let mut v = b[(i, col)];
-            for k in 0..i {
-                v -= l[(i, k)] * b[(k, col)];
+    let ls = l.as_slice();
+    for col in b.as_mut_slice().chunks_exact_mut(n) {
+        for i in (0..n).rev() {
+            let li = &ls[i * n..(i + 1) * n];
+            let mut v = col[i];
+            for (lk, ck) in li[i + 1..].iter().zip(&col[i + 1..]) {
+                v -= lk * ck;
             }
-            b[(i, col)] = v / l[(i, i)];
+            col[i] = v * li[i];
         }
     }
 }
 
-/// Solves `L' X = Y` in place for `X` (backward substitution), `L` the lower triangle of `l`.
-pub(crate) fn lower_tr_solve<D: Dim, S: Storage<f64, D, D>, C: Dim, S2: StorageMut<f64, D, C>>(
-    l: &Matrix<f64, D, D, S>,
-    b: &mut Matrix<f64, D, C, S2>,
-) {
-    let n = l.nrows();
-    for col in 0..b.ncols() {
-        for i in (0..n).rev() {
-            let mut v = b[(i, col)];
-            for k in (i + 1)..n {
-                v -= l[(k, i)] * b[(k, col)];
-            }
-            b[(i, col)] = v / l[(i, i)];
-        }
-    }
+/// Solves `L L' X = B` in place with the factor of [`cholesky_in_place`].
+pub(crate) fn cholesky_solve<D: Dim, C: Dim>(l: &OMatrix<f64, D, D>, b: &mut OMatrix<f64, D, C>)
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
+{
+    lower_solve(l, b);
+    lower_tr_solve(l, b);
 }
 
 /// Replaces a square matrix by its symmetric part `(M + M')/2`.
@@ -109,4 +98,122 @@ pub(crate) fn symmetrize<D: Dim, S: StorageMut<f64, D, D>>(m: &mut Matrix<f64, D
             m[(j, i)] = v;
         }
     }
+}
+
+/// `c = a b` (`acc`: `c += a b`) for owned column-major matrices: `a` is `r x k`, `b` is
+/// `k x c`. Written on slices so that static sizes unroll and vectorise.
+pub(crate) fn gemm_nn<R: Dim, K: Dim, C: Dim>(
+    c: &mut OMatrix<f64, R, C>,
+    a: &OMatrix<f64, R, K>,
+    b: &OMatrix<f64, K, C>,
+    acc: bool,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<R, K> + Allocator<K, C>,
+{
+    let (nr, nk) = a.shape();
+    let nc = b.ncols();
+    let (cs, as_, bs) = (c.as_mut_slice(), a.as_slice(), b.as_slice());
+    for (cj, bj) in cs.chunks_exact_mut(nr).zip(bs.chunks_exact(nk)).take(nc) {
+        if !acc {
+            cj.fill(0.0);
+        }
+        for (ak, &bkj) in as_.chunks_exact(nr).zip(bj) {
+            for (ci, ai) in cj.iter_mut().zip(ak) {
+                *ci += ai * bkj;
+            }
+        }
+    }
+}
+
+/// `c = alpha a' b` (`acc`: `c += alpha a' b`): `a` is `k x r`, `b` is `k x c`.
+pub(crate) fn gemm_tn<R: Dim, K: Dim, C: Dim>(
+    c: &mut OMatrix<f64, R, C>,
+    alpha: f64,
+    a: &OMatrix<f64, K, R>,
+    b: &OMatrix<f64, K, C>,
+    acc: bool,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<K, R> + Allocator<K, C>,
+{
+    let (nk, nr) = a.shape();
+    let (cs, as_, bs) = (c.as_mut_slice(), a.as_slice(), b.as_slice());
+    for (cj, bj) in cs.chunks_exact_mut(nr).zip(bs.chunks_exact(nk)) {
+        for (ci, ai) in cj.iter_mut().zip(as_.chunks_exact(nk)) {
+            let d = dot(ai, bj);
+            *ci = if acc { *ci + alpha * d } else { alpha * d };
+        }
+    }
+}
+
+/// Symmetric `c = alpha a' b` (`acc`: `c += alpha a' b`) where `a' b` is known to be
+/// symmetric (`b = M a` with `M` symmetric, or `b = a`): computes the upper triangle and
+/// mirrors it, so `c` is exactly symmetric. `a`, `b` are `k x n`, `c` is `n x n`.
+pub(crate) fn gemm_tn_sym<N: Dim, K: Dim>(
+    c: &mut OMatrix<f64, N, N>,
+    alpha: f64,
+    a: &OMatrix<f64, K, N>,
+    b: &OMatrix<f64, K, N>,
+    acc: bool,
+) where
+    DefaultAllocator: Allocator<N, N> + Allocator<K, N>,
+{
+    let (nk, n) = a.shape();
+    let (as_, bs) = (a.as_slice(), b.as_slice());
+    for j in 0..n {
+        let bj = &bs[j * nk..(j + 1) * nk];
+        for i in 0..=j {
+            let d = alpha * dot(&as_[i * nk..(i + 1) * nk], bj);
+            let v = if acc { c[(i, j)] + d } else { d };
+            c[(i, j)] = v;
+            c[(j, i)] = v;
+        }
+    }
+}
+
+/// `y = a x` (`acc`: `y += a x`) for an owned `r x c` matrix.
+pub(crate) fn gemv_n<R: Dim, C: Dim>(
+    y: &mut OVector<f64, R>,
+    a: &OMatrix<f64, R, C>,
+    x: &OVector<f64, C>,
+    acc: bool,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<R> + Allocator<C>,
+{
+    let nr = a.nrows();
+    let ys = y.as_mut_slice();
+    if !acc {
+        ys.fill(0.0);
+    }
+    for (ak, &xk) in a.as_slice().chunks_exact(nr).zip(x.as_slice()) {
+        for (yi, ai) in ys.iter_mut().zip(ak) {
+            *yi += ai * xk;
+        }
+    }
+}
+
+/// `y = a' x` (`acc`: `y += a' x`) for an owned `r x c` matrix.
+pub(crate) fn gemv_t<R: Dim, C: Dim>(
+    y: &mut OVector<f64, C>,
+    a: &OMatrix<f64, R, C>,
+    x: &OVector<f64, R>,
+    acc: bool,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<R> + Allocator<C>,
+{
+    let nr = a.nrows();
+    let xs = x.as_slice();
+    for (yi, ai) in y
+        .as_mut_slice()
+        .iter_mut()
+        .zip(a.as_slice().chunks_exact(nr))
+    {
+        let d = dot(ai, xs);
+        *yi = if acc { *yi + d } else { d };
+    }
+}
+
+/// `a . b` of two equal-length slices.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -1,7 +1,9 @@
 //! The problem data: stages, terminal cost and equality, input constraint.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, Matrix, OMatrix, OVector, RawStorage};
+use nalgebra::{
+    DVector, DefaultAllocator, Dim, Dyn, IsContiguous, Matrix, OMatrix, OVector, RawStorage,
+};
 
 use crate::{Location, LqError};
 
@@ -289,7 +291,7 @@ where
 }
 
 /// Shape and finiteness of one matrix.
-fn check<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+fn check<R: Dim, C: Dim, S: RawStorage<f64, R, C> + IsContiguous>(
     m: &Matrix<f64, R, C, S>,
     location: Location,
     matrix: &'static str,
@@ -302,6 +304,10 @@ fn check<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
             expected,
             found: m.shape(),
         });
+    }
+    // Fast path: everything finite (the common case) in one pass over the storage.
+    if m.as_slice().iter().all(|v| v.is_finite()) {
+        return Ok(());
     }
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
@@ -325,13 +331,17 @@ fn symmetric<D: Dim, S: RawStorage<f64, D, D>>(
     matrix: &'static str,
 ) -> Result<(), LqError> {
     let n = m.nrows();
-    let scale = 1.0 + m.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let mut scale = 1.0_f64;
+    let mut asym = 0.0_f64;
     for j in 0..n {
-        for i in (j + 1)..n {
-            if (m[(i, j)] - m[(j, i)]).abs() > 1e-12 * scale {
-                return Err(LqError::NotSymmetric { location, matrix });
-            }
+        for i in j..n {
+            let (a, b) = (m[(i, j)], m[(j, i)]);
+            scale = scale.max(a.abs());
+            asym = asym.max((a - b).abs());
         }
+    }
+    if asym > 1e-12 * scale {
+        return Err(LqError::NotSymmetric { location, matrix });
     }
     Ok(())
 }

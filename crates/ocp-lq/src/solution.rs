@@ -22,8 +22,9 @@ pub enum Status {
     /// [`Settings::max_iterations`](crate::Settings::max_iterations) without meeting the
     /// tolerance; `x`, `u` hold the last iterate.
     MaxIterations,
-    /// The interior-point method stalled (step lengths near zero) without a proof of
-    /// infeasibility; `x`, `u` hold the last iterate.
+    /// The interior-point method broke down (step lengths near zero, or a Newton system that
+    /// could not be factorised after the first iteration) without a proof of infeasibility;
+    /// `x`, `u` hold the last iterate and the policy is not meaningful.
     NumericalError,
 }
 

@@ -2,7 +2,10 @@
 
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
-use crate::linalg::{cholesky_in_place, cholesky_solve, lower_solve, lower_tr_solve, symmetrize};
+use crate::linalg::{
+    cholesky_in_place, cholesky_solve, gemm_nn, gemm_tn, gemm_tn_sym, gemv_n, gemv_t, lower_solve,
+    lower_tr_solve, symmetrize,
+};
 use crate::{
     InputConstraint, InputMode, LqAllocator, LqError, Problem, Residuals, Settings, Solution,
     Status,
@@ -82,6 +85,8 @@ where
     btg: Mat<NU, NX>,
     wmat: Mat<NX, NX>,
     tx: Vect<NX>,
+    /// `dx(N)` of the `g = 0` policy in the interior-point increment problem.
+    w_acc: Vect<NX>,
     tu: Vect<NU>,
     tu2: Vect<NU>,
     pub(crate) tu_cert: Vect<NU>,
@@ -148,6 +153,7 @@ where
             btg: Mat::zeros_generic(nu, nx),
             wmat: Mat::zeros_generic(nx, nx),
             tx: Vect::zeros_generic(nx, U1),
+            w_acc: Vect::zeros_generic(nx, U1),
             tu: Vect::zeros_generic(nu, U1),
             tu2: Vect::zeros_generic(nu, U1),
             tu_cert: Vect::zeros_generic(nu, U1),
@@ -350,6 +356,23 @@ where
         Ok(&self.sol)
     }
 
+    /// Runs only the Riccati factorisation of `problem` (the `O(N nx^3)` backward pass:
+    /// `P(k)`, `K(k)`, the Cholesky factors and, with a terminal equality, `K_g(k)` and the
+    /// factor of `-C W C'`), ignoring its input constraint, so that [`Solver::resolve`] can
+    /// then solve the input-unconstrained problem for any `x0`, `d`, `c`, `q`, `r`, `q_N` in
+    /// `O(N nx^2)`. The solution buffers
+    /// are not updated.
+    ///
+    /// # Errors
+    /// As [`Solver::solve`].
+    pub fn factorize(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
+        self.reusable = None;
+        self.prepare(problem)?;
+        self.factor(problem, false)?;
+        self.reusable = Some((problem.horizon, self.nu_vec.len()));
+        Ok(())
+    }
+
     /// Re-solves an input-unconstrained problem after changing only `x0`, `d`, `c(k)`, `q(k)`,
     /// `r(k)` or `q_N`, reusing the factorisation of the last [`Solver::solve`] (no `O(N nx^3)`
     /// work; the linear pass and the rollout are `O(N nx^2)`).
@@ -411,58 +434,75 @@ where
         barrier: bool,
     ) -> Result<(), LqError> {
         let n = problem.horizon;
-        let tol = self.settings.pivot_tolerance;
+        // With a barrier, H_uu = R + H_b + B'PB is positive definite for any convex problem but
+        // carries stiff rank-one terms (ball) whose Schur pivots are tiny relative to the
+        // diagonal; only a non-positive pivot is an error there.
+        let tol = if barrier {
+            0.0
+        } else {
+            self.settings.pivot_tolerance
+        };
         let eq = problem.terminal.equality.as_ref();
         self.p_mat[n].copy_from(&problem.terminal.q);
         if eq.is_some() {
             self.gam.fill_with_identity();
             self.wmat.fill(0.0);
         }
+        let mut gamma_dead = false;
         for k in (0..n).rev() {
             let st = problem.stage(k);
             let (head, tail) = self.p_mat.split_at_mut(k + 1);
             let p_next = &tail[0];
             let p_k = &mut head[k];
             // PA, PB
-            self.pa.gemm(1.0, p_next, &st.a, 0.0);
-            self.pb.gemm(1.0, p_next, &st.b, 0.0);
+            gemm_nn(&mut self.pa, p_next, &st.a, false);
+            gemm_nn(&mut self.pb, p_next, &st.b, false);
             // H_uu = R (+ H_b) + B'PB, into chol[k]
             let l = &mut self.chol[k];
             l.copy_from(&st.r);
             if barrier {
                 *l += &self.hb[k];
             }
-            l.gemm_tr(1.0, &st.b, &self.pb, 1.0);
+            gemm_tn(l, 1.0, &st.b, &self.pb, true);
             // H_ux = S' + B'PA
             self.hux.tr_copy_from(&st.s);
-            self.hux.gemm_tr(1.0, &st.b, &self.pa, 1.0);
-            // P(k) = Q + A'PA
+            gemm_tn(&mut self.hux, 1.0, &st.b, &self.pa, true);
+            // P(k) = Q + A'PA (symmetric)
             p_k.copy_from(&st.q);
-            p_k.gemm_tr(1.0, &st.a, &self.pa, 1.0);
+            gemm_tn_sym(p_k, 1.0, &st.a, &self.pa, true);
             if !cholesky_in_place(l, tol) {
                 return Err(LqError::NotPositiveDefinite { stage: k });
             }
-            // K = -H_uu^{-1} H_ux
+            // Y = L^{-1} H_ux;  P(k) -= Y'Y;  K = -L^{-T} Y = -H_uu^{-1} H_ux
+            lower_solve(l, &mut self.hux);
+            gemm_tn_sym(p_k, -1.0, &self.hux, &self.hux, true);
             let kg = &mut self.gain[k];
             kg.copy_from(&self.hux);
-            cholesky_solve(l, kg);
+            lower_tr_solve(l, kg);
             kg.neg_mut();
-            // P(k) += H_ux' K
-            p_k.gemm_tr(1.0, &self.hux, kg, 1.0);
-            symmetrize(p_k);
-            if eq.is_some() {
-                // G(k+1)' is `gam`; A_cl = A + B K
+            if eq.is_some() && gamma_dead {
+                self.gain_g[k].fill(0.0);
+            } else if eq.is_some() {
+                // G(k+1)' is `gam`; A_cl = A + B K; G(k)' = A_cl' G(k+1)'
                 self.acl.copy_from(&st.a);
-                self.acl.gemm(1.0, &st.b, kg, 1.0);
-                self.gam2.gemm_tr(1.0, &self.acl, &self.gam, 0.0);
-                self.btg.gemm_tr(1.0, &st.b, &self.gam, 0.0);
+                gemm_nn(&mut self.acl, &st.b, kg, true);
+                gemm_tn(&mut self.gam2, 1.0, &self.acl, &self.gam, false);
+                // Y_g = L^{-1} B' G(k+1)';  W -= Y_g'Y_g;  K_g = -L^{-T} Y_g
+                gemm_tn(&mut self.btg, 1.0, &st.b, &self.gam, false);
                 lower_solve(l, &mut self.btg);
-                self.wmat.gemm_tr(-1.0, &self.btg, &self.btg, 1.0);
+                gemm_tn_sym(&mut self.wmat, -1.0, &self.btg, &self.btg, true);
                 let kgg = &mut self.gain_g[k];
                 kgg.copy_from(&self.btg);
                 lower_tr_solve(l, kgg);
                 kgg.neg_mut();
                 std::mem::swap(&mut self.gam, &mut self.gam2);
+                // A stable closed loop makes G(k) decay geometrically with N - k. Once every
+                // entry is below 1e-150 its contributions (of order |G|^2 to W, |G| to K_g)
+                // are far below rounding, and continuing would only produce subnormal numbers
+                // (very slow arithmetic): G is set to zero from here on.
+                if self.gam.amax() < 1e-150 {
+                    gamma_dead = true;
+                }
             }
         }
         if let Some(eq) = eq {
@@ -496,6 +536,8 @@ where
         } else {
             self.p_vec[n].copy_from(&problem.terminal.q_lin);
         }
+        let with_g = delta && problem.terminal.equality.is_some();
+        self.w_acc.fill(0.0);
         for k in (0..n).rev() {
             let st = problem.stage(k);
             // t = P c + p
@@ -504,10 +546,15 @@ where
             if delta {
                 self.tu.copy_from(&self.rb[k]);
             } else {
-                self.tx.gemv(1.0, &self.p_mat[k + 1], &st.c, 1.0);
+                gemv_n(&mut self.tx, &self.p_mat[k + 1], &st.c, true);
                 self.tu.copy_from(&st.r_lin);
             }
-            self.tu.gemv_tr(1.0, &st.b, &self.tx, 1.0);
+            gemv_t(&mut self.tu, &st.b, &self.tx, true);
+            if with_g {
+                // dx(N) of the g = 0 policy from dx(0) = 0 with c = 0:
+                // sum_k G(k+1) B k0(k) = sum_k K_g(k)' h_u(k).
+                gemv_t(&mut self.w_acc, &self.gain_g[k], &self.tu, true);
+            }
             // k0 = -H_uu^{-1} h_u
             let kf = &mut self.kff[k];
             kf.copy_from(&self.tu);
@@ -517,12 +564,12 @@ where
             let (head, _) = self.p_vec.split_at_mut(k + 1);
             let pk = &mut head[k];
             if delta {
-                pk.gemv_tr(1.0, &st.a, &self.tx, 0.0);
+                gemv_t(pk, &st.a, &self.tx, false);
             } else {
                 pk.copy_from(&st.q_lin);
-                pk.gemv_tr(1.0, &st.a, &self.tx, 1.0);
+                gemv_t(pk, &st.a, &self.tx, true);
             }
-            pk.gemv_tr(1.0, &self.gain[k], &self.tu, 1.0);
+            gemv_t(pk, &self.gain[k], &self.tu, true);
         }
     }
 
@@ -536,7 +583,7 @@ where
             let off = &mut self.sol.offsets[k];
             off.copy_from(&self.kff[k]);
             if with_g {
-                off.gemv(1.0, &self.gain_g[k], &self.g, 1.0);
+                gemv_n(off, &self.gain_g[k], &self.g, true);
             }
         }
         rollout(
@@ -561,19 +608,30 @@ where
             return;
         };
         let n = problem.horizon;
-        let (xs, us, nuv) = if delta {
-            (&mut self.xt, &mut self.ut, &mut self.nu_t)
-        } else {
-            (&mut self.sol.x, &mut self.sol.u, &mut self.nu_vec)
-        };
-        rollout(problem, &self.gain, &self.kff, None, delta, xs, us);
-        // nu = M^{-1} (C x0(N) - d)  (delta: dnu = M^{-1} (C dx0(N) + C x(N) - d))
-        nuv.copy_from(&eq.d);
-        nuv.gemv(1.0, &eq.c, &xs[n], -1.0);
-        if delta {
+        let nuv = if delta {
+            // dnu = M^{-1} (C dx0(N) + C x(N) - d), dx0(N) accumulated by the linear pass.
+            let nuv = &mut self.nu_t;
+            nuv.copy_from(&eq.d);
+            nuv.gemv(1.0, &eq.c, &self.w_acc, -1.0);
             nuv.gemv(1.0, &eq.c, &self.sol.x[n], 1.0);
-        }
-        cholesky_solve(&self.mchol, nuv);
+            nuv
+        } else {
+            // nu = M^{-1} (C x0(N) - d) with x0(N) from a rollout of the g = 0 policy.
+            rollout(
+                problem,
+                &self.gain,
+                &self.kff,
+                None,
+                false,
+                &mut self.sol.x,
+                &mut self.sol.u,
+            );
+            let nuv = &mut self.nu_vec;
+            nuv.copy_from(&eq.d);
+            nuv.gemv(1.0, &eq.c, &self.sol.x[n], -1.0);
+            nuv
+        };
+        cholesky_solve::<Dyn, U1>(&self.mchol, nuv);
         self.g.gemv_tr(1.0, &eq.c, nuv, 0.0);
     }
 
@@ -586,7 +644,7 @@ where
         // lambda(N) = Q_N x(N) + q_N + C' nu
         let lam = &mut self.lam;
         lam[n].copy_from(&problem.terminal.q_lin);
-        lam[n].gemv(1.0, &problem.terminal.q, &x[n], 1.0);
+        gemv_n(&mut lam[n], &problem.terminal.q, &x[n], true);
         let mut terminal = 0.0_f64;
         if let Some(eq) = &problem.terminal.equality {
             lam[n].gemv_tr(1.0, &eq.c, &self.nu_vec, 1.0);
@@ -603,10 +661,10 @@ where
             // r_d = R u + S'x + r + B' lambda(k+1) (+ G'z)
             let t = &mut self.tu;
             t.copy_from(&st.r_lin);
-            t.gemv(1.0, &st.r, &u[k], 1.0);
-            t.gemv_tr(1.0, &st.s, &x[k], 1.0);
+            gemv_n(t, &st.r, &u[k], true);
+            gemv_t(t, &st.s, &x[k], true);
             scale = scale.max(t.amax());
-            self.tu2.gemv_tr(1.0, &st.b, &lam[k + 1], 0.0);
+            gemv_t(&mut self.tu2, &st.b, &lam[k + 1], false);
             scale = scale.max(self.tu2.amax());
             *t += &self.tu2;
             if ipm.is_some() {
@@ -625,9 +683,9 @@ where
             let (head, tail) = lam.split_at_mut(k + 1);
             let lk = &mut head[k];
             lk.copy_from(&st.q_lin);
-            lk.gemv(1.0, &st.q, &x[k], 1.0);
-            lk.gemv(1.0, &st.s, &u[k], 1.0);
-            lk.gemv_tr(1.0, &st.a, &tail[0], 1.0);
+            gemv_n(lk, &st.q, &x[k], true);
+            gemv_n(lk, &st.s, &u[k], true);
+            gemv_t(lk, &st.a, &tail[0], true);
         }
         let input_violation = input_violation(&problem.input_constraint, u);
         let complementarity = if ipm.is_some() {
@@ -659,12 +717,12 @@ where
             let (xh, xt) = self.sol.x.split_at_mut(k + 1);
             let uk = &mut self.sol.u[k];
             uk.copy_from(&self.sol.offsets[k]);
-            uk.gemv(1.0, &self.gain[k], &xh[k], 1.0);
+            gemv_n(uk, &self.gain[k], &xh[k], true);
             project(&problem.input_constraint, uk);
             let xn = &mut xt[0];
             xn.copy_from(&st.c);
-            xn.gemv(1.0, &st.a, &xh[k], 1.0);
-            xn.gemv(1.0, &st.b, uk, 1.0);
+            gemv_n(xn, &st.a, &xh[k], true);
+            gemv_n(xn, &st.b, uk, true);
         }
         self.finish_exact(problem, Status::Clipped);
         Ok(())
@@ -771,18 +829,18 @@ pub(crate) fn rollout<NX: Dim, NU: Dim>(
         let (xh, xt) = x.split_at_mut(k + 1);
         let uk = &mut u[k];
         uk.copy_from(&off[k]);
-        uk.gemv(1.0, &gain[k], &xh[k], 1.0);
+        gemv_n(uk, &gain[k], &xh[k], true);
         if let Some((gg, g)) = with_g {
-            uk.gemv(1.0, &gg[k], g, 1.0);
+            gemv_n(uk, &gg[k], g, true);
         }
         let xn = &mut xt[0];
         if delta {
-            xn.gemv(1.0, &st.a, &xh[k], 0.0);
+            gemv_n(xn, &st.a, &xh[k], false);
         } else {
             xn.copy_from(&st.c);
-            xn.gemv(1.0, &st.a, &xh[k], 1.0);
+            gemv_n(xn, &st.a, &xh[k], true);
         }
-        xn.gemv(1.0, &st.b, uk, 1.0);
+        gemv_n(xn, &st.b, uk, true);
     }
 }
 
@@ -817,13 +875,11 @@ where
         + nalgebra::allocator::Allocator<R>
         + nalgebra::allocator::Allocator<C>,
 {
-    let mut v = 0.0;
-    for j in 0..m.ncols() {
-        let mut col = 0.0;
-        for i in 0..m.nrows() {
-            col += a[i] * m[(i, j)];
-        }
-        v += col * b[j];
-    }
-    v
+    let nr = m.nrows();
+    let a = a.as_slice();
+    m.as_slice()
+        .chunks_exact(nr)
+        .zip(b.as_slice())
+        .map(|(col, bj)| col.iter().zip(a).map(|(x, y)| x * y).sum::<f64>() * bj)
+        .sum()
 }

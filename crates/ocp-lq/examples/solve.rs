@@ -1,0 +1,257 @@
+//! Solves an LQ problem given as JSON and prints the solution as JSON.
+//!
+//! ```sh
+//! cargo run --release -p ocp-lq --example solve -- crates/ocp-lq/problems/double-integrator.json
+//! ```
+//!
+//! The problem (matrices as lists of rows; a `stages` list of one entry applies to every step;
+//! `c`, `S`, `q`, `r`, `terminal.q`, `terminal.equality`, `u_bounds`, `input_mode` optional):
+//!
+//! ```json
+//! { "horizon": 50, "x0": [1.0, 0.0],
+//!   "stages": [ { "A": [[1.0, 0.1], [0.0, 1.0]], "B": [[0.005], [0.1]], "c": [0.0, 0.0],
+//!                 "Q": [[1.0, 0.0], [0.0, 0.1]], "S": [[0.0], [0.0]], "R": [[0.01]],
+//!                 "q": [0.0, 0.0], "r": [0.0] } ],
+//!   "terminal": { "Q": [[10.0, 0.0], [0.0, 1.0]], "q": [0.0, 0.0],
+//!                 "equality": { "C": [[1.0, 0.0]], "d": [0.0] } },
+//!   "u_bounds": { "kind": "box", "lower": [-1.0], "upper": [1.0] },
+//!   "input_mode": "optimal" }
+//! ```
+//!
+//! `u_bounds` may also be `{ "kind": "ball", "radius": 1.0 }`; `input_mode` is `"optimal"`
+//! (default) or `"clip"` (the paper's clipping heuristic). The answer on stdout is
+//! `{ "status": "solved", "cost", "x", "u", "terminal_multiplier", "iterations", "residuals" }`
+//! with exit status 0; an infeasible or unsolved problem prints its status and exits with 1;
+//! bad input prints `{ "status": "invalid", "error": ... }` and exits with 2.
+
+use std::process::ExitCode;
+
+use ocp_lq::nalgebra::{DMatrix, DVector, Dyn};
+use ocp_lq::{
+    InputConstraint, InputMode, Problem, Settings, Solution, Solver, Stage, Status, Terminal,
+    TerminalEquality,
+};
+use serde::Deserialize;
+use serde_json::json;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProblemFile {
+    horizon: usize,
+    x0: Vec<f64>,
+    stages: Vec<StageFile>,
+    terminal: TerminalFile,
+    #[serde(default)]
+    u_bounds: Option<Bounds>,
+    #[serde(default)]
+    input_mode: Option<Mode>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case, reason = "the JSON keys are the paper's matrix names")]
+struct StageFile {
+    A: Vec<Vec<f64>>,
+    B: Vec<Vec<f64>>,
+    #[serde(default)]
+    c: Option<Vec<f64>>,
+    Q: Vec<Vec<f64>>,
+    #[serde(default)]
+    S: Option<Vec<Vec<f64>>>,
+    R: Vec<Vec<f64>>,
+    #[serde(default)]
+    q: Option<Vec<f64>>,
+    #[serde(default)]
+    r: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case, reason = "the JSON keys are the paper's matrix names")]
+struct TerminalFile {
+    Q: Vec<Vec<f64>>,
+    #[serde(default)]
+    q: Option<Vec<f64>>,
+    #[serde(default)]
+    equality: Option<EqualityFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case, reason = "the JSON keys are the paper's matrix names")]
+struct EqualityFile {
+    C: Vec<Vec<f64>>,
+    d: Vec<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+enum Bounds {
+    Box { lower: Vec<f64>, upper: Vec<f64> },
+    Ball { radius: f64 },
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum Mode {
+    Optimal,
+    Clip,
+}
+
+/// A matrix from a list of rows; `what` names it in the error.
+fn matrix(rows: &[Vec<f64>], what: &str) -> Result<DMatrix<f64>, String> {
+    let ncols = rows.first().map_or(0, Vec::len);
+    if rows.iter().any(|r| r.len() != ncols) {
+        return Err(format!("{what}: rows of different lengths"));
+    }
+    Ok(DMatrix::from_row_iterator(
+        rows.len(),
+        ncols,
+        rows.iter().flatten().copied(),
+    ))
+}
+
+fn build(f: &ProblemFile) -> Result<Problem<Dyn, Dyn>, String> {
+    let nx = f.x0.len();
+    let mut stages = Vec::with_capacity(f.stages.len());
+    for (k, s) in f.stages.iter().enumerate() {
+        let b = matrix(&s.B, &format!("stage {k} B"))?;
+        let nu = b.ncols();
+        stages.push(Stage {
+            a: matrix(&s.A, &format!("stage {k} A"))?,
+            c: s.c
+                .as_ref()
+                .map_or_else(|| DVector::zeros(nx), |v| DVector::from_column_slice(v)),
+            q: matrix(&s.Q, &format!("stage {k} Q"))?,
+            s: match &s.S {
+                Some(m) => matrix(m, &format!("stage {k} S"))?,
+                None => DMatrix::zeros(nx, nu),
+            },
+            r: matrix(&s.R, &format!("stage {k} R"))?,
+            q_lin: s
+                .q
+                .as_ref()
+                .map_or_else(|| DVector::zeros(nx), |v| DVector::from_column_slice(v)),
+            r_lin: s
+                .r
+                .as_ref()
+                .map_or_else(|| DVector::zeros(nu), |v| DVector::from_column_slice(v)),
+            b,
+        });
+    }
+    let t = &f.terminal;
+    let equality = match &t.equality {
+        Some(e) => Some(TerminalEquality {
+            c: matrix(&e.C, "terminal equality C")?,
+            d: DVector::from_column_slice(&e.d),
+        }),
+        None => None,
+    };
+    Ok(Problem {
+        horizon: f.horizon,
+        x0: DVector::from_column_slice(&f.x0),
+        stages,
+        terminal: Terminal {
+            q: matrix(&t.Q, "terminal Q")?,
+            q_lin: t
+                .q
+                .as_ref()
+                .map_or_else(|| DVector::zeros(nx), |v| DVector::from_column_slice(v)),
+            equality,
+        },
+        input_constraint: match &f.u_bounds {
+            None => InputConstraint::None,
+            Some(Bounds::Box { lower, upper }) => InputConstraint::Box {
+                lower: DVector::from_column_slice(lower),
+                upper: DVector::from_column_slice(upper),
+            },
+            Some(Bounds::Ball { radius }) => InputConstraint::Ball { radius: *radius },
+        },
+    })
+}
+
+fn rows(v: &[DVector<f64>]) -> Vec<Vec<f64>> {
+    v.iter().map(|x| x.as_slice().to_vec()).collect()
+}
+
+fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Solved => "solved",
+        Status::Clipped => "clipped",
+        Status::Infeasible => "infeasible",
+        Status::MaxIterations => "max_iterations",
+        Status::NumericalError => "numerical_error",
+    }
+}
+
+fn answer(sol: &Solution<Dyn, Dyn>) -> serde_json::Value {
+    let r = &sol.residuals;
+    let mut v = json!({
+        "status": status_name(sol.status),
+        "cost": sol.cost,
+        "x": rows(&sol.x),
+        "u": rows(&sol.u),
+        "terminal_multiplier": sol.terminal_multiplier.as_slice(),
+        "iterations": sol.iterations,
+        "residuals": {
+            "stationarity": r.stationarity,
+            "terminal": r.terminal,
+            "input_violation": r.input_violation,
+            "complementarity": r.complementarity,
+        },
+    });
+    match sol.status {
+        Status::Solved | Status::Clipped => {}
+        Status::Infeasible => {
+            v["error"] = json!("the input bounds make the terminal equality unreachable");
+        }
+        Status::MaxIterations => v["error"] = json!("iteration limit reached"),
+        Status::NumericalError => v["error"] = json!("the interior-point method stalled"),
+    }
+    v
+}
+
+fn invalid(msg: &str) -> ExitCode {
+    println!("{}", json!({ "status": "invalid", "error": msg }));
+    ExitCode::from(2)
+}
+
+fn main() -> ExitCode {
+    let Some(path) = std::env::args().nth(1) else {
+        return invalid("usage: solve PROBLEM.json");
+    };
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) => return invalid(&format!("{path}: {e}")),
+    };
+    let file: ProblemFile = match serde_json::from_str(&text) {
+        Ok(f) => f,
+        Err(e) => return invalid(&format!("{path}: {e}")),
+    };
+    let problem = match build(&file) {
+        Ok(p) => p,
+        Err(e) => return invalid(&format!("{path}: {e}")),
+    };
+    let settings = Settings {
+        input_mode: match file.input_mode.unwrap_or(Mode::Optimal) {
+            Mode::Optimal => InputMode::Optimal,
+            Mode::Clip => InputMode::Clip,
+        },
+        ..Settings::default()
+    };
+    let mut solver = match Solver::for_problem(&problem, settings) {
+        Ok(s) => s,
+        Err(e) => return invalid(&format!("{path}: {e}")),
+    };
+    match solver.solve(&problem) {
+        Ok(sol) => {
+            println!("{}", answer(sol));
+            if matches!(sol.status, Status::Solved | Status::Clipped) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => invalid(&format!("{path}: {e}")),
+    }
+}
