@@ -7,7 +7,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use apf_field::{BroadPhase, Field, FieldParams, Ground, HeightGrid, Obstacle, Repulsion};
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::HeightField;
@@ -32,6 +33,62 @@ impl Lcg {
 }
 
 const QUERIES: usize = 4096;
+
+/// The CPU time of the benchmarking thread (Linux `/proc/thread-self/schedstat`, ns): on a
+/// machine shared with other jobs it leaves out the time the thread waits for a core, which
+/// wall time includes.
+struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|t| t.parse().ok()))
+        .unwrap_or(0)
+}
+
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        if typical < 1e3 {
+            "ns"
+        } else {
+            for v in values {
+                *v *= 1e-3;
+            }
+            "µs"
+        }
+    }
+    fn scale_throughputs(&self, _: f64, _: &Throughput, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
 
 fn scene(m: usize) -> (Field, Vec<Vector3<f64>>) {
     let mut rng = Lcg(0x5eed + m as u64);
@@ -63,8 +120,8 @@ fn scene(m: usize) -> (Field, Vec<Vector3<f64>>) {
     (field, points)
 }
 
-fn obstacle_count(c: &mut Criterion) {
-    let mut group = c.benchmark_group("field_eval");
+fn obstacle_count<T: Measurement>(c: &mut Criterion<T>, name: &str) {
+    let mut group = c.benchmark_group(name);
     group.sample_size(20);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(2));
@@ -109,7 +166,7 @@ fn terrain_height(x: f64, y: f64) -> f64 {
         + 20.0 * (x / 150.0).sin() * (y / 210.0).cos()
 }
 
-fn terrain(c: &mut Criterion) {
+fn terrain<T: Measurement>(c: &mut Criterion<T>, name: &str) {
     const N: usize = 2000;
     const CELL: f64 = 2.5;
     let mut heights = Vec::with_capacity(N * N);
@@ -167,7 +224,7 @@ fn terrain(c: &mut Criterion) {
         })
         .collect();
     let v = Vector3::zeros();
-    let mut group = c.benchmark_group("terrain_2000x2000");
+    let mut group = c.benchmark_group(name);
     group.sample_size(20);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(2));
@@ -209,5 +266,20 @@ fn terrain(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, obstacle_count, terrain);
-criterion_main!(benches);
+fn wall(c: &mut Criterion) {
+    obstacle_count(c, "field_eval");
+    terrain(c, "terrain_2000x2000");
+}
+
+fn cpu(c: &mut Criterion<ThreadCpuTime>) {
+    obstacle_count(c, "field_eval_cpu");
+    terrain(c, "terrain_2000x2000_cpu");
+}
+
+criterion_group!(wall_time, wall);
+criterion_group! {
+    name = cpu_time;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = cpu
+}
+criterion_main!(wall_time, cpu_time);

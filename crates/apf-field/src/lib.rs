@@ -13,6 +13,37 @@
 //! (one force per compound) and closed triangle meshes; the ground is a plane or a terrain
 //! height field. The world frame is z-up, units SI. This crate does no I/O.
 //!
+//! A field evaluation finds the obstacles within their `d0` through a broad phase
+//! ([`BroadPhase::Grid`] by default; [`BroadPhase::Bvh`] and [`BroadPhase::LinearScan`] give
+//! the same terms); the terrain's nearest point is searched best-first over a min/max pyramid.
+//!
+//! ```
+//! use apf_field::{Field, FieldParams, Ground, Obstacle, Repulsion, rotation_from_rpy_degrees};
+//! use nalgebra::Vector3;
+//!
+//! let building = Obstacle::cuboid(
+//!     Vector3::new(300.0, 300.0, 50.0),
+//!     Vector3::new(40.0, 60.0, 50.0),
+//!     rotation_from_rpy_degrees(0.0, 0.0, 30.0)?,
+//! )?
+//! .with_name("building")
+//! .with_repulsion(Repulsion::new(30.0, 0.1, 30.0)?);
+//! let field = Field::new(
+//!     FieldParams { attraction_gain: 1.0, damping: 0.2, mass: 1.0 },
+//!     Vector3::new(600.0, 600.0, 40.0),
+//!     vec![building],
+//!     Some(Ground::plane(0.0)?),
+//! )?;
+//! let p = Vector3::new(250.0, 220.0, 30.0);
+//! let r = field.acceleration(&p, &Vector3::zeros());
+//! let (f, jac) = field.field_and_jacobian(&p);
+//! assert!((r - f).norm() < 1e-12); // no damping at rest
+//! assert!(jac.iter().all(|x| x.is_finite()));
+//! let c = field.clearance(&p).expect("there is an obstacle");
+//! assert!(c.distance > 0.0);
+//! # Ok::<(), apf_field::FieldError>(())
+//! ```
+//!
 //! Every query is deterministic and, for finite input, finite. Constructors validate their
 //! input and answer [`FieldError`]; the hot-path queries ([`Field::acceleration`],
 //! [`Field::field_and_jacobian`], [`Field::clearance`], ...) take finite positions as a

@@ -235,3 +235,46 @@ fn bad_field_parameters() {
     let err = Repulsion::new(30.0, 0.1, 0.0).unwrap_err();
     assert!(err.to_string().contains("safety_distance"), "{err}");
 }
+
+/// Hot-path queries take finite positions as a precondition; a non-finite one must still not
+/// panic (its answer is meaningless), and the checked queries reject it.
+#[test]
+fn non_finite_positions_never_panic() {
+    let field = crate::common::mixed_field();
+    let terrain = Ground::height_field(&HeightGrid {
+        rows: 3,
+        cols: 4,
+        origin: Vector2::new(0.0, 0.0),
+        cell_size: 10.0,
+        heights: vec![0.0, 1.0, 2.0, 3.0, 1.0, 2.0, 3.0, 4.0, 2.0, 3.0, 4.0, 5.0],
+    })
+    .unwrap();
+    let with_terrain = Field::new(
+        FieldParams::default(),
+        v(5.0, 5.0, 5.0),
+        vec![],
+        Some(terrain),
+    )
+    .unwrap();
+    for bad in [
+        v(f64::NAN, 1.0, 2.0),
+        v(f64::INFINITY, 0.0, 0.0),
+        v(0.0, f64::NEG_INFINITY, f64::NAN),
+    ] {
+        for f in [&field, &with_terrain] {
+            let _ = f.acceleration(&bad, &v(0.0, 0.0, 0.0));
+            let _ = f.field_and_jacobian(&bad);
+            let _ = f.potential(&bad);
+            let _ = f.clearance(&bad);
+            let _ = f.ground_height(bad.x, bad.y);
+            assert!(f.breakdown(&bad, &v(0.0, 0.0, 0.0)).is_err());
+            assert!(
+                f.segment_is_clear(&bad, &v(0.0, 0.0, 0.0), 1.0, 1e-3)
+                    .is_err()
+            );
+        }
+        for o in field.obstacles() {
+            let _ = o.proximity(&bad);
+        }
+    }
+}
