@@ -13,7 +13,8 @@
 //! # Heights between samples
 //! [`SrtmTile::height`] interpolates bilinearly in `(latitude, longitude)` over the cell
 //! holding the point; bilinear interpolation reproduces any function `a + b lat + c lon`
-//! exactly. A void is handled by the [`VoidPolicy`] the caller chooses: by default a void
+//! exactly. A query within [`SNAP`] samples of a sample row or column is taken to lie on it
+//! (so the height at a sample's position is that sample, free of rounding). A void is handled by the [`VoidPolicy`] the caller chooses: by default a void
 //! that takes part in an interpolation (non-zero weight) is an error naming the tile, row and
 //! column; [`VoidPolicy::Fill`] replaces every void by one stated height. Voids are never
 //! filled silently.
@@ -173,8 +174,8 @@ impl SrtmTile {
             return Err(MissionError::NoTile { lat_deg, lon_deg });
         }
         let m = (self.n - 1) as f64;
-        let r = (f64::from(self.south) + 1.0 - lat_deg) * m;
-        let c = (lon_deg - f64::from(self.west)) * m;
+        let r = snap((f64::from(self.south) + 1.0 - lat_deg) * m);
+        let c = snap((lon_deg - f64::from(self.west)) * m);
         // r, c in [0, n - 1] (the point is in the tile); the casts are exact after the clamp.
         let r0 = r.floor().clamp(0.0, m - 1.0) as usize;
         let c0 = c.floor().clamp(0.0, m - 1.0) as usize;
@@ -210,6 +211,16 @@ impl SrtmTile {
         Ok(h)
     }
 }
+
+/// Fractional sample coordinates within [`SNAP`] of a whole number are that number, so that a
+/// query at a sample's position (computed in floating point) uses that sample alone.
+fn snap(f: f64) -> f64 {
+    let r = f.round();
+    if (f - r).abs() < SNAP { r } else { f }
+}
+
+/// Distance (in samples, so about 0.1 micrometre) within which a query snaps to a sample.
+pub const SNAP: f64 = 1e-9;
 
 /// The height (m above mean sea level) at a point from the first of `tiles` that holds it.
 ///

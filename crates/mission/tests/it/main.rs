@@ -2,12 +2,13 @@
 //! simplification bounds and clearance, golden mission files and round trips, SRTM tiles,
 //! and parsers that never panic.
 
-// Golden and exact-value tests compare floats on purpose; small grid indices become floats;
-// coordinates are written as the files print them.
+// Golden and exact-value tests compare floats on purpose; small grid indices become floats
+// and synthetic tile samples; coordinates are written as the files print them.
 #![allow(
     clippy::float_cmp,
     clippy::cast_possible_truncation,
     clippy::cast_sign_loss,
+    clippy::cast_possible_wrap,
     clippy::cast_lossless,
     clippy::unreadable_literal
 )]
