@@ -62,6 +62,10 @@ const MERIT_RHO: f64 = 1e4;
 const ELASTIC_WEIGHT: f64 = 1e4;
 /// Waypoint offsets of the detour trajectories, m.
 const DETOUR_OFFSETS: [f64; 8] = [10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0, 1280.0];
+/// Re-linearisations per initial trajectory before the best one is chosen.
+const SEED_ITERATIONS: usize = 4;
+/// Re-linearisations per horizon during the search over `n`.
+const SEARCH_ITERATIONS: usize = 2;
 /// Clearance a detour waypoint needs, m.
 const DETOUR_CLEARANCE: f64 = 15.0;
 
@@ -86,13 +90,19 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
                     Horizon::Fixed(n) => n,
                     Horizon::Auto => seed.horizon,
                 };
-                engine.iterate(&seed.states(n, &model, settings), None, n, None)
+                engine.iterate(
+                    &seed.states(n, &model, settings),
+                    None,
+                    n,
+                    None,
+                    SEED_ITERATIONS,
+                )
             }
             SeedKind::Controls(controls) => {
                 let first = engine.open_loop(controls);
                 let (x, u) = (first.x.clone(), first.u.clone());
                 let n = u.len();
-                engine.iterate(&x, Some(&u), n, Some(first))
+                engine.iterate(&x, Some(&u), n, Some(first), SEED_ITERATIONS)
             }
         };
         if let Some(trial) = r
@@ -101,10 +111,13 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
             best = Some((trial, seed.name.clone()));
         }
     }
-    if settings.horizon == Horizon::Auto
-        && let Some((trial, name)) = best.take()
-    {
-        best = Some((engine.search_horizon(trial), name));
+    if let Some((trial, name)) = best.take() {
+        let trial = if settings.horizon == Horizon::Auto {
+            engine.search_horizon(trial)
+        } else {
+            trial
+        };
+        best = Some((engine.polish(trial), name));
     }
 
     let trad_cost =
@@ -249,7 +262,7 @@ impl<'m, 'f> Engine<'m, 'f> {
         if settings.control_bound == ControlBound::PaperClip {
             lq.input_mode = InputMode::Clip;
         }
-        lq.tolerance = 1e-9;
+        lq.tolerance = 1e-7;
         let solver =
             Solver::new(nalgebra::Const::<6>, nalgebra::Const::<3>, 256, lq).map_err(|e| {
                 PlanError::InvalidSetting {
@@ -326,9 +339,9 @@ impl<'m, 'f> Engine<'m, 'f> {
                 horizon: horizon_for(len),
                 kind: SeedKind::Polyline(vec![start, w, target]),
             });
-            for scale in [1.0, 2.0] {
+            for scale in [1.0, 2.0, 4.0] {
                 let w = q + dir * (offset * scale);
-                if let Some(controls) = self.guided(w, axis, budget) {
+                if let Some(controls) = self.guided(w, budget) {
                     seeds.push(Seed {
                         name: format!("steer-{name}-{:.0}m", offset * scale),
                         horizon: controls.len(),
@@ -341,14 +354,10 @@ impl<'m, 'f> Engine<'m, 'f> {
     }
 
     /// A closed-loop steering rollout on the true field: the full control `u_m` across the
-    /// heading towards the waypoint `w` until it is passed (or within 10 m), then `u = 0`. The
-    /// controls up to the arrival, or `None` if it does not arrive within `budget` steps.
-    fn guided(
-        &mut self,
-        w: Vector3<f64>,
-        axis: Vector3<f64>,
-        budget: usize,
-    ) -> Option<Vec<Vector3<f64>>> {
+    /// heading towards the waypoint `w` until the straight segment to the target is clear by
+    /// 10 m (or `w` is within 10 m), then `u = 0`. The controls up to the arrival, or
+    /// `None` if it does not arrive within `budget` steps.
+    fn guided(&mut self, w: Vector3<f64>, budget: usize) -> Option<Vec<Vector3<f64>>> {
         let model = self.model;
         let settings = self.settings;
         let target = model.target();
@@ -356,8 +365,10 @@ impl<'m, 'f> Engine<'m, 'f> {
         let mut v: Vector3<f64> = self.x0.fixed_rows::<3>(3).into();
         let mut steering = true;
         let mut controls = Vec::new();
-        for _ in 0..budget {
-            if steering && ((w - p).dot(&axis) <= 0.0 || (w - p).norm() < 10.0) {
+        for k in 0..budget {
+            if steering
+                && ((w - p).norm() < 10.0 || (k % 5 == 0 && model.segment_clear(p, target, 10.0)))
+            {
                 steering = false;
             }
             let u = if steering {
@@ -408,11 +419,12 @@ impl<'m, 'f> Engine<'m, 'f> {
         ubar: Option<&[Vector3<f64>]>,
         n: usize,
         initial: Option<Trial>,
+        max_iterations: usize,
     ) -> Option<Trial> {
         let mut xbar = xbar.to_vec();
         let mut ubar = ubar.map_or_else(|| vec![Vector3::zeros(); n], <[_]>::to_vec);
         let mut current: Option<Trial> = initial;
-        for it in 0..self.settings.max_iterations {
+        for it in 0..max_iterations {
             let Some(sol) = self.solve_lq(&xbar, n) else {
                 break;
             };
@@ -607,6 +619,7 @@ impl<'m, 'f> Engine<'m, 'f> {
         let hi = (n0 * 5 / 4).min(self.settings.max_steps).max(n0);
         let mut best = best;
         let mut delta = (n0 / 20).max(1);
+        let min_delta = (n0 / 100).max(1);
         loop {
             let n_best = best.u.len();
             let mut moved = false;
@@ -617,7 +630,7 @@ impl<'m, 'f> Engine<'m, 'f> {
                 self.stats.horizons_tried += 1;
                 let xbar = resample(&best.x, n);
                 let ubar = resample3(&best.u, n);
-                if let Some(trial) = self.iterate(&xbar, Some(&ubar), n, None)
+                if let Some(trial) = self.iterate(&xbar, Some(&ubar), n, None, SEARCH_ITERATIONS)
                     && trial.arrived()
                     && (!best.arrived() || trial.cost < best.cost)
                 {
@@ -627,13 +640,24 @@ impl<'m, 'f> Engine<'m, 'f> {
                 }
             }
             if !moved {
-                if delta == 1 {
+                if delta <= min_delta {
                     break;
                 }
-                delta /= 2;
+                delta = (delta / 2).max(min_delta);
             }
         }
         best
+    }
+
+    /// Finishes a trial with the full number of re-linearisations, keeping it if nothing
+    /// better comes of it.
+    fn polish(&mut self, best: Trial) -> Trial {
+        let (x, u, n) = (best.x.clone(), best.u.clone(), best.u.len());
+        let start = best.clone();
+        match self.iterate(&x, Some(&u), n, Some(start), self.settings.max_iterations) {
+            Some(trial) if better(&trial, Some(&best)) => trial,
+            _ => best,
+        }
     }
 
     /// Turns the trial into samples (ending at the first arrival) and a plan.

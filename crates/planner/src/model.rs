@@ -186,6 +186,13 @@ impl<'a> Model<'a> {
         (tau > 0.0 && dist(tau) <= self.tolerance).then_some(tau)
     }
 
+    /// Whether the straight segment `a -> b` keeps a clearance of at least `margin`.
+    pub fn segment_clear(&self, a: Vector3<f64>, b: Vector3<f64>, margin: f64) -> bool {
+        self.field
+            .segment_is_clear(&a, &b, margin, 0.5)
+            .unwrap_or(false)
+    }
+
     /// If the straight segment `a -> b` enters an obstacle or the ground (clearance below
     /// `-COLLISION_TOLERANCE` somewhere), a sentence naming it.
     pub fn collision_on_segment(&self, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {

@@ -80,9 +80,9 @@ pub struct Settings {
     pub linearisation: Linearisation,
     /// Dead-point detection window, s. Default 30.0.
     pub stuck_window_s: f64,
-    /// Most re-linearisations per horizon and initial trajectory. Default 30.
+    /// Most re-linearisations per horizon and initial trajectory. Default 12.
     pub max_iterations: usize,
-    /// The iteration stops when no planned position moves by more than this, m. Default 1e-3.
+    /// The iteration stops when no planned position moves by more than this, m. Default 0.01.
     pub convergence_tolerance: f64,
 }
 
@@ -103,8 +103,8 @@ impl Default for Settings {
             terminal_velocity: TerminalVelocity::Free,
             linearisation: Linearisation::Jacobian,
             stuck_window_s: 30.0,
-            max_iterations: 30,
-            convergence_tolerance: 1e-3,
+            max_iterations: 12,
+            convergence_tolerance: 0.01,
         }
     }
 }
