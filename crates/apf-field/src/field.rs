@@ -427,6 +427,11 @@ impl Field {
     /// clearance's excess over `margin` (never less than `tolerance`), safe because the
     /// clearance is 1-Lipschitz. Without obstacles and ground every segment is clear.
     ///
+    /// The one place the clearance is not 1-Lipschitz is the vertical wall above the border
+    /// of a terrain grid, below the border's height: just inside the grid a point is below
+    /// the ground, just outside it is not (there is no ground beyond the grid). Keep
+    /// segments over the grid.
+    ///
     /// # Errors
     /// [`FieldError`] for non-finite input or a `tolerance` that is not `> 0`.
     pub fn segment_is_clear(
@@ -464,7 +469,9 @@ impl Field {
     /// The minimum clearance along the segment `a -> b`, to within `tolerance` (m): a
     /// branch-and-bound over sub-intervals with the Lipschitz bound
     /// `min over [t0, t1] >= (c(t0) + c(t1) - |b - a| (t1 - t0)) / 2`, at most
-    /// `max_evaluations` clearance evaluations. `None` without obstacles and ground.
+    /// `max_evaluations` clearance evaluations. `None` without obstacles and ground. The bound
+    /// needs the clearance to be 1-Lipschitz: see [`Field::segment_is_clear`] for the one
+    /// exception (beside a terrain grid's border).
     ///
     /// # Errors
     /// [`FieldError`] for non-finite input or a `tolerance` that is not `> 0`.

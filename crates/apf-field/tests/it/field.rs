@@ -97,7 +97,8 @@ fn breakdown_terms_add_up_and_name_the_obstacles() {
 fn jacobian_equals_central_differences_for_every_shape() {
     let field = mixed_field();
     let mut rng = Lcg(21);
-    let mut checked = [0usize; 8];
+    // Per obstacle 0..=5, then the ground.
+    let mut checked = [0usize; 7];
     let (mut smooth, mut switches) = (0usize, 0usize);
     for _ in 0..4000 {
         let p = v(
@@ -139,7 +140,7 @@ fn jacobian_equals_central_differences_for_every_shape() {
             if t.force != V::zeros() {
                 let k = match t.source {
                     Source::Obstacle(i) => i,
-                    Source::Ground => 7,
+                    Source::Ground => 6,
                 };
                 checked[k] += 1;
             }
@@ -152,9 +153,7 @@ fn jacobian_equals_central_differences_for_every_shape() {
     );
     // Every obstacle kind was within d0 of some checked points.
     for (k, &n) in checked.iter().enumerate() {
-        if k != 6 {
-            assert!(n >= 5, "obstacle {k}: only {n} checked points: {checked:?}");
-        }
+        assert!(n >= 5, "term {k}: only {n} checked points: {checked:?}");
     }
 }
 

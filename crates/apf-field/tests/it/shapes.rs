@@ -321,3 +321,33 @@ fn non_convex_mesh_inside_test_is_right_in_the_notch() {
     assert!(arm.inside);
     assert!((arm.signed_distance + 4.0).abs() < 1e-9);
 }
+
+#[test]
+fn roll_pitch_yaw_convention() {
+    // R = Rz(yaw) Ry(pitch) Rx(roll): roll 90 degrees turns +y into +z, yaw 90 turns +x into +y.
+    let roll = rotation_from_rpy_degrees(90.0, 0.0, 0.0).unwrap();
+    assert_close(&(roll * v(0.0, 1.0, 0.0)), &v(0.0, 0.0, 1.0), 1e-12, "roll");
+    let yaw = rotation_from_rpy_degrees(0.0, 0.0, 90.0).unwrap();
+    assert_close(&(yaw * v(1.0, 0.0, 0.0)), &v(0.0, 1.0, 0.0), 1e-12, "yaw");
+    let pitch = rotation_from_rpy_degrees(0.0, 90.0, 0.0).unwrap();
+    assert_close(
+        &(pitch * v(0.0, 0.0, 1.0)),
+        &v(1.0, 0.0, 0.0),
+        1e-12,
+        "pitch",
+    );
+    // Roll is applied first, then yaw: +y -> +z (roll) -> +z (yaw keeps z).
+    let both = rotation_from_rpy_degrees(90.0, 0.0, 90.0).unwrap();
+    assert_close(
+        &(both * v(0.0, 1.0, 0.0)),
+        &v(0.0, 0.0, 1.0),
+        1e-12,
+        "roll then yaw",
+    );
+    // A building 20 m long along its x, yawed 90 degrees, is long along the world's y.
+    let b = Obstacle::cuboid(v(0.0, 0.0, 5.0), v(10.0, 2.0, 5.0), yaw)
+        .unwrap()
+        .bounds();
+    assert_close(&b.min, &v(-2.0, -10.0, 0.0), 1e-9, "yawed min");
+    assert_close(&b.max, &v(2.0, 10.0, 10.0), 1e-9, "yawed max");
+}
