@@ -15,7 +15,7 @@
 //! Numbers are the shortest decimals that read back to the same `f64`; keys are in byte
 //! order; the text is compact with a final newline.
 
-use apf_field::Bounds;
+use apf_field::{Bounds, Obstacle};
 use nalgebra::{Vector2, Vector3};
 use serde_json::{Map, Value};
 
@@ -52,6 +52,11 @@ impl Footprint {
             bottom_z: b.min.z,
             top_z: b.max.z,
         }
+    }
+
+    /// The footprint of an obstacle's bounding box, named after the obstacle.
+    pub fn from_obstacle(obstacle: &Obstacle) -> Self {
+        Self::from_bounds(obstacle.name().map(str::to_owned), &obstacle.bounds())
     }
 
     /// The ring without a closing duplicate, counter-clockwise.

@@ -188,7 +188,8 @@ fn opt_speed(
         .map_or(Ok(default), |v| as_f64(v, &join(path, key)))
 }
 
-/// Reads a `.plan` file's mission back: home and `SimpleItem`s with commands 16, 21, 22 in
+/// Reads a `.plan` file's mission back (after QGroundControl's own checks of `fileType`,
+/// `version` and a string `groundStation`): home and `SimpleItem`s with commands 16, 21, 22 in
 /// frame 3 (relative altitude) or frame 0 (altitude above mean sea level, converted to
 /// relative with the planned home's altitude). `params` are authoritative; the `Altitude`
 /// keys are not needed. Missing `cruiseSpeed` / `hoverSpeed` / `vehicleType` (optional in
@@ -203,6 +204,9 @@ pub fn parse_plan(text: &str) -> Result<Mission, MissionError> {
     let root = as_obj(&doc, "")?;
     if get(root, "", "fileType")?.as_str() != Some("Plan") {
         return Err(err("fileType", "must be \"Plan\""));
+    }
+    if !get(root, "", "groundStation")?.is_string() {
+        return Err(err("groundStation", "expected a string"));
     }
     if as_int(get(root, "", "version")?, "version")? != 1 {
         return Err(err("version", "only version 1 is read"));

@@ -185,20 +185,13 @@ pub fn simplify(
         } else {
             0.0
         };
-        let clears_margin = field.segment_is_clear(
+        let (clears_margin, min_clearance) = segment_check(
+            field,
             &points[i],
             &points[j],
-            check_margin,
+            settings.margin,
             settings.clearance_tolerance,
         )?;
-        let min_clearance = field
-            .segment_clearance(
-                &points[i],
-                &points[j],
-                settings.clearance_tolerance,
-                CLEARANCE_EVALUATIONS,
-            )?
-            .map(|c| c.lower_bound);
         segments.push(SegmentCheck {
             from: i,
             to: j,
@@ -212,4 +205,53 @@ pub fn simplify(
         indices,
         segments,
     })
+}
+
+/// Whether `a -> b` is proven clear by `margin` and a lower bound of its clearance.
+fn segment_check(
+    field: &Field,
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    margin: f64,
+    clearance_tolerance: f64,
+) -> Result<(bool, Option<f64>), MissionError> {
+    let clears = field.segment_is_clear(a, b, margin + clearance_tolerance, clearance_tolerance)?;
+    let lower = field
+        .segment_clearance(a, b, clearance_tolerance, CLEARANCE_EVALUATIONS)?
+        .map(|c| c.lower_bound);
+    Ok((clears, lower))
+}
+
+/// The same checks as [`Simplified::segments`] for every segment of any polyline, for
+/// instance [`crate::Mission::flown_path_local`] (take-off climb and landing included):
+/// `from`/`to` index `path`, `max_deviation` is 0.
+///
+/// # Errors
+/// [`MissionError::NonFinite`] for a non-finite point, [`MissionError::OutOfRange`] for a
+/// negative margin or a clearance tolerance that is not `> 0`.
+pub fn check_segments(
+    path: &[Vector3<f64>],
+    field: &Field,
+    margin: f64,
+    clearance_tolerance: f64,
+) -> Result<Vec<SegmentCheck>, MissionError> {
+    non_negative("margin", margin)?;
+    positive("clearance_tolerance", clearance_tolerance)?;
+    for p in path {
+        finite_vec("path point", p)?;
+    }
+    path.windows(2)
+        .enumerate()
+        .map(|(i, w)| {
+            let (clears_margin, min_clearance) =
+                segment_check(field, &w[0], &w[1], margin, clearance_tolerance)?;
+            Ok(SegmentCheck {
+                from: i,
+                to: i + 1,
+                max_deviation: 0.0,
+                clears_margin,
+                min_clearance,
+            })
+        })
+        .collect()
 }

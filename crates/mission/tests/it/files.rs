@@ -263,6 +263,10 @@ fn geojson_structure_and_values() {
         max: Vector3::new(220.0, 40.0, 45.0),
     };
     let fp = Footprint::from_bounds(None, &b);
+    let named = Footprint::from_obstacle(&arc_ball().with_name("ball"));
+    assert_eq!(named.name.as_deref(), Some("ball"));
+    assert_eq!(named.ring[0], Vector2::new(175.0, -5.0));
+    assert_eq!((named.bottom_z, named.top_z), (-5.0, 45.0));
     let v: serde_json::Value =
         serde_json::from_str(&write_geojson(&frame, &path, &[fp]).unwrap()).unwrap();
     assert_eq!(v["type"], "FeatureCollection");
@@ -362,6 +366,15 @@ fn export_parse_back_and_compare_with_the_plan() {
     };
     let m = Mission::from_local(&frame, &s.points, &ms).unwrap();
     assert_eq!(m.items.len(), s.points.len() + 1);
+    // The path as flown, vertical take-off and landing legs included, keeps the margin too.
+    let flown = m.flown_path_local(&frame).unwrap();
+    assert_eq!(flown.len(), m.items.len() + 1);
+    let checks = mission::simplify::check_segments(&flown, &field, margin, 0.01).unwrap();
+    assert!(
+        checks
+            .iter()
+            .all(|c| c.clears_margin && c.min_clearance.unwrap() >= margin - 0.011)
+    );
     assert_eq!(m.items[0].command, Command::Takeoff);
     assert!((m.items[0].rel_alt_m - 20.0).abs() < 1e-6);
     assert_eq!(m.items.last().unwrap().command, Command::Land);
@@ -500,6 +513,12 @@ fn plan_reader_names_what_is_wrong() {
             .remove("plannedHomePosition");
     });
     assert_eq!(plan_error_path(&t), "mission.plannedHomePosition");
+    let t = edit(&|w| {
+        w.as_object_mut().unwrap().remove("groundStation");
+    });
+    assert_eq!(plan_error_path(&t), "groundStation");
+    let t = edit(&|w| w["groundStation"] = 3.into());
+    assert_eq!(plan_error_path(&t), "groundStation");
     let t = edit(&|w| w["mission"]["items"][1]["params"] = serde_json::json!([0, 0, 0]));
     assert_eq!(plan_error_path(&t), "mission.items[1].params");
     let t = edit(&|w| w["mission"]["items"][2]["params"][4] = serde_json::Value::Null);
