@@ -3,11 +3,16 @@
 //! solves, the box- and ball-constrained interior-point solves with a terminal equality, and
 //! clarabel on the same constrained QPs as the baseline.
 //!
+//! Every benchmark runs twice: in wall time (criterion's default, group `lq_6x3`) and in the
+//! CPU time of the benchmarking thread (`/proc/thread-self/schedstat`, group `lq_6x3_cpu`),
+//! which does not count the time the thread waits for a core on a shared machine.
+//!
 //! `cargo bench -p ocp-lq --bench lq`
 
 use std::hint::black_box;
 use std::time::Duration;
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, Dyn, OMatrix, SMatrix, SVector, U3, U6};
 use ocp_lq::{
@@ -130,8 +135,54 @@ fn to_dyn(p: &Problem<U6, U3>) -> Problem<Dyn, Dyn> {
     }
 }
 
-fn benches(c: &mut Criterion) {
-    let mut g = c.benchmark_group("lq_6x3");
+/// CPU time of the calling thread in nanoseconds, from `/proc/thread-self/schedstat` (its
+/// first field); 0 where that file does not exist.
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
+        .unwrap_or(0)
+}
+
+/// Criterion measurement: CPU time of the benchmarking thread.
+struct CpuTime {
+    wall: WallTime,
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, i: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(i)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Values are nanoseconds, as for wall time.
+        self.wall.formatter()
+    }
+}
+
+fn wall(c: &mut Criterion) {
+    benches(c, "lq_6x3");
+}
+
+fn cpu(c: &mut Criterion<CpuTime>) {
+    benches(c, "lq_6x3_cpu");
+}
+
+fn benches<M: Measurement>(c: &mut Criterion<M>, name: &str) {
+    let mut g = c.benchmark_group(name);
     g.sample_size(10)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
@@ -197,5 +248,10 @@ fn benches(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(lq, benches);
-criterion_main!(lq);
+criterion_group!(lq, wall);
+criterion_group! {
+    name = lq_cpu;
+    config = Criterion::default().with_measurement(CpuTime { wall: WallTime });
+    targets = cpu
+}
+criterion_main!(lq, lq_cpu);

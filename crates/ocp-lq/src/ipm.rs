@@ -110,7 +110,9 @@ where
             }
             let alpha = self.mehrotra_step(problem, m, tau);
             self.ipm_update(problem, m, alpha);
-            if has_eq && self.infeasibility_certificate(problem) {
+            // Infeasibility shows as short steps (the terminal residual cannot shrink): look
+            // for a certificate then, not on every healthy iteration.
+            if has_eq && alpha < 0.5 && self.infeasibility_certificate(problem) {
                 status = Status::Infeasible;
                 break;
             }
@@ -119,6 +121,9 @@ where
                 status = Status::NumericalError;
                 break;
             }
+        }
+        if status == Status::MaxIterations && has_eq && self.infeasibility_certificate(problem) {
+            status = Status::Infeasible;
         }
         self.ipm_finish(problem, status, iterations);
         Ok(())

@@ -68,13 +68,13 @@ where
     let n = l.nrows();
     let ls = l.as_slice();
     for col in b.as_mut_slice().chunks_exact_mut(n) {
+        // Column-oriented: x_i = y_i / L_ii, then y_k -= L_ik x_i for k < i.
         for i in (0..n).rev() {
-            let li = &ls[i * n..(i + 1) * n];
-            let mut v = col[i];
-            for (lk, ck) in li[i + 1..].iter().zip(&col[i + 1..]) {
-                v -= lk * ck;
+            let v = col[i] * ls[i + i * n];
+            col[i] = v;
+            for k in 0..i {
+                col[k] -= ls[i + k * n] * v;
             }
-            col[i] = v * li[i];
         }
     }
 }

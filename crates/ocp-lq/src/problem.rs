@@ -219,6 +219,13 @@ where
     /// [`LqError::ConstraintRows`], [`LqError::RankDeficientConstraint`],
     /// [`LqError::InvalidInputConstraint`].
     pub fn validate(&self) -> Result<(), LqError> {
+        self.validate_with(&mut nalgebra::DMatrix::zeros(0, 0))
+    }
+
+    /// [`Problem::validate`] with a caller-owned buffer for the Gram matrix `C C'` (resized
+    /// only when the number of terminal rows changes), so that a solver's repeated validation
+    /// does not allocate.
+    pub(crate) fn validate_with(&self, gram: &mut nalgebra::DMatrix<f64>) -> Result<(), LqError> {
         if self.horizon == 0 {
             return Err(LqError::ZeroHorizon);
         }
@@ -255,7 +262,7 @@ where
             }
             check(&eq.c, Location::TerminalEquality, "C", (nc, nx))?;
             check(&eq.d, Location::TerminalEquality, "d", (nc, 1))?;
-            if !full_row_rank(&eq.c) {
+            if !full_row_rank(&eq.c, gram) {
                 return Err(LqError::RankDeficientConstraint);
             }
         }
@@ -346,18 +353,20 @@ fn symmetric<D: Dim, S: RawStorage<f64, D, D>>(
     Ok(())
 }
 
-/// Whether the rows of `C` are linearly independent: Cholesky of `C C'` with a relative pivot
-/// threshold of `1e-12`.
-fn full_row_rank<NX: Dim>(c: &OMatrix<f64, Dyn, NX>) -> bool
+/// Whether the rows of `C` are linearly independent: Cholesky of `C C'` (in `gram`) with a
+/// relative pivot threshold of `1e-12`.
+fn full_row_rank<NX: Dim>(c: &OMatrix<f64, Dyn, NX>, gram: &mut nalgebra::DMatrix<f64>) -> bool
 where
     DefaultAllocator: Allocator<Dyn, NX>,
 {
     let nc = c.nrows();
-    let mut g = nalgebra::DMatrix::<f64>::zeros(nc, nc);
+    if gram.shape() != (nc, nc) {
+        *gram = nalgebra::DMatrix::zeros(nc, nc);
+    }
     for i in 0..nc {
         for j in 0..nc {
-            g[(i, j)] = c.row(i).dot(&c.row(j));
+            gram[(i, j)] = c.row(i).dot(&c.row(j));
         }
     }
-    crate::linalg::cholesky_in_place(&mut g, 1e-12)
+    crate::linalg::cholesky_in_place(gram, 1e-12)
 }

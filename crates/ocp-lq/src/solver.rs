@@ -94,6 +94,8 @@ where
     pub(crate) g: Vect<NX>,
     /// Cholesky factor of `-C W(0) C'`.
     mchol: DMatrix<f64>,
+    /// `C C'` for the rank check of validation.
+    gram: DMatrix<f64>,
     cw: OMatrix<f64, Dyn, NX>,
     pub(crate) nu_vec: DVector<f64>,
     /// Barrier Hessians `H_b(k)` and linear terms added to `r(k)` by the interior-point method.
@@ -159,6 +161,7 @@ where
             tu_cert: Vect::zeros_generic(nu, U1),
             g: Vect::zeros_generic(nx, U1),
             mchol: DMatrix::zeros(0, 0),
+            gram: DMatrix::zeros(0, 0),
             cw: OMatrix::zeros_generic(Dyn(0), nx),
             nu_vec: DVector::zeros_generic(Dyn(0), U1),
             hb: Vec::new(),
@@ -290,7 +293,7 @@ where
 
     /// Sizes the buffers for `problem`, after checking it.
     fn prepare(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
-        problem.validate()?;
+        problem.validate_with(&mut self.gram)?;
         let (nx, nu) = (problem.nx(), problem.nu());
         if nx != self.nx.value() || nu != self.nu.value() {
             return Err(LqError::SolverSize {
