@@ -50,7 +50,7 @@
 //!   geodetic ⇄ ECEF, exact forward formulas and an iterative inverse;
 //! * [`simplify`]: 3-D Douglas–Peucker where every segment is within a tolerance of the plan
 //!   points it replaces and clear of obstacles by a margin;
-//! * [`mission`](crate::mission): the mission model (home, take-off 22, waypoints 16, land 21,
+//! * [`mission`]: the mission model (home, take-off 22, waypoints 16, land 21,
 //!   frame 3) shared by the writers;
 //! * [`qgc_plan`], [`wpl`], [`geojson`]: writers, and readers for the two mission formats;
 //! * [`srtm`]: `.hgt` tiles and their heights on a local [`apf_field::HeightGrid`].

@@ -10,11 +10,14 @@
 //!   in the paper). The autopilot sets its real home when it arms; frame-3 altitudes are
 //!   relative to it, so `home_z` must be the ground at the start when the plan starts in the
 //!   air;
-//! * `MAV_CMD_NAV_TAKEOFF` (22) at `w_0`'s latitude and longitude: a vertical climb to the
-//!   altitude of `w_0` when `w_0` lies at least [`MIN_TAKEOFF_ALTITUDE`] above home, else to
-//!   the altitude of `w_1` but at least [`MIN_TAKEOFF_ALTITUDE`] (the plan leaves the
-//!   ground; the climb replaces the first leg's vertical part). Autopilots may enforce a
-//!   larger minimum take-off altitude of their own;
+//! * `MAV_CMD_NAV_TAKEOFF` (22) at `w_0`'s latitude and longitude, a vertical climb. When
+//!   `w_0` lies at least [`MIN_TAKEOFF_ALTITUDE`] above home (a start in the air), it climbs
+//!   to `w_0`'s altitude. Otherwise the plan leaves the ground at `w_0` towards `w_1`, and
+//!   the climb goes to `t = clamp(alt(w_1), MIN_TAKEOFF_ALTITUDE, takeoff_altitude)` above
+//!   home ([`MissionSettings::takeoff_altitude`]); the vehicle then flies straight to `w_1`.
+//!   The top of the climb is `t` from `w_0`, so the flown path stays within `t` of the
+//!   waypoint path (the distance to a segment is convex). Autopilots may enforce a minimum
+//!   take-off altitude of their own;
 //! * `MAV_CMD_NAV_WAYPOINT` (16) at each of `w_1 .. w_m`;
 //! * `MAV_CMD_NAV_LAND` (21) at `w_m`'s latitude and longitude, altitude 0 above home
 //!   (PX4 and ArduPilot descend to the ground there; the altitude is not used).
@@ -131,6 +134,9 @@ pub struct MissionSettings {
     pub hover_speed: f64,
     /// Local z (m) of the launch point below the start; default `None`, the start's own z.
     pub home_z: Option<f64>,
+    /// Highest take-off climb (m above home) for a start on the ground, `>=`
+    /// [`MIN_TAKEOFF_ALTITUDE`]; default 2.5 m (PX4's default `MIS_TAKEOFF_ALT`).
+    pub takeoff_altitude: f64,
 }
 
 impl Default for MissionSettings {
@@ -141,6 +147,7 @@ impl Default for MissionSettings {
             cruise_speed: 15.0,
             hover_speed: 5.0,
             home_z: None,
+            takeoff_altitude: 2.5,
         }
     }
 }
@@ -149,12 +156,21 @@ impl MissionSettings {
     /// Checks the invariants listed on the fields.
     ///
     /// # Errors
-    /// [`MissionError`] for a non-finite or non-positive speed or a non-finite `home_z`.
+    /// [`MissionError`] for a non-finite or non-positive speed, a non-finite `home_z` or a
+    /// `takeoff_altitude` below [`MIN_TAKEOFF_ALTITUDE`].
     pub fn validate(&self) -> Result<(), MissionError> {
         positive("cruise_speed", self.cruise_speed)?;
         positive("hover_speed", self.hover_speed)?;
         if let Some(z) = self.home_z {
             finite("home_z", z)?;
+        }
+        finite("takeoff_altitude", self.takeoff_altitude)?;
+        if self.takeoff_altitude < MIN_TAKEOFF_ALTITUDE {
+            return Err(MissionError::OutOfRange {
+                what: "takeoff_altitude",
+                value: self.takeoff_altitude,
+                range: ">= MIN_TAKEOFF_ALTITUDE (0.5 m)",
+            });
         }
         Ok(())
     }
@@ -220,7 +236,7 @@ impl Mission {
         let takeoff_alt = if start_rel >= MIN_TAKEOFF_ALTITUDE {
             start_rel
         } else {
-            rel(&geo[1]).max(MIN_TAKEOFF_ALTITUDE)
+            rel(&geo[1]).clamp(MIN_TAKEOFF_ALTITUDE, settings.takeoff_altitude)
         };
         let mut items = Vec::with_capacity(waypoints.len() + 1);
         items.push(MissionItem::new(

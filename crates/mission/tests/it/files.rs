@@ -440,8 +440,25 @@ fn mission_from_local_rules() {
     ];
     let m =
         Mission::from_local(&frame, &ground_start, &mission::MissionSettings::default()).unwrap();
-    // A start on the ground climbs to the first waypoint's altitude.
-    assert!((m.items[0].rel_alt_m - 8.0).abs() < 1e-3);
+    // A start on the ground climbs to the take-off altitude (2.5 m), below the first
+    // waypoint (8 m), or to the first waypoint when that is lower.
+    assert_eq!(m.items[0].rel_alt_m, 2.5);
+    let high = mission::MissionSettings {
+        takeoff_altitude: 20.0,
+        ..Default::default()
+    };
+    let m_high = Mission::from_local(&frame, &ground_start, &high).unwrap();
+    assert!((m_high.items[0].rel_alt_m - 8.0).abs() < 1e-3);
+    let low = mission::MissionSettings {
+        takeoff_altitude: 0.1,
+        ..Default::default()
+    };
+    assert!(Mission::from_local(&frame, &ground_start, &low).is_err());
+    // The flown path stays within the take-off altitude of the waypoint path.
+    let flown = m.flown_path_local(&frame).unwrap();
+    let top = flown[1];
+    assert!((top - Vector3::new(0.0, 0.0, 2.5)).norm() < 1e-3);
+    assert!(crate::common::dist_to_polyline(&top, &ground_start) <= 2.5 + 1e-6);
     assert_eq!(m.items.len(), 4);
     let codes: Vec<u16> = m.items.iter().map(|i| i.command.code()).collect();
     assert_eq!(codes, vec![22, 16, 16, 21]);
