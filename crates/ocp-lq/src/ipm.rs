@@ -220,19 +220,38 @@ where
         self.nu_vec.axpy(alpha, &self.nu_t, 1.0);
     }
 
-    /// The initial point: the centre of the set, its open-loop rollout, `s = -g(u)`, `z = 1`,
-    /// `nu = 0`.
+    /// The initial point: `u` inside the set (the warm start or the centre), its open-loop
+    /// rollout, `s = -g(u)`, `z = 1`.
     fn ipm_initial_point(&mut self, problem: &Problem<NX, NU>, m: usize) {
         let n = problem.horizon;
         let nm = n * m;
         let cons = &problem.input_constraint;
+        // Warm start: the input-unconstrained optimum (when its Riccati recursion exists),
+        // pulled into the set so that every slack is at least 5 % of the box half-width or of
+        // the radius; its terminal multiplier. Otherwise the centre of the set and nu = 0.
+        let warm = self.warm_start(problem);
+        let shrink = 0.9;
         for k in 0..n {
             let uk = &mut self.sol.u[k];
             match cons {
                 InputConstraint::Box { lower, upper } => {
-                    uk.copy_from(lower);
-                    *uk += upper;
-                    *uk *= 0.5;
+                    if warm {
+                        for i in 0..uk.nrows() {
+                            let c = 0.5 * (lower[i] + upper[i]);
+                            let h = 0.5 * (upper[i] - lower[i]) * shrink;
+                            uk[i] = uk[i].clamp(c - h, c + h);
+                        }
+                    } else {
+                        uk.copy_from(lower);
+                        *uk += upper;
+                        *uk *= 0.5;
+                    }
+                }
+                InputConstraint::Ball { radius } if warm => {
+                    let nrm = uk.norm();
+                    if nrm > shrink * radius {
+                        *uk *= shrink * radius / nrm;
+                    }
                 }
                 _ => uk.fill(0.0),
             }
@@ -245,7 +264,20 @@ where
             *v = -*v;
         }
         self.z[..nm].fill(1.0);
-        self.nu_vec.fill(0.0);
+        if !warm {
+            self.nu_vec.fill(0.0);
+        }
+    }
+
+    /// The input-unconstrained optimum into `sol.u` and `nu_vec`; `false` if its Riccati
+    /// recursion does not exist (e.g. `R + B'PB` singular without the barrier).
+    fn warm_start(&mut self, problem: &Problem<NX, NU>) -> bool {
+        if self.factor(problem, false).is_err() {
+            return false;
+        }
+        self.linear_pass(problem, false);
+        self.forward_exact(problem);
+        true
     }
 
     /// Policy, multiplier, cost and residuals of the last interior-point iterate.

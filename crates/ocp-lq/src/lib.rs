@@ -89,6 +89,61 @@
 //!   solver never panics on any [`Problem`].
 //! * **Reuse**: [`Solver::resolve`] re-solves a problem whose `x0`, `d` or linear terms
 //!   changed without refactorising.
+//!
+//! # Static sizes, long horizons, many solves
+//!
+//! With `Const` sizes every matrix is an `SMatrix` on the stack and the kernels unroll. A
+//! solver allocated once for a horizon is reused for every later solve of that horizon or a
+//! shorter one without allocating; update the stages in place between solves.
+//!
+//! ```
+//! use ocp_lq::nalgebra::{Dyn, OMatrix, SMatrix, SVector, DVector, U3, U6};
+//! use ocp_lq::{InputConstraint, Problem, Settings, Solver, Stage, Status, Terminal, TerminalEquality};
+//!
+//! // A point mass in 3-D: state (position, velocity), input an acceleration, 1 s steps.
+//! let mut a = SMatrix::<f64, 6, 6>::identity();
+//! a.fixed_view_mut::<3, 3>(0, 3).fill_with_identity();
+//! let mut b = SMatrix::<f64, 6, 3>::zeros();
+//! b.fixed_view_mut::<3, 3>(0, 0).copy_from(&(SMatrix::<f64, 3, 3>::identity() * 0.5));
+//! b.fixed_view_mut::<3, 3>(3, 0).fill_with_identity();
+//! let n = 200;
+//! let stage = Stage::new(a, b, SMatrix::zeros(), SMatrix::<f64, 3, 3>::identity());
+//! // Time-varying data: one stage per step (here all equal).
+//! let mut terminal = Terminal::new(SMatrix::zeros());
+//! // Position and velocity zero at the end: 6 rows (3 rows would fix the position only).
+//! terminal.equality = Some(TerminalEquality {
+//!     c: OMatrix::<f64, Dyn, U6>::identity(6),
+//!     d: DVector::zeros(6),
+//! });
+//! let mut problem = Problem {
+//!     horizon: n,
+//!     x0: SVector::<f64, 6>::new(-50.0, 20.0, 5.0, 0.0, 0.0, 0.0),
+//!     stages: vec![stage; n],
+//!     terminal,
+//!     input_constraint: InputConstraint::Ball { radius: 0.05 },
+//! };
+//! let mut solver = Solver::new(U6, U3, n, Settings::default())?;
+//! let sol = solver.solve(&problem)?;
+//! assert_eq!(sol.status, Status::Solved);
+//! assert!(sol.residuals.terminal < 1e-8);
+//! // The affine policy u = K x + k: apply it to a perturbed state (another system, say).
+//! let x = sol.x[10] + SVector::<f64, 6>::repeat(0.1);
+//! let u = sol.feedback(10, &x).expect("k < N");
+//! assert!(u.iter().all(|v| v.is_finite()));
+//! // Change the data in place and solve again: no allocation.
+//! problem.x0[0] = -40.0;
+//! assert_eq!(solver.solve(&problem)?.status, Status::Solved);
+//! # Ok::<(), ocp_lq::LqError>(())
+//! ```
+//!
+//! # Conventions
+//!
+//! * Matrices are nalgebra's (column-major); JSON and docs write them as lists of rows.
+//! * `S` is `nx x nu` and enters the cost as `x'S u` (not `2 x'S u`).
+//! * The terminal multiplier `nu` is that of the Lagrangian `J + nu'(C x(N) - d)`; the costate
+//!   of stage `k` is `lambda(k) = dJ*/dx(k)`.
+//! * Every residual in [`Residuals`] is an absolute infinity norm; the interior-point method
+//!   stops on residuals scaled by the size of the data ([`Settings::tolerance`]).
 
 mod error;
 mod ipm;

@@ -86,8 +86,8 @@ where
     /// for a ball `m = 1`, the row `1/2 (|u|^2 - radius^2) <= 0`. Empty without an input
     /// constraint (and in [`InputMode::Clip`](crate::InputMode::Clip)).
     pub input_multipliers: Vec<f64>,
-    /// Riccati factorisations performed (1 for an exact solve; interior-point iterations
-    /// otherwise).
+    /// 1 for an exact solve (one Riccati factorisation); for the interior-point method, its
+    /// iterations (one factorisation each, plus one for the warm start).
     pub iterations: usize,
     /// KKT residuals of `(x, u, nu)`.
     pub residuals: Residuals,

@@ -578,7 +578,7 @@ where
 
     /// Forward pass of an exact solve into the solution buffers: the multiplier (if any), the
     /// trajectory and the offsets `k(k) = k0(k) + K_g(k) g`.
-    fn forward_exact(&mut self, problem: &Problem<NX, NU>) {
+    pub(crate) fn forward_exact(&mut self, problem: &Problem<NX, NU>) {
         let n = problem.horizon;
         self.solve_multiplier(problem, false);
         let with_g = problem.terminal.equality.is_some();

@@ -201,7 +201,14 @@ pub fn dense_kkt_solve(p: &Problem<Dyn, Dyn>) -> Option<Dense> {
     let mut rhs = DVector::zeros(nz + ne);
     rhs.rows_mut(0, nz).copy_from(&(-&qp.g));
     rhs.rows_mut(nz, ne).copy_from(&qp.rhs);
-    let sol = k.lu().solve(&rhs)?;
+    // LU with two steps of iterative refinement, so that the reference is accurate to well
+    // below the tolerance the tests demand even for a saddle-point matrix.
+    let lu = k.clone().lu();
+    let mut sol = lu.solve(&rhs)?;
+    for _ in 0..2 {
+        let r = &rhs - &k * &sol;
+        sol += lu.solve(&r)?;
+    }
     let z = sol.rows(0, nz).into_owned();
     let cost = 0.5 * z.dot(&(&qp.h * &z)) + qp.g.dot(&z) + qp.constant;
     let nx_rows = qp.n * qp.nx;
