@@ -31,10 +31,13 @@
 //! # The horizon `n` (method.md section 10.4)
 //! "`n` not fixed, minimise `J`" favours ever slower plans, but the speed of this particle is
 //! pinned near the cruise speed `k_a/mu` (the bound `u_m` moves it by only `m u_m/mu`), so the
-//! rule is: start each initial trajectory at `n0 = ceil(L / (dt k_a/mu))` for its length `L`,
-//! keep the best trajectory, then search `n` around it (steps of `n0/20`, halved down to one
-//! step, at most ±25 % of `n0`) for the least `J` among plans that arrive. A fixed horizon
-//! (`Horizon::Fixed`) skips the search.
+//! rule is: start each initial trajectory at its natural horizon (`ceil(L / (dt k_a/mu))` for a
+//! path of length `L`, the arrival step for a rollout), iterate each a few times, keep the
+//! best, then search `n` around it (steps of `n0/10`, halved down to `n0/80`, within ±25 % of
+//! `n0`, at most 8 horizons, each warm-started from the best plan resampled) for the least `J`
+//! among plans that arrive, and finish the chosen one with the full `max_iterations`. Because
+//! `J` falls with `n` (for a given path `sum |dp|^2 = L^2/n`), the search tends to the slowest
+//! plan the window and the bound allow. A fixed horizon (`Horizon::Fixed`) skips the search.
 //!
 //! # What is returned
 //! The arriving plan of least `J`. If the traditional APF arrives and no plan of the iteration
@@ -64,6 +67,8 @@ const ELASTIC_WEIGHT: f64 = 1e4;
 const DETOUR_OFFSETS: [f64; 8] = [10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0, 1280.0];
 /// Re-linearisations per initial trajectory before the best one is chosen.
 const SEED_ITERATIONS: usize = 4;
+/// Horizons evaluated by the search over `n`.
+const MAX_HORIZONS: usize = 8;
 /// Re-linearisations per horizon during the search over `n`.
 const SEARCH_ITERATIONS: usize = 2;
 /// Clearance a detour waypoint needs, m.
@@ -618,9 +623,10 @@ impl<'m, 'f> Engine<'m, 'f> {
         let lo = (n0 * 3 / 4).max(1);
         let hi = (n0 * 5 / 4).min(self.settings.max_steps).max(n0);
         let mut best = best;
-        let mut delta = (n0 / 20).max(1);
-        let min_delta = (n0 / 100).max(1);
-        loop {
+        let mut delta = (n0 / 10).max(1);
+        let min_delta = (n0 / 80).max(1);
+        let mut evaluations = 0;
+        while evaluations < MAX_HORIZONS {
             let n_best = best.u.len();
             let mut moved = false;
             for n in [n_best + delta, n_best.saturating_sub(delta)] {
@@ -628,6 +634,7 @@ impl<'m, 'f> Engine<'m, 'f> {
                     continue;
                 }
                 self.stats.horizons_tried += 1;
+                evaluations += 1;
                 let xbar = resample(&best.x, n);
                 let ubar = resample3(&best.u, n);
                 if let Some(trial) = self.iterate(&xbar, Some(&ubar), n, None, SEARCH_ITERATIONS)
