@@ -109,6 +109,11 @@ where
                 break;
             }
             let alpha = self.mehrotra_step(problem, m, tau);
+            if !alpha.is_finite() {
+                // A non-finite direction: keep the last finite iterate.
+                status = Status::NumericalError;
+                break;
+            }
             self.ipm_update(problem, m, alpha);
             // Infeasibility shows as short steps (the terminal residual cannot shrink): look
             // for a certificate then, not on every healthy iteration.
@@ -155,7 +160,11 @@ where
             .map(|((s, z), (ds, dz))| (s + a_aff * ds) * (z + a_aff * dz))
             .sum::<f64>()
             / nm as f64;
-        let sigma = (mu_aff / mu).clamp(0.0, 1.0).powi(3);
+        let sigma = if mu > 0.0 {
+            (mu_aff / mu).clamp(0.0, 1.0).powi(3)
+        } else {
+            0.0
+        };
         // Corrector: r_c = sigma mu - s o z - ds_aff o dz_aff.
         for i in 0..nm {
             self.ds[i] = sigma * mu - self.s[i] * self.z[i] - self.ds_aff[i] * self.dz_aff[i];
