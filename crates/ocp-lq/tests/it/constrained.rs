@@ -290,3 +290,51 @@ fn clip_mode_is_feasible_and_suboptimal() {
         );
     }
 }
+
+/// What the interior-point policy means: the first-order reaction of the constrained optimum
+/// (multiplier fixed) to a small state perturbation at stage `j`. A tail problem from
+/// `x(j) + delta` with the terminal multiplier folded into the terminal cost is solved
+/// independently; its first input moves from `u(j)` by `K(j) delta` up to second order.
+#[test]
+fn the_interior_point_policy_is_the_local_feedback() {
+    let mut checked = 0;
+    for seed in 0..6 {
+        for ball in [false, true] {
+            let spec = Spec {
+                nx: 6,
+                nu: 3,
+                n: 25,
+                nc: 3,
+                time_varying: true,
+                seed,
+            };
+            let p = constrained_problem(spec, ball);
+            let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
+            let sol = solver.solve(&p).unwrap().clone();
+            assert_eq!(sol.status, Status::Solved);
+            let j = 5;
+            let delta = DVector::from_fn(6, |i, _| 1e-6 * (1.0 + i as f64));
+            let mut tail = p.clone();
+            tail.horizon = 25 - j;
+            tail.stages = p.stages[j..].to_vec();
+            tail.x0 = &sol.x[j] + &delta;
+            let eq = tail.terminal.equality.take().unwrap();
+            tail.terminal.q_lin += eq.c.transpose() * &sol.terminal_multiplier;
+            let mut ts = Solver::for_problem(&tail, Settings::default()).unwrap();
+            let t = ts.solve(&tail).unwrap();
+            assert_eq!(t.status, Status::Solved);
+            let du_tail = &t.u[0] - &sol.u[j];
+            let du_pol = &sol.gains[j] * &delta;
+            let err = (&du_tail - &du_pol).amax();
+            // Second-order terms and the solvers' tolerances are far below 1e-8; the reaction
+            // itself is of order 1e-6.
+            assert!(
+                err <= 1e-8,
+                "seed {seed}, ball {ball}: {err:e} (reaction {:e})",
+                du_tail.amax()
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 12);
+}

@@ -190,3 +190,39 @@ pub fn to_static(p: &Problem<Dyn, Dyn>) -> Problem<U6, U3> {
         },
     }
 }
+
+/// What the policy means: for a state `x` at stage `j` off the optimal trajectory,
+/// `K(j) x + k(j)` is the first input of the optimal plan from `x` over stages `j..N` for the
+/// Lagrangian with the terminal multiplier held fixed (terminal cost `q_N + C'nu`, no
+/// equality), checked by solving that tail problem independently.
+#[test]
+fn the_policy_is_the_optimal_feedback_with_the_multiplier_fixed() {
+    for (seed, nc) in [(3, 3), (4, 6), (5, 0)] {
+        let spec = Spec {
+            nx: 6,
+            nu: 3,
+            n: 30,
+            nc,
+            time_varying: true,
+            seed,
+        };
+        let p = random_problem(spec, InputConstraint::None);
+        let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
+        let sol = solver.solve(&p).unwrap().clone();
+        for j in [0, 11, 29] {
+            let x = &sol.x[j] + DVector::from_fn(6, |i, _| 0.3 * (i as f64 - 2.5));
+            let mut tail = p.clone();
+            tail.horizon = 30 - j;
+            tail.stages = p.stages[j..].to_vec();
+            tail.x0 = x.clone();
+            if let Some(eq) = tail.terminal.equality.take() {
+                tail.terminal.q_lin += eq.c.transpose() * &sol.terminal_multiplier;
+            }
+            let mut ts = Solver::for_problem(&tail, Settings::default()).unwrap();
+            let u_tail = ts.solve(&tail).unwrap().u[0].clone();
+            let u_pol = sol.feedback(j, &x).unwrap();
+            let e = (&u_pol - &u_tail).amax() / u_tail.amax().max(1.0);
+            assert!(e <= 1e-10, "seed {seed}, stage {j}: {e:e}");
+        }
+    }
+}
