@@ -211,27 +211,18 @@ fn answer(sol: &Solution<Dyn, Dyn>) -> serde_json::Value {
     v
 }
 
-fn invalid(msg: &str) -> ExitCode {
-    println!("{}", json!({ "status": "invalid", "error": msg }));
-    ExitCode::from(2)
+fn invalid(msg: &str) -> (serde_json::Value, u8) {
+    (json!({ "status": "invalid", "error": msg }), 2)
 }
 
-fn main() -> ExitCode {
-    let Some(path) = std::env::args().nth(1) else {
-        return invalid("usage: solve PROBLEM.json");
-    };
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) => return invalid(&format!("{path}: {e}")),
-    };
-    let file: ProblemFile = match serde_json::from_str(&text) {
-        Ok(f) => f,
-        Err(e) => return invalid(&format!("{path}: {e}")),
-    };
-    let problem = match build(&file) {
-        Ok(p) => p,
-        Err(e) => return invalid(&format!("{path}: {e}")),
-    };
+/// Reads the problem file at `path`: the problem and the settings its `input_mode` asks for.
+///
+/// # Errors
+/// A message naming the file and what is wrong with it.
+pub fn load(path: &str) -> Result<(Problem<Dyn, Dyn>, Settings), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
+    let file: ProblemFile = serde_json::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
+    let problem = build(&file).map_err(|e| format!("{path}: {e}"))?;
     let settings = Settings {
         input_mode: match file.input_mode.unwrap_or(Mode::Optimal) {
             Mode::Optimal => InputMode::Optimal,
@@ -239,19 +230,47 @@ fn main() -> ExitCode {
         },
         ..Settings::default()
     };
+    Ok((problem, settings))
+}
+
+/// Solves the problem file at `path`: the answer JSON and the exit code (0 solved or clipped,
+/// 1 another status, 2 invalid input).
+pub fn run(path: &str) -> (serde_json::Value, u8) {
+    let (problem, settings) = match load(path) {
+        Ok(v) => v,
+        Err(e) => return invalid(&e),
+    };
     let mut solver = match Solver::for_problem(&problem, settings) {
         Ok(s) => s,
         Err(e) => return invalid(&format!("{path}: {e}")),
     };
     match solver.solve(&problem) {
         Ok(sol) => {
-            println!("{}", answer(sol));
-            if matches!(sol.status, Status::Solved | Status::Clipped) {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(1)
-            }
+            let code = u8::from(!matches!(sol.status, Status::Solved | Status::Clipped));
+            (answer(sol), code)
         }
         Err(e) => invalid(&format!("{path}: {e}")),
+    }
+}
+
+/// Prints the answer on stdout; `false` if stdout is closed (no panic on a broken pipe).
+fn emit(v: &serde_json::Value) -> bool {
+    use std::io::Write;
+    writeln!(std::io::stdout().lock(), "{v}").is_ok()
+}
+
+#[allow(
+    dead_code,
+    reason = "the tests include this file as a module and call `run`"
+)]
+fn main() -> ExitCode {
+    let (v, code) = match std::env::args().nth(1) {
+        Some(path) => run(&path),
+        None => invalid("usage: solve PROBLEM.json"),
+    };
+    if emit(&v) {
+        ExitCode::from(code)
+    } else {
+        ExitCode::from(1)
     }
 }

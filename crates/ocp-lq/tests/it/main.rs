@@ -6,3 +6,4 @@ mod constrained;
 mod dare;
 mod errors;
 mod exact;
+mod example;
