@@ -36,7 +36,8 @@ pub struct Settings {
     /// Relative pivot threshold of the Cholesky factorisations: a pivot (diagonal of the
     /// Schur complement) below `pivot_tolerance` times the matrix's own diagonal entry means "not positive definite" (for `R + B'PB`), "rank
     /// deficient" (for `C C'`) or "unreachable" (for the terminal Gramian `C W C'`).
-    /// Default `1e-12`. In `(0, 1e-3]`.
+    /// Default `1e-12`. In `(0, 1e-3]`. The interior-point Newton systems only require positive
+    /// pivots: their barrier terms make `R + H_b + B'PB` positive definite but stiff.
     pub pivot_tolerance: f64,
 }
 

@@ -25,8 +25,10 @@ pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>);
 /// # Allocation
 /// The solver owns every buffer: per-stage Riccati factors, interior-point variables and the
 /// [`Solution`]. They grow (allocate) only when a solve has a longer horizon than every solve
-/// before, when the number of terminal-equality rows changes, or, for [`Dyn`] sizes, when new
-/// stages are added. A solve of a horizon already seen allocates nothing with static sizes.
+/// before, or when the number of terminal-equality rows changes. A solve of a horizon (and a
+/// number of terminal rows) already seen allocates nothing, with static or runtime sizes: the
+/// kernels work in place on the solver's buffers. [`Solution::feedback`] allocates its result
+/// for runtime sizes.
 ///
 /// # Method
 /// *Exact solve* (no input constraint). The backward Riccati recursion, for `k = N-1 .. 0`,
@@ -41,7 +43,8 @@ pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>);
 /// p(k) = q + A'(P c + p) + K' h_u
 /// ```
 ///
-/// (`P`, `p` of stage `k+1` on the right). The terminal equality `C x(N) = d` is handled
+/// (`P`, `p` of stage `k+1` on the right; `P(k)` is computed as `Q + A'PA - Y'Y` with
+/// `Y = L^{-1} H_ux`, exactly symmetric). The terminal equality `C x(N) = d` is handled
 /// exactly by its multiplier `nu`: with the terminal gradient `g = C'nu` added to `q_N`,
 /// `p(k)` is affine in `g`, `p(k) = p0(k) + G(k)' g` with `G(N) = I`,
 /// `G(k) = G(k+1) (A + B K)` (the closed-loop transition to `N`); the input gains on `g` are
@@ -50,11 +53,15 @@ pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>);
 /// controllability Gramian, so that `x(N) = x0(N) + W(0) g` where `x0(N)` is the final state of
 /// the policy with `g = 0`. The multiplier solves the `nc x nc` system
 /// `(-C W(0) C') nu = C x0(N) - d` (Cholesky; singular means unreachable). Cost `O(N nx^3)`.
+/// For a stable closed loop `G(k)` decays geometrically; once below `1e-150` it is set to zero
+/// (its contributions are far below rounding, and subnormal arithmetic is very slow).
 ///
 /// *Input constraints* ([`InputMode::Optimal`]): a Mehrotra predictor-corrector primal-dual
-/// interior-point method whose Newton systems are LQ problems of the same form with `R`
-/// replaced by `R + H_b` (`H_b` the barrier Hessian) and `r` by a corrected linear term, each
-/// solved by the recursion above: `O(N)` per iteration.
+/// interior-point method whose Newton systems are LQ problems in the increments, of the same
+/// form with `R` replaced by `R + H_b` (`H_b` the barrier Hessian) and `r` by the residuals,
+/// each solved by the recursion above: `O(N)` per iteration. It starts from the
+/// input-unconstrained optimum pulled into the set (one more factorisation).
+/// See the crate's `ipm` module documentation in the source for the derivation.
 #[derive(Debug, Clone)]
 pub struct Solver<NX: Dim, NU: Dim>
 where
