@@ -338,3 +338,43 @@ fn the_interior_point_policy_is_the_local_feedback() {
     }
     assert_eq!(checked, 12);
 }
+
+/// `R = 0`: the unconstrained problem has no Riccati recursion (`R + B'PB` is singular at the
+/// last stage), but with a box the problem is still convex and bounded; the interior-point
+/// method solves it (starting from the centre) and matches clarabel. Without the box the same
+/// problem is rejected as not positive definite.
+#[test]
+fn zero_input_weight_with_a_box_is_solved() {
+    let stage = Stage::new(
+        DMatrix::from_row_slice(2, 2, &[1.0, 0.1, 0.0, 1.0]),
+        DMatrix::from_row_slice(2, 1, &[0.005, 0.1]),
+        DMatrix::identity(2, 2),
+        DMatrix::zeros(1, 1),
+    );
+    let mut p = Problem {
+        horizon: 20,
+        x0: DVector::from_vec(vec![1.0, 0.0]),
+        stages: vec![stage],
+        terminal: Terminal::new(DMatrix::zeros(2, 2)),
+        input_constraint: InputConstraint::None,
+    };
+    let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
+    assert!(matches!(
+        solver.solve(&p),
+        Err(ocp_lq::LqError::NotPositiveDefinite { .. })
+    ));
+    p.input_constraint = InputConstraint::Box {
+        lower: DVector::from_element(1, -2.0),
+        upper: DVector::from_element(1, 2.0),
+    };
+    let sol = solver.solve(&p).unwrap();
+    assert_eq!(sol.status, Status::Solved, "{:?}", sol.residuals);
+    let reference = clarabel_solve(&p);
+    let rel = (sol.cost - reference.cost).abs() / reference.cost.abs().max(1.0);
+    assert!(
+        rel <= 1e-6,
+        "cost {} vs clarabel {}",
+        sol.cost,
+        reference.cost
+    );
+}
