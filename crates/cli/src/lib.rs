@@ -1,3 +1,13 @@
-//! apfplan: TOML scenarios, the command line, output files and plots; the only crate doing I/O.
+//! apfplan: TOML scenarios, the command line's library part, output files and plots; the only
+//! crate of the workspace doing I/O.
 //!
-//! Placeholder: this crate is filled by issue 6. It exports nothing yet.
+//! * [`scenario`]: the scenario loader (interfaces.md section 2), shared by the binary and the
+//!   tests.
+//! * [`output`]: `<method>.csv`, `track.csv`, `summary.json` (sections 3-4), written
+//!   atomically.
+//! * [`plot`]: the SVG plots.
+
+pub mod output;
+pub mod plot;
+pub mod report;
+pub mod scenario;

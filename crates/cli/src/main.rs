@@ -1,0 +1,366 @@
+//! `apfplan`: plan, track, check and probe UAV paths over TOML scenarios
+//! (interfaces.md section 1).
+//!
+//! Exit status: 0 the run completed (a stuck traditional plan is a result), 2 invalid input
+//! (bad flags, an unreadable or invalid scenario), 1 any other failure. Human-readable tables
+//! and progress go to stderr; `--json` puts the summary JSON alone on stdout.
+
+mod engine;
+
+use std::io::{IsTerminal as _, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use anyhow::{Context as _, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use nalgebra::Vector3;
+
+use cli::output::{self, OutputFile, RunSummary, Summary};
+use cli::scenario::{self, Scenario, ScenarioError};
+
+/// Plan UAV paths with the artificial potential field method improved by optimal control
+/// (Chen, Luo, Mei, Yu & Su 2016).
+#[derive(Debug, Parser)]
+#[command(name = "apfplan", version, about, long_about = None, propagate_version = true)]
+#[command(
+    after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Flags every subcommand has.
+#[derive(Debug, Args, Clone, Copy)]
+struct Common {
+    /// Print the summary JSON on stdout and nothing else there (tables still go to stderr).
+    #[arg(long)]
+    json: bool,
+    /// No tables and no progress on stderr (errors are still printed).
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan with the traditional APF and/or the improved method and write CSV, JSON and SVG.
+    #[command(
+        after_help = "Examples:\n  apfplan plan                       # the built-in paper example 1, start B\n  apfplan plan scenarios/paper-example1-a.toml --method improved --out out/a\n  apfplan plan scenarios/paper-example2.toml --json > summary.json"
+    )]
+    Plan {
+        /// Scenario file (TOML); without it, the built-in paper example 1 from start B.
+        scenario: Option<PathBuf>,
+        /// Which method(s) to run.
+        #[arg(long, value_enum, default_value_t = MethodArg::Both)]
+        method: MethodArg,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Plan with the improved method, then fly the 6-DOF quadrotor along the plan.
+    #[command(
+        after_help = "Examples:\n  apfplan track\n  apfplan track scenarios/paper-example2.toml --out out/ex2"
+    )]
+    Track {
+        /// Scenario file (TOML); without it, the built-in paper example 1 from start B.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: out/<scenario name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Validate a scenario and report the appendix theorem (bounded speed and acceleration).
+    #[command(
+        after_help = "Examples:\n  apfplan check scenarios/paper-example1-b.toml\n  apfplan check my-scene.toml --json"
+    )]
+    Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// The field at one point: attraction, each obstacle's nearest point, distance, inside
+    /// flag and repulsion, damping, total.
+    #[command(
+        after_help = "Examples:\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40 --velocity 2,1,0 --json"
+    )]
+    Probe {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// The position, m.
+        #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+        at: Vec3Arg,
+        /// The velocity (for the damping term), m/s.
+        #[arg(long, value_name = "VX,VY,VZ", value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,0,0")]
+        velocity: Vec3Arg,
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MethodArg {
+    /// The traditional APF (u = 0).
+    Traditional,
+    /// The improved method (optimal additional control).
+    Improved,
+    /// Both, traditional first.
+    Both,
+}
+
+impl MethodArg {
+    fn methods(self) -> Vec<planner::Method> {
+        match self {
+            MethodArg::Traditional => vec![planner::Method::Traditional],
+            MethodArg::Improved => vec![planner::Method::Improved],
+            MethodArg::Both => vec![planner::Method::Traditional, planner::Method::Improved],
+        }
+    }
+}
+
+/// Three finite numbers from the command line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Vec3Arg(Vector3<f64>);
+
+fn parse_vec3(s: &str) -> Result<Vec3Arg, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("expected three numbers X,Y,Z, got `{s}`"));
+    }
+    let mut v = Vector3::zeros();
+    for (i, p) in parts.iter().enumerate() {
+        let x: f64 = p.parse().map_err(|_| format!("`{p}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("`{p}` is not finite"));
+        }
+        v[i] = x;
+    }
+    Ok(Vec3Arg(v))
+}
+
+/// Invalid input found after parsing the flags (exit 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct InputError(String);
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let mut err = std::io::stderr().lock();
+            let _ = writeln!(err, "error: {e}");
+            for cause in e.chain().skip(1) {
+                let _ = writeln!(err, "  caused by: {cause}");
+            }
+            if is_input_error(&e) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+fn is_input_error(e: &anyhow::Error) -> bool {
+    e.chain()
+        .any(|c| c.is::<ScenarioError>() || c.is::<InputError>())
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Plan {
+            scenario,
+            method,
+            out,
+            common,
+        } => plan(scenario.as_deref(), method, out, common),
+        Command::Track {
+            scenario,
+            out,
+            common,
+        } => track(scenario.as_deref(), out, common),
+        Command::Check { scenario, common } => check(&scenario, common),
+        Command::Probe {
+            scenario,
+            at,
+            velocity,
+            common,
+        } => probe(&scenario, at.0, velocity.0, common),
+    }
+}
+
+fn load(path: Option<&Path>) -> Result<Scenario> {
+    Ok(match path {
+        Some(p) => scenario::load(p)?,
+        None => scenario::builtin_default()?,
+    })
+}
+
+/// A spinner on stderr, hidden when stderr is not a terminal, with `--quiet` and `--json`.
+fn spinner(common: Common, message: &str) -> indicatif::ProgressBar {
+    if common.quiet || common.json || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new_spinner();
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed}]") {
+        pb.set_style(style);
+    }
+    pb.set_message(message.to_owned());
+    pb.enable_steady_tick(Duration::from_millis(100));
+    pb
+}
+
+/// Human output on stderr unless `--quiet`.
+fn say(common: Common, text: &str) {
+    if !common.quiet {
+        let _ = writeln!(std::io::stderr().lock(), "{text}");
+    }
+}
+
+fn emit_json(json: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(json.as_bytes())
+        .and_then(|()| out.flush())
+        .context("cannot write to stdout")
+}
+
+fn out_dir(out: Option<PathBuf>, sc: &Scenario) -> PathBuf {
+    out.unwrap_or_else(|| Path::new("out").join(&sc.name))
+}
+
+fn plan(
+    path: Option<&Path>,
+    method: MethodArg,
+    out: Option<PathBuf>,
+    common: Common,
+) -> Result<()> {
+    let sc = load(path)?;
+    let dir = out_dir(out, &sc);
+    let mut plans = Vec::new();
+    for m in method.methods() {
+        let pb = spinner(common, &format!("planning ({m})"));
+        let plan = engine::plan(&sc, m);
+        pb.finish_and_clear();
+        plans.push(plan.with_context(|| format!("the {m} planner failed"))?);
+    }
+    let summary = Summary {
+        scenario: sc.name.clone(),
+        runs: plans.iter().map(RunSummary::of).collect(),
+        tracking: None,
+    };
+    let mut files: Vec<OutputFile> = plans
+        .iter()
+        .map(|p| OutputFile::text(format!("{}.csv", p.method), output::plan_csv(p)))
+        .collect();
+    let json = summary.to_json();
+    files.push(OutputFile::text("summary.json", json.clone()));
+    files.extend(cli::plot::plan_plots(&sc, &plans));
+    output::write_all(&dir, &files)?;
+    say(common, &cli::report::runs_table(&sc, &summary));
+    say(
+        common,
+        &format!("wrote {} files to {}", files.len(), dir.display()),
+    );
+    if common.json {
+        emit_json(&json)?;
+    }
+    Ok(())
+}
+
+fn track(path: Option<&Path>, out: Option<PathBuf>, common: Common) -> Result<()> {
+    let sc = load(path)?;
+    let dir = out_dir(out, &sc);
+    let pb = spinner(common, "planning (improved)");
+    let plan = engine::plan(&sc, planner::Method::Improved);
+    pb.finish_and_clear();
+    let plan = plan.context("the improved planner failed")?;
+    let pb = spinner(common, "flying the quadrotor");
+    let flight = engine::track(&plan, &pb);
+    pb.finish_and_clear();
+    let flight = flight.context("tracking failed")?;
+    let summary = Summary {
+        scenario: sc.name.clone(),
+        runs: vec![RunSummary::of(&plan)],
+        tracking: Some(flight.summary),
+    };
+    let json = summary.to_json();
+    let mut files = vec![
+        OutputFile::text("improved.csv", output::plan_csv(&plan)),
+        OutputFile::text("track.csv", output::track_csv(&flight.rows)),
+        OutputFile::text("summary.json", json.clone()),
+    ];
+    files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan)));
+    files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows));
+    output::write_all(&dir, &files)?;
+    say(common, &cli::report::runs_table(&sc, &summary));
+    if let Some(note) = &flight.note {
+        say(common, note);
+    }
+    say(
+        common,
+        &format!("wrote {} files to {}", files.len(), dir.display()),
+    );
+    if common.json {
+        emit_json(&json)?;
+    }
+    Ok(())
+}
+
+fn check(path: &Path, common: Common) -> Result<()> {
+    let sc = scenario::load(path)?;
+    let report = cli::report::check_report(&sc);
+    say(common, &report.to_text());
+    if common.json {
+        emit_json(&report.to_json())?;
+    }
+    Ok(())
+}
+
+fn probe(path: &Path, at: Vector3<f64>, velocity: Vector3<f64>, common: Common) -> Result<()> {
+    let sc = scenario::load(path)?;
+    let report = cli::report::probe_report(&sc, at, velocity)
+        .map_err(|e| InputError(format!("--at/--velocity: {e}")))?;
+    say(common, &report.to_text());
+    if common.json {
+        emit_json(&report.to_json())?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory as _;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn vec3_arguments() {
+        assert_eq!(
+            parse_vec3("1,-2, 3.5").unwrap().0,
+            Vector3::new(1.0, -2.0, 3.5)
+        );
+        assert!(parse_vec3("1,2").is_err());
+        assert!(parse_vec3("1,2,nan").is_err());
+        assert!(parse_vec3("1,2,x").is_err());
+    }
+}

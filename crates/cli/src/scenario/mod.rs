@@ -1,0 +1,470 @@
+//! The scenario loader: TOML scenario files (interfaces.md section 2) read, checked and turned
+//! into the planner's inputs.
+//!
+//! [`load`] reads a file, [`from_source`] a string; both return a validated [`Scenario`] or a
+//! [`ScenarioError`] that names the file, the key path and the line and column. Nothing is
+//! patched silently: every value out of range is an error.
+//!
+//! Defaults for absent keys (interfaces.md section 2 shows them): `[vehicle]` mass 1 kg,
+//! `v_max` 30 m/s, `a_max` 10 m/s^2, `u_max` 0.1 m/s^2, `control_bound = "ball"`;
+//! `[mission]` `start_velocity` 0, `arrive_tolerance` 1 m, `terminal_velocity = "free"`;
+//! `[field]` `attraction_gain` 1 N, `damping` 0.2 N s/m, `epsilon` 30, `decay` 0.1 1/m,
+//! `safety_distance` 30 m; `[planner]` the defaults of [`planner::Settings`].
+//!
+//! Additions to the contract (documented in the README): `[vehicle] control_bound =
+//! "paper-clip"` (the paper's per-component clip, for comparison); `[planner]`
+//! `linearisation = "jacobian" | "sdc"`, `stuck_window_s`, `max_iterations`,
+//! `convergence_tolerance` (the planner's settings of the same names).
+//!
+//! Limits, checked before any geometry is built so that a huge file is rejected fast:
+//! [`MAX_FILE_BYTES`], [`MAX_OBSTACLES`], [`asc::MAX_TERRAIN_SAMPLES`], [`obj::MAX_TRIANGLES`].
+
+pub mod asc;
+mod build;
+mod error;
+pub mod obj;
+mod raw;
+pub mod spans;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+pub use error::{ErrorKind, ScenarioError};
+pub use spans::{KeyPath, Position};
+
+/// The largest scenario file read, bytes (128 MiB).
+pub const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
+
+/// The most obstacles a scenario may hold. A file with more is rejected by a line scan before
+/// it is parsed, naming the line of the first obstacle over the limit.
+pub const MAX_OBSTACLES: usize = 10_000;
+
+/// The built-in default scenario: the paper's example 1 from start B.
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../../tests/data/default-placeholder.toml");
+
+/// The name under which the built-in default appears in messages.
+pub const DEFAULT_SCENARIO_FILE: &str = "<built-in paper-example1-b>";
+
+/// Repulsion parameters of one obstacle or the ground (method.md section 1, eq. 3-4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Repulsion {
+    /// `eps`, the repulsion's scale (potential `eps exp(-l d)`), N m.
+    pub epsilon: f64,
+    /// `l`, the decay rate, 1/m.
+    pub decay: f64,
+    /// `d0`, the range beyond which the repulsion is zero, m.
+    pub safety_distance: f64,
+}
+
+/// The axis-aligned planning volume.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Space {
+    /// Lower corner, m.
+    pub min: Vector3<f64>,
+    /// Upper corner, m (`max > min` in every component).
+    pub max: Vector3<f64>,
+}
+
+impl Space {
+    /// True if `p` lies in the closed box.
+    pub fn contains(&self, p: &Vector3<f64>) -> bool {
+        (0..3).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])
+    }
+}
+
+/// `[vehicle]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vehicle {
+    /// Mass `m`, kg.
+    pub mass: f64,
+    /// Speed bound `v_m` the theorem is checked against, m/s.
+    pub v_max: f64,
+    /// Acceleration bound `a_m`, m/s^2.
+    pub a_max: f64,
+    /// Additional-control bound `u_m`, m/s^2.
+    pub u_max: f64,
+    /// How the bound is read.
+    pub control_bound: planner::ControlBound,
+}
+
+/// `[mission]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mission {
+    /// Start position `p_s`, m.
+    pub start: Vector3<f64>,
+    /// Target `p_t`, m.
+    pub target: Vector3<f64>,
+    /// Initial velocity `v(0)`, m/s.
+    pub start_velocity: Vector3<f64>,
+    /// Arrival radius, m.
+    pub arrive_tolerance: f64,
+    /// Terminal condition on the velocity.
+    pub terminal_velocity: planner::TerminalVelocity,
+}
+
+/// `[field]`: the gains and the default repulsion of every obstacle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldDefaults {
+    /// `k_a`, N.
+    pub attraction_gain: f64,
+    /// `mu`, N s/m.
+    pub damping: f64,
+    /// Default repulsion of obstacles and ground.
+    pub repulsion: Repulsion,
+}
+
+/// A convex shape or an obstacle shape, in world coordinates (m, degrees for rotations).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A box centred at `center` with the given half extents, rotated by roll, pitch, yaw
+    /// degrees about the x, y, z axes: `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    Cuboid {
+        /// Centre, m.
+        center: Vector3<f64>,
+        /// Half extents along the box's own axes, m.
+        half_extents: Vector3<f64>,
+        /// Roll, pitch, yaw, degrees.
+        rotation_deg: Vector3<f64>,
+    },
+    /// A ball.
+    Ball {
+        /// Centre, m.
+        center: Vector3<f64>,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A cylinder with a vertical axis.
+    Cylinder {
+        /// Centre, m.
+        center: Vector3<f64>,
+        /// Radius, m.
+        radius: f64,
+        /// Half the height, m.
+        half_height: f64,
+    },
+    /// The convex hull of the points.
+    Convex {
+        /// Points, m (at least four, not coplanar).
+        points: Vec<Vector3<f64>>,
+    },
+    /// One non-convex obstacle made of convex parts (one force from its nearest point).
+    Compound {
+        /// The parts (cuboid, ball, cylinder or convex only).
+        parts: Vec<Shape>,
+    },
+    /// A closed triangle mesh read from a Wavefront OBJ file.
+    Mesh {
+        /// The file, resolved against the scenario's folder.
+        file: PathBuf,
+        /// Vertices, m.
+        vertices: Vec<Vector3<f64>>,
+        /// Triangles, 0-based vertex indices.
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+impl Shape {
+    /// The kind as written in the file.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Shape::Cuboid { .. } => "cuboid",
+            Shape::Ball { .. } => "ball",
+            Shape::Cylinder { .. } => "cylinder",
+            Shape::Convex { .. } => "convex",
+            Shape::Compound { .. } => "compound",
+            Shape::Mesh { .. } => "mesh",
+        }
+    }
+}
+
+/// One `[[obstacle]]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleSpec {
+    /// Its name: the `name` key, or `obstacle[i]`.
+    pub name: String,
+    /// Its repulsion (the `[field]` defaults unless overridden).
+    pub repulsion: Repulsion,
+    /// Its shape.
+    pub shape: Shape,
+}
+
+/// A terrain height grid: `heights[r * cols + c]` is the height at
+/// `(x0 + c cell, y0 + r cell)`; row 0 is the **south** row (smallest y).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeightGrid {
+    /// x of the south-west sample, m.
+    pub x0: f64,
+    /// y of the south-west sample, m.
+    pub y0: f64,
+    /// Sample spacing, m.
+    pub cell: f64,
+    /// Number of rows (along y).
+    pub rows: usize,
+    /// Number of columns (along x).
+    pub cols: usize,
+    /// Heights, m, row-major from the south row.
+    pub heights: Vec<f64>,
+}
+
+impl HeightGrid {
+    /// The height at sample `(row, col)`.
+    pub fn at(&self, row: usize, col: usize) -> f64 {
+        self.heights[row * self.cols + col]
+    }
+
+    /// The largest height of the grid.
+    pub fn max_height(&self) -> f64 {
+        self.heights
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Where a terrain came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TerrainSource {
+    /// `kind = "peaks"`: the sum of Gaussian peaks, sampled.
+    Peaks,
+    /// `kind = "grid"`: an ESRI ASCII grid file.
+    Grid(PathBuf),
+}
+
+/// The ground's shape.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GroundShape {
+    /// The half-space `z >= height` is free.
+    Plane {
+        /// Height of the plane, m.
+        height: f64,
+    },
+    /// A terrain height field.
+    Terrain {
+        /// The heights.
+        grid: HeightGrid,
+        /// Peaks or a grid file.
+        source: TerrainSource,
+    },
+}
+
+/// `[ground]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroundSpec {
+    /// Its shape.
+    pub shape: GroundShape,
+    /// Its repulsion (the `[field]` defaults unless overridden).
+    pub repulsion: Repulsion,
+}
+
+/// `[planner]`, with the horizon and linearisation already in the planner's types.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlannerKeys {
+    /// `dt`, s.
+    pub dt: f64,
+    /// `alpha`.
+    pub alpha: f64,
+    /// `beta`.
+    pub beta: f64,
+    /// Step budget.
+    pub max_steps: usize,
+    /// `horizon`.
+    pub horizon: planner::Horizon,
+    /// `linearisation` (an addition).
+    pub linearisation: planner::Linearisation,
+    /// `stuck_window_s`, s (an addition).
+    pub stuck_window_s: f64,
+    /// `max_iterations` (an addition).
+    pub max_iterations: usize,
+    /// `convergence_tolerance`, m (an addition).
+    pub convergence_tolerance: f64,
+}
+
+/// Where a scenario was read from, kept for messages and relative paths.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Source {
+    /// The file as the user named it, for messages.
+    pub file: String,
+    /// The folder relative paths (meshes, grids) are resolved against.
+    pub dir: PathBuf,
+    /// The text.
+    pub text: String,
+}
+
+/// A validated scenario, with its field built.
+#[derive(Debug)]
+pub struct Scenario {
+    /// `name`.
+    pub name: String,
+    /// `description` (empty when absent).
+    pub description: String,
+    /// `[space]`.
+    pub space: Space,
+    /// `[vehicle]`.
+    pub vehicle: Vehicle,
+    /// `[mission]`.
+    pub mission: Mission,
+    /// `[field]`.
+    pub field: FieldDefaults,
+    /// `[planner]`.
+    pub planner: PlannerKeys,
+    /// `[ground]`.
+    pub ground: Option<GroundSpec>,
+    /// The obstacles in file order.
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Where it came from.
+    pub source: Source,
+    #[allow(dead_code, reason = "filled once the field is built here")]
+    built: build::Built,
+}
+
+impl Scenario {
+    /// The planner's settings: `[vehicle]`, `[mission]` and `[planner]` mapped onto
+    /// [`planner::Settings`] (the rest at its defaults).
+    pub fn settings(&self) -> planner::Settings {
+        planner::Settings {
+            dt: self.planner.dt,
+            alpha: self.planner.alpha,
+            beta: self.planner.beta,
+            max_steps: self.planner.max_steps,
+            horizon: self.planner.horizon,
+            u_max: self.vehicle.u_max,
+            control_bound: self.vehicle.control_bound,
+            v_max: self.vehicle.v_max,
+            a_max: self.vehicle.a_max,
+            start_velocity: self.mission.start_velocity,
+            arrive_tolerance: self.mission.arrive_tolerance,
+            terminal_velocity: self.mission.terminal_velocity,
+            linearisation: self.planner.linearisation,
+            stuck_window_s: self.planner.stuck_window_s,
+            max_iterations: self.planner.max_iterations,
+            convergence_tolerance: self.planner.convergence_tolerance,
+        }
+    }
+}
+
+/// Reads and validates a scenario file.
+///
+/// # Errors
+/// A [`ScenarioError`] if the file cannot be read, is larger than [`MAX_FILE_BYTES`], is not
+/// UTF-8 TOML, does not fit the schema, or holds an invalid value (see [`from_source`]).
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let io = |message: String| ScenarioError {
+        file: file.clone(),
+        key: None,
+        position: None,
+        message,
+        kind: ErrorKind::Io,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
+    if meta.is_dir() {
+        return Err(io("is a folder, not a scenario file".into()));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(ScenarioError {
+            kind: ErrorKind::Limit,
+            ..io(format!(
+                "the file has {} bytes, more than the limit of {MAX_FILE_BYTES}",
+                meta.len()
+            ))
+        });
+    }
+    let bytes = std::fs::read(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let offset = e.utf8_error().valid_up_to();
+            let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
+            let valid = &e.as_bytes()[..offset];
+            let line = String::from_utf8_lossy(valid).matches('\n').count() + 1;
+            let line_start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            let column = String::from_utf8_lossy(&valid[line_start..])
+                .chars()
+                .count()
+                + 1;
+            let text_line = lossy.lines().nth(line - 1).unwrap_or("").to_owned();
+            return Err(ScenarioError {
+                file,
+                key: None,
+                position: Some(Box::new(Position {
+                    line,
+                    column,
+                    text: text_line,
+                    width: 1,
+                })),
+                message: "not UTF-8 text (a scenario is a TOML file)".into(),
+                kind: ErrorKind::Syntax,
+            });
+        }
+    };
+    let dir = path
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    let dir = if dir.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        dir
+    };
+    from_source(Source { file, dir, text })
+}
+
+/// The built-in default scenario (the paper's example 1 from start B).
+///
+/// # Errors
+/// Only if the compiled-in file were invalid (a test pins that it is not).
+pub fn builtin_default() -> Result<Scenario, ScenarioError> {
+    from_source(Source {
+        file: DEFAULT_SCENARIO_FILE.into(),
+        dir: PathBuf::from("."),
+        text: DEFAULT_SCENARIO.into(),
+    })
+}
+
+/// Parses, validates and builds a scenario from its text.
+///
+/// # Errors
+/// A [`ScenarioError`]: TOML syntax (line and column), schema (unknown key, wrong type,
+/// missing key), an invalid value (non-finite number, `dt <= 0`, a negative radius, extent or
+/// gain, `min >= max`, a start or target outside the space, inside an obstacle or below the
+/// ground, a degenerate hull, an unreadable or malformed mesh or grid), or a limit exceeded.
+pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
+    validate::obstacle_count_prescan(&source)?;
+    let doc = toml::de::DeTable::parse(&source.text)
+        .map_err(|e| validate::toml_error(&source, None, &e))?;
+    let raw: raw::RawScenario =
+        serde::Deserialize::deserialize(toml::de::Deserializer::from(doc.clone()))
+            .map_err(|e| validate::toml_error(&source, Some(&doc), &e))?;
+    let ctx = validate::Ctx {
+        source: &source,
+        doc: &doc,
+    };
+    let checked = validate::check(&ctx, raw)?;
+    let built = build::build(&ctx, &checked)?;
+    let validate::Checked {
+        name,
+        description,
+        space,
+        vehicle,
+        mission,
+        field,
+        planner,
+        ground,
+        obstacles,
+    } = checked;
+    drop(doc);
+    Ok(Scenario {
+        name,
+        description,
+        space,
+        vehicle,
+        mission,
+        field,
+        planner,
+        ground,
+        obstacles,
+        source,
+        built,
+    })
+}

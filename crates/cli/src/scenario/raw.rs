@@ -1,0 +1,280 @@
+//! The serde model of a scenario file, exactly as written (interfaces.md section 2).
+//!
+//! Every table denies unknown keys. Obstacles, compound parts and the ground are flat tables
+//! whose `kind` decides which of the optional keys are allowed and required; that check is in
+//! `validate`, so a key of another kind (a `radius` on a cuboid) is named precisely.
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, Visitor};
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: Option<String>,
+    pub space: RawSpace,
+    #[serde(default)]
+    pub vehicle: RawVehicle,
+    pub mission: RawMission,
+    #[serde(default)]
+    pub field: RawField,
+    #[serde(default)]
+    pub planner: RawPlanner,
+    #[serde(default)]
+    pub ground: Option<RawGround>,
+    #[serde(default)]
+    pub obstacle: Vec<RawObstacle>,
+}
+
+/// `[space]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSpace {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// `[vehicle]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawVehicle {
+    pub mass: f64,
+    pub v_max: f64,
+    pub a_max: f64,
+    pub u_max: f64,
+    pub control_bound: ControlBoundName,
+}
+
+impl Default for RawVehicle {
+    fn default() -> Self {
+        RawVehicle {
+            mass: 1.0,
+            v_max: 30.0,
+            a_max: 10.0,
+            u_max: 0.1,
+            control_bound: ControlBoundName::Ball,
+        }
+    }
+}
+
+/// `control_bound = "ball" | "box" | "paper-clip"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum ControlBoundName {
+    Ball,
+    Box,
+    PaperClip,
+}
+
+/// `[mission]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMission {
+    pub start: [f64; 3],
+    pub target: [f64; 3],
+    #[serde(default)]
+    pub start_velocity: [f64; 3],
+    #[serde(default = "one")]
+    pub arrive_tolerance: f64,
+    #[serde(default)]
+    pub terminal_velocity: TerminalVelocityName,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `terminal_velocity = "free" | "zero"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum TerminalVelocityName {
+    #[default]
+    Free,
+    Zero,
+}
+
+/// `[field]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawField {
+    pub attraction_gain: f64,
+    pub damping: f64,
+    pub epsilon: f64,
+    pub decay: f64,
+    pub safety_distance: f64,
+}
+
+impl Default for RawField {
+    fn default() -> Self {
+        RawField {
+            attraction_gain: 1.0,
+            damping: 0.2,
+            epsilon: 30.0,
+            decay: 0.1,
+            safety_distance: 30.0,
+        }
+    }
+}
+
+/// `[planner]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawPlanner {
+    pub dt: f64,
+    pub alpha: f64,
+    pub beta: f64,
+    pub max_steps: i64,
+    pub horizon: RawHorizon,
+    pub linearisation: LinearisationName,
+    pub stuck_window_s: f64,
+    pub max_iterations: i64,
+    pub convergence_tolerance: f64,
+}
+
+impl Default for RawPlanner {
+    fn default() -> Self {
+        let s = planner::Settings::default();
+        RawPlanner {
+            dt: s.dt,
+            alpha: s.alpha,
+            beta: s.beta,
+            max_steps: i64::try_from(s.max_steps).unwrap_or(i64::MAX),
+            horizon: RawHorizon::Auto,
+            linearisation: LinearisationName::Jacobian,
+            stuck_window_s: s.stuck_window_s,
+            max_iterations: i64::try_from(s.max_iterations).unwrap_or(i64::MAX),
+            convergence_tolerance: s.convergence_tolerance,
+        }
+    }
+}
+
+/// `linearisation = "jacobian" | "sdc"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum LinearisationName {
+    Jacobian,
+    Sdc,
+}
+
+/// `horizon = "auto"` or a step count (checked to be >= 1 in `validate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RawHorizon {
+    Auto,
+    Steps(i64),
+}
+
+impl<'de> Deserialize<'de> for RawHorizon {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct HorizonVisitor;
+        impl Visitor<'_> for HorizonVisitor {
+            type Value = RawHorizon;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(r#""auto" or a step count"#)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawHorizon, E> {
+                if v == "auto" {
+                    Ok(RawHorizon::Auto)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawHorizon, E> {
+                Ok(RawHorizon::Steps(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawHorizon, E> {
+                Ok(RawHorizon::Steps(i64::try_from(v).unwrap_or(i64::MAX)))
+            }
+        }
+        deserializer.deserialize_any(HorizonVisitor)
+    }
+}
+
+/// `[ground]`: one flat table; `kind` decides which keys apply.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGround {
+    pub kind: GroundKind,
+    pub height: Option<f64>,
+    pub base: Option<f64>,
+    pub peaks: Option<Vec<RawPeak>>,
+    pub resolution: Option<f64>,
+    pub file: Option<String>,
+    pub epsilon: Option<f64>,
+    pub decay: Option<f64>,
+    pub safety_distance: Option<f64>,
+}
+
+/// `kind = "plane" | "peaks" | "grid"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum GroundKind {
+    Plane,
+    Peaks,
+    Grid,
+}
+
+/// One Gaussian peak of a `peaks` terrain.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPeak {
+    pub center: [f64; 2],
+    pub height: f64,
+    pub sigma: [f64; 2],
+}
+
+/// `[[obstacle]]`: one flat table; `kind` decides which keys apply.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawObstacle {
+    pub kind: ObstacleKind,
+    pub name: Option<String>,
+    pub epsilon: Option<f64>,
+    pub decay: Option<f64>,
+    pub safety_distance: Option<f64>,
+    pub center: Option<[f64; 3]>,
+    pub half_extents: Option<[f64; 3]>,
+    pub rotation: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+    pub half_height: Option<f64>,
+    pub points: Option<Vec<[f64; 3]>>,
+    pub parts: Option<Vec<RawPart>>,
+    pub file: Option<String>,
+}
+
+/// A part of a compound obstacle (a convex piece). Same keys as the convex obstacle kinds,
+/// without the repulsion overrides (a compound is one obstacle with one force).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawPart {
+    pub kind: PartKind,
+    pub center: Option<[f64; 3]>,
+    pub half_extents: Option<[f64; 3]>,
+    pub rotation: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+    pub half_height: Option<f64>,
+    pub points: Option<Vec<[f64; 3]>>,
+}
+
+/// `kind` of an obstacle.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum ObstacleKind {
+    Cuboid,
+    Ball,
+    Cylinder,
+    Convex,
+    Compound,
+    Mesh,
+}
+
+/// `kind` of a compound part.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum PartKind {
+    Cuboid,
+    Ball,
+    Cylinder,
+    Convex,
+}
