@@ -1,6 +1,6 @@
 //! The binary's calls into the planner and the quadrotor.
 
-use anyhow::{Result, bail};
+use anyhow::{Context as _, Result, bail};
 
 use cli::output::{TrackRow, TrackingSummary};
 use cli::scenario::Scenario;
@@ -17,7 +17,70 @@ pub fn plan(_sc: &Scenario, method: planner::Method) -> Result<planner::Plan> {
     bail!("the {method} planner is not available in this build")
 }
 
-/// Flies the quadrotor along the plan's samples.
-pub fn track(_plan: &planner::Plan, _pb: &indicatif::ProgressBar) -> Result<Flight> {
-    bail!("the quadrotor tracker is not available in this build")
+/// Flies the default quadrotor ([`quadrotor::VehicleParams::default`], the 1 kg class, with its
+/// default controller) along the plan's samples (cubic Hermite reference through `p`, `v`),
+/// recording every 0.1 s. A reference the vehicle cannot follow is still flown and reported in
+/// the note.
+pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight> {
+    use quadrotor::{
+        ControllerSettings, FlightStatus, Reference, ReferenceSample, SimSettings, Tracker,
+        VehicleParams,
+    };
+    let samples: Vec<ReferenceSample> = plan
+        .samples
+        .iter()
+        .map(|s| ReferenceSample {
+            t: s.t,
+            position: s.p,
+            velocity: s.v,
+            acceleration: s.a,
+        })
+        .collect();
+    let reference = Reference::cubic(samples).context("the plan is not a valid reference")?;
+    let vehicle = VehicleParams::default();
+    let controller = ControllerSettings::for_vehicle(&vehicle);
+    let tracker = Tracker::new(vehicle, controller, SimSettings::default())
+        .context("the quadrotor's settings are invalid")?;
+    pb.set_length(1000);
+    let mut progress = |fraction: f64| {
+        // fraction is in (0, 1].
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        pb.set_position((fraction.clamp(0.0, 1.0) * 1000.0) as u64);
+    };
+    let flight = tracker
+        .fly(&reference, None, Some(&mut progress))
+        .context("the quadrotor could not fly the plan")?;
+    let rows = flight
+        .samples
+        .iter()
+        .map(|s| TrackRow {
+            t: s.t,
+            reference: [s.reference.x, s.reference.y, s.reference.z],
+            position: [s.position.x, s.position.y, s.position.z],
+            attitude_deg: [s.roll.to_degrees(), s.pitch.to_degrees(), s.yaw.to_degrees()],
+            error: s.error,
+        })
+        .collect();
+    let m = flight.metrics;
+    let note = match flight.status {
+        FlightStatus::Completed => None,
+        FlightStatus::Infeasible(inf) => Some(format!(
+            "note: the plan asks more than the quadrotor gives from t = {:.1} s ({:?}); it was \
+             flown with the controller saturating",
+            inf.t, inf.kind
+        )),
+        FlightStatus::Diverged { t } => Some(format!(
+            "note: the simulation diverged at t = {t:.1} s; the flight stops there"
+        )),
+    };
+    Ok(Flight {
+        rows,
+        summary: TrackingSummary {
+            max_error_m: m.max_error_m,
+            rms_error_m: m.rms_error_m,
+            max_tilt_deg: m.max_tilt_rad.to_degrees(),
+            saturated_time_s: m.saturated_time_s,
+        },
+        note,
+    })
 }

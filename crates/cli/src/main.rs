@@ -270,7 +270,7 @@ fn plan(
         .collect();
     let json = summary.to_json();
     files.push(OutputFile::text("summary.json", json.clone()));
-    files.extend(cli::plot::plan_plots(&sc, &plans));
+    files.extend(cli::plot::plan_plots(&sc, &plans)?);
     output::write_all(&dir, &files)?;
     say(common, &cli::report::runs_table(&sc, &summary));
     say(
@@ -305,8 +305,8 @@ fn track(path: Option<&Path>, out: Option<PathBuf>, common: Common) -> Result<()
         OutputFile::text("track.csv", output::track_csv(&flight.rows)),
         OutputFile::text("summary.json", json.clone()),
     ];
-    files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan)));
-    files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows));
+    files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
+    files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows)?);
     output::write_all(&dir, &files)?;
     say(common, &cli::report::runs_table(&sc, &summary));
     if let Some(note) = &flight.note {

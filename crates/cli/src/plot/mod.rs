@@ -1,15 +1,604 @@
-//! SVG plots of plans and flights (plotters' SVG backend; text is SVG `<text>`, no font
-//! files needed).
+//! SVG plots of plans and flights, drawn with plotters' SVG backend.
+//!
+//! Text is written as SVG `<text>` elements and laid out by plotters' built-in size estimate,
+//! so no font file or system library is needed; the viewer renders the text.
+//!
+//! Files (interfaces.md section 4):
+//! * `plan-top.svg`: the plans over the obstacles seen from above (footprints of cuboids with
+//!   their rotation, balls, cylinders, compound parts, hulls, meshes; terrain shaded by height),
+//!   start and target marked, a stuck plan's dead point marked;
+//! * `plan-3d.svg`: the same in 3-D (wireframes);
+//! * `profiles.svg`: speed `|v|`, acceleration `|a|` and control `|u|` against time, with the
+//!   bound `u_max`;
+//! * after `track`, `track.svg`: the flown path against the plan from above, the altitude
+//!   against time, and the tracking error against time.
+
+mod geometry;
+
+pub use geometry::{footprint, hull2, wireframe};
+
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
 
 use crate::output::{OutputFile, TrackRow};
-use crate::scenario::Scenario;
+use crate::scenario::{GroundShape, Scenario, Shape};
 
-/// The plots of `plan`: plan from above, 3-D view, speed/acceleration/control against time.
-pub fn plan_plots(_sc: &Scenario, _plans: &[planner::Plan]) -> Vec<OutputFile> {
-    Vec::new()
+/// A plot could not be drawn (an internal failure: the backend writes to memory).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cannot draw the plot `{file}`: {message}")]
+pub struct PlotError {
+    /// The plot's file name.
+    pub file: String,
+    /// The backend's message.
+    pub message: String,
 }
 
-/// The plots of `track`: flown path against the plan, tracking error against time.
-pub fn track_plots(_sc: &Scenario, _plan: &planner::Plan, _rows: &[TrackRow]) -> Vec<OutputFile> {
-    Vec::new()
+/// Colour of the traditional APF's plan.
+pub const TRADITIONAL: RGBColor = RGBColor(214, 39, 40);
+/// Colour of the improved method's plan.
+pub const IMPROVED: RGBColor = RGBColor(31, 119, 180);
+/// Colour of the flown path.
+pub const FLOWN: RGBColor = RGBColor(44, 160, 44);
+const BUILDING: RGBColor = RGBColor(120, 120, 120);
+const THREAT: RGBColor = RGBColor(255, 127, 14);
+const FONT: &str = "sans-serif";
+
+fn method_color(m: planner::Method) -> RGBColor {
+    match m {
+        planner::Method::Traditional => TRADITIONAL,
+        planner::Method::Improved => IMPROVED,
+    }
+}
+
+fn method_label(p: &planner::Plan) -> String {
+    let name = match p.method {
+        planner::Method::Traditional => "traditional APF",
+        planner::Method::Improved => "improved method",
+    };
+    format!(
+        "{name}: {}, {:.1} m, {} steps",
+        p.status, p.metrics.path_length_m, p.metrics.steps
+    )
+}
+
+type Res<T> = Result<T, String>;
+
+/// A 2-D chart on the SVG backend.
+type Chart2<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+fn e2s<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// The x-y extent drawn: the space, grown to hold every planned point.
+fn xy_extent(sc: &Scenario, plans: &[&[(f64, f64)]]) -> (f64, f64, f64, f64) {
+    let (mut x0, mut x1, mut y0, mut y1) = (sc.space.min.x, sc.space.max.x, sc.space.min.y, sc.space.max.y);
+    for path in plans {
+        for &(x, y) in *path {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    let pad = 0.02 * (x1 - x0).max(y1 - y0);
+    (x0 - pad, x1 + pad, y0 - pad, y1 + pad)
+}
+
+/// Plot-area size with (nearly) equal scales on x and y.
+fn equal_aspect(x0: f64, x1: f64, y0: f64, y1: f64, width: u32) -> (u32, u32) {
+    let ratio = ((y1 - y0) / (x1 - x0)).clamp(0.3, 1.6);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped ratio")]
+    let h = (f64::from(width) * ratio) as u32;
+    (width, h)
+}
+
+/// Height colour of the terrain shading: light green (low) to brown (high).
+fn terrain_color(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let lerp = |a: u8, b: u8| {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "in 0..=255")]
+        let v = (f64::from(a) + (f64::from(b) - f64::from(a)) * t).round() as u8;
+        v
+    };
+    RGBColor(lerp(222, 150), lerp(240, 110), lerp(206, 70))
+}
+
+/// Draws the terrain shading and the obstacle footprints on a top-view chart.
+fn draw_scene_top(
+    chart: &mut Chart2<'_, '_>,
+    sc: &Scenario,
+) -> Res<()> {
+    if let Some(g) = &sc.ground
+        && let GroundShape::Terrain { grid, .. } = &g.shape
+        && let Some((lo, hi)) = geometry::terrain_range(&g.shape)
+    {
+        let span = (hi - lo).max(1e-9);
+        let step_r = grid.rows.div_ceil(120).max(1);
+        let step_c = grid.cols.div_ceil(120).max(1);
+        let mut cells = Vec::new();
+        for r in (0..grid.rows).step_by(step_r) {
+            for c in (0..grid.cols).step_by(step_c) {
+                let x = grid.x0 + (c as f64 - 0.5) * grid.cell;
+                let y = grid.y0 + (r as f64 - 0.5) * grid.cell;
+                let w = step_c as f64 * grid.cell;
+                let h = step_r as f64 * grid.cell;
+                let col = terrain_color((grid.at(r, c) - lo) / span);
+                cells.push(Rectangle::new([(x, y), (x + w, y + h)], col.filled()));
+            }
+        }
+        chart
+            .draw_series(cells)
+            .map_err(e2s)?
+            .label(format!("terrain {lo:.0} to {hi:.0} m (darker = higher)"))
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], terrain_color(0.6).filled()));
+    }
+    let mut buildings: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut threats: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut names: Vec<(String, (f64, f64))> = Vec::new();
+    for (i, o) in sc.obstacles.iter().enumerate() {
+        let polys = footprint(&o.shape);
+        if o.name != format!("obstacle[{i}]") {
+            let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+            for p in polys.iter().flatten() {
+                sx += p.0;
+                sy += p.1;
+                n += 1.0;
+            }
+            if n > 0.0 {
+                names.push((o.name.clone(), (sx / n, sy / n)));
+            }
+        }
+        match o.shape {
+            Shape::Ball { .. } => threats.extend(polys),
+            _ => buildings.extend(polys),
+        }
+    }
+    if !buildings.is_empty() {
+        let fill = BUILDING.mix(0.55).filled();
+        chart
+            .draw_series(buildings.iter().map(|p| Polygon::new(p.clone(), fill)))
+            .map_err(e2s)?
+            .label("obstacle footprint (building, cylinder, hull, mesh)")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
+        chart
+            .draw_series(buildings.iter().filter(|p| p.len() > 3).map(|p| {
+                let mut q = p.clone();
+                q.push(p[0]);
+                PathElement::new(q, BUILDING.stroke_width(1))
+            }))
+            .map_err(e2s)?;
+    }
+    if !threats.is_empty() {
+        let fill = THREAT.mix(0.35).filled();
+        chart
+            .draw_series(threats.iter().map(|p| Polygon::new(p.clone(), fill)))
+            .map_err(e2s)?
+            .label("floating ball (threat zone), footprint")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
+        chart
+            .draw_series(threats.iter().map(|p| {
+                let mut q = p.clone();
+                q.push(p[0]);
+                PathElement::new(q, THREAT.stroke_width(1))
+            }))
+            .map_err(e2s)?;
+    }
+    chart
+        .draw_series(names.into_iter().map(|(n, at)| {
+            Text::new(n, at, (FONT, 12).into_font().color(&BLACK))
+        }))
+        .map_err(e2s)?;
+    Ok(())
+}
+
+fn draw_start_target(
+    chart: &mut Chart2<'_, '_>,
+    sc: &Scenario,
+) -> Res<()> {
+    let s = (sc.mission.start.x, sc.mission.start.y);
+    let t = (sc.mission.target.x, sc.mission.target.y);
+    chart
+        .draw_series([Circle::new(s, 6, GREEN.filled())])
+        .map_err(e2s)?
+        .label(format!(
+            "start ({:.0}, {:.0}, {:.0})",
+            sc.mission.start.x, sc.mission.start.y, sc.mission.start.z
+        ))
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
+    chart
+        .draw_series([Cross::new(t, 8, BLACK.stroke_width(3))])
+        .map_err(e2s)?
+        .label(format!(
+            "target ({:.0}, {:.0}, {:.0})",
+            sc.mission.target.x, sc.mission.target.y, sc.mission.target.z
+        ))
+        .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+    Ok(())
+}
+
+fn legend<'a, 'b: 'a>(
+    chart: &mut Chart2<'a, 'b>,
+    position: SeriesLabelPosition,
+) -> Res<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 14))
+        .draw()
+        .map_err(e2s)
+}
+
+fn xy(plan: &planner::Plan) -> Vec<(f64, f64)> {
+    plan.samples.iter().map(|s| (s.p.x, s.p.y)).collect()
+}
+
+/// `plan-top.svg`.
+fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
+    let paths: Vec<Vec<(f64, f64)>> = plans.iter().map(xy).collect();
+    let refs: Vec<&[(f64, f64)]> = paths.iter().map(Vec::as_slice).collect();
+    let (x0, x1, y0, y1) = xy_extent(sc, &refs);
+    let (pw, ph) = equal_aspect(x0, x1, y0, y1, 760);
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (pw + 105, ph + 115)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{}: plans seen from above", sc.name), (FONT, 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(75)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e2s)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .light_line_style(RGBColor(238, 238, 238))
+            .label_style((FONT, 14))
+            .draw()
+            .map_err(e2s)?;
+        draw_scene_top(&mut chart, sc)?;
+        for (plan, path) in plans.iter().zip(&paths) {
+            let c = method_color(plan.method);
+            chart
+                .draw_series(LineSeries::new(path.iter().copied(), c.stroke_width(2)))
+                .map_err(e2s)?
+                .label(method_label(plan))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            if plan.status != planner::Status::Arrived
+                && let Some(&end) = path.last()
+            {
+                chart
+                    .draw_series([TriangleMarker::new(end, 8, c.filled())])
+                    .map_err(e2s)?
+                    .label(format!("{} end: {}", plan.method, plan.status))
+                    .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, c.filled()));
+            }
+        }
+        draw_start_target(&mut chart, sc)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        root.present().map_err(e2s)?;
+    }
+    Ok(buf)
+}
+
+/// `plan-3d.svg`.
+fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
+    let (mut lo, mut hi) = (sc.space.min, sc.space.max);
+    for p in plans.iter().flat_map(|p| p.samples.iter()) {
+        lo = lo.inf(&p.p);
+        hi = hi.sup(&p.p);
+    }
+    let horizontal = (hi.x - lo.x).max(hi.y - lo.y);
+    let exaggeration = horizontal / (hi.z - lo.z);
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (900, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let caption = if exaggeration > 1.5 {
+            format!("{}: plans in 3-D (height drawn x{exaggeration:.1})", sc.name)
+        } else {
+            format!("{}: plans in 3-D", sc.name)
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, (FONT, 22))
+            .margin(20)
+            .build_cartesian_3d(lo.x..hi.x, lo.z..hi.z, lo.y..hi.y)
+            .map_err(e2s)?;
+        chart.with_projection(|mut pb| {
+            pb.yaw = 0.75;
+            pb.pitch = 0.45;
+            pb.scale = 0.8;
+            pb.into_matrix()
+        });
+        let fx = |v: &f64| format!("x {v:.0} m");
+        let fz = |v: &f64| format!("z {v:.0} m");
+        let fy = |v: &f64| format!("y {v:.0} m");
+        chart
+            .configure_axes()
+            .light_grid_style(RGBColor(235, 235, 235))
+            .label_style((FONT, 12))
+            .x_formatter(&fx)
+            .y_formatter(&fz)
+            .z_formatter(&fy)
+            .x_labels(5)
+            .y_labels(4)
+            .z_labels(5)
+            .draw()
+            .map_err(e2s)?;
+        let to3 = |p: &nalgebra::Vector3<f64>| (p.x, p.z, p.y);
+        if let Some(g) = &sc.ground
+            && let GroundShape::Terrain { grid, .. } = &g.shape
+        {
+            let lines = geometry::terrain_wireframe(grid, 24);
+            let style = RGBColor(150, 120, 80).mix(0.5).stroke_width(1);
+            chart
+                .draw_series(lines.iter().map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)))
+                .map_err(e2s)?
+                .label("terrain")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        let mut building_lines = Vec::new();
+        let mut threat_lines = Vec::new();
+        for o in &sc.obstacles {
+            let w = wireframe(&o.shape);
+            match o.shape {
+                Shape::Ball { .. } => threat_lines.extend(w),
+                _ => building_lines.extend(w),
+            }
+        }
+        if !building_lines.is_empty() {
+            let style = BUILDING.mix(0.8).stroke_width(1);
+            chart
+                .draw_series(building_lines.iter().map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)))
+                .map_err(e2s)?
+                .label("obstacles")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        if !threat_lines.is_empty() {
+            let style = THREAT.mix(0.8).stroke_width(1);
+            chart
+                .draw_series(threat_lines.iter().map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)))
+                .map_err(e2s)?
+                .label("floating balls")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        for plan in plans {
+            let c = method_color(plan.method);
+            chart
+                .draw_series(LineSeries::new(plan.samples.iter().map(|s| to3(&s.p)), c.stroke_width(2)))
+                .map_err(e2s)?
+                .label(method_label(plan))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .draw_series([Circle::new(to3(&sc.mission.start), 6, GREEN.filled())])
+            .map_err(e2s)?
+            .label("start")
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
+        chart
+            .draw_series([Cross::new(to3(&sc.mission.target), 8, BLACK.stroke_width(3))])
+            .map_err(e2s)?
+            .label("target")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(e2s)?;
+        root.present().map_err(e2s)?;
+    }
+    Ok(buf)
+}
+
+/// One time-series panel: every series `(label, colour, dashed, points)`.
+type Series = (String, RGBColor, bool, Vec<(f64, f64)>);
+
+fn time_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    title: &str,
+    y_desc: &str,
+    series: &[Series],
+    t_end: f64,
+) -> Res<()> {
+    let y_max = series
+        .iter()
+        .flat_map(|s| s.3.iter().map(|p| p.1))
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    let y_top = if y_max > 0.0 { y_max * 1.12 } else { 1.0 };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t_end.max(1e-9), 0.0..y_top)
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_desc)
+        .light_line_style(RGBColor(238, 238, 238))
+        .label_style((FONT, 13))
+        .draw()
+        .map_err(e2s)?;
+    for (label, c, dashed, pts) in series {
+        let c = *c;
+        if *dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, c.stroke_width(2)))
+                .map_err(e2s)?
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], c.stroke_width(2)));
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(e2s)?
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
+}
+
+/// `profiles.svg`: speed, acceleration and control norm against time.
+fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
+    let t_end = plans
+        .iter()
+        .filter_map(|p| p.samples.last().map(|s| s.t))
+        .fold(0.0, f64::max);
+    // The last sample carries no applied a and u: draw a and u over the steps only.
+    let steps = |p: &planner::Plan| p.samples.len().saturating_sub(1).max(1);
+    let mk = |f: &dyn Fn(&planner::Sample) -> f64, all: bool| -> Vec<Series> {
+        plans
+            .iter()
+            .map(|p| {
+                let n = if all { p.samples.len() } else { steps(p) };
+                (
+                    format!("{}", p.method),
+                    method_color(p.method),
+                    false,
+                    p.samples.iter().take(n).map(|s| (s.t, f(s))).collect(),
+                )
+            })
+            .collect()
+    };
+    let speed = mk(&|s| s.v.norm(), true);
+    let accel = mk(&|s| s.a.norm(), false);
+    let mut control = mk(&|s| s.u.norm(), false);
+    let bound = match sc.vehicle.control_bound {
+        planner::ControlBound::Ball => sc.vehicle.u_max,
+        // A box of half-width u_max bounds |u| by sqrt(3) u_max.
+        planner::ControlBound::Box | planner::ControlBound::PaperClip => sc.vehicle.u_max * 3f64.sqrt(),
+    };
+    control.push((
+        format!("bound on |u|: {bound:.3} m/s^2"),
+        BLACK,
+        true,
+        vec![(0.0, bound), (t_end, bound)],
+    ));
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (900, 900)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let root = root
+            .titled(&format!("{}: speed, acceleration and control against time", sc.name), (FONT, 22))
+            .map_err(e2s)?;
+        let panels = root.split_evenly((3, 1));
+        time_panel(&panels[0], "speed |v|", "|v| (m/s)", &speed, t_end)?;
+        time_panel(&panels[1], "total acceleration |a| = |r + u|", "|a| (m/s^2)", &accel, t_end)?;
+        time_panel(&panels[2], "additional control |u|", "|u| (m/s^2)", &control, t_end)?;
+        root.present().map_err(e2s)?;
+    }
+    Ok(buf)
+}
+
+/// `track.svg`: flown path against the plan (from above), altitude and error against time.
+fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<String> {
+    let plan_xy = xy(plan);
+    let flown_xy: Vec<(f64, f64)> = rows.iter().map(|r| (r.position[0], r.position[1])).collect();
+    let (x0, x1, y0, y1) = xy_extent(sc, &[&plan_xy, &flown_xy]);
+    let (pw, ph) = equal_aspect(x0, x1, y0, y1, 560);
+    let t_end = rows.last().map_or(0.0, |r| r.t).max(plan.samples.last().map_or(0.0, |s| s.t));
+    let max_err = rows.iter().map(|r| r.error).fold(0.0, f64::max);
+    let mut buf = String::new();
+    {
+        let width = pw + 105 + 560;
+        let height = (ph + 115).max(700);
+        let root = SVGBackend::with_string(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let root = root
+            .titled(&format!("{}: quadrotor flight along the improved plan", sc.name), (FONT, 22))
+            .map_err(e2s)?;
+        let (left, right) = root.split_horizontally(pw + 105);
+        {
+            let mut chart = ChartBuilder::on(&left)
+                .caption("seen from above", (FONT, 18))
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(75)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(e2s)?;
+            chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .light_line_style(RGBColor(238, 238, 238))
+                .label_style((FONT, 13))
+                .draw()
+                .map_err(e2s)?;
+            draw_scene_top(&mut chart, sc)?;
+            chart
+                .draw_series(LineSeries::new(plan_xy.iter().copied(), IMPROVED.stroke_width(3)))
+                .map_err(e2s)?
+                .label("plan (improved method)")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], IMPROVED.stroke_width(3)));
+            chart
+                .draw_series(DashedLineSeries::new(flown_xy.iter().copied(), 6, 4, FLOWN.stroke_width(2)))
+                .map_err(e2s)?
+                .label("flown by the quadrotor")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], FLOWN.stroke_width(2)));
+            draw_start_target(&mut chart, sc)?;
+            legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        }
+        let panels = right.split_evenly((2, 1));
+        let alt = vec![
+            (
+                "plan z".to_owned(),
+                IMPROVED,
+                false,
+                plan.samples.iter().map(|s| (s.t, s.p.z)).collect(),
+            ),
+            (
+                "flown z".to_owned(),
+                FLOWN,
+                true,
+                rows.iter().map(|r| (r.t, r.position[2])).collect(),
+            ),
+        ];
+        time_panel(&panels[0], "altitude", "z (m)", &alt, t_end)?;
+        let err = vec![(
+            format!("|flown - plan|, max {max_err:.2} m"),
+            FLOWN,
+            false,
+            rows.iter().map(|r| (r.t, r.error)).collect(),
+        )];
+        time_panel(&panels[1], "tracking error", "error (m)", &err, t_end)?;
+        root.present().map_err(e2s)?;
+    }
+    Ok(buf)
+}
+
+fn named(file: &str, r: Res<String>) -> Result<OutputFile, PlotError> {
+    r.map(|s| OutputFile::text(file, s)).map_err(|message| PlotError {
+        file: file.to_owned(),
+        message,
+    })
+}
+
+/// The plots of `plan`: `plan-top.svg`, `plan-3d.svg`, `profiles.svg`.
+///
+/// # Errors
+/// [`PlotError`] if the backend fails (it draws into memory, so this is an internal error).
+pub fn plan_plots(sc: &Scenario, plans: &[planner::Plan]) -> Result<Vec<OutputFile>, PlotError> {
+    Ok(vec![
+        named("plan-top.svg", plan_top(sc, plans))?,
+        named("plan-3d.svg", plan_3d(sc, plans))?,
+        named("profiles.svg", profiles(sc, plans))?,
+    ])
+}
+
+/// The plot of `track`: `track.svg`.
+///
+/// # Errors
+/// [`PlotError`] if the backend fails.
+pub fn track_plots(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Result<Vec<OutputFile>, PlotError> {
+    Ok(vec![named("track.svg", track_plot(sc, plan, rows))?])
 }
