@@ -57,7 +57,11 @@ pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight
             t: s.t,
             reference: [s.reference.x, s.reference.y, s.reference.z],
             position: [s.position.x, s.position.y, s.position.z],
-            attitude_deg: [s.roll.to_degrees(), s.pitch.to_degrees(), s.yaw.to_degrees()],
+            attitude_deg: [
+                s.roll.to_degrees(),
+                s.pitch.to_degrees(),
+                s.yaw.to_degrees(),
+            ],
             error: s.error,
         })
         .collect();

@@ -2,6 +2,9 @@
 
 use std::fmt::Write as _;
 
+use nalgebra::Vector3;
+use serde::Serialize;
+
 use crate::output::Summary;
 use crate::scenario::Scenario;
 
@@ -59,68 +62,376 @@ pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
     s.trim_end().to_owned()
 }
 
-/// The result of `apfplan check`.
-#[derive(Debug, Clone, serde::Serialize)]
+fn pretty<T: Serialize>(value: &T) -> String {
+    let mut s =
+        serde_json::to_string_pretty(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    s.push('\n');
+    s
+}
+
+/// The appendix theorem's figures (method.md section 7) for one scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[allow(
+    clippy::struct_excessive_bools,
+    reason = "each flag is one hypothesis of the theorem"
+)]
+pub struct TheoremFigures {
+    /// `C1 = sum_i eps_i l_i` over the obstacles and the ground, N.
+    pub c1_n: f64,
+    /// `C2 = k_a`, N.
+    pub c2_n: f64,
+    /// `m`, kg.
+    pub mass_kg: f64,
+    /// `mu`, N s/m.
+    pub damping_ns_per_m: f64,
+    /// `dt`, s.
+    pub dt_s: f64,
+    /// The bound on `|u|` the theorem is evaluated with (for a box of half-width `u_max`,
+    /// `sqrt(3) u_max`), m/s^2.
+    pub u_bound_mps2: f64,
+    /// `v_m`, m/s.
+    pub v_max_mps: f64,
+    /// `a_m`, m/s^2.
+    pub a_max_mps2: f64,
+    /// `mu dt <= m`.
+    pub discrete_condition: bool,
+    /// `V = (C1 + C2 + m u_m)/mu`, m/s.
+    pub speed_bound_mps: f64,
+    /// `(C1 + C2 + mu V)/m + u_m`, m/s^2.
+    pub accel_bound_mps2: f64,
+    /// `|v(0)| <= V`.
+    pub initial_speed_ok: bool,
+    /// `m u_m <= mu v_m - C1 - C2`.
+    pub speed_condition: bool,
+    /// `m u_m <= m a_m - C1 - C2 - mu v_m`.
+    pub accel_condition: bool,
+    /// Every hypothesis holds: `|v(k)| <= v_m` and `|a(k)| <= a_m` for every `k`.
+    pub bounds_guaranteed: bool,
+    /// The largest `u_m` meeting both inequalities, m/s^2 (negative when none does).
+    pub largest_u_max_mps2: f64,
+}
+
+/// The result of `apfplan check` (its JSON on stdout with `--json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckReport {
     /// The scenario's name.
     pub scenario: String,
-    /// Always true (an invalid file never gets a report).
+    /// Always true (an invalid file never gets a report: it exits 2).
     pub valid: bool,
+    /// Number of obstacles.
+    pub obstacles: usize,
+    /// `none`, `plane` or `terrain`.
+    pub ground: String,
+    /// The theorem's figures.
+    pub theorem: TheoremFigures,
 }
 
 impl CheckReport {
     /// For stderr.
     pub fn to_text(&self) -> String {
-        format!("{}: valid", self.scenario)
+        let t = &self.theorem;
+        let yes = |b: bool| if b { "yes" } else { "NO" };
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{}: valid ({} obstacles, ground: {})",
+            self.scenario, self.obstacles, self.ground
+        );
+        let _ = writeln!(s, "appendix theorem (method.md section 7):");
+        let _ = writeln!(s, "  C1 = sum eps_i l_i          {:>10.4} N", t.c1_n);
+        let _ = writeln!(s, "  C2 = k_a                    {:>10.4} N", t.c2_n);
+        let _ = writeln!(
+            s,
+            "  m, mu, dt                   {} kg, {} N s/m, {} s",
+            t.mass_kg, t.damping_ns_per_m, t.dt_s
+        );
+        let _ = writeln!(
+            s,
+            "  mu dt <= m                  {:>10}  ({} <= {})",
+            yes(t.discrete_condition),
+            t.damping_ns_per_m * t.dt_s,
+            t.mass_kg
+        );
+        let _ = writeln!(
+            s,
+            "  V = (C1+C2+m u_m)/mu        {:>10.4} m/s",
+            t.speed_bound_mps
+        );
+        let _ = writeln!(
+            s,
+            "  |v(0)| <= V                 {:>10}",
+            yes(t.initial_speed_ok)
+        );
+        let _ = writeln!(
+            s,
+            "  speed bound v_m = {:<8} {:>10}  (m u_m <= mu v_m - C1 - C2)",
+            t.v_max_mps,
+            yes(t.speed_condition)
+        );
+        let _ = writeln!(
+            s,
+            "  accel bound a_m = {:<8} {:>10}  (m u_m <= m a_m - C1 - C2 - mu v_m)",
+            t.a_max_mps2,
+            yes(t.accel_condition)
+        );
+        let _ = writeln!(
+            s,
+            "  bounds guaranteed           {:>10}  (with |u| <= {} m/s^2)",
+            yes(t.bounds_guaranteed),
+            t.u_bound_mps2
+        );
+        let _ = write!(
+            s,
+            "  largest admissible u_max    {:>10.4} m/s^2",
+            t.largest_u_max_mps2
+        );
+        s
     }
 
     /// For stdout with `--json`.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
-        s.push('\n');
-        s
+        pretty(self)
     }
 }
 
-/// `apfplan check`.
+/// The appendix theorem on the scenario's field: `C1` and `C2` from the field
+/// ([`apf_field::Field::repulsion_bound`], [`apf_field::Field::attraction_bound`]), `m`, `mu`,
+/// `dt`, `v_m`, `a_m` from the file, `|v(0)|` from `start_velocity`, and the bound on `|u|`
+/// as applied: `u_max` for the ball, `sqrt(3) u_max` for the box and the paper's clip.
+pub fn theorem(sc: &Scenario) -> planner::theorem::TheoremReport {
+    let field = sc.field();
+    let u_bound = match sc.vehicle.control_bound {
+        planner::ControlBound::Ball => sc.vehicle.u_max,
+        planner::ControlBound::Box | planner::ControlBound::PaperClip => {
+            sc.vehicle.u_max * 3f64.sqrt()
+        }
+    };
+    planner::theorem::appendix_theorem(planner::theorem::TheoremInput {
+        mass: sc.vehicle.mass,
+        damping: field.damping(),
+        c1: field.repulsion_bound(),
+        c2: field.attraction_bound(),
+        u_max: u_bound,
+        v_max: sc.vehicle.v_max,
+        a_max: sc.vehicle.a_max,
+        dt: sc.planner.dt,
+        initial_speed: sc.mission.start_velocity.norm(),
+    })
+}
+
+/// `apfplan check`: the scenario's figures and the appendix theorem on its field.
 pub fn check_report(sc: &Scenario) -> CheckReport {
+    let r = theorem(sc);
+    let i = r.input;
     CheckReport {
         scenario: sc.name.clone(),
         valid: true,
+        obstacles: sc.obstacles.len(),
+        ground: match &sc.ground {
+            None => "none".into(),
+            Some(g) => match g.shape {
+                crate::scenario::GroundShape::Plane { .. } => "plane".into(),
+                crate::scenario::GroundShape::Terrain { .. } => "terrain".into(),
+            },
+        },
+        theorem: TheoremFigures {
+            c1_n: i.c1,
+            c2_n: i.c2,
+            mass_kg: i.mass,
+            damping_ns_per_m: i.damping,
+            dt_s: i.dt,
+            u_bound_mps2: i.u_max,
+            v_max_mps: i.v_max,
+            a_max_mps2: i.a_max,
+            discrete_condition: r.discrete_condition,
+            speed_bound_mps: r.speed_bound,
+            accel_bound_mps2: r.accel_bound,
+            initial_speed_ok: r.initial_speed_ok,
+            speed_condition: r.speed_condition,
+            accel_condition: r.accel_condition,
+            bounds_guaranteed: r.guaranteed,
+            largest_u_max_mps2: r.largest_u_max,
+        },
     }
 }
 
-/// The result of `apfplan probe`.
-#[derive(Debug, Clone, serde::Serialize)]
+/// One obstacle's (or the ground's) term at the probed point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProbeTerm {
+    /// `obstacle[i]` or `ground`.
+    pub source: String,
+    /// The obstacle's name (`ground` for the ground).
+    pub name: String,
+    /// `cuboid`, `ball`, `cylinder`, `convex`, `compound`, `mesh`, `plane`, `terrain`.
+    pub kind: String,
+    /// Its nearest point, m.
+    pub nearest_point: [f64; 3],
+    /// Signed distance to it, m (negative inside).
+    pub distance_m: f64,
+    /// Strictly inside the solid.
+    pub inside: bool,
+    /// Within `d0` (or inside): the repulsion acts.
+    pub active: bool,
+    /// The repulsion `F_c`, N.
+    pub repulsion_n: [f64; 3],
+}
+
+/// The result of `apfplan probe` (its JSON on stdout with `--json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbeReport {
     /// The scenario's name.
     pub scenario: String,
+    /// The probed position, m.
+    pub position: [f64; 3],
+    /// The velocity used for the damping, m/s.
+    pub velocity: [f64; 3],
+    /// The attraction `F_y`, N.
+    pub attraction_n: [f64; 3],
+    /// One term per obstacle in file order, then the ground's.
+    pub terms: Vec<ProbeTerm>,
+    /// Sum of the repulsions, N.
+    pub repulsion_total_n: [f64; 3],
+    /// The damping `-mu v`, N.
+    pub damping_n: [f64; 3],
+    /// `F_y + sum F_c + F_z`, N.
+    pub total_force_n: [f64; 3],
+    /// `r(p, v) = total / m`, m/s^2.
+    pub acceleration_mps2: [f64; 3],
+    /// The clearance (signed distance to the nearest obstacle or the ground), m; `null` when
+    /// the scene has neither.
+    pub clearance_m: Option<f64>,
+}
+
+fn arr(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn fmt3(v: &[f64; 3]) -> String {
+    format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
 }
 
 impl ProbeReport {
     /// For stderr.
     pub fn to_text(&self) -> String {
-        self.scenario.clone()
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{}: field at {} with velocity {}",
+            self.scenario,
+            fmt3(&self.position),
+            fmt3(&self.velocity)
+        );
+        let _ = writeln!(
+            s,
+            "{:<14} {:<20} {:<9} {:>34} {:>11} {:>6} {:>6} {:>34}",
+            "source",
+            "name",
+            "kind",
+            "nearest point (m)",
+            "distance m",
+            "inside",
+            "active",
+            "repulsion (N)"
+        );
+        for t in &self.terms {
+            let name: String = t.name.chars().take(20).collect();
+            let _ = writeln!(
+                s,
+                "{:<14} {:<20} {:<9} {:>34} {:>11.4} {:>6} {:>6} {:>34}",
+                t.source,
+                name,
+                t.kind,
+                fmt3(&t.nearest_point),
+                t.distance_m,
+                t.inside,
+                t.active,
+                fmt3(&t.repulsion_n)
+            );
+        }
+        let _ = writeln!(s, "attraction F_y     {} N", fmt3(&self.attraction_n));
+        let _ = writeln!(s, "repulsion sum F_c  {} N", fmt3(&self.repulsion_total_n));
+        let _ = writeln!(s, "damping F_z        {} N", fmt3(&self.damping_n));
+        let _ = writeln!(s, "total force        {} N", fmt3(&self.total_force_n));
+        let _ = write!(
+            s,
+            "acceleration r     {} m/s^2",
+            fmt3(&self.acceleration_mps2)
+        );
+        if let Some(c) = self.clearance_m {
+            let _ = write!(s, "\nclearance          {c:.4} m");
+        }
+        s
     }
 
     /// For stdout with `--json`.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_default();
-        s.push('\n');
-        s
+        pretty(self)
     }
 }
 
-/// `apfplan probe`.
+/// `apfplan probe`: the field's breakdown (`apf_field::Field::breakdown`) at one state.
 ///
 /// # Errors
-/// A message for a non-finite position or velocity.
+/// The field's message for a non-finite position or velocity.
 pub fn probe_report(
     sc: &Scenario,
-    _at: nalgebra::Vector3<f64>,
-    _velocity: nalgebra::Vector3<f64>,
+    at: Vector3<f64>,
+    velocity: Vector3<f64>,
 ) -> Result<ProbeReport, String> {
+    let field = sc.field();
+    let b = field.breakdown(&at, &velocity).map_err(|e| e.to_string())?;
+    let mut repulsion = Vector3::zeros();
+    let terms = b
+        .terms
+        .iter()
+        .map(|t| {
+            repulsion += t.force;
+            let (source, name, kind, d0) = match t.source {
+                apf_field::Source::Obstacle(i) => {
+                    let o = &sc.obstacles[i];
+                    (
+                        format!("obstacle[{i}]"),
+                        o.name.clone(),
+                        o.shape.kind().to_owned(),
+                        o.repulsion.safety_distance,
+                    )
+                }
+                apf_field::Source::Ground => {
+                    let g = sc.ground.as_ref();
+                    let kind = match g.map(|g| &g.shape) {
+                        Some(crate::scenario::GroundShape::Terrain { .. }) => "terrain",
+                        _ => "plane",
+                    };
+                    (
+                        "ground".to_owned(),
+                        "ground".to_owned(),
+                        kind.to_owned(),
+                        g.map_or(0.0, |g| g.repulsion.safety_distance),
+                    )
+                }
+            };
+            ProbeTerm {
+                source,
+                name,
+                kind,
+                nearest_point: arr(&t.proximity.point),
+                distance_m: t.proximity.signed_distance,
+                inside: t.proximity.inside,
+                active: t.proximity.inside || t.proximity.signed_distance <= d0,
+                repulsion_n: arr(&t.force),
+            }
+        })
+        .collect();
     Ok(ProbeReport {
         scenario: sc.name.clone(),
+        position: arr(&b.position),
+        velocity: arr(&velocity),
+        attraction_n: arr(&b.attraction),
+        terms,
+        repulsion_total_n: arr(&repulsion),
+        damping_n: arr(&b.damping),
+        total_force_n: arr(&b.total_force),
+        acceleration_mps2: arr(&b.acceleration),
+        clearance_m: field.clearance(&at).map(|c| c.distance),
     })
 }

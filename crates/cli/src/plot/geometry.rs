@@ -281,10 +281,20 @@ pub fn terrain_wireframe(grid: &HeightGrid, lines: usize) -> Vec<Polyline3> {
     };
     let mut out = Vec::new();
     for r in (0..grid.rows).step_by(step_r) {
-        out.push((0..grid.cols).step_by(step_c.max(1) / 2 + 1).map(|c| at(r, c)).collect());
+        out.push(
+            (0..grid.cols)
+                .step_by(step_c.max(1) / 2 + 1)
+                .map(|c| at(r, c))
+                .collect(),
+        );
     }
     for c in (0..grid.cols).step_by(step_c) {
-        out.push((0..grid.rows).step_by(step_r.max(1) / 2 + 1).map(|r| at(r, c)).collect());
+        out.push(
+            (0..grid.rows)
+                .step_by(step_r.max(1) / 2 + 1)
+                .map(|r| at(r, c))
+                .collect(),
+        );
     }
     out
 }
@@ -321,7 +331,10 @@ mod tests {
         });
         let xs = f[0].iter().map(|p| p.0.abs()).fold(0.0, f64::max);
         let ys = f[0].iter().map(|p| p.1.abs()).fold(0.0, f64::max);
-        assert!((xs - 0.5).abs() < 1e-9 && (ys - 1.0).abs() < 1e-9, "{xs} {ys}");
+        assert!(
+            (xs - 0.5).abs() < 1e-9 && (ys - 1.0).abs() < 1e-9,
+            "{xs} {ys}"
+        );
     }
 
     #[test]

@@ -73,7 +73,12 @@ fn e2s<E: std::fmt::Display>(e: E) -> String {
 
 /// The x-y extent drawn: the space, grown to hold every planned point.
 fn xy_extent(sc: &Scenario, plans: &[&[(f64, f64)]]) -> (f64, f64, f64, f64) {
-    let (mut x0, mut x1, mut y0, mut y1) = (sc.space.min.x, sc.space.max.x, sc.space.min.y, sc.space.max.y);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        sc.space.min.x,
+        sc.space.max.x,
+        sc.space.min.y,
+        sc.space.max.y,
+    );
     for path in plans {
         for &(x, y) in *path {
             x0 = x0.min(x);
@@ -89,7 +94,11 @@ fn xy_extent(sc: &Scenario, plans: &[&[(f64, f64)]]) -> (f64, f64, f64, f64) {
 /// Plot-area size with (nearly) equal scales on x and y.
 fn equal_aspect(x0: f64, x1: f64, y0: f64, y1: f64, width: u32) -> (u32, u32) {
     let ratio = ((y1 - y0) / (x1 - x0)).clamp(0.3, 1.6);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "clamped ratio")]
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "clamped ratio"
+    )]
     let h = (f64::from(width) * ratio) as u32;
     (width, h)
 }
@@ -98,7 +107,11 @@ fn equal_aspect(x0: f64, x1: f64, y0: f64, y1: f64, width: u32) -> (u32, u32) {
 fn terrain_color(t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
     let lerp = |a: u8, b: u8| {
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, reason = "in 0..=255")]
+        #[allow(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "in 0..=255"
+        )]
         let v = (f64::from(a) + (f64::from(b) - f64::from(a)) * t).round() as u8;
         v
     };
@@ -106,10 +119,7 @@ fn terrain_color(t: f64) -> RGBColor {
 }
 
 /// Draws the terrain shading and the obstacle footprints on a top-view chart.
-fn draw_scene_top(
-    chart: &mut Chart2<'_, '_>,
-    sc: &Scenario,
-) -> Res<()> {
+fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
     if let Some(g) = &sc.ground
         && let GroundShape::Terrain { grid, .. } = &g.shape
         && let Some((lo, hi)) = geometry::terrain_range(&g.shape)
@@ -132,7 +142,9 @@ fn draw_scene_top(
             .draw_series(cells)
             .map_err(e2s)?
             .label(format!("terrain {lo:.0} to {hi:.0} m (darker = higher)"))
-            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], terrain_color(0.6).filled()));
+            .legend(|(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 20, y + 6)], terrain_color(0.6).filled())
+            });
     }
     let mut buildings: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut threats: Vec<Vec<(f64, f64)>> = Vec::new();
@@ -186,17 +198,16 @@ fn draw_scene_top(
             .map_err(e2s)?;
     }
     chart
-        .draw_series(names.into_iter().map(|(n, at)| {
-            Text::new(n, at, (FONT, 12).into_font().color(&BLACK))
-        }))
+        .draw_series(
+            names
+                .into_iter()
+                .map(|(n, at)| Text::new(n, at, (FONT, 12).into_font().color(&BLACK))),
+        )
         .map_err(e2s)?;
     Ok(())
 }
 
-fn draw_start_target(
-    chart: &mut Chart2<'_, '_>,
-    sc: &Scenario,
-) -> Res<()> {
+fn draw_start_target(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
     let s = (sc.mission.start.x, sc.mission.start.y);
     let t = (sc.mission.target.x, sc.mission.target.y);
     chart
@@ -218,10 +229,7 @@ fn draw_start_target(
     Ok(())
 }
 
-fn legend<'a, 'b: 'a>(
-    chart: &mut Chart2<'a, 'b>,
-    position: SeriesLabelPosition,
-) -> Res<()> {
+fn legend<'a, 'b: 'a>(chart: &mut Chart2<'a, 'b>, position: SeriesLabelPosition) -> Res<()> {
     chart
         .configure_series_labels()
         .position(position)
@@ -268,7 +276,9 @@ fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
                 .draw_series(LineSeries::new(path.iter().copied(), c.stroke_width(2)))
                 .map_err(e2s)?
                 .label(method_label(plan))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
             if plan.status != planner::Status::Arrived
                 && let Some(&end) = path.last()
             {
@@ -287,6 +297,7 @@ fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
 }
 
 /// `plan-3d.svg`.
+#[allow(clippy::too_many_lines, reason = "one chart, drawn layer by layer")]
 fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
     let (mut lo, mut hi) = (sc.space.min, sc.space.max);
     for p in plans.iter().flat_map(|p| p.samples.iter()) {
@@ -300,7 +311,10 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         let root = SVGBackend::with_string(&mut buf, (900, 760)).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         let caption = if exaggeration > 1.5 {
-            format!("{}: plans in 3-D (height drawn x{exaggeration:.1})", sc.name)
+            format!(
+                "{}: plans in 3-D (height drawn x{exaggeration:.1})",
+                sc.name
+            )
         } else {
             format!("{}: plans in 3-D", sc.name)
         };
@@ -331,49 +345,48 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             .draw()
             .map_err(e2s)?;
         let to3 = |p: &nalgebra::Vector3<f64>| (p.x, p.z, p.y);
+        let mut groups: Vec<(&str, RGBAColor, Vec<geometry::Polyline3>)> = Vec::new();
         if let Some(g) = &sc.ground
             && let GroundShape::Terrain { grid, .. } = &g.shape
         {
             let lines = geometry::terrain_wireframe(grid, 24);
-            let style = RGBColor(150, 120, 80).mix(0.5).stroke_width(1);
-            chart
-                .draw_series(lines.iter().map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)))
-                .map_err(e2s)?
-                .label("terrain")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            groups.push(("terrain", RGBColor(150, 120, 80).mix(0.5), lines));
         }
-        let mut building_lines = Vec::new();
-        let mut threat_lines = Vec::new();
+        let mut buildings = Vec::new();
+        let mut threats = Vec::new();
         for o in &sc.obstacles {
             let w = wireframe(&o.shape);
             match o.shape {
-                Shape::Ball { .. } => threat_lines.extend(w),
-                _ => building_lines.extend(w),
+                Shape::Ball { .. } => threats.extend(w),
+                _ => buildings.extend(w),
             }
         }
-        if !building_lines.is_empty() {
-            let style = BUILDING.mix(0.8).stroke_width(1);
+        groups.push(("obstacles", BUILDING.mix(0.8), buildings));
+        groups.push(("floating balls", THREAT.mix(0.8), threats));
+        for (label, color, lines) in groups.into_iter().filter(|g| !g.2.is_empty()) {
+            let style = color.stroke_width(1);
             chart
-                .draw_series(building_lines.iter().map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)))
+                .draw_series(
+                    lines
+                        .iter()
+                        .map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)),
+                )
                 .map_err(e2s)?
-                .label("obstacles")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-        }
-        if !threat_lines.is_empty() {
-            let style = THREAT.mix(0.8).stroke_width(1);
-            chart
-                .draw_series(threat_lines.iter().map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)))
-                .map_err(e2s)?
-                .label("floating balls")
+                .label(label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
         for plan in plans {
             let c = method_color(plan.method);
             chart
-                .draw_series(LineSeries::new(plan.samples.iter().map(|s| to3(&s.p)), c.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    plan.samples.iter().map(|s| to3(&s.p)),
+                    c.stroke_width(2),
+                ))
                 .map_err(e2s)?
                 .label(method_label(plan))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
         }
         chart
             .draw_series([Circle::new(to3(&sc.mission.start), 6, GREEN.filled())])
@@ -381,7 +394,11 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             .label("start")
             .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
         chart
-            .draw_series([Cross::new(to3(&sc.mission.target), 8, BLACK.stroke_width(3))])
+            .draw_series([Cross::new(
+                to3(&sc.mission.target),
+                8,
+                BLACK.stroke_width(3),
+            )])
             .map_err(e2s)?
             .label("target")
             .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
@@ -433,16 +450,25 @@ fn time_panel(
         let c = *c;
         if *dashed {
             chart
-                .draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, c.stroke_width(2)))
+                .draw_series(DashedLineSeries::new(
+                    pts.iter().copied(),
+                    8,
+                    5,
+                    c.stroke_width(2),
+                ))
                 .map_err(e2s)?
                 .label(label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 8, y)], c.stroke_width(2))
+                });
         } else {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
                 .map_err(e2s)?
                 .label(label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
         }
     }
     legend(&mut chart, SeriesLabelPosition::UpperRight)
@@ -476,7 +502,9 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
     let bound = match sc.vehicle.control_bound {
         planner::ControlBound::Ball => sc.vehicle.u_max,
         // A box of half-width u_max bounds |u| by sqrt(3) u_max.
-        planner::ControlBound::Box | planner::ControlBound::PaperClip => sc.vehicle.u_max * 3f64.sqrt(),
+        planner::ControlBound::Box | planner::ControlBound::PaperClip => {
+            sc.vehicle.u_max * 3f64.sqrt()
+        }
     };
     control.push((
         format!("bound on |u|: {bound:.3} m/s^2"),
@@ -489,12 +517,27 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         let root = SVGBackend::with_string(&mut buf, (900, 900)).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         let root = root
-            .titled(&format!("{}: speed, acceleration and control against time", sc.name), (FONT, 22))
+            .titled(
+                &format!("{}: speed, acceleration and control against time", sc.name),
+                (FONT, 22),
+            )
             .map_err(e2s)?;
         let panels = root.split_evenly((3, 1));
         time_panel(&panels[0], "speed |v|", "|v| (m/s)", &speed, t_end)?;
-        time_panel(&panels[1], "total acceleration |a| = |r + u|", "|a| (m/s^2)", &accel, t_end)?;
-        time_panel(&panels[2], "additional control |u|", "|u| (m/s^2)", &control, t_end)?;
+        time_panel(
+            &panels[1],
+            "total acceleration |a| = |r + u|",
+            "|a| (m/s^2)",
+            &accel,
+            t_end,
+        )?;
+        time_panel(
+            &panels[2],
+            "additional control |u|",
+            "|u| (m/s^2)",
+            &control,
+            t_end,
+        )?;
         root.present().map_err(e2s)?;
     }
     Ok(buf)
@@ -503,10 +546,16 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
 /// `track.svg`: flown path against the plan (from above), altitude and error against time.
 fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<String> {
     let plan_xy = xy(plan);
-    let flown_xy: Vec<(f64, f64)> = rows.iter().map(|r| (r.position[0], r.position[1])).collect();
+    let flown_xy: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r.position[0], r.position[1]))
+        .collect();
     let (x0, x1, y0, y1) = xy_extent(sc, &[&plan_xy, &flown_xy]);
     let (pw, ph) = equal_aspect(x0, x1, y0, y1, 560);
-    let t_end = rows.last().map_or(0.0, |r| r.t).max(plan.samples.last().map_or(0.0, |s| s.t));
+    let t_end = rows
+        .last()
+        .map_or(0.0, |r| r.t)
+        .max(plan.samples.last().map_or(0.0, |s| s.t));
     let max_err = rows.iter().map(|r| r.error).fold(0.0, f64::max);
     let mut buf = String::new();
     {
@@ -515,7 +564,10 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
         let root = SVGBackend::with_string(&mut buf, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         let root = root
-            .titled(&format!("{}: quadrotor flight along the improved plan", sc.name), (FONT, 22))
+            .titled(
+                &format!("{}: quadrotor flight along the improved plan", sc.name),
+                (FONT, 22),
+            )
             .map_err(e2s)?;
         let (left, right) = root.split_horizontally(pw + 105);
         {
@@ -536,12 +588,22 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
                 .map_err(e2s)?;
             draw_scene_top(&mut chart, sc)?;
             chart
-                .draw_series(LineSeries::new(plan_xy.iter().copied(), IMPROVED.stroke_width(3)))
+                .draw_series(LineSeries::new(
+                    plan_xy.iter().copied(),
+                    IMPROVED.stroke_width(3),
+                ))
                 .map_err(e2s)?
                 .label("plan (improved method)")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], IMPROVED.stroke_width(3)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], IMPROVED.stroke_width(3))
+                });
             chart
-                .draw_series(DashedLineSeries::new(flown_xy.iter().copied(), 6, 4, FLOWN.stroke_width(2)))
+                .draw_series(DashedLineSeries::new(
+                    flown_xy.iter().copied(),
+                    6,
+                    4,
+                    FLOWN.stroke_width(2),
+                ))
                 .map_err(e2s)?
                 .label("flown by the quadrotor")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], FLOWN.stroke_width(2)));
@@ -577,10 +639,11 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
 }
 
 fn named(file: &str, r: Res<String>) -> Result<OutputFile, PlotError> {
-    r.map(|s| OutputFile::text(file, s)).map_err(|message| PlotError {
-        file: file.to_owned(),
-        message,
-    })
+    r.map(|s| OutputFile::text(file, s))
+        .map_err(|message| PlotError {
+            file: file.to_owned(),
+            message,
+        })
 }
 
 /// The plots of `plan`: `plan-top.svg`, `plan-3d.svg`, `profiles.svg`.
@@ -599,6 +662,10 @@ pub fn plan_plots(sc: &Scenario, plans: &[planner::Plan]) -> Result<Vec<OutputFi
 ///
 /// # Errors
 /// [`PlotError`] if the backend fails.
-pub fn track_plots(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Result<Vec<OutputFile>, PlotError> {
+pub fn track_plots(
+    sc: &Scenario,
+    plan: &planner::Plan,
+    rows: &[TrackRow],
+) -> Result<Vec<OutputFile>, PlotError> {
     Ok(vec![named("track.svg", track_plot(sc, plan, rows))?])
 }

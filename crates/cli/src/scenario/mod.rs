@@ -42,7 +42,7 @@ pub const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
 pub const MAX_OBSTACLES: usize = 10_000;
 
 /// The built-in default scenario: the paper's example 1 from start B.
-pub const DEFAULT_SCENARIO: &str = include_str!("../../../../tests/data/default-placeholder.toml");
+pub const DEFAULT_SCENARIO: &str = include_str!("../../../../scenarios/paper-example1-b.toml");
 
 /// The name under which the built-in default appears in messages.
 pub const DEFAULT_SCENARIO_FILE: &str = "<built-in paper-example1-b>";
@@ -315,7 +315,6 @@ pub struct Scenario {
     pub obstacles: Vec<ObstacleSpec>,
     /// Where it came from.
     pub source: Source,
-    #[allow(dead_code, reason = "filled once the field is built here")]
     built: build::Built,
 }
 
