@@ -40,7 +40,8 @@ pub const TRADITIONAL: RGBColor = RGBColor(214, 39, 40);
 pub const IMPROVED: RGBColor = RGBColor(31, 119, 180);
 /// Colour of the flown path.
 pub const FLOWN: RGBColor = RGBColor(44, 160, 44);
-const BUILDING: RGBColor = RGBColor(120, 120, 120);
+const BUILDING: RGBColor = RGBColor(105, 105, 105);
+const BUILDING_FILL: RGBColor = RGBColor(178, 178, 178);
 const THREAT: RGBColor = RGBColor(255, 127, 14);
 const FONT: &str = "sans-serif";
 
@@ -168,7 +169,7 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
         }
     }
     if !buildings.is_empty() {
-        let fill = BUILDING.mix(0.55).filled();
+        let fill = BUILDING_FILL.filled();
         chart
             .draw_series(buildings.iter().map(|p| Polygon::new(p.clone(), fill)))
             .map_err(e2s)?
@@ -240,6 +241,79 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart2<'a, 'b>, position: SeriesLabelPosition)
         .map_err(e2s)
 }
 
+/// True if `p` is inside the polygon (even-odd rule).
+fn in_polygon(poly: &[(f64, f64)], p: (f64, f64)) -> bool {
+    let mut inside = false;
+    let mut j = poly.len().wrapping_sub(1);
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[j]);
+        if (a.1 > p.1) != (b.1 > p.1) && p.0 < (b.0 - a.0) * (p.1 - a.1) / (b.1 - a.1) + a.0 {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+/// The corner of the plot area (45% wide, 35% high) that the paths and obstacle footprints
+/// cover least (cells holding a path point or a polygon vertex, or whose centre lies in a
+/// footprint), measured on a 12 x 12 grid of cells per corner; the upper left on ties.
+fn emptiest_corner(
+    paths: &[&[(f64, f64)]],
+    polygons: &[Vec<(f64, f64)>],
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> SeriesLabelPosition {
+    const N: usize = 12;
+    let (w, h) = (0.45 * (x1 - x0), 0.35 * (y1 - y0));
+    let corners = [
+        (SeriesLabelPosition::UpperLeft, x0, y1 - h),
+        (SeriesLabelPosition::UpperRight, x1 - w, y1 - h),
+        (SeriesLabelPosition::LowerLeft, x0, y0),
+        (SeriesLabelPosition::LowerRight, x1 - w, y0),
+    ];
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperLeft);
+    for (pos, cx, cy) in corners {
+        let mut busy = [[false; N]; N];
+        let vertices = polygons.iter().flat_map(|p| p.iter());
+        for &(x, y) in paths.iter().flat_map(|p| p.iter()).chain(vertices) {
+            let (u, v) = ((x - cx) / w, (y - cy) / h);
+            if (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v) {
+                #[allow(
+                    clippy::cast_possible_truncation,
+                    clippy::cast_sign_loss,
+                    reason = "in 0..N"
+                )]
+                let (i, j) = ((u * N as f64) as usize, (v * N as f64) as usize);
+                busy[i][j] = true;
+            }
+        }
+        let mut n = 0;
+        for (i, col) in busy.iter().enumerate() {
+            for (j, &b) in col.iter().enumerate() {
+                let c = (
+                    cx + (i as f64 + 0.5) * w / N as f64,
+                    cy + (j as f64 + 0.5) * h / N as f64,
+                );
+                if b || polygons.iter().any(|p| in_polygon(p, c)) {
+                    n += 1;
+                }
+            }
+        }
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
+/// The obstacle footprints of the scene.
+fn scene_polygons(sc: &Scenario) -> Vec<Vec<(f64, f64)>> {
+    sc.obstacles
+        .iter()
+        .flat_map(|o| footprint(&o.shape))
+        .collect()
+}
+
 fn xy(plan: &planner::Plan) -> Vec<(f64, f64)> {
     plan.samples.iter().map(|s| (s.p.x, s.p.y)).collect()
 }
@@ -285,12 +359,19 @@ fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
                 chart
                     .draw_series([TriangleMarker::new(end, 8, c.filled())])
                     .map_err(e2s)?
-                    .label(format!("{} end: {}", plan.method, plan.status))
+                    .label(format!("{} stops here ({})", plan.method, plan.status))
                     .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, c.filled()));
             }
         }
         draw_start_target(&mut chart, sc)?;
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        let markers = [
+            (sc.mission.start.x, sc.mission.start.y),
+            (sc.mission.target.x, sc.mission.target.y),
+        ];
+        let mut crowd = refs.clone();
+        crowd.push(&markers);
+        let corner = emptiest_corner(&crowd, &scene_polygons(sc), (x0, x1, y0, y1));
+        legend(&mut chart, corner)?;
         root.present().map_err(e2s)?;
     }
     Ok(buf)
@@ -305,12 +386,23 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         hi = hi.sup(&p.p);
     }
     let horizontal = (hi.x - lo.x).max(hi.y - lo.y);
-    let exaggeration = horizontal / (hi.z - lo.z);
+    // Horizontal axes to scale; the height drawn up to 3 times taller than true scale.
+    let exaggeration = (horizontal / (hi.z - lo.z)).min(3.0);
+    let side = 520.0;
+    #[allow(
+        clippy::cast_possible_truncation,
+        reason = "pixel sizes of a few hundred"
+    )]
+    let pixels = (
+        (side * (hi.x - lo.x) / horizontal).max(60.0) as i32,
+        (side * exaggeration * (hi.z - lo.z) / horizontal).max(60.0) as i32,
+        (side * (hi.y - lo.y) / horizontal).max(60.0) as i32,
+    );
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (900, 760)).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
-        let caption = if exaggeration > 1.5 {
+        let caption = if exaggeration > 1.05 {
             format!(
                 "{}: plans in 3-D (height drawn x{exaggeration:.1})",
                 sc.name
@@ -323,10 +415,11 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             .margin(20)
             .build_cartesian_3d(lo.x..hi.x, lo.z..hi.z, lo.y..hi.y)
             .map_err(e2s)?;
+        chart.set_3d_pixel_range(pixels);
         chart.with_projection(|mut pb| {
-            pb.yaw = 0.75;
-            pb.pitch = 0.45;
-            pb.scale = 0.8;
+            pb.yaw = 0.65;
+            pb.pitch = 0.3;
+            pb.scale = 0.85;
             pb.into_matrix()
         });
         let fx = |v: &f64| format!("x {v:.0} m");
@@ -488,7 +581,10 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             .map(|p| {
                 let n = if all { p.samples.len() } else { steps(p) };
                 (
-                    format!("{}", p.method),
+                    match p.method {
+                        planner::Method::Traditional => "traditional APF".to_owned(),
+                        planner::Method::Improved => "improved method".to_owned(),
+                    },
                     method_color(p.method),
                     false,
                     p.samples.iter().take(n).map(|s| (s.t, f(s))).collect(),
@@ -507,7 +603,7 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         }
     };
     control.push((
-        format!("bound on |u|: {bound:.3} m/s^2"),
+        format!("bound on |u|: {bound:.3} m/s²"),
         BLACK,
         true,
         vec![(0.0, bound), (t_end, bound)],
@@ -527,14 +623,14 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         time_panel(
             &panels[1],
             "total acceleration |a| = |r + u|",
-            "|a| (m/s^2)",
+            "|a| (m/s²)",
             &accel,
             t_end,
         )?;
         time_panel(
             &panels[2],
             "additional control |u|",
-            "|u| (m/s^2)",
+            "|u| (m/s²)",
             &control,
             t_end,
         )?;
@@ -608,7 +704,13 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
                 .label("flown by the quadrotor")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], FLOWN.stroke_width(2)));
             draw_start_target(&mut chart, sc)?;
-            legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            let markers = [
+                (sc.mission.start.x, sc.mission.start.y),
+                (sc.mission.target.x, sc.mission.target.y),
+            ];
+            let crowd: [&[(f64, f64)]; 3] = [&plan_xy, &flown_xy, &markers];
+            let corner = emptiest_corner(&crowd, &scene_polygons(sc), (x0, x1, y0, y1));
+            legend(&mut chart, corner)?;
         }
         let panels = right.split_evenly((2, 1));
         let alt = vec![
@@ -668,4 +770,176 @@ pub fn track_plots(
     rows: &[TrackRow],
 ) -> Result<Vec<OutputFile>, PlotError> {
     Ok(vec![named("track.svg", track_plot(sc, plan, rows))?])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    /// A plan along straight legs through `via`, sampled every second (a drawing fixture: the
+    /// planner's own output is drawn by the binary's tests).
+    fn fixture(
+        method: planner::Method,
+        status: planner::Status,
+        via: &[Vector3<f64>],
+    ) -> planner::Plan {
+        let mut pts = Vec::new();
+        for w in via.windows(2) {
+            #[allow(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "a few hundred"
+            )]
+            let n = ((w[1] - w[0]).norm() / 5.0).ceil().max(1.0) as usize;
+            for i in 0..n {
+                pts.push(w[0] + (w[1] - w[0]) * (i as f64 / n as f64));
+            }
+        }
+        pts.push(*via.last().unwrap());
+        let samples: Vec<planner::Sample> = pts
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let v = if k + 1 < pts.len() {
+                    pts[k + 1] - p
+                } else {
+                    Vector3::zeros()
+                };
+                planner::Sample {
+                    k,
+                    t: k as f64,
+                    p: *p,
+                    v,
+                    a: Vector3::new(0.1, 0.0, 0.0) * (k as f64 * 0.1).sin(),
+                    u: Vector3::new(0.05, 0.0, 0.0) * (k as f64 * 0.05).cos(),
+                }
+            })
+            .collect();
+        planner::Plan {
+            method,
+            status,
+            reason: "fixture".into(),
+            metrics: planner::Metrics {
+                steps: samples.len() - 1,
+                flight_time_s: (samples.len() - 1) as f64,
+                path_length_m: 0.0,
+                final_distance_m: 0.0,
+                min_clearance_m: 1.0,
+                max_speed_mps: 5.0,
+                max_accel_mps2: 0.1,
+                max_control_mps2: 0.05,
+                cost: planner::Cost::default(),
+            },
+            samples,
+            plan_time_ms: 0.0,
+            iterations: None,
+        }
+    }
+
+    fn scene() -> Scenario {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/data/all-kinds.toml");
+        crate::scenario::load(&path).unwrap()
+    }
+
+    fn texts(svg: &str) -> Vec<String> {
+        let doc = roxmltree::Document::parse(svg).expect("well-formed SVG");
+        assert_eq!(doc.root_element().tag_name().name(), "svg");
+        doc.descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .filter_map(|n| n.text().map(str::to_owned))
+            .collect()
+    }
+
+    #[test]
+    fn plots_are_well_formed_with_their_series() {
+        let sc = scene();
+        let s = sc.mission.start;
+        let t = sc.mission.target;
+        let plans = vec![
+            fixture(
+                planner::Method::Traditional,
+                planner::Status::Stuck,
+                &[s, Vector3::new(250.0, 420.0, 30.0)],
+            ),
+            fixture(
+                planner::Method::Improved,
+                planner::Status::Arrived,
+                &[s, Vector3::new(250.0, 480.0, 30.0), t],
+            ),
+        ];
+        let files = plan_plots(&sc, &plans).unwrap();
+        let names: Vec<&str> = files.iter().map(|f| f.name.as_str()).collect();
+        assert_eq!(names, ["plan-top.svg", "plan-3d.svg", "profiles.svg"]);
+        let rows: Vec<TrackRow> = plans[1]
+            .samples
+            .iter()
+            .map(|x| TrackRow {
+                t: x.t,
+                reference: [x.p.x, x.p.y, x.p.z],
+                position: [x.p.x + 0.5, x.p.y, x.p.z],
+                attitude_deg: [0.0; 3],
+                error: 0.5,
+            })
+            .collect();
+        let track = track_plots(&sc, &plans[1], &rows).unwrap();
+        if let Ok(dir) = std::env::var("APFPLAN_PLOT_DIR") {
+            for f in files.iter().chain(&track) {
+                std::fs::write(std::path::Path::new(&dir).join(&f.name), &f.bytes).unwrap();
+            }
+        }
+        let text = |i: usize| texts(std::str::from_utf8(&files[i].bytes).unwrap()).join("\n");
+        let top = text(0);
+        for needle in [
+            "traditional APF: stuck",
+            "improved method: arrived",
+            "start (0, 300, 5)",
+            "target (600, 600, 40)",
+            "x (m)",
+            "y (m)",
+            "terrain",
+            "rotated-building",
+            "floating ball",
+        ] {
+            assert!(
+                top.contains(needle),
+                "plan-top.svg lacks `{needle}`:\n{top}"
+            );
+        }
+        let view = text(1);
+        for needle in [
+            "traditional APF",
+            "improved method",
+            "obstacles",
+            "floating balls",
+            "terrain",
+            "start",
+            "target",
+        ] {
+            assert!(view.contains(needle), "plan-3d.svg lacks `{needle}`");
+        }
+        let prof = text(2);
+        for needle in [
+            "|v| (m/s)",
+            "|a| (m/s²)",
+            "|u| (m/s²)",
+            "t (s)",
+            "traditional APF",
+            "improved method",
+            "bound on |u|: 0.100 m/s²",
+        ] {
+            assert!(prof.contains(needle), "profiles.svg lacks `{needle}`");
+        }
+        let tr = texts(std::str::from_utf8(&track[0].bytes).unwrap()).join("\n");
+        for needle in [
+            "plan (improved method)",
+            "flown by the quadrotor",
+            "tracking error",
+            "error (m)",
+            "z (m)",
+        ] {
+            assert!(tr.contains(needle), "track.svg lacks `{needle}`");
+        }
+    }
 }

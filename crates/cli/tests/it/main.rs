@@ -1,1 +1,14 @@
-//! placeholder
+//! Acceptance tests of the `apfplan` binary: they run the real executable
+//! (`CARGO_BIN_EXE_apfplan`, which Cargo provides to this crate's own integration tests) on
+//! the shipped scenarios, the test scenes of `tests/data/` and the bad-input corpus of
+//! `tests/corpus/`.
+//!
+//! Golden messages: `tests/corpus/NAME.stderr` holds the exact stderr of
+//! `apfplan check NAME.toml` run in `tests/corpus/`. After an intended change of a message,
+//! run the tests once with `APFPLAN_BLESS=1` to rewrite the golden files, and review the diff.
+
+mod args;
+mod common;
+mod corpus;
+mod probe;
+mod scenarios;

@@ -1,0 +1,323 @@
+//! The binary on every shipped scenario (and the all-kinds test scene): exit 0, the summary
+//! JSON of interfaces.md section 3 with the right types, the CSVs of section 4, well-formed
+//! SVG plots with the expected series.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+use crate::common::{root, run, shipped};
+
+/// Every scene the binary must plan: the shipped scenarios and the all-kinds test scene.
+fn scenes() -> Vec<PathBuf> {
+    let mut v = shipped();
+    assert!(!v.is_empty(), "no shipped scenario");
+    v.push(root().join("tests/data/all-kinds.toml"));
+    v
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` is not a number: {v}"))
+}
+
+/// The summary JSON has every field of interfaces.md section 3 with its type.
+fn check_summary(j: &Value, name: &str, methods: &[&str]) {
+    assert_eq!(j["scenario"].as_str(), Some(name));
+    let runs = j["runs"].as_array().expect("runs is an array");
+    let got: Vec<&str> = runs
+        .iter()
+        .map(|r| r["method"].as_str().expect("method"))
+        .collect();
+    assert_eq!(got, methods);
+    for r in runs {
+        let status = r["status"].as_str().expect("status is a string");
+        assert!(
+            ["arrived", "stuck", "max_steps", "collided"].contains(&status),
+            "status {status}"
+        );
+        assert!(r["steps"].is_u64(), "steps is an integer");
+        for key in [
+            "flight_time_s",
+            "path_length_m",
+            "final_distance_m",
+            "max_speed_mps",
+            "max_accel_mps2",
+            "max_control_mps2",
+            "plan_time_ms",
+        ] {
+            assert!(num(r, key).is_finite() && num(r, key) >= 0.0, "{key}");
+        }
+        assert!(
+            r["min_clearance_m"].is_f64() || r["min_clearance_m"].is_null(),
+            "min_clearance_m"
+        );
+        let c = &r["cost"];
+        let (t, d, a) = (num(c, "total"), num(c, "distance"), num(c, "accel"));
+        assert!(
+            (t - (d + a)).abs() <= 1e-9 * (1.0 + t.abs()),
+            "total = distance + accel"
+        );
+        assert!(r["reason"].is_string());
+        if r["method"] == "improved" {
+            assert!(r["iterations"]["horizon"].is_u64());
+        }
+    }
+}
+
+/// `<method>.csv`: the header and one row per sample `k = 0..=steps`, `t = k dt`.
+fn check_plan_csv(path: &Path, steps: u64, dt: f64) {
+    let text = std::fs::read_to_string(path).expect("csv");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(cli::output::PLAN_CSV_HEADER));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(
+        rows.len() as u64,
+        steps + 1,
+        "{}: one row per step and the start",
+        path.display()
+    );
+    for (k, row) in rows.iter().enumerate() {
+        let f: Vec<f64> = row.split(',').map(|x| x.parse().expect("number")).collect();
+        assert_eq!(f.len(), 14);
+        assert!(f.iter().all(|x| x.is_finite()));
+        assert!((f[0] - k as f64).abs() < 0.5, "k column");
+        assert!((f[1] - k as f64 * dt).abs() <= 1e-9 * (1.0 + f[1]));
+    }
+}
+
+/// A well-formed SVG whose text holds every needle.
+fn check_svg(path: &Path, needles: &[&str]) {
+    let text = std::fs::read_to_string(path).expect("svg");
+    let doc = roxmltree::Document::parse(&text)
+        .unwrap_or_else(|e| panic!("{} is not well-formed XML: {e}", path.display()));
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    let all: String = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .collect::<Vec<_>>()
+        .join("\n");
+    for n in needles {
+        assert!(all.contains(n), "{} lacks `{n}`", path.display());
+    }
+    let lines = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .count();
+    assert!(lines > 0, "{} has no line series", path.display());
+}
+
+fn no_temp_files(dir: &Path) {
+    for e in std::fs::read_dir(dir).expect("out dir").flatten() {
+        let p = e.path();
+        assert!(
+            p.extension().is_none_or(|x| x != "tmp"),
+            "temporary file left: {}",
+            p.display()
+        );
+    }
+}
+
+#[test]
+fn plan_on_every_shipped_scenario() {
+    for file in scenes() {
+        let sc = cli::scenario::load(&file).expect("loads");
+        let out = tempfile::tempdir().expect("tempdir");
+        let dir = out.path().join("o");
+        let r = run(
+            &root(),
+            &[
+                "plan",
+                file.to_str().expect("utf-8"),
+                "--out",
+                dir.to_str().expect("utf-8"),
+                "--json",
+            ],
+        );
+        assert_eq!(r.code, 0, "{}: {}", file.display(), r.stderr);
+        let stdout: Value = serde_json::from_str(&r.stdout).expect("only JSON on stdout");
+        let file_json: Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"),
+        )
+        .expect("summary.json is JSON");
+        assert_eq!(stdout, file_json, "stdout and summary.json agree");
+        check_summary(&stdout, &sc.name, &["traditional", "improved"]);
+        for (i, m) in ["traditional", "improved"].iter().enumerate() {
+            let steps = stdout["runs"][i]["steps"].as_u64().expect("steps");
+            check_plan_csv(&dir.join(format!("{m}.csv")), steps, sc.planner.dt);
+        }
+        check_svg(
+            &dir.join("plan-top.svg"),
+            &[
+                "traditional APF",
+                "improved method",
+                "start (",
+                "target (",
+                "x (m)",
+                "y (m)",
+            ],
+        );
+        check_svg(
+            &dir.join("plan-3d.svg"),
+            &["traditional APF", "improved method", "start", "target"],
+        );
+        check_svg(
+            &dir.join("profiles.svg"),
+            &[
+                "|v| (m/s)",
+                "|a| (m/s²)",
+                "|u| (m/s²)",
+                "t (s)",
+                "traditional APF",
+                "improved method",
+                "bound on |u|",
+            ],
+        );
+        no_temp_files(&dir);
+    }
+}
+
+#[test]
+fn check_reports_the_theorem_for_every_shipped_scenario() {
+    for file in scenes() {
+        let sc = cli::scenario::load(&file).expect("loads");
+        let r = run(&root(), &["check", file.to_str().expect("utf-8"), "--json"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        assert!(
+            r.stderr.contains("appendix theorem"),
+            "the human report goes to stderr"
+        );
+        let j: Value = serde_json::from_str(&r.stdout).expect("JSON");
+        assert_eq!(j["scenario"].as_str(), Some(sc.name.as_str()));
+        assert_eq!(j["valid"].as_bool(), Some(true));
+        let t = &j["theorem"];
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + b.abs());
+        assert!(close(num(t, "c1_n"), sc.field().repulsion_bound()));
+        assert!(close(num(t, "c2_n"), sc.field().attraction_bound()));
+        for key in [
+            "discrete_condition",
+            "initial_speed_ok",
+            "speed_condition",
+            "accel_condition",
+            "bounds_guaranteed",
+        ] {
+            assert!(t[key].is_boolean(), "{key}");
+        }
+        // The figures are the formulas of method.md section 7 on the reported inputs.
+        let (m, mu, c) = (
+            num(t, "mass_kg"),
+            num(t, "damping_ns_per_m"),
+            num(t, "c1_n") + num(t, "c2_n"),
+        );
+        let (u, vm, am) = (
+            num(t, "u_bound_mps2"),
+            num(t, "v_max_mps"),
+            num(t, "a_max_mps2"),
+        );
+        assert!(close(num(t, "speed_bound_mps"), (c + m * u) / mu));
+        assert!(close(
+            num(t, "largest_u_max_mps2"),
+            (mu * vm - c).min(m * am - c - mu * vm) / m
+        ));
+        assert_eq!(
+            t["discrete_condition"].as_bool(),
+            Some(mu * num(t, "dt_s") <= m)
+        );
+    }
+}
+
+#[test]
+fn plan_without_a_scenario_plans_the_default_into_out_name() {
+    let cwd = tempfile::tempdir().expect("tempdir");
+    let r = run(cwd.path(), &["plan", "--method", "traditional", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: Value = serde_json::from_str(&r.stdout).expect("JSON");
+    check_summary(&j, "paper-example1-b", &["traditional"]);
+    let dir = cwd.path().join("out/paper-example1-b");
+    assert!(dir.join("summary.json").is_file());
+    assert!(dir.join("traditional.csv").is_file());
+    assert!(!dir.join("improved.csv").exists());
+}
+
+#[test]
+fn an_unwritable_output_folder_exits_1_and_writes_nothing() {
+    let cwd = tempfile::tempdir().expect("tempdir");
+    std::fs::write(cwd.path().join("file"), "not a folder").expect("write");
+    let r = run(
+        cwd.path(),
+        &[
+            "plan",
+            "--method",
+            "traditional",
+            "--out",
+            "file/sub",
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .starts_with("error: cannot create the output folder"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        r.stderr.contains("caused by:"),
+        "the cause chain is printed: {}",
+        r.stderr
+    );
+}
+
+#[test]
+fn track_flies_the_improved_plan() {
+    let file = root().join("scenarios/paper-example1-a.toml");
+    let out = tempfile::tempdir().expect("tempdir");
+    let dir = out.path().join("t");
+    let r = run(
+        &root(),
+        &[
+            "track",
+            file.to_str().expect("utf-8"),
+            "--out",
+            dir.to_str().expect("utf-8"),
+            "--json",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: Value = serde_json::from_str(&r.stdout).expect("JSON");
+    check_summary(&j, "paper-example1-a", &["improved"]);
+    let t = &j["tracking"];
+    assert!(num(t, "max_error_m") >= num(t, "rms_error_m") && num(t, "rms_error_m") >= 0.0);
+    let text = std::fs::read_to_string(dir.join("track.csv")).expect("track.csv");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(cli::output::TRACK_CSV_HEADER));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+        .collect();
+    assert!(rows.len() > 2);
+    assert!(
+        rows.iter()
+            .all(|r| r.len() == 11 && r.iter().all(|x| x.is_finite()))
+    );
+    let max_err = rows.iter().map(|r| r[10]).fold(0.0, f64::max);
+    assert!(
+        max_err <= num(t, "max_error_m") + 1e-9,
+        "sampled errors are within the maximum"
+    );
+    check_svg(
+        &dir.join("track.svg"),
+        &[
+            "plan (improved method)",
+            "flown by the quadrotor",
+            "tracking error",
+            "error (m)",
+        ],
+    );
+    check_plan_csv(
+        &dir.join("improved.csv"),
+        j["runs"][0]["steps"].as_u64().expect("steps"),
+        1.0,
+    );
+}
