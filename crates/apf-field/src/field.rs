@@ -5,21 +5,25 @@ use std::collections::BinaryHeap;
 
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::bounding_volume::Aabb;
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, TraversalAction};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query::PointQuery;
 
 use crate::convert::to_parry;
 use crate::convex::Bounds;
 use crate::error::{FieldError, finite, finite_vec};
+use crate::grid::{Grid, Zone};
 use crate::obstacle::{Ground, Obstacle};
 use crate::params::{FieldParams, Proximity, Repulsion};
 
 /// How a field evaluation finds the obstacles within their `d0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BroadPhase {
-    /// parry's `Bvh` over each obstacle's bounding box grown by its `d0`: an evaluation visits
-    /// only the obstacles whose grown box holds the point. The default.
+    /// A uniform grid of buckets over each obstacle's bounding box grown by its `d0`: an
+    /// evaluation looks up one cell and tests the few boxes listed there. The default.
     #[default]
+    Grid,
+    /// parry's `Bvh` over the grown boxes: an evaluation descends to the boxes holding the
+    /// point.
     Bvh,
     /// Every obstacle's grown box is tested in turn (the baseline of the benches).
     LinearScan,
@@ -98,9 +102,10 @@ pub struct Field {
     target: Vector3<f64>,
     obstacles: Vec<Obstacle>,
     ground: Option<Ground>,
-    /// Each obstacle's box grown by its `d0`.
-    grown: Vec<Bounds>,
+    /// Each obstacle's box and bounding sphere grown by its `d0`.
+    zones: Vec<Zone>,
     grown_bvh: Bvh,
+    grid: Grid,
     tight_bvh: Bvh,
     broad_phase: BroadPhase,
 }
@@ -143,21 +148,30 @@ impl Field {
         if let Some(g) = &ground {
             g.repulsion().validate()?;
         }
-        let grown: Vec<Bounds> = obstacles
+        let zones: Vec<Zone> = obstacles
             .iter()
-            .map(|o| o.bounds().inflated(o.repulsion().safety_distance))
+            .map(|o| {
+                let d0 = o.repulsion().safety_distance;
+                let (center, radius) = o.bounding_sphere();
+                Zone {
+                    bounds: o.bounds().inflated(d0),
+                    center,
+                    radius: radius + d0,
+                }
+            })
             .collect();
-        let grown_aabbs: Vec<Aabb> = grown.iter().map(aabb).collect();
+        let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
         let tight_aabbs: Vec<Aabb> = obstacles.iter().map(|o| aabb(&o.bounds())).collect();
         Ok(Self {
             params,
             target,
             grown_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &grown_aabbs),
+            grid: Grid::new(&zones),
             tight_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &tight_aabbs),
-            grown,
+            zones,
             obstacles,
             ground,
-            broad_phase: BroadPhase::Bvh,
+            broad_phase: BroadPhase::Grid,
         })
     }
 
@@ -223,27 +237,35 @@ impl Field {
     }
 
     /// Calls `f` for every obstacle (and the ground) within its `d0` of `p`, or containing it.
-    fn for_each_active(&self, p: &Vector3<f64>, mut f: impl FnMut(Source, &Repulsion, &Proximity)) {
+    fn for_each_active(
+        &self,
+        p: &Vector3<f64>,
+        jacobian: bool,
+        mut f: impl FnMut(Source, &Repulsion, &Proximity),
+    ) {
         let mut visit = |i: usize| {
             let o = &self.obstacles[i];
-            let prox = o.proximity(p);
+            let prox = o.proximity_opt(p, jacobian);
             if prox.inside || prox.signed_distance <= o.repulsion().safety_distance {
                 f(Source::Obstacle(i), o.repulsion(), &prox);
             }
         };
         match self.broad_phase {
+            BroadPhase::Grid => self.grid.for_each_containing(p, visit),
             BroadPhase::Bvh => {
                 let pp = to_parry(p);
                 for leaf in self
                     .grown_bvh
                     .leaves(|node| node.aabb().contains_local_point(pp))
                 {
-                    visit(leaf as usize);
+                    if self.zones[leaf as usize].holds(p) {
+                        visit(leaf as usize);
+                    }
                 }
             }
             BroadPhase::LinearScan => {
-                for (i, b) in self.grown.iter().enumerate() {
-                    if b.contains(p) {
+                for (i, z) in self.zones.iter().enumerate() {
+                    if z.holds(p) {
                         visit(i);
                     }
                 }
@@ -259,7 +281,7 @@ impl Field {
     /// `F_y + sum_i F_c,i` (N): the field force without damping.
     pub fn field_force(&self, p: &Vector3<f64>) -> Vector3<f64> {
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, |_, rep, prox| f += rep.force(prox));
+        self.for_each_active(p, false, |_, rep, prox| f += rep.force(prox));
         f
     }
 
@@ -278,7 +300,7 @@ impl Field {
     /// derivative of the feature found.
     pub fn field_and_jacobian(&self, p: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
         let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, |_, rep, prox| {
+        self.for_each_active(p, true, |_, rep, prox| {
             f += rep.force(prox);
             jac += rep.force_jacobian(prox);
         });
@@ -299,7 +321,7 @@ impl Field {
     /// `field_force = -grad potential` wherever the field is smooth.
     pub fn potential(&self, p: &Vector3<f64>) -> f64 {
         let mut u = self.params.attraction_gain * (self.target - p).norm();
-        self.for_each_active(p, |_, rep, prox| u += rep.potential(prox));
+        self.for_each_active(p, false, |_, rep, prox| u += rep.potential(prox));
         u
     }
 
@@ -352,23 +374,41 @@ impl Field {
     /// The signed distance from `p` to the nearest obstacle or the ground (negative inside;
     /// inside several, the deepest), or `None` when the field has neither obstacles nor ground.
     pub fn clearance(&self, p: &Vector3<f64>) -> Option<Clearance> {
-        let mut best: Option<Clearance> = None;
-        if let Some(g) = &self.ground {
+        let mut best: Option<Clearance> = self.ground.as_ref().map(|g| {
             let prox = g.proximity(p);
-            best = Some(Clearance {
+            Clearance {
                 distance: prox.signed_distance,
                 source: Source::Ground,
                 point: prox.point,
+            }
+        });
+        let pp = to_parry(p);
+        // Best-first over the tight boxes for the nearest obstacle nearer than the ground.
+        let limit = best.map_or(f64::INFINITY, |b| b.distance.max(0.0));
+        let nearest = self.tight_bvh.find_best(
+            limit,
+            |node, _| node.aabb().distance_to_local_point(pp, true),
+            |i, _| {
+                let prox = self.obstacles[i as usize].proximity(p);
+                Some((prox.signed_distance, prox))
+            },
+        );
+        if let Some((i, (d, prox))) = nearest
+            && best.is_none_or(|b| d < b.distance)
+        {
+            best = Some(Clearance {
+                distance: d,
+                source: Source::Obstacle(i as usize),
+                point: prox.point,
             });
         }
-        let pp = to_parry(p);
-        self.tight_bvh.traverse(|node| {
-            let bound = node.aabb().distance_to_local_point(pp, true);
-            let limit = best.map_or(f64::INFINITY, |b| b.distance.max(0.0));
-            if bound.partial_cmp(&limit).is_none_or(Ordering::is_gt) {
-                return TraversalAction::Prune;
-            }
-            if let Some(i) = node.leaf_data() {
+        // Inside (or touching) something: the best-first search stops at the first solid
+        // holding the point; look at every obstacle whose box holds it for the deepest.
+        if best.is_some_and(|b| b.distance <= 0.0) {
+            for i in self
+                .tight_bvh
+                .leaves(|node| node.aabb().contains_local_point(pp))
+            {
                 let prox = self.obstacles[i as usize].proximity(p);
                 if best.is_none_or(|b| prox.signed_distance < b.distance) {
                     best = Some(Clearance {
@@ -378,8 +418,7 @@ impl Field {
                     });
                 }
             }
-            TraversalAction::Continue
-        });
+        }
         best
     }
 
