@@ -41,7 +41,6 @@ pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight
     let controller = ControllerSettings::for_vehicle(&vehicle);
     let tracker = Tracker::new(vehicle, controller, SimSettings::default())
         .context("the quadrotor's settings are invalid")?;
-    pb.set_length(1000);
     let mut progress = |fraction: f64| {
         // fraction is in (0, 1].
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]

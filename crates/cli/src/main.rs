@@ -73,6 +73,16 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Plan several scenarios with both methods and print a Markdown table of the results on
+    /// stdout (no files are written). An addition to the four commands of the contract.
+    #[command(after_help = "Examples:\n  apfplan table scenarios/*.toml\n  apfplan table scenarios/paper-example1-a.toml scenarios/paper-example1-b.toml --json")]
+    Table {
+        /// Scenario files (TOML).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
     /// Validate a scenario and report the appendix theorem (bounded speed and acceleration).
     #[command(
         after_help = "Examples:\n  apfplan check scenarios/paper-example1-b.toml\n  apfplan check my-scene.toml --json"
@@ -196,6 +206,7 @@ fn run(cli: Cli) -> Result<()> {
             common,
         } => track(scenario.as_deref(), out, common),
         Command::Check { scenario, common } => check(&scenario, common),
+        Command::Table { scenarios, common } => table(&scenarios, common),
         Command::Probe {
             scenario,
             at,
@@ -223,6 +234,21 @@ fn spinner(common: Common, message: &str) -> indicatif::ProgressBar {
     }
     pb.set_message(message.to_owned());
     pb.enable_steady_tick(Duration::from_millis(100));
+    pb
+}
+
+/// A progress bar (0..=1000) on stderr, hidden like [`spinner`].
+fn bar(common: Common, message: &str) -> indicatif::ProgressBar {
+    if common.quiet || common.json || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(1000);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% [{elapsed}]")
+    {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb.set_message(message.to_owned());
     pb
 }
 
@@ -290,7 +316,7 @@ fn track(path: Option<&Path>, out: Option<PathBuf>, common: Common) -> Result<()
     let plan = engine::plan(&sc, planner::Method::Improved);
     pb.finish_and_clear();
     let plan = plan.context("the improved planner failed")?;
-    let pb = spinner(common, "flying the quadrotor");
+    let pb = bar(common, "flying the quadrotor");
     let flight = engine::track(&plan, &pb);
     pb.finish_and_clear();
     let flight = flight.context("tracking failed")?;
@@ -320,6 +346,33 @@ fn track(path: Option<&Path>, out: Option<PathBuf>, common: Common) -> Result<()
         emit_json(&json)?;
     }
     Ok(())
+}
+
+fn table(paths: &[PathBuf], common: Common) -> Result<()> {
+    let mut summaries = Vec::with_capacity(paths.len());
+    for path in paths {
+        let sc = scenario::load(path)?;
+        let mut runs = Vec::new();
+        for m in MethodArg::Both.methods() {
+            let pb = spinner(common, &format!("planning {} ({m})", sc.name));
+            let plan = engine::plan(&sc, m);
+            pb.finish_and_clear();
+            let plan = plan.with_context(|| format!("{}: the {m} planner failed", sc.name))?;
+            runs.push(RunSummary::of(&plan));
+        }
+        summaries.push(Summary {
+            scenario: sc.name.clone(),
+            runs,
+            tracking: None,
+        });
+    }
+    if common.json {
+        let mut s = serde_json::to_string_pretty(&summaries).context("cannot encode JSON")?;
+        s.push('\n');
+        emit_json(&s)
+    } else {
+        emit_json(&cli::report::markdown_table(&summaries))
+    }
 }
 
 fn check(path: &Path, common: Common) -> Result<()> {

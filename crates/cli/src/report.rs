@@ -62,6 +62,38 @@ pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
     s.trim_end().to_owned()
 }
 
+/// A Markdown table of the runs of several scenarios (`apfplan table`).
+pub fn markdown_table(summaries: &[Summary]) -> String {
+    let mut s = String::new();
+    s.push_str(
+        "| scenario | method | status | steps | path length (m) | final distance (m) | min clearance (m) | max speed (m/s) | max \\|a\\| (m/s²) | max \\|u\\| (m/s²) | J |\n",
+    );
+    s.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for sm in summaries {
+        for r in &sm.runs {
+            let clear = r
+                .min_clearance_m
+                .map_or_else(|| "—".to_owned(), |c| format!("{c:.2}"));
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.2} | {:.2} | {} | {:.2} | {:.3} | {:.3} | {:.1} |",
+                sm.scenario,
+                r.method,
+                r.status,
+                r.steps,
+                r.path_length_m,
+                r.final_distance_m,
+                clear,
+                r.max_speed_mps,
+                r.max_accel_mps2,
+                r.max_control_mps2,
+                r.cost.total
+            );
+        }
+    }
+    s
+}
+
 fn pretty<T: Serialize>(value: &T) -> String {
     let mut s =
         serde_json::to_string_pretty(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
