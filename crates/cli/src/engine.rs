@@ -1,6 +1,6 @@
 //! The binary's calls into the planner and the quadrotor.
 
-use anyhow::{Context as _, Result, bail};
+use anyhow::{Context as _, Result};
 
 use cli::output::{TrackRow, TrackingSummary};
 use cli::scenario::Scenario;
@@ -12,9 +12,18 @@ pub struct Flight {
     pub note: Option<String>,
 }
 
-/// Plans `sc` with `method`.
-pub fn plan(_sc: &Scenario, method: planner::Method) -> Result<planner::Plan> {
-    bail!("the {method} planner is not available in this build")
+/// Plans `sc` with `method` from its start, on its field, with its settings.
+pub fn plan(sc: &Scenario, method: planner::Method) -> Result<planner::Plan> {
+    let settings = sc.settings();
+    let plan = match method {
+        planner::Method::Traditional => {
+            planner::traditional::plan(sc.field(), sc.mission.start, &settings)
+        }
+        planner::Method::Improved => {
+            planner::improved::plan(sc.field(), sc.mission.start, &settings)
+        }
+    };
+    Ok(plan?)
 }
 
 /// Flies the default quadrotor ([`quadrotor::VehicleParams::default`], the 1 kg class, with its

@@ -75,7 +75,9 @@ enum Command {
     },
     /// Plan several scenarios with both methods and print a Markdown table of the results on
     /// stdout (no files are written). An addition to the four commands of the contract.
-    #[command(after_help = "Examples:\n  apfplan table scenarios/*.toml\n  apfplan table scenarios/paper-example1-a.toml scenarios/paper-example1-b.toml --json")]
+    #[command(
+        after_help = "Examples:\n  apfplan table scenarios/*.toml\n  apfplan table scenarios/paper-example1-a.toml scenarios/paper-example1-b.toml --json"
+    )]
     Table {
         /// Scenario files (TOML).
         #[arg(required = true)]

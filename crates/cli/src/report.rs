@@ -108,7 +108,8 @@ fn pretty<T: Serialize>(value: &T) -> String {
     reason = "each flag is one hypothesis of the theorem"
 )]
 pub struct TheoremFigures {
-    /// `C1 = sum_i eps_i l_i` over the obstacles and the ground, N.
+    /// `C1`, the bound of `|sum_i F_c,i|` ([`planner::theorem::repulsion_bound`]: at most
+    /// `sum_i eps_i l_i`, over the obstacles whose zones can overlap), N.
     pub c1_n: f64,
     /// `C2 = k_a`, N.
     pub c2_n: f64,
@@ -170,7 +171,7 @@ impl CheckReport {
             self.scenario, self.obstacles, self.ground
         );
         let _ = writeln!(s, "appendix theorem (method.md section 7):");
-        let _ = writeln!(s, "  C1 = sum eps_i l_i          {:>10.4} N", t.c1_n);
+        let _ = writeln!(s, "  C1 (bound of |sum F_c|)     {:>10.4} N", t.c1_n);
         let _ = writeln!(s, "  C2 = k_a                    {:>10.4} N", t.c2_n);
         let _ = writeln!(
             s,
@@ -226,29 +227,12 @@ impl CheckReport {
     }
 }
 
-/// The appendix theorem on the scenario's field: `C1` and `C2` from the field
-/// ([`apf_field::Field::repulsion_bound`], [`apf_field::Field::attraction_bound`]), `m`, `mu`,
-/// `dt`, `v_m`, `a_m` from the file, `|v(0)|` from `start_velocity`, and the bound on `|u|`
-/// as applied: `u_max` for the ball, `sqrt(3) u_max` for the box and the paper's clip.
+/// The appendix theorem on the scenario's field and settings
+/// ([`planner::theorem::theorem_for`]: `C1` from the obstacles whose zones can overlap, `C2 =
+/// k_a`, the bound on `|u|` as applied: `u_max` for the ball, `sqrt(3) u_max` for the box and
+/// the paper's clip).
 pub fn theorem(sc: &Scenario) -> planner::theorem::TheoremReport {
-    let field = sc.field();
-    let u_bound = match sc.vehicle.control_bound {
-        planner::ControlBound::Ball => sc.vehicle.u_max,
-        planner::ControlBound::Box | planner::ControlBound::PaperClip => {
-            sc.vehicle.u_max * 3f64.sqrt()
-        }
-    };
-    planner::theorem::appendix_theorem(planner::theorem::TheoremInput {
-        mass: sc.vehicle.mass,
-        damping: field.damping(),
-        c1: field.repulsion_bound(),
-        c2: field.attraction_bound(),
-        u_max: u_bound,
-        v_max: sc.vehicle.v_max,
-        a_max: sc.vehicle.a_max,
-        dt: sc.planner.dt,
-        initial_speed: sc.mission.start_velocity.norm(),
-    })
+    planner::theorem::theorem_for(sc.field(), &sc.settings())
 }
 
 /// `apfplan check`: the scenario's figures and the appendix theorem on its field.

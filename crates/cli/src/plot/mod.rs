@@ -20,6 +20,7 @@ pub use geometry::{footprint, hull2, wireframe};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::output::{OutputFile, TrackRow};
 use crate::scenario::{GroundShape, Scenario, Shape};
@@ -153,14 +154,15 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
     for (i, o) in sc.obstacles.iter().enumerate() {
         let polys = footprint(&o.shape);
         if o.name != format!("obstacle[{i}]") {
-            let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+            // The name sits centred just above the footprint's top.
+            let (mut lo, mut hi, mut top) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
             for p in polys.iter().flatten() {
-                sx += p.0;
-                sy += p.1;
-                n += 1.0;
+                lo = lo.min(p.0);
+                hi = hi.max(p.0);
+                top = top.max(p.1);
             }
-            if n > 0.0 {
-                names.push((o.name.clone(), (sx / n, sy / n)));
+            if top.is_finite() {
+                names.push((o.name.clone(), (0.5 * (lo + hi), top)));
             }
         }
         match o.shape {
@@ -173,7 +175,7 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
         chart
             .draw_series(buildings.iter().map(|p| Polygon::new(p.clone(), fill)))
             .map_err(e2s)?
-            .label("obstacle footprint (building, cylinder, hull, mesh)")
+            .label("obstacle (footprint)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
         chart
             .draw_series(buildings.iter().filter(|p| p.len() > 3).map(|p| {
@@ -188,7 +190,7 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
         chart
             .draw_series(threats.iter().map(|p| Polygon::new(p.clone(), fill)))
             .map_err(e2s)?
-            .label("floating ball (threat zone), footprint")
+            .label("floating ball (threat zone)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
         chart
             .draw_series(threats.iter().map(|p| {
@@ -199,11 +201,13 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
             .map_err(e2s)?;
     }
     chart
-        .draw_series(
-            names
-                .into_iter()
-                .map(|(n, at)| Text::new(n, at, (FONT, 12).into_font().color(&BLACK))),
-        )
+        .draw_series(names.into_iter().map(|(n, at)| {
+            let style = (FONT, 12)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Bottom));
+            Text::new(n, at, style)
+        }))
         .map_err(e2s)?;
     Ok(())
 }
@@ -400,7 +404,7 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
     );
     let mut buf = String::new();
     {
-        let root = SVGBackend::with_string(&mut buf, (900, 760)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut buf, (900, 680)).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         let caption = if exaggeration > 1.05 {
             format!(
@@ -413,7 +417,7 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         let mut chart = ChartBuilder::on(&root)
             .caption(caption, (FONT, 22))
             .margin(20)
-            .build_cartesian_3d(lo.x..hi.x, lo.z..hi.z, lo.y..hi.y)
+            .build_cartesian_3d(lo.x..hi.x, lo.z..hi.z, -hi.y..-lo.y)
             .map_err(e2s)?;
         chart.set_3d_pixel_range(pixels);
         chart.with_projection(|mut pb| {
@@ -424,7 +428,15 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         });
         let fx = |v: &f64| format!("x {v:.0} m");
         let fz = |v: &f64| format!("z {v:.0} m");
-        let fy = |v: &f64| format!("y {v:.0} m");
+        // The first y label would sit on the last x label at the near corner: leave it out.
+        let y_first = lo.y;
+        let fy = move |v: &f64| {
+            if (-v - y_first).abs() <= 1e-9 * (1.0 + y_first.abs()) {
+                String::new()
+            } else {
+                format!("y {:.0} m", -v)
+            }
+        };
         chart
             .configure_axes()
             .light_grid_style(RGBColor(235, 235, 235))
@@ -437,7 +449,9 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             .z_labels(5)
             .draw()
             .map_err(e2s)?;
-        let to3 = |p: &nalgebra::Vector3<f64>| (p.x, p.z, p.y);
+        // plotters' third axis points towards the viewer when its second is up: world y is its
+        // negative, so that x, y, z stay a right-handed frame on the page.
+        let to3 = |p: &nalgebra::Vector3<f64>| (p.x, p.z, -p.y);
         let mut groups: Vec<(&str, RGBAColor, Vec<geometry::Polyline3>)> = Vec::new();
         if let Some(g) = &sc.ground
             && let GroundShape::Terrain { grid, .. } = &g.shape
@@ -523,7 +537,8 @@ fn time_panel(
         .flat_map(|s| s.3.iter().map(|p| p.1))
         .filter(|v| v.is_finite())
         .fold(0.0f64, f64::max);
-    let y_top = if y_max > 0.0 { y_max * 1.12 } else { 1.0 };
+    // Head room above the data for the legend in the upper right.
+    let y_top = if y_max > 0.0 { y_max * 1.45 } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 18))
         .margin(12)
@@ -602,12 +617,16 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             sc.vehicle.u_max * 3f64.sqrt()
         }
     };
-    control.push((
-        format!("bound on |u|: {bound:.3} m/s²"),
-        BLACK,
-        true,
-        vec![(0.0, bound), (t_end, bound)],
-    ));
+    // The bound first, so that a plan riding on it is drawn on top.
+    control.insert(
+        0,
+        (
+            format!("bound on |u|: {bound:.3} m/s²"),
+            RGBColor(110, 110, 110),
+            true,
+            vec![(0.0, bound), (t_end, bound)],
+        ),
+    );
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (900, 900)).into_drawing_area();
@@ -900,7 +919,8 @@ mod tests {
             "y (m)",
             "terrain",
             "rotated-building",
-            "floating ball",
+            "floating ball (threat zone)",
+            "obstacle (footprint)",
         ] {
             assert!(
                 top.contains(needle),

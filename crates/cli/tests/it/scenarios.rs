@@ -83,7 +83,23 @@ fn check_plan_csv(path: &Path, steps: u64, dt: f64) {
         assert_eq!(f.len(), 14);
         assert!(f.iter().all(|x| x.is_finite()));
         assert!((f[0] - k as f64).abs() < 0.5, "k column");
-        assert!((f[1] - k as f64 * dt).abs() <= 1e-9 * (1.0 + f[1]));
+        let t = k as f64 * dt;
+        if k + 1 < rows.len() {
+            assert!(
+                (f[1] - t).abs() <= 1e-9 * (1.0 + t),
+                "{}: t = {} at k = {k}",
+                path.display(),
+                f[1]
+            );
+        } else {
+            // The last sample may end inside the last step (the arrival point on its segment).
+            assert!(
+                f[1] > t - dt && f[1] <= t + 1e-9,
+                "{}: last t = {}",
+                path.display(),
+                f[1]
+            );
+        }
     }
 }
 
@@ -194,7 +210,14 @@ fn check_reports_the_theorem_for_every_shipped_scenario() {
         assert_eq!(j["valid"].as_bool(), Some(true));
         let t = &j["theorem"];
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + b.abs());
-        assert!(close(num(t, "c1_n"), sc.field().repulsion_bound()));
+        assert!(close(
+            num(t, "c1_n"),
+            planner::theorem::repulsion_bound(sc.field())
+        ));
+        assert!(
+            num(t, "c1_n") <= sc.field().repulsion_bound() + 1e-12,
+            "C1 <= sum eps_i l_i"
+        );
         assert!(close(num(t, "c2_n"), sc.field().attraction_bound()));
         for key in [
             "discrete_condition",
