@@ -7,7 +7,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use apf_field::{BroadPhase, Field, FieldParams, Ground, HeightGrid, Obstacle, Repulsion};
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::HeightField;
@@ -32,6 +33,62 @@ impl Lcg {
 }
 
 const QUERIES: usize = 4096;
+
+/// The CPU time of the benchmarking thread (Linux `/proc/thread-self/schedstat`, ns): on a
+/// machine shared with other jobs it leaves out the time the thread waits for a core, which
+/// wall time includes.
+struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|t| t.parse().ok()))
+        .unwrap_or(0)
+}
+
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        if typical < 1e3 {
+            "ns"
+        } else {
+            for v in values {
+                *v *= 1e-3;
+            }
+            "µs"
+        }
+    }
+    fn scale_throughputs(&self, _: f64, _: &Throughput, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
 
 fn scene(m: usize) -> (Field, Vec<Vector3<f64>>) {
     let mut rng = Lcg(0x5eed + m as u64);
@@ -63,8 +120,8 @@ fn scene(m: usize) -> (Field, Vec<Vector3<f64>>) {
     (field, points)
 }
 
-fn obstacle_count(c: &mut Criterion) {
-    let mut group = c.benchmark_group("field_eval");
+fn obstacle_count<T: Measurement>(c: &mut Criterion<T>, name: &str) {
+    let mut group = c.benchmark_group(name);
     group.sample_size(20);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(2));
@@ -109,7 +166,7 @@ fn terrain_height(x: f64, y: f64) -> f64 {
         + 20.0 * (x / 150.0).sin() * (y / 210.0).cos()
 }
 
-fn terrain(c: &mut Criterion) {
+fn terrain<T: Measurement>(c: &mut Criterion<T>, name: &str) {
     const N: usize = 2000;
     const CELL: f64 = 2.5;
     let mut heights = Vec::with_capacity(N * N);
@@ -136,7 +193,8 @@ fn terrain(c: &mut Criterion) {
         Some(ground),
     )
     .expect("valid field");
-    // Points 0..60 m above the surface (half of them within d0), over the grid.
+    // Random points 0..60 m above the surface (half of them within d0), over the grid: each
+    // query lands on cold memory, the worst case.
     let mut rng = Lcg(99);
     let points: Vec<Vector3<f64>> = (0..QUERIES)
         .map(|_| {
@@ -156,8 +214,17 @@ fn terrain(c: &mut Criterion) {
         .iter()
         .map(|p| parry3d_f64::math::Vector::new(p.x - half, p.z, half - p.y))
         .collect();
+    // A coherent sequence, as a planner queries: a path 5 m per step at 0..60 m above ground.
+    let path: Vec<Vector3<f64>> = (0..QUERIES)
+        .map(|k| {
+            let s = k as f64 * 5.0 / 2f64.sqrt() / 4.0;
+            let (x, y) = (100.0 + s, 200.0 + s);
+            let h = field.ground_height(x, y).expect("over the grid");
+            Vector3::new(x, y, h + 30.0 + 30.0 * (k as f64 / 40.0).sin())
+        })
+        .collect();
     let v = Vector3::zeros();
-    let mut group = c.benchmark_group("terrain_2000x2000");
+    let mut group = c.benchmark_group(name);
     group.sample_size(20);
     group.warm_up_time(Duration::from_millis(500));
     group.measurement_time(Duration::from_secs(2));
@@ -166,6 +233,13 @@ fn terrain(c: &mut Criterion) {
         b.iter(|| {
             k = (k + 1) % QUERIES;
             black_box(field.acceleration(black_box(&points[k]), &v))
+        });
+    });
+    group.bench_function("field_acceleration_pyramid_path", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            k = (k + 1) % QUERIES;
+            black_box(field.acceleration(black_box(&path[k]), &v))
         });
     });
     group.bench_function("field_jacobian_pyramid", |b| {
@@ -192,5 +266,20 @@ fn terrain(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, obstacle_count, terrain);
-criterion_main!(benches);
+fn wall(c: &mut Criterion) {
+    obstacle_count(c, "field_eval");
+    terrain(c, "terrain_2000x2000");
+}
+
+fn cpu(c: &mut Criterion<ThreadCpuTime>) {
+    obstacle_count(c, "field_eval_cpu");
+    terrain(c, "terrain_2000x2000_cpu");
+}
+
+criterion_group!(wall_time, wall);
+criterion_group! {
+    name = cpu_time;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = cpu
+}
+criterion_main!(wall_time, cpu_time);

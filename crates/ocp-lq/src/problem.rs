@@ -1,7 +1,9 @@
 //! The problem data: stages, terminal cost and equality, input constraint.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DVector, DefaultAllocator, Dim, Dyn, Matrix, OMatrix, OVector, RawStorage};
+use nalgebra::{
+    DVector, DefaultAllocator, Dim, Dyn, IsContiguous, Matrix, OMatrix, OVector, RawStorage,
+};
 
 use crate::{Location, LqError};
 
@@ -217,6 +219,13 @@ where
     /// [`LqError::ConstraintRows`], [`LqError::RankDeficientConstraint`],
     /// [`LqError::InvalidInputConstraint`].
     pub fn validate(&self) -> Result<(), LqError> {
+        self.validate_with(&mut nalgebra::DMatrix::zeros(0, 0))
+    }
+
+    /// [`Problem::validate`] with a caller-owned buffer for the Gram matrix `C C'` (resized
+    /// only when the number of terminal rows changes), so that a solver's repeated validation
+    /// does not allocate.
+    pub(crate) fn validate_with(&self, gram: &mut nalgebra::DMatrix<f64>) -> Result<(), LqError> {
         if self.horizon == 0 {
             return Err(LqError::ZeroHorizon);
         }
@@ -253,7 +262,7 @@ where
             }
             check(&eq.c, Location::TerminalEquality, "C", (nc, nx))?;
             check(&eq.d, Location::TerminalEquality, "d", (nc, 1))?;
-            if !full_row_rank(&eq.c) {
+            if !full_row_rank(&eq.c, gram) {
                 return Err(LqError::RankDeficientConstraint);
             }
         }
@@ -289,7 +298,7 @@ where
 }
 
 /// Shape and finiteness of one matrix.
-fn check<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+fn check<R: Dim, C: Dim, S: RawStorage<f64, R, C> + IsContiguous>(
     m: &Matrix<f64, R, C, S>,
     location: Location,
     matrix: &'static str,
@@ -302,6 +311,10 @@ fn check<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
             expected,
             found: m.shape(),
         });
+    }
+    // Fast path: everything finite (the common case) in one pass over the storage.
+    if m.as_slice().iter().all(|v| v.is_finite()) {
+        return Ok(());
     }
     for j in 0..m.ncols() {
         for i in 0..m.nrows() {
@@ -325,29 +338,35 @@ fn symmetric<D: Dim, S: RawStorage<f64, D, D>>(
     matrix: &'static str,
 ) -> Result<(), LqError> {
     let n = m.nrows();
-    let scale = 1.0 + m.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let mut scale = 1.0_f64;
+    let mut asym = 0.0_f64;
     for j in 0..n {
-        for i in (j + 1)..n {
-            if (m[(i, j)] - m[(j, i)]).abs() > 1e-12 * scale {
-                return Err(LqError::NotSymmetric { location, matrix });
-            }
+        for i in j..n {
+            let (a, b) = (m[(i, j)], m[(j, i)]);
+            scale = scale.max(a.abs());
+            asym = asym.max((a - b).abs());
         }
+    }
+    if asym > 1e-12 * scale {
+        return Err(LqError::NotSymmetric { location, matrix });
     }
     Ok(())
 }
 
-/// Whether the rows of `C` are linearly independent: Cholesky of `C C'` with a relative pivot
-/// threshold of `1e-12`.
-fn full_row_rank<NX: Dim>(c: &OMatrix<f64, Dyn, NX>) -> bool
+/// Whether the rows of `C` are linearly independent: Cholesky of `C C'` (in `gram`) with a
+/// relative pivot threshold of `1e-12`.
+fn full_row_rank<NX: Dim>(c: &OMatrix<f64, Dyn, NX>, gram: &mut nalgebra::DMatrix<f64>) -> bool
 where
     DefaultAllocator: Allocator<Dyn, NX>,
 {
     let nc = c.nrows();
-    let mut g = nalgebra::DMatrix::<f64>::zeros(nc, nc);
+    if gram.shape() != (nc, nc) {
+        *gram = nalgebra::DMatrix::zeros(nc, nc);
+    }
     for i in 0..nc {
         for j in 0..nc {
-            g[(i, j)] = c.row(i).dot(&c.row(j));
+            gram[(i, j)] = c.row(i).dot(&c.row(j));
         }
     }
-    crate::linalg::cholesky_in_place(&mut g, 1e-12)
+    crate::linalg::cholesky_in_place(gram, 1e-12)
 }
