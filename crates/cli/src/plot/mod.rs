@@ -121,6 +121,7 @@ fn terrain_color(t: f64) -> RGBColor {
 }
 
 /// Draws the terrain shading and the obstacle footprints on a top-view chart.
+#[allow(clippy::too_many_lines, reason = "one layer after another: terrain, space, obstacles, names")]
 fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
     if let Some(g) = &sc.ground
         && let GroundShape::Terrain { grid, .. } = &g.shape
@@ -148,6 +149,22 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
                 Rectangle::new([(x, y - 6), (x + 20, y + 6)], terrain_color(0.6).filled())
             });
     }
+    let (a, b) = (sc.space.min, sc.space.max);
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(a.x, a.y), (b.x, a.y), (b.x, b.y), (a.x, b.y), (a.x, a.y)],
+            6,
+            4,
+            RGBColor(90, 90, 90).stroke_width(1),
+        ))
+        .map_err(e2s)?
+        .label("planning space")
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 8, y)],
+                RGBColor(90, 90, 90).stroke_width(1),
+            )
+        });
     let mut buildings: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut threats: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut names: Vec<(String, (f64, f64))> = Vec::new();
@@ -659,6 +676,7 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
 }
 
 /// `track.svg`: flown path against the plan (from above), altitude and error against time.
+#[allow(clippy::too_many_lines, reason = "three panels of one figure")]
 fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<String> {
     let plan_xy = xy(plan);
     let flown_xy: Vec<(f64, f64)> = rows
@@ -732,7 +750,7 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
             legend(&mut chart, corner)?;
         }
         let panels = right.split_evenly((2, 1));
-        let alt = vec![
+        let mut alt = vec![
             (
                 "plan z".to_owned(),
                 IMPROVED,
@@ -746,6 +764,19 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
                 rows.iter().map(|r| (r.t, r.position[2])).collect(),
             ),
         ];
+        let ground: Vec<(f64, f64)> = plan
+            .samples
+            .iter()
+            .filter_map(|s| sc.field().ground_height(s.p.x, s.p.y).map(|h| (s.t, h)))
+            .collect();
+        if !ground.is_empty() {
+            alt.push((
+                "ground below the plan".to_owned(),
+                RGBColor(150, 110, 70),
+                false,
+                ground,
+            ));
+        }
         time_panel(&panels[0], "altitude", "z (m)", &alt, t_end)?;
         let err = vec![(
             format!("|flown - plan|, max {max_err:.2} m"),
