@@ -121,7 +121,10 @@ fn terrain_color(t: f64) -> RGBColor {
 }
 
 /// Draws the terrain shading and the obstacle footprints on a top-view chart.
-#[allow(clippy::too_many_lines, reason = "one layer after another: terrain, space, obstacles, names")]
+#[allow(
+    clippy::too_many_lines,
+    reason = "one layer after another: terrain, space, obstacles, names"
+)]
 fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
     if let Some(g) = &sc.ground
         && let GroundShape::Terrain { grid, .. } = &g.shape
