@@ -2,8 +2,9 @@
 //! (interfaces.md section 1).
 //!
 //! Exit status: 0 the run completed (a stuck traditional plan is a result), 2 invalid input
-//! (bad flags, an unreadable or invalid scenario), 1 any other failure. Human-readable tables
-//! and progress go to stderr; `--json` puts the summary JSON alone on stdout.
+//! (bad flags, an unreadable or invalid scenario, settings the planner rejects), 1 any other
+//! failure. Human-readable tables and progress go to stderr; `--json` puts the summary JSON
+//! alone on stdout.
 
 mod engine;
 
@@ -191,7 +192,7 @@ fn main() -> ExitCode {
 
 fn is_input_error(e: &anyhow::Error) -> bool {
     e.chain()
-        .any(|c| c.is::<ScenarioError>() || c.is::<InputError>())
+        .any(|c| c.is::<ScenarioError>() || c.is::<InputError>() || c.is::<planner::PlanError>())
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -323,7 +323,9 @@ fn arr(v: &Vector3<f64>) -> [f64; 3] {
 }
 
 fn fmt3(v: &[f64; 3]) -> String {
-    format!("({:.4}, {:.4}, {:.4})", v[0], v[1], v[2])
+    // Values that print as zero print without a sign.
+    let z = |x: f64| if x.abs() < 5e-5 { 0.0 } else { x };
+    format!("({:.4}, {:.4}, {:.4})", z(v[0]), z(v[1]), z(v[2]))
 }
 
 impl ProbeReport {

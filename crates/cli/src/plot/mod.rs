@@ -542,15 +542,18 @@ fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
     Ok(buf)
 }
 
-/// One time-series panel: every series `(label, colour, dashed, points)`.
+/// One series of a time panel: `(label, colour, dashed, points)`.
 type Series = (String, RGBColor, bool, Vec<(f64, f64)>);
 
+/// A panel of time series against `t` in `[0, t_end]`; the y range runs from 0 to the data's
+/// maximum times `headroom`, which leaves room for the legend in the upper right.
 fn time_panel(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     title: &str,
     y_desc: &str,
     series: &[Series],
     t_end: f64,
+    headroom: f64,
 ) -> Res<()> {
     let y_max = series
         .iter()
@@ -558,7 +561,7 @@ fn time_panel(
         .filter(|v| v.is_finite())
         .fold(0.0f64, f64::max);
     // Head room above the data for the legend in the upper right.
-    let y_top = if y_max > 0.0 { y_max * 1.45 } else { 1.0 };
+    let y_top = if y_max > 0.0 { y_max * headroom } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 18))
         .margin(12)
@@ -658,13 +661,14 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             )
             .map_err(e2s)?;
         let panels = root.split_evenly((3, 1));
-        time_panel(&panels[0], "speed |v|", "|v| (m/s)", &speed, t_end)?;
+        time_panel(&panels[0], "speed |v|", "|v| (m/s)", &speed, t_end, 1.45)?;
         time_panel(
             &panels[1],
             "total acceleration |a| = |r + u|",
             "|a| (m/s²)",
             &accel,
             t_end,
+            1.45,
         )?;
         time_panel(
             &panels[2],
@@ -672,6 +676,7 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             "|u| (m/s²)",
             &control,
             t_end,
+            1.9,
         )?;
         root.present().map_err(e2s)?;
     }
@@ -780,14 +785,14 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
                 ground,
             ));
         }
-        time_panel(&panels[0], "altitude", "z (m)", &alt, t_end)?;
+        time_panel(&panels[0], "altitude", "z (m)", &alt, t_end, 1.45)?;
         let err = vec![(
             format!("|flown - plan|, max {max_err:.2} m"),
             FLOWN,
             false,
             rows.iter().map(|r| (r.t, r.error)).collect(),
         )];
-        time_panel(&panels[1], "tracking error", "error (m)", &err, t_end)?;
+        time_panel(&panels[1], "tracking error", "error (m)", &err, t_end, 1.45)?;
         root.present().map_err(e2s)?;
     }
     Ok(buf)

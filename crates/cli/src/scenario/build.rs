@@ -136,6 +136,16 @@ pub(crate) fn build(ctx: &Ctx<'_>, c: &Checked) -> Result<Built, ScenarioError> 
     };
     let field = Field::new(params, c.mission.target, obstacles, ground)
         .map_err(|e| ctx.invalid(&root.key("field"), e.to_string()))?;
+    // The planner's own check of its settings, as a second line behind the loader's.
+    let settings = super::settings_of(&c.vehicle, &c.mission, &c.planner);
+    if let Err(planner::PlanError::InvalidSetting { name, reason }) = settings.validate() {
+        let section = match name {
+            "u_max" | "v_max" | "a_max" | "control_bound" => "vehicle",
+            "start_velocity" | "arrive_tolerance" | "terminal_velocity" => "mission",
+            _ => "planner",
+        };
+        return Err(ctx.invalid(&root.key(section).key(name), reason));
+    }
     let mp = root.key("mission");
     for (key, p) in [("start", c.mission.start), ("target", c.mission.target)] {
         check_point(ctx, &mp.key(key), key, &p, &field, c)?;

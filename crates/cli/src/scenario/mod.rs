@@ -322,24 +322,33 @@ impl Scenario {
     /// The planner's settings: `[vehicle]`, `[mission]` and `[planner]` mapped onto
     /// [`planner::Settings`] (the rest at its defaults).
     pub fn settings(&self) -> planner::Settings {
-        planner::Settings {
-            dt: self.planner.dt,
-            alpha: self.planner.alpha,
-            beta: self.planner.beta,
-            max_steps: self.planner.max_steps,
-            horizon: self.planner.horizon,
-            u_max: self.vehicle.u_max,
-            control_bound: self.vehicle.control_bound,
-            v_max: self.vehicle.v_max,
-            a_max: self.vehicle.a_max,
-            start_velocity: self.mission.start_velocity,
-            arrive_tolerance: self.mission.arrive_tolerance,
-            terminal_velocity: self.mission.terminal_velocity,
-            linearisation: self.planner.linearisation,
-            stuck_window_s: self.planner.stuck_window_s,
-            max_iterations: self.planner.max_iterations,
-            convergence_tolerance: self.planner.convergence_tolerance,
-        }
+        settings_of(&self.vehicle, &self.mission, &self.planner)
+    }
+}
+
+/// `[vehicle]`, `[mission]` and `[planner]` mapped onto [`planner::Settings`].
+pub(crate) fn settings_of(
+    vehicle: &Vehicle,
+    mission: &Mission,
+    keys: &PlannerKeys,
+) -> planner::Settings {
+    planner::Settings {
+        dt: keys.dt,
+        alpha: keys.alpha,
+        beta: keys.beta,
+        max_steps: keys.max_steps,
+        horizon: keys.horizon,
+        u_max: vehicle.u_max,
+        control_bound: vehicle.control_bound,
+        v_max: vehicle.v_max,
+        a_max: vehicle.a_max,
+        start_velocity: mission.start_velocity,
+        arrive_tolerance: mission.arrive_tolerance,
+        terminal_velocity: mission.terminal_velocity,
+        linearisation: keys.linearisation,
+        stuck_window_s: keys.stuck_window_s,
+        max_iterations: keys.max_iterations,
+        convergence_tolerance: keys.convergence_tolerance,
     }
 }
 
