@@ -66,8 +66,9 @@ fn check_summary(j: &Value, name: &str, methods: &[&str]) {
     }
 }
 
-/// `<method>.csv`: the header and one row per sample `k = 0..=steps`, `t = k dt`.
-fn check_plan_csv(path: &Path, steps: u64, dt: f64) {
+/// `<method>.csv`: the header and one row per sample `k = 0..=steps`, `t = k dt`; returns the
+/// rows.
+fn check_plan_csv(path: &Path, steps: u64, dt: f64) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).expect("csv");
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some(cli::output::PLAN_CSV_HEADER));
@@ -78,6 +79,7 @@ fn check_plan_csv(path: &Path, steps: u64, dt: f64) {
         "{}: one row per step and the start",
         path.display()
     );
+    let mut table = Vec::with_capacity(rows.len());
     for (k, row) in rows.iter().enumerate() {
         let f: Vec<f64> = row.split(',').map(|x| x.parse().expect("number")).collect();
         assert_eq!(f.len(), 14);
@@ -100,7 +102,9 @@ fn check_plan_csv(path: &Path, steps: u64, dt: f64) {
                 f[1]
             );
         }
+        table.push(f);
     }
+    table
 }
 
 /// A well-formed SVG whose text holds every needle.
@@ -161,8 +165,39 @@ fn plan_on_every_shipped_scenario() {
         assert_eq!(stdout, file_json, "stdout and summary.json agree");
         check_summary(&stdout, &sc.name, &["traditional", "improved"]);
         for (i, m) in ["traditional", "improved"].iter().enumerate() {
-            let steps = stdout["runs"][i]["steps"].as_u64().expect("steps");
-            check_plan_csv(&dir.join(format!("{m}.csv")), steps, sc.planner.dt);
+            let run = &stdout["runs"][i];
+            let steps = run["steps"].as_u64().expect("steps");
+            let rows = check_plan_csv(&dir.join(format!("{m}.csv")), steps, sc.planner.dt);
+            // The CSV carries the plan the summary describes: its path length and largest
+            // |u| recomputed from the rows agree with the summary's figures.
+            let length: f64 = rows
+                .windows(2)
+                .map(|w| {
+                    ((w[1][2] - w[0][2]).powi(2)
+                        + (w[1][3] - w[0][3]).powi(2)
+                        + (w[1][4] - w[0][4]).powi(2))
+                    .sqrt()
+                })
+                .sum();
+            let summary_length = num(run, "path_length_m");
+            assert!(
+                (length - summary_length).abs() <= 1e-6 * (1.0 + summary_length),
+                "{m}: {length} vs {summary_length}"
+            );
+            let u_max = rows
+                .iter()
+                .map(|r| (r[11] * r[11] + r[12] * r[12] + r[13] * r[13]).sqrt())
+                .fold(0.0, f64::max);
+            assert!(
+                (u_max - num(run, "max_control_mps2")).abs() <= 1e-9,
+                "{m}: max |u|"
+            );
+            if sc.vehicle.control_bound == planner::ControlBound::Ball {
+                assert!(
+                    u_max <= sc.vehicle.u_max * (1.0 + 1e-9),
+                    "{m}: |u| <= u_max"
+                );
+            }
         }
         check_svg(
             &dir.join("plan-top.svg"),
@@ -256,6 +291,13 @@ fn plan_without_a_scenario_plans_the_default_into_out_name() {
     let cwd = tempfile::tempdir().expect("tempdir");
     let r = run(cwd.path(), &["plan", "--method", "traditional", "--json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+    // stderr is not a terminal here: no progress bar, no control characters, only the table.
+    assert!(
+        !r.stderr.contains('\r') && !r.stderr.contains('\u{1b}'),
+        "{:?}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("traditional  stuck"), "{}", r.stderr);
     let j: Value = serde_json::from_str(&r.stdout).expect("JSON");
     check_summary(&j, "paper-example1-b", &["traditional"]);
     let dir = cwd.path().join("out/paper-example1-b");
