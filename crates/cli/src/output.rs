@@ -60,7 +60,7 @@ pub enum OutputError {
 }
 
 /// Writes one file atomically: a temporary file in the same folder, flushed and synced, then
-/// renamed onto `path`.
+/// renamed onto `path` (mode 0644 on Unix).
 ///
 /// # Errors
 /// [`OutputError::Write`] if any step fails (the temporary file is then removed).
@@ -73,11 +73,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".apfplan-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(err)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".apfplan-").suffix(".tmp");
+    // A temporary file is private (0600); the result is an ordinary file (0644).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        builder.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    let mut tmp = builder.tempfile_in(dir).map_err(err)?;
     tmp.write_all(bytes).map_err(err)?;
     tmp.as_file().sync_all().map_err(err)?;
     tmp.persist(path).map_err(|e| err(e.error))?;

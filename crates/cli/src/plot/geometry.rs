@@ -299,6 +299,52 @@ pub fn terrain_wireframe(grid: &HeightGrid, lines: usize) -> Vec<Polyline3> {
     out
 }
 
+/// Contour segments of a terrain at the given heights (marching squares with linear
+/// interpolation on the cell edges), on the grid thinned to at most `max_side` samples a side.
+pub fn contours(grid: &HeightGrid, levels: &[f64], max_side: usize) -> Vec<[(f64, f64); 2]> {
+    let step_r = grid.rows.div_ceil(max_side.max(2)).max(1);
+    let step_c = grid.cols.div_ceil(max_side.max(2)).max(1);
+    let rows: Vec<usize> = (0..grid.rows).step_by(step_r).collect();
+    let cols: Vec<usize> = (0..grid.cols).step_by(step_c).collect();
+    let xy = |r: usize, c: usize| {
+        (
+            grid.x0 + c as f64 * grid.cell,
+            grid.y0 + r as f64 * grid.cell,
+        )
+    };
+    let mut out = Vec::new();
+    for w_r in rows.windows(2) {
+        for w_c in cols.windows(2) {
+            // Corners counter-clockwise from the south-west one.
+            let corners = [
+                (w_r[0], w_c[0]),
+                (w_r[0], w_c[1]),
+                (w_r[1], w_c[1]),
+                (w_r[1], w_c[0]),
+            ];
+            let h = corners.map(|(r, c)| grid.at(r, c));
+            for &level in levels {
+                let mut pts: Vec<(f64, f64)> = Vec::with_capacity(4);
+                for e in 0..4 {
+                    let (a, b) = (e, (e + 1) % 4);
+                    if (h[a] < level) != (h[b] < level) {
+                        let t = (level - h[a]) / (h[b] - h[a]);
+                        let (pa, pb) = (
+                            xy(corners[a].0, corners[a].1),
+                            xy(corners[b].0, corners[b].1),
+                        );
+                        pts.push((pa.0 + t * (pb.0 - pa.0), pa.1 + t * (pb.1 - pa.1)));
+                    }
+                }
+                for pair in pts.chunks_exact(2) {
+                    out.push([pair[0], pair[1]]);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The ground's height range, if it is a terrain.
 pub fn terrain_range(shape: &GroundShape) -> Option<(f64, f64)> {
     match shape {
@@ -335,6 +381,24 @@ mod tests {
             (xs - 0.5).abs() < 1e-9 && (ys - 1.0).abs() < 1e-9,
             "{xs} {ys}"
         );
+    }
+
+    #[test]
+    fn contours_of_a_plane_ramp_are_straight_lines() {
+        // z = x on a 5 x 5 grid with unit cells: the 1.5 m contour is the line x = 1.5.
+        let grid = HeightGrid {
+            x0: 0.0,
+            y0: 0.0,
+            cell: 1.0,
+            rows: 5,
+            cols: 5,
+            heights: (0..25).map(|i| f64::from(i % 5)).collect(),
+        };
+        let segs = contours(&grid, &[1.5], 100);
+        assert_eq!(segs.len(), 4);
+        for s in segs {
+            assert!((s[0].0 - 1.5).abs() < 1e-12 && (s[1].0 - 1.5).abs() < 1e-12);
+        }
     }
 
     #[test]

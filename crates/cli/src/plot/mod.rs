@@ -125,7 +125,7 @@ fn terrain_color(t: f64) -> RGBColor {
     clippy::too_many_lines,
     reason = "one layer after another: terrain, space, obstacles, names"
 )]
-fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
+fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario, entries: &mut Vec<Entry>) -> Res<()> {
     if let Some(g) = &sc.ground
         && let GroundShape::Terrain { grid, .. } = &g.shape
         && let Some((lo, hi)) = geometry::terrain_range(&g.shape)
@@ -151,6 +151,39 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
             .legend(|(x, y)| {
                 Rectangle::new([(x, y - 6), (x + 20, y + 6)], terrain_color(0.6).filled())
             });
+        entries.push((
+            format!("terrain {lo:.0} to {hi:.0} m (darker = higher)"),
+            Swatch::Fill(terrain_color(0.6).to_rgba()),
+        ));
+        // Contours at round heights, about eight of them.
+        let raw = span / 8.0;
+        let mag = 10f64.powf(raw.log10().floor());
+        let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+            .iter()
+            .map(|m| m * mag)
+            .find(|s| *s >= raw)
+            .unwrap_or(10.0 * mag);
+        let levels: Vec<f64> = if step.is_finite() && step > 0.0 && hi - lo > 1e-6 {
+            (1..=40)
+                .map(|i| (lo / step).floor() * step + f64::from(i) * step)
+                .take_while(|l| *l < hi)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        if !levels.is_empty() {
+            let segs = geometry::contours(grid, &levels, 200);
+            let style = RGBColor(120, 85, 50).mix(0.6).stroke_width(1);
+            chart
+                .draw_series(segs.iter().map(|s| PathElement::new(s.to_vec(), style)))
+                .map_err(e2s)?
+                .label(format!("terrain contours every {step} m"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            entries.push((
+                format!("terrain contours every {step} m"),
+                Swatch::Line(RGBColor(120, 85, 50).mix(0.6), 1, false),
+            ));
+        }
     }
     let (a, b) = (sc.space.min, sc.space.max);
     chart
@@ -168,6 +201,10 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
                 RGBColor(90, 90, 90).stroke_width(1),
             )
         });
+    entries.push((
+        "planning space".into(),
+        Swatch::Line(RGBColor(90, 90, 90).to_rgba(), 1, true),
+    ));
     let mut buildings: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut threats: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut names: Vec<(String, (f64, f64))> = Vec::new();
@@ -197,6 +234,10 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
             .map_err(e2s)?
             .label("obstacle (footprint)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
+        entries.push((
+            "obstacle (footprint)".into(),
+            Swatch::Fill(BUILDING_FILL.to_rgba()),
+        ));
         chart
             .draw_series(buildings.iter().filter(|p| p.len() > 3).map(|p| {
                 let mut q = p.clone();
@@ -212,6 +253,10 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
             .map_err(e2s)?
             .label("floating ball (threat zone)")
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill));
+        entries.push((
+            "floating ball (threat zone)".into(),
+            Swatch::Fill(THREAT.mix(0.35)),
+        ));
         chart
             .draw_series(threats.iter().map(|p| {
                 let mut q = p.clone();
@@ -232,24 +277,32 @@ fn draw_scene_top(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
     Ok(())
 }
 
-fn draw_start_target(chart: &mut Chart2<'_, '_>, sc: &Scenario) -> Res<()> {
+fn draw_start_target(
+    chart: &mut Chart2<'_, '_>,
+    sc: &Scenario,
+    entries: &mut Vec<Entry>,
+) -> Res<()> {
     let s = (sc.mission.start.x, sc.mission.start.y);
     let t = (sc.mission.target.x, sc.mission.target.y);
+    let start_label = format!(
+        "start ({:.0}, {:.0}, {:.0})",
+        sc.mission.start.x, sc.mission.start.y, sc.mission.start.z
+    );
+    let target_label = format!(
+        "target ({:.0}, {:.0}, {:.0})",
+        sc.mission.target.x, sc.mission.target.y, sc.mission.target.z
+    );
+    entries.push((start_label.clone(), Swatch::Dot(GREEN)));
+    entries.push((target_label.clone(), Swatch::Cross(BLACK)));
     chart
         .draw_series([Circle::new(s, 6, GREEN.filled())])
         .map_err(e2s)?
-        .label(format!(
-            "start ({:.0}, {:.0}, {:.0})",
-            sc.mission.start.x, sc.mission.start.y, sc.mission.start.z
-        ))
+        .label(start_label)
         .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
     chart
         .draw_series([Cross::new(t, 8, BLACK.stroke_width(3))])
         .map_err(e2s)?
-        .label(format!(
-            "target ({:.0}, {:.0}, {:.0})",
-            sc.mission.target.x, sc.mission.target.y, sc.mission.target.z
-        ))
+        .label(target_label)
         .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
     Ok(())
 }
@@ -263,6 +316,82 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart2<'a, 'b>, position: SeriesLabelPosition)
         .label_font((FONT, 14))
         .draw()
         .map_err(e2s)
+}
+
+/// Width of a legend drawn beside a chart, px.
+const LEGEND_WIDTH: u32 = 360;
+
+/// How a legend entry is drawn.
+#[derive(Clone, Copy)]
+enum Swatch {
+    /// A line of this colour and width, dashed or not.
+    Line(RGBAColor, u32, bool),
+    /// A filled box.
+    Fill(RGBAColor),
+    /// A filled dot.
+    Dot(RGBColor),
+    /// A cross.
+    Cross(RGBColor),
+    /// A filled triangle.
+    Triangle(RGBColor),
+}
+
+/// One line of a legend drawn beside a chart.
+type Entry = (String, Swatch);
+
+/// Draws a legend box with its top-left corner at `(x, y)` (pixels of `area`).
+fn draw_legend(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    (x, y): (i32, i32),
+    entries: &[Entry],
+) -> Res<()> {
+    let row = 22;
+    let n = i32::try_from(entries.len()).unwrap_or(0);
+    let w = i32::try_from(LEGEND_WIDTH).unwrap_or(360) - 20;
+    area.draw(&Rectangle::new(
+        [(x, y), (x + w, y + n * row + 10)],
+        WHITE.filled(),
+    ))
+    .map_err(e2s)?;
+    area.draw(&Rectangle::new(
+        [(x, y), (x + w, y + n * row + 10)],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(e2s)?;
+    let mut cy = y + 5 + row / 2;
+    for (label, swatch) in entries {
+        let (sx, ex) = (x + 10, x + 34);
+        match *swatch {
+            Swatch::Line(c, width, false) => area.draw(&PathElement::new(
+                vec![(sx, cy), (ex, cy)],
+                c.stroke_width(width),
+            )),
+            Swatch::Line(c, width, true) => {
+                area.draw(&PathElement::new(
+                    vec![(sx, cy), (sx + 8, cy)],
+                    c.stroke_width(width),
+                ))
+                .map_err(e2s)?;
+                area.draw(&PathElement::new(
+                    vec![(sx + 14, cy), (ex, cy)],
+                    c.stroke_width(width),
+                ))
+            }
+            Swatch::Fill(c) => area.draw(&Rectangle::new([(sx, cy - 6), (ex, cy + 6)], c.filled())),
+            Swatch::Dot(c) => area.draw(&Circle::new((sx + 12, cy), 5, c.filled())),
+            Swatch::Cross(c) => area.draw(&Cross::new((sx + 12, cy), 6, c.stroke_width(3))),
+            Swatch::Triangle(c) => area.draw(&TriangleMarker::new((sx + 12, cy), 6, c.filled())),
+        }
+        .map_err(e2s)?;
+        let style = (FONT, 14)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        area.draw(&Text::new(label.clone(), (ex + 8, cy), style))
+            .map_err(e2s)?;
+        cy += row;
+    }
+    Ok(())
 }
 
 /// True if `p` is inside the polygon (even-odd rule).
@@ -350,11 +479,14 @@ fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
     let (pw, ph) = equal_aspect(x0, x1, y0, y1, 760);
     let mut buf = String::new();
     {
-        let root = SVGBackend::with_string(&mut buf, (pw + 105, ph + 115)).into_drawing_area();
+        // The legend stands right of the map, so that it hides nothing.
+        let root = SVGBackend::with_string(&mut buf, (pw + 105 + LEGEND_WIDTH, ph + 115))
+            .into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(format!("{}: plans seen from above", sc.name), (FONT, 22))
             .margin(15)
+            .margin_right(15 + LEGEND_WIDTH)
             .x_label_area_size(45)
             .y_label_area_size(75)
             .build_cartesian_2d(x0..x1, y0..y1)
@@ -367,35 +499,32 @@ fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             .label_style((FONT, 14))
             .draw()
             .map_err(e2s)?;
-        draw_scene_top(&mut chart, sc)?;
+        let mut entries = Vec::new();
+        draw_scene_top(&mut chart, sc, &mut entries)?;
         for (plan, path) in plans.iter().zip(&paths) {
             let c = method_color(plan.method);
             chart
                 .draw_series(LineSeries::new(path.iter().copied(), c.stroke_width(2)))
-                .map_err(e2s)?
-                .label(method_label(plan))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .map_err(e2s)?;
+            entries.push((method_label(plan), Swatch::Line(c.to_rgba(), 2, false)));
             if plan.status != planner::Status::Arrived
                 && let Some(&end) = path.last()
             {
                 chart
                     .draw_series([TriangleMarker::new(end, 8, c.filled())])
-                    .map_err(e2s)?
-                    .label(format!("{} stops here ({})", plan.method, plan.status))
-                    .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, c.filled()));
+                    .map_err(e2s)?;
+                entries.push((
+                    format!("{} stops here ({})", plan.method, plan.status),
+                    Swatch::Triangle(c),
+                ));
             }
         }
-        draw_start_target(&mut chart, sc)?;
-        let markers = [
-            (sc.mission.start.x, sc.mission.start.y),
-            (sc.mission.target.x, sc.mission.target.y),
-        ];
-        let mut crowd = refs.clone();
-        crowd.push(&markers);
-        let corner = emptiest_corner(&crowd, &scene_polygons(sc), (x0, x1, y0, y1));
-        legend(&mut chart, corner)?;
+        draw_start_target(&mut chart, sc, &mut entries)?;
+        // The legend stands in the margin right of the plotting area.
+        let (w, _) = chart.plotting_area().dim_in_pixel();
+        let (x_off, _) = chart.plotting_area().get_base_pixel();
+        let x = x_off + i32::try_from(w).unwrap_or(0) + 15;
+        draw_legend(&root, (x, 60), &entries)?;
         root.present().map_err(e2s)?;
     }
     Ok(buf)
@@ -727,7 +856,8 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
                 .label_style((FONT, 13))
                 .draw()
                 .map_err(e2s)?;
-            draw_scene_top(&mut chart, sc)?;
+            let mut entries = Vec::new();
+            draw_scene_top(&mut chart, sc, &mut entries)?;
             chart
                 .draw_series(LineSeries::new(
                     plan_xy.iter().copied(),
@@ -748,7 +878,7 @@ fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow]) -> Res<Str
                 .map_err(e2s)?
                 .label("flown by the quadrotor")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], FLOWN.stroke_width(2)));
-            draw_start_target(&mut chart, sc)?;
+            draw_start_target(&mut chart, sc, &mut entries)?;
             let markers = [
                 (sc.mission.start.x, sc.mission.start.y),
                 (sc.mission.target.x, sc.mission.target.y),
