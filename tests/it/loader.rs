@@ -282,6 +282,15 @@ fn errors_name_the_nested_key_and_its_line() {
     let e = err("[[obstacle]]\nkind = \"pyramid\"\n");
     assert_eq!(e.key.as_deref(), Some("obstacle[0].kind"));
     assert!(e.message.contains("unknown variant"), "{}", e.message);
+    let e = err("[[obstacle]]\ncenter = [1.0, 1.0, 1.0]\n");
+    assert_eq!(
+        e.key.as_deref(),
+        Some("obstacle[0]"),
+        "a missing key names its table"
+    );
+    assert!(e.message.contains("missing field `kind`"), "{}", e.message);
+    let e = from_str("name = \"t\"\n", &root()).expect_err("no space");
+    assert_eq!(e.key, None, "a missing top-level table names no key");
     let e = err("[planner]\nhorizon = \"sometimes\"\n");
     assert_eq!(e.key.as_deref(), Some("planner.horizon"));
     let e = err("[planner]\nhorizon = 0\n");

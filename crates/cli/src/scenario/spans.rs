@@ -83,6 +83,48 @@ pub fn span_of(doc: &Spanned<DeTable<'_>>, path: &KeyPath) -> Option<Range<usize
     Some(span)
 }
 
+/// The path of the value whose span is exactly `span` (a table an error is about, e.g. one
+/// with a missing key), or else the deepest key path containing `span.start`.
+pub fn path_of_span(doc: &Spanned<DeTable<'_>>, span: &Range<usize>) -> KeyPath {
+    if doc.span() == *span {
+        return KeyPath::root();
+    }
+    let mut path = KeyPath::root();
+    if table_exact(doc.get_ref(), span, &mut path) {
+        return path;
+    }
+    path_at(doc, span.start)
+}
+
+fn table_exact(table: &DeTable<'_>, span: &Range<usize>, path: &mut KeyPath) -> bool {
+    for (k, v) in table {
+        path.0.push(Segment::Key(k.get_ref().to_string()));
+        // The deepest match first: an array of tables and its only table share a span.
+        if value_exact(v.get_ref(), span, path) || v.span() == *span {
+            return true;
+        }
+        path.0.pop();
+    }
+    false
+}
+
+fn value_exact(value: &DeValue<'_>, span: &Range<usize>, path: &mut KeyPath) -> bool {
+    match value {
+        DeValue::Table(t) => table_exact(t, span, path),
+        DeValue::Array(a) => {
+            for (i, item) in a.iter().enumerate() {
+                path.0.push(Segment::Index(i));
+                if value_exact(item.get_ref(), span, path) || item.span() == *span {
+                    return true;
+                }
+                path.0.pop();
+            }
+            false
+        }
+        _ => false,
+    }
+}
+
 /// The deepest key path whose key or value span contains `offset`.
 pub fn path_at(doc: &Spanned<DeTable<'_>>, offset: usize) -> KeyPath {
     let mut path = KeyPath::root();

@@ -59,7 +59,7 @@ pub(crate) fn toml_error(
     let span: Option<Range<usize>> = e.span();
     let key = match (doc, &span) {
         (Some(d), Some(s)) => {
-            let p = spans::path_at(d, s.start);
+            let p = spans::path_of_span(d, s);
             (!p.is_root()).then(|| p.to_string())
         }
         _ => None,
