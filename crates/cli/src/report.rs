@@ -163,7 +163,7 @@ impl CheckReport {
     /// For stderr.
     pub fn to_text(&self) -> String {
         let t = &self.theorem;
-        let yes = |b: bool| if b { "yes" } else { "NO" };
+        let yes = |b: bool| if b { "yes" } else { "NO" }.to_owned();
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -171,54 +171,66 @@ impl CheckReport {
             self.scenario, self.obstacles, self.ground
         );
         let _ = writeln!(s, "appendix theorem (method.md section 7):");
-        let _ = writeln!(s, "  C1 (bound of |sum F_c|)     {:>10.4} N", t.c1_n);
-        let _ = writeln!(s, "  C2 = k_a                    {:>10.4} N", t.c2_n);
-        let _ = writeln!(
-            s,
-            "  m, mu, dt                   {} kg, {} N s/m, {} s",
-            t.mass_kg, t.damping_ns_per_m, t.dt_s
-        );
-        let _ = writeln!(
-            s,
-            "  mu dt <= m                  {:>10}  ({} <= {})",
-            yes(t.discrete_condition),
-            t.damping_ns_per_m * t.dt_s,
-            t.mass_kg
-        );
-        let _ = writeln!(
-            s,
-            "  V = (C1+C2+m u_m)/mu        {:>10.4} m/s",
-            t.speed_bound_mps
-        );
-        let _ = writeln!(
-            s,
-            "  |v(0)| <= V                 {:>10}",
-            yes(t.initial_speed_ok)
-        );
-        let _ = writeln!(
-            s,
-            "  speed bound v_m = {:<8} {:>10}  (m u_m <= mu v_m - C1 - C2)",
-            t.v_max_mps,
-            yes(t.speed_condition)
-        );
-        let _ = writeln!(
-            s,
-            "  accel bound a_m = {:<8} {:>10}  (m u_m <= m a_m - C1 - C2 - mu v_m)",
-            t.a_max_mps2,
-            yes(t.accel_condition)
-        );
-        let _ = writeln!(
-            s,
-            "  bounds guaranteed           {:>10}  (with |u| <= {} m/s^2)",
-            yes(t.bounds_guaranteed),
-            t.u_bound_mps2
-        );
-        let _ = write!(
-            s,
-            "  largest admissible u_max    {:>10.4} m/s^2",
-            t.largest_u_max_mps2
-        );
-        s
+        let rows = [
+            (
+                "C1, bound of |sum F_c|",
+                format!("{:.4} N", t.c1_n),
+                String::new(),
+            ),
+            ("C2 = k_a", format!("{:.4} N", t.c2_n), String::new()),
+            (
+                "m, mu, dt",
+                format!(
+                    "{} kg, {} N s/m, {} s",
+                    t.mass_kg, t.damping_ns_per_m, t.dt_s
+                ),
+                String::new(),
+            ),
+            (
+                "bound on |u|",
+                format!("{} m/s^2", t.u_bound_mps2),
+                String::new(),
+            ),
+            (
+                "mu dt <= m",
+                yes(t.discrete_condition),
+                format!("{} <= {}", t.damping_ns_per_m * t.dt_s, t.mass_kg),
+            ),
+            (
+                "V = (C1 + C2 + m u_m)/mu",
+                format!("{:.4} m/s", t.speed_bound_mps),
+                String::new(),
+            ),
+            ("|v(0)| <= V", yes(t.initial_speed_ok), String::new()),
+            (
+                "speed condition",
+                yes(t.speed_condition),
+                format!("m u_m <= mu v_m - C1 - C2 with v_m = {} m/s", t.v_max_mps),
+            ),
+            (
+                "acceleration condition",
+                yes(t.accel_condition),
+                format!(
+                    "m u_m <= m a_m - C1 - C2 - mu v_m with a_m = {} m/s^2",
+                    t.a_max_mps2
+                ),
+            ),
+            (
+                "|v| <= v_m, |a| <= a_m guaranteed",
+                yes(t.bounds_guaranteed),
+                String::new(),
+            ),
+            (
+                "largest admissible u_max",
+                format!("{:.4} m/s^2", t.largest_u_max_mps2),
+                String::new(),
+            ),
+        ];
+        for (label, value, note) in rows {
+            let line = format!("  {label:<36} {value:<24} {note}");
+            let _ = writeln!(s, "{}", line.trim_end());
+        }
+        s.trim_end().to_owned()
     }
 
     /// For stdout with `--json`.
