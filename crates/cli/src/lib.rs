@@ -6,6 +6,7 @@
 //! * [`output`]: `<method>.csv`, `track.csv`, `summary.json` (sections 3-4), written
 //!   atomically.
 //! * [`plot`]: the SVG plots.
+//! * [`report`]: the tables and JSON reports of `plan`, `check`, `probe` and `table`.
 
 pub mod output;
 pub mod plot;
