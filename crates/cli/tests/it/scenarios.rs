@@ -107,8 +107,16 @@ fn check_plan_csv(path: &Path, steps: u64, dt: f64) -> Vec<Vec<f64>> {
     table
 }
 
-/// A well-formed SVG whose text holds every needle.
-fn check_svg(path: &Path, needles: &[&str]) {
+/// Stroke colour of the traditional plan's lines in the plots.
+const TRADITIONAL: &str = "#D62728";
+/// Stroke colour of the improved plan's lines.
+const IMPROVED: &str = "#1F77B4";
+/// Stroke colour of the flown path.
+const FLOWN: &str = "#2CA02C";
+
+/// A well-formed SVG whose text holds every needle and that has a line series (a polyline of
+/// at least three points) in each of the `series` colours.
+fn check_svg(path: &Path, needles: &[&str], series: &[&str]) {
     let text = std::fs::read_to_string(path).expect("svg");
     let doc = roxmltree::Document::parse(&text)
         .unwrap_or_else(|e| panic!("{} is not well-formed XML: {e}", path.display()));
@@ -122,11 +130,16 @@ fn check_svg(path: &Path, needles: &[&str]) {
     for n in needles {
         assert!(all.contains(n), "{} lacks `{n}`", path.display());
     }
-    let lines = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("polyline"))
-        .count();
-    assert!(lines > 0, "{} has no line series", path.display());
+    for colour in series {
+        let found = doc.descendants().any(|n| {
+            n.has_tag_name("polyline")
+                && n.attribute("stroke")
+                    .is_some_and(|c| c.eq_ignore_ascii_case(colour))
+                && n.attribute("points")
+                    .is_some_and(|p| p.split_whitespace().count() >= 3)
+        });
+        assert!(found, "{} has no line series in {colour}", path.display());
+    }
 }
 
 fn no_temp_files(dir: &Path) {
@@ -209,10 +222,12 @@ fn plan_on_every_shipped_scenario() {
                 "x (m)",
                 "y (m)",
             ],
+            &[TRADITIONAL, IMPROVED],
         );
         check_svg(
             &dir.join("plan-3d.svg"),
             &["traditional APF", "improved method", "start", "target"],
+            &[TRADITIONAL, IMPROVED],
         );
         check_svg(
             &dir.join("profiles.svg"),
@@ -225,6 +240,7 @@ fn plan_on_every_shipped_scenario() {
                 "improved method",
                 "bound on |u|",
             ],
+            &[TRADITIONAL, IMPROVED],
         );
         no_temp_files(&dir);
     }
@@ -379,6 +395,7 @@ fn track_flies_the_improved_plan() {
             "tracking error",
             "error (m)",
         ],
+        &[IMPROVED, FLOWN],
     );
     check_plan_csv(
         &dir.join("improved.csv"),
