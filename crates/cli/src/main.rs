@@ -226,9 +226,15 @@ fn load(path: Option<&Path>) -> Result<Scenario> {
     })
 }
 
-/// A spinner on stderr, hidden when stderr is not a terminal, with `--quiet` and `--json`.
+/// Progress shows on stderr only when it is a terminal and neither `--quiet` nor `--json` is
+/// given.
+fn shows_progress(common: Common) -> bool {
+    !common.quiet && !common.json && std::io::stderr().is_terminal()
+}
+
+/// A spinner on stderr (see [`shows_progress`]).
 fn spinner(common: Common, message: &str) -> indicatif::ProgressBar {
-    if common.quiet || common.json || !std::io::stderr().is_terminal() {
+    if !shows_progress(common) {
         return indicatif::ProgressBar::hidden();
     }
     let pb = indicatif::ProgressBar::new_spinner();
@@ -240,9 +246,9 @@ fn spinner(common: Common, message: &str) -> indicatif::ProgressBar {
     pb
 }
 
-/// A progress bar (0..=1000) on stderr, hidden like [`spinner`].
+/// A progress bar (0..=1000) on stderr (see [`shows_progress`]).
 fn bar(common: Common, message: &str) -> indicatif::ProgressBar {
-    if common.quiet || common.json || !std::io::stderr().is_terminal() {
+    if !shows_progress(common) {
         return indicatif::ProgressBar::hidden();
     }
     let pb = indicatif::ProgressBar::new(1000);
