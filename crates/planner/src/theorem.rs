@@ -17,12 +17,28 @@ use crate::{ControlBound, Settings};
 /// A bound `C1` of `|sum_i F_c,i|` over the whole space, tighter than `sum_i eps_i l_i`.
 ///
 /// Obstacle `i` pushes only inside its bounding box grown by its `d0` (its *zone*); the ground
-/// only below its highest point plus its `d0`. At any point, the obstacles that push all have
-/// zones that overlap the zone of any one of them, `i`, so
-/// `|sum F_c| <= max_i (eps_i l_i + sum_{j: zone_j meets zone_i} eps_j l_j)`. Without any
-/// obstacle or ground it is 0.
+/// only below its highest point plus its `d0`. So `|sum F_c(p)|` is at most the sum of
+/// `eps_i l_i` over the zones that contain `p`, and `C1` is the largest such sum over all
+/// points: the maximum weighted depth of the zones. For axis-aligned boxes that maximum is
+/// attained at a point whose every coordinate is some zone's lower corner (move any deepest
+/// point down each axis until it meets a lower face), so up to [`EXACT_DEPTH_LIMIT`] zones the
+/// candidates are enumerated exactly; beyond that the bound
+/// `max_i (eps_i l_i + sum_{j: zone_j meets zone_i} eps_j l_j)` (every zone holding a point
+/// meets every other zone holding it) is used. Without any obstacle or ground it is 0.
 pub fn repulsion_bound(field: &Field) -> f64 {
-    // Zones as boxes; the ground's is unbounded sideways and below.
+    let zones = zones(field);
+    if zones.len() <= EXACT_DEPTH_LIMIT {
+        max_depth(&zones)
+    } else {
+        neighbourhood_bound(&zones)
+    }
+}
+
+/// Up to this many zones [`repulsion_bound`] finds the exact maximum depth (`O(M^4)` work).
+pub const EXACT_DEPTH_LIMIT: usize = 40;
+
+/// Each obstacle's (and the ground's) zone and its largest force `eps l`.
+fn zones(field: &Field) -> Vec<(Bounds, f64)> {
     let mut zones: Vec<(Bounds, f64)> = field
         .obstacles()
         .iter()
@@ -46,6 +62,56 @@ pub fn repulsion_bound(field: &Field) -> f64 {
             r.max_force(),
         ));
     }
+    zones
+}
+
+/// The largest total weight of the zones holding one point, over candidate points whose
+/// coordinates are zones' lower corners (an infinite lower corner stands for "anywhere below
+/// every other face").
+fn max_depth(zones: &[(Bounds, f64)]) -> f64 {
+    let axis = |i: usize| -> Vec<f64> {
+        let mut c: Vec<f64> = zones
+            .iter()
+            .map(|(b, _)| b.min[i])
+            .filter(|x| x.is_finite())
+            .collect();
+        // A point below every finite lower face (for the unbounded ground zone).
+        let lowest = c.iter().copied().fold(f64::INFINITY, f64::min);
+        c.push(if lowest.is_finite() {
+            lowest - 1.0
+        } else {
+            0.0
+        });
+        c.sort_by(f64::total_cmp);
+        c.dedup();
+        c
+    };
+    let (xs, ys, zs) = (axis(0), axis(1), axis(2));
+    let mut best = 0.0_f64;
+    for &x in &xs {
+        for &y in &ys {
+            for &z in &zs {
+                let depth: f64 = zones
+                    .iter()
+                    .filter(|(b, _)| {
+                        b.min.x <= x
+                            && x <= b.max.x
+                            && b.min.y <= y
+                            && y <= b.max.y
+                            && b.min.z <= z
+                            && z <= b.max.z
+                    })
+                    .map(|(_, f)| f)
+                    .sum();
+                best = best.max(depth);
+            }
+        }
+    }
+    best
+}
+
+/// `max_i (f_i + sum_{j != i, zone_j meets zone_i} f_j)`.
+fn neighbourhood_bound(zones: &[(Bounds, f64)]) -> f64 {
     let meets =
         |a: &Bounds, b: &Bounds| (0..3).all(|i| a.min[i] <= b.max[i] && b.min[i] <= a.max[i]);
     zones

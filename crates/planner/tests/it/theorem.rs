@@ -125,3 +125,45 @@ fn with_mu_dt_above_m_the_speed_bound_fails() {
     assert!(plan.metrics.max_speed_mps <= settings.v_max);
     assert_ne!(plan.status, Status::Collided);
 }
+
+#[test]
+fn c1_is_the_deepest_overlap_of_repulsion_zones() {
+    use apf_field::{Field, Ground, Obstacle};
+    let rep = |eps: f64| Repulsion::new(eps, 0.1, 10.0).expect("valid");
+    let ball = |x: f64, eps: f64| {
+        Obstacle::ball(v3(x, 0.0, 50.0), 5.0)
+            .expect("valid")
+            .with_repulsion(rep(eps))
+    };
+    // Zones: balls at x = 0 and 25 (grown boxes [-15, 15] and [10, 40] overlap), x = 100 alone,
+    // and the ground below z = 10 (clear of all three, whose zones start at z = 35).
+    let obstacles = vec![ball(0.0, 10.0), ball(25.0, 20.0), ball(100.0, 50.0)];
+    let ground = Ground::plane(0.0).expect("valid").with_repulsion(rep(5.0));
+    let params = FieldParams {
+        attraction_gain: 1.0,
+        damping: 0.2,
+        mass: 1.0,
+    };
+    let field = Field::new(params, v3(200.0, 0.0, 50.0), obstacles, Some(ground)).expect("valid");
+    // eps l: 1, 2, 5 and 0.5; the deepest point holds the far ball alone (5), not 1 + 2 = 3.
+    assert!(
+        (repulsion_bound(&field) - 5.0).abs() < 1e-12,
+        "{}",
+        repulsion_bound(&field)
+    );
+    assert!((field.repulsion_bound() - 8.5).abs() < 1e-12);
+    // Lowered to the ground, the far ball's zone meets the ground's: 5 + 0.5.
+    let obstacles = vec![
+        ball(0.0, 10.0),
+        Obstacle::ball(v3(100.0, 0.0, 12.0), 5.0)
+            .expect("valid")
+            .with_repulsion(rep(50.0)),
+    ];
+    let ground = Ground::plane(0.0).expect("valid").with_repulsion(rep(5.0));
+    let field = Field::new(params, v3(200.0, 0.0, 50.0), obstacles, Some(ground)).expect("valid");
+    assert!(
+        (repulsion_bound(&field) - 5.5).abs() < 1e-12,
+        "{}",
+        repulsion_bound(&field)
+    );
+}
