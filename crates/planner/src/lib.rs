@@ -13,7 +13,15 @@
 //!   trajectory, solved by [`ocp_lq`], and always rolled out on the true nonlinear field.
 //!
 //! The appendix theorem (bounded speed and acceleration) is [`theorem::appendix_theorem`].
+//!
+//! For the dead points no plan within `|u| <= u_m` can leave (method.md section 10.3),
+//! [`guide`] searches a global guide path through free space inflated by a clearance margin
+//! and [`guided`] plans along it: the attraction follows subgoals on the guide, the terminal
+//! condition is at the real target ([`guided::plan`]); [`guided::auto`] runs the improved
+//! method and falls back to guided planning when it does not arrive.
 
+pub mod guide;
+pub mod guided;
 pub mod improved;
 mod linearise;
 mod metrics;
@@ -24,6 +32,7 @@ pub mod settings;
 pub mod theorem;
 pub mod traditional;
 
+pub use guide::GuideSettings;
 pub use result::{Cost, IterationStats, Method, Metrics, Plan, Sample, Status};
 pub use settings::{ControlBound, Horizon, Linearisation, Settings, TerminalVelocity};
 

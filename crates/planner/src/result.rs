@@ -43,6 +43,9 @@ pub enum Method {
     Traditional,
     /// The improved method: the field plus the optimal additional control `u(k)`.
     Improved,
+    /// The improved method along a global guide (`guided`): the attraction follows subgoals
+    /// on a collision-free guide path, the terminal condition is at the real target.
+    Guided,
 }
 
 impl Method {
@@ -51,6 +54,7 @@ impl Method {
         match self {
             Method::Traditional => "traditional",
             Method::Improved => "improved",
+            Method::Guided => "guided",
         }
     }
 }

@@ -4,3 +4,4 @@ mod common;
 mod lq_identity;
 mod methods;
 mod theorem;
+mod traps;

@@ -1,0 +1,583 @@
+//! The global guide: a path through free space inflated by a clearance margin, for the dead
+//! points no plan of the paper's method can leave (method.md section 10.3).
+//!
+//! # The lattice
+//! A regular 3-D lattice of spacing `h` over a box (the scene's bounds, see
+//! [`GuideSettings::bounds`]). A lattice point is *free* when its clearance is at least
+//! `margin + (sqrt(3)/2) h`. The clearance is 1-Lipschitz, so along a lattice edge (at most
+//! `sqrt(3) h` long, every point within `(sqrt(3)/2) h` of an end) it stays at least `margin`:
+//! every edge between free points is proven clear by `margin` without a segment query.
+//! Points are classified lazily, the first time the search reaches them.
+//!
+//! # The search
+//! A* (the `pathfinding` crate) over the 26-neighbourhood, edge cost the Euclidean length, the
+//! heuristic the 3-D octile distance (the exact lattice distance in free space, so admissible
+//! and consistent). The search runs from the target to the start: when the target is
+//! enclosed, it exhausts the target's small free region quickly instead of the start's.
+//! The start and the target are joined to the nearest free lattice point whose straight
+//! segment to them keeps the clearance `min(margin, clearance of the end)` (a start on the
+//! ground has clearance 0 at take-off).
+//!
+//! # Shortcutting
+//! Line-of-sight pruning: from each kept point, the farthest later point of the lattice path
+//! whose straight segment keeps the clearance `margin` (checked with
+//! [`apf_field::Field::segment_is_clear`]) is kept next; a lattice edge is always acceptable.
+//! Every segment of the result is therefore clear by `margin`, but the two joins to the start
+//! and the target, which are clear by the smaller margin above.
+//!
+//! # No path
+//! When no lattice path joins the start to the target at this margin, the answer is
+//! [`Search::NoPath`] with a sentence naming the margin and the end that is enclosed (the one
+//! whose free region is the smaller), never a loop.
+
+use apf_field::{Bounds, Field};
+use nalgebra::Vector3;
+use pathfinding::prelude::{astar, bfs_reach};
+
+use crate::PlanError;
+
+/// The base lattice spacing of the automatic resolution, m.
+pub const BASE_RESOLUTION: f64 = 5.0;
+
+/// Settings of the global guide. Units are SI.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GuideSettings {
+    /// The clearance every guide segment keeps from obstacles and the ground, m. Default
+    /// 15.0: for the paper's repulsion (`eps l = 3 N`, `l = 0.1 1/m`) the repulsion at 15 m is
+    /// `3 e^-1.5 = 0.67 N`, two thirds of the attraction `k_a = 1 N`, so a particle on the
+    /// guide is never held by one obstacle.
+    pub margin: f64,
+    /// The lattice spacing `h`, m; `None` (the default) chooses the finest of `5 m * 2^j` that
+    /// keeps the lattice within `max_cells` points. The spacing used is reported in
+    /// [`Guide::resolution`].
+    pub resolution: Option<f64>,
+    /// The most lattice points the guide may use. Default 1 000 000 (about 1 MB of state).
+    pub max_cells: usize,
+    /// The box the lattice covers; `None` (the default) takes the scene's bounds: the box
+    /// holding the start, the target and every obstacle, grown by `margin + 3 h` on every side,
+    /// over a terrain its grid's extent in x and y (the ground is not defined beyond it) and
+    /// from the terrain's lowest point, over a plane ground from its height.
+    pub bounds: Option<Bounds>,
+    /// Guided planning switches to the next subgoal on the guide when the plan passes within
+    /// this distance of the current one, m. Default 5.0 (one step at the cruise speed
+    /// `k_a/mu = 5 m/s` and `dt = 1 s`).
+    pub switch_radius: f64,
+}
+
+impl Default for GuideSettings {
+    fn default() -> Self {
+        GuideSettings {
+            margin: 15.0,
+            resolution: None,
+            max_cells: 1_000_000,
+            bounds: None,
+            switch_radius: 5.0,
+        }
+    }
+}
+
+impl GuideSettings {
+    /// Checks every field: `margin`, `resolution` and `switch_radius` finite and `> 0`,
+    /// `max_cells >= 8`, `bounds` finite with `min < max` on every axis.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidSetting`] naming the first offending field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let invalid =
+            |name: &'static str, reason: String| PlanError::InvalidSetting { name, reason };
+        let positive = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(
+                    name,
+                    format!("must be finite and > 0, got {value}"),
+                ))
+            }
+        };
+        positive("guide.margin", self.margin)?;
+        positive("guide.switch_radius", self.switch_radius)?;
+        if let Some(h) = self.resolution {
+            positive("guide.resolution", h)?;
+        }
+        if self.max_cells < 8 {
+            return Err(invalid(
+                "guide.max_cells",
+                format!("must be at least 8, got {}", self.max_cells),
+            ));
+        }
+        if let Some(b) = &self.bounds {
+            if b.min.iter().chain(b.max.iter()).any(|c| !c.is_finite()) {
+                return Err(invalid("guide.bounds", "must be finite".into()));
+            }
+            if (0..3).any(|i| b.min[i] >= b.max[i]) {
+                return Err(invalid(
+                    "guide.bounds",
+                    format!(
+                        "min must be below max on every axis, got {:?} and {:?}",
+                        b.min, b.max
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A guide path from the start to the target.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Guide {
+    /// The shortcut polyline, from the start to the target (at least two points).
+    pub points: Vec<Vector3<f64>>,
+    /// The number of points of the lattice path before shortcutting (joins included).
+    pub lattice_points: usize,
+    /// The lattice spacing used, m.
+    pub resolution: f64,
+    /// The clearance margin, m.
+    pub margin: f64,
+    /// The number of points of the lattice.
+    pub cells: usize,
+    /// The number of lattice points whose clearance the search evaluated.
+    pub evaluated: usize,
+    /// The length of `points`, m.
+    pub length_m: f64,
+}
+
+/// Why no guide was found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NoPath {
+    /// A sentence for a person: the margin and which end is enclosed.
+    pub reason: String,
+    /// The lattice spacing used, m.
+    pub resolution: f64,
+    /// The number of lattice points whose clearance the search evaluated.
+    pub evaluated: usize,
+}
+
+/// The outcome of a guide search: a value, not an error.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Search {
+    /// A guide joins the start to the target.
+    Found(Guide),
+    /// No path at the margin (the target or the start is enclosed).
+    NoPath(NoPath),
+}
+
+/// Lattice point states.
+const UNKNOWN: u8 = 0;
+const FREE: u8 = 1;
+const BLOCKED: u8 = 2;
+/// Costs are integer micro-lattice units: lengths in units of `h / COST_SCALE`.
+const COST_SCALE: f64 = 10_000.0;
+
+/// The lattice over a box with lazily classified points.
+struct Lattice<'f> {
+    field: &'f Field,
+    origin: Vector3<f64>,
+    h: f64,
+    dims: [usize; 3],
+    state: Vec<u8>,
+    /// The clearance a free point needs, `margin + (sqrt(3)/2) h`.
+    free_clearance: f64,
+    evaluated: usize,
+    /// Edge costs by the number of non-zero offsets (1, 2, 3).
+    edge_cost: [u64; 4],
+}
+
+/// Number of lattice points along an extent.
+fn points_along(extent: f64, h: f64) -> usize {
+    // Finite and positive after validation; the cap keeps the cast exact.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n = (extent / h).ceil().clamp(0.0, 1e9) as usize;
+    n + 1
+}
+
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn cost_units(x: f64) -> u64 {
+    (x * COST_SCALE).round().max(0.0) as u64
+}
+
+impl<'f> Lattice<'f> {
+    fn new(field: &'f Field, bounds: &Bounds, h: f64, margin: f64) -> Self {
+        let ext = bounds.max - bounds.min;
+        let dims = [
+            points_along(ext.x, h),
+            points_along(ext.y, h),
+            points_along(ext.z, h),
+        ];
+        let cells = dims[0] * dims[1] * dims[2];
+        Lattice {
+            field,
+            origin: bounds.min,
+            h,
+            dims,
+            state: vec![UNKNOWN; cells],
+            free_clearance: margin + 0.5 * 3f64.sqrt() * h,
+            evaluated: 0,
+            edge_cost: [
+                0,
+                cost_units(1.0),
+                cost_units(2f64.sqrt()),
+                cost_units(3f64.sqrt()),
+            ],
+        }
+    }
+
+    fn cells(&self) -> usize {
+        self.state.len()
+    }
+
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    fn coords(&self, i: usize) -> [usize; 3] {
+        let x = i % self.dims[0];
+        let y = (i / self.dims[0]) % self.dims[1];
+        let z = i / (self.dims[0] * self.dims[1]);
+        [x, y, z]
+    }
+
+    fn point(&self, i: usize) -> Vector3<f64> {
+        let c = self.coords(i);
+        self.origin + Vector3::new(c[0] as f64, c[1] as f64, c[2] as f64) * self.h
+    }
+
+    fn is_free(&mut self, i: usize) -> bool {
+        if self.state[i] == UNKNOWN {
+            let p = self.point(i);
+            let free = self
+                .field
+                .clearance(&p)
+                .is_none_or(|c| c.distance >= self.free_clearance);
+            self.evaluated += 1;
+            self.state[i] = if free { FREE } else { BLOCKED };
+        }
+        self.state[i] == FREE
+    }
+
+    /// The free neighbours of `i` with their edge costs.
+    fn successors(&mut self, i: usize) -> Vec<(usize, u64)> {
+        let c = self.coords(i);
+        let mut out = Vec::with_capacity(26);
+        for dz in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let nonzero =
+                        usize::from(dx != 0) + usize::from(dy != 0) + usize::from(dz != 0);
+                    if nonzero == 0 {
+                        continue;
+                    }
+                    let Some(n) = self.offset(c, [dx, dy, dz]) else {
+                        continue;
+                    };
+                    if self.is_free(n) {
+                        out.push((n, self.edge_cost[nonzero]));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn offset(&self, c: [usize; 3], d: [i64; 3]) -> Option<usize> {
+        let mut out = [0usize; 3];
+        for k in 0..3 {
+            let v = c[k].checked_add_signed(isize::try_from(d[k]).ok()?)?;
+            if v >= self.dims[k] {
+                return None;
+            }
+            out[k] = v;
+        }
+        Some(self.index(out))
+    }
+
+    /// The 3-D octile distance between two lattice points, in cost units.
+    fn octile(&self, a: usize, b: usize) -> u64 {
+        let (ca, cb) = (self.coords(a), self.coords(b));
+        let mut d = [
+            ca[0].abs_diff(cb[0]) as f64,
+            ca[1].abs_diff(cb[1]) as f64,
+            ca[2].abs_diff(cb[2]) as f64,
+        ];
+        d.sort_by(f64::total_cmp);
+        let [lo, mid, hi] = d;
+        // Floor keeps the heuristic below the sum of the rounded edge costs.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let h = ((3f64.sqrt() * lo + 2f64.sqrt() * (mid - lo) + (hi - mid)) * COST_SCALE).floor()
+            as u64;
+        h.saturating_sub(3)
+    }
+
+    /// The nearest free lattice point whose segment to `p` keeps the clearance
+    /// `min(margin, clearance(p))`, searching a cube of cells around `p`.
+    fn join(&mut self, p: &Vector3<f64>, margin: f64) -> Option<usize> {
+        let own = self
+            .field
+            .clearance(p)
+            .map_or(f64::INFINITY, |c| c.distance);
+        let join_margin = margin.min(own.max(0.0));
+        #[allow(clippy::cast_possible_truncation)]
+        let reach = ((self.free_clearance / self.h).ceil() as i64 + 2).clamp(2, 64);
+        let rel = (p - self.origin) / self.h;
+        #[allow(clippy::cast_possible_truncation)]
+        let centre = [
+            rel.x.round() as i64,
+            rel.y.round() as i64,
+            rel.z.round() as i64,
+        ];
+        let mut candidates: Vec<(f64, usize)> = Vec::new();
+        for dz in -reach..=reach {
+            for dy in -reach..=reach {
+                for dx in -reach..=reach {
+                    let c = [centre[0] + dx, centre[1] + dy, centre[2] + dz];
+                    let inside = (0..3).all(|k| {
+                        c[k] >= 0 && usize::try_from(c[k]).is_ok_and(|v| v < self.dims[k])
+                    });
+                    if !inside {
+                        continue;
+                    }
+                    let cu = c.map(|v| usize::try_from(v).unwrap_or(0));
+                    let i = self.index(cu);
+                    candidates.push(((self.point(i) - p).norm(), i));
+                }
+            }
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let tolerance = (0.02 * self.h).max(1e-3);
+        for (_, i) in candidates {
+            if !self.is_free(i) {
+                continue;
+            }
+            let q = self.point(i);
+            if self
+                .field
+                .segment_is_clear(p, &q, join_margin, tolerance)
+                .unwrap_or(false)
+            {
+                return Some(i);
+            }
+        }
+        None
+    }
+}
+
+/// The box the lattice covers when [`GuideSettings::bounds`] is `None` (see there).
+fn scene_bounds(field: &Field, start: &Vector3<f64>, pad: f64) -> Bounds {
+    let target = field.target();
+    let mut b = Bounds {
+        min: start.inf(&target),
+        max: start.sup(&target),
+    };
+    for o in field.obstacles() {
+        b = b.union(&o.bounds());
+    }
+    let mut b = b.inflated(pad);
+    if let Some(g) = field.ground() {
+        match g.bounds() {
+            Some(t) => {
+                b.min.x = t.min.x;
+                b.min.y = t.min.y;
+                b.max.x = t.max.x;
+                b.max.y = t.max.y;
+                b.min.z = t.min.z;
+                b.max.z = b.max.z.max(t.max.z + pad);
+            }
+            None => {
+                if let Some(h) = field.ground_height(start.x, start.y) {
+                    b.min.z = b.min.z.max(h);
+                    b.max.z = b.max.z.max(h + pad);
+                }
+            }
+        }
+    }
+    b
+}
+
+/// The length of a polyline, m.
+pub fn polyline_length(points: &[Vector3<f64>]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+/// Searches the guide from `start` to the field's target (see the module doc).
+///
+/// # Errors
+/// [`PlanError`] for invalid settings, a non-finite start, or a lattice that would exceed
+/// `max_cells` at an explicit `resolution`.
+pub fn build(
+    field: &Field,
+    start: Vector3<f64>,
+    settings: &GuideSettings,
+) -> Result<Search, PlanError> {
+    settings.validate()?;
+    if start.iter().any(|c| !c.is_finite()) {
+        return Err(PlanError::InvalidStart("the start is not finite".into()));
+    }
+    let target = field.target();
+    let margin = settings.margin;
+    let (bounds, h) = choose_lattice(field, &start, settings)?;
+    let mut lattice = Lattice::new(field, &bounds, h, margin);
+    let no_path = |lattice: &Lattice<'_>, what: String| {
+        Search::NoPath(NoPath {
+            reason: format!("no path at margin {margin} m (lattice {h} m): {what}"),
+            resolution: h,
+            evaluated: lattice.evaluated,
+        })
+    };
+    let Some(goal_node) = lattice.join(&target, margin) else {
+        return Ok(no_path(
+            &lattice,
+            "the target is enclosed: no free lattice point can be reached from it".into(),
+        ));
+    };
+    let Some(start_node) = lattice.join(&start, margin) else {
+        return Ok(no_path(
+            &lattice,
+            "the start is enclosed: no free lattice point can be reached from it".into(),
+        ));
+    };
+    let mut expanded = 0usize;
+    let found = {
+        let lat = std::cell::RefCell::new(&mut lattice);
+        astar(
+            &goal_node,
+            |&n| {
+                expanded += 1;
+                lat.borrow_mut().successors(n)
+            },
+            |&n| lat.borrow().octile(n, start_node),
+            |&n| n == start_node,
+        )
+    };
+    let Some((nodes, _)) = found else {
+        // Which end is enclosed: the one with the smaller free region. The target's region
+        // has just been exhausted; count the start's, stopping once it is larger.
+        let target_region = expanded;
+        let start_region = {
+            let lat = std::cell::RefCell::new(&mut lattice);
+            bfs_reach(start_node, |&n| {
+                lat.borrow_mut()
+                    .successors(n)
+                    .into_iter()
+                    .map(|(m, _)| m)
+                    .collect::<Vec<_>>()
+            })
+            .take(target_region + 1)
+            .count()
+        };
+        let what = if start_region > target_region {
+            format!(
+                "the target is enclosed (its free region holds {target_region} lattice points \
+                 and does not reach the start)"
+            )
+        } else {
+            format!(
+                "the start is enclosed (its free region holds {start_region} lattice points \
+                 and does not reach the target)"
+            )
+        };
+        return Ok(no_path(&lattice, what));
+    };
+    // The search ran from the target: reverse, then add the exact ends.
+    let mut raw: Vec<Vector3<f64>> = Vec::with_capacity(nodes.len() + 2);
+    raw.push(start);
+    raw.extend(nodes.iter().rev().map(|&n| lattice.point(n)));
+    raw.push(target);
+    raw.dedup_by(|a, b| (*a - *b).norm() < 1e-9);
+    let points = shortcut(field, &raw, margin, h);
+    Ok(Search::Found(Guide {
+        length_m: polyline_length(&points),
+        lattice_points: raw.len(),
+        points,
+        resolution: h,
+        margin,
+        cells: lattice.cells(),
+        evaluated: lattice.evaluated,
+    }))
+}
+
+/// The lattice box and spacing: explicit, or the finest `5 m * 2^j` within `max_cells`.
+fn choose_lattice(
+    field: &Field,
+    start: &Vector3<f64>,
+    settings: &GuideSettings,
+) -> Result<(Bounds, f64), PlanError> {
+    let cells = |b: &Bounds, h: f64| {
+        let e = b.max - b.min;
+        points_along(e.x, h)
+            .saturating_mul(points_along(e.y, h))
+            .saturating_mul(points_along(e.z, h))
+    };
+    let bounds_for = |h: f64| {
+        settings
+            .bounds
+            .unwrap_or_else(|| scene_bounds(field, start, settings.margin + 3.0 * h))
+    };
+    if let Some(h) = settings.resolution {
+        let b = bounds_for(h);
+        let n = cells(&b, h);
+        if n > settings.max_cells {
+            return Err(PlanError::InvalidSetting {
+                name: "guide.resolution",
+                reason: format!(
+                    "a {h} m lattice over this scene has {n} points, more than max_cells = {}",
+                    settings.max_cells
+                ),
+            });
+        }
+        return Ok((b, h));
+    }
+    let mut h = BASE_RESOLUTION;
+    for _ in 0..40 {
+        let b = bounds_for(h);
+        if cells(&b, h) <= settings.max_cells {
+            return Ok((b, h));
+        }
+        h *= 2.0;
+    }
+    Err(PlanError::InvalidSetting {
+        name: "guide.max_cells",
+        reason: "no lattice spacing fits the scene".into(),
+    })
+}
+
+/// Line-of-sight pruning of a lattice path (see the module doc).
+fn shortcut(field: &Field, raw: &[Vector3<f64>], margin: f64, h: f64) -> Vec<Vector3<f64>> {
+    let n = raw.len();
+    if n <= 2 {
+        return raw.to_vec();
+    }
+    let clearance = |p: &Vector3<f64>| field.clearance(p).map_or(f64::INFINITY, |c| c.distance);
+    let start_margin = margin.min(clearance(&raw[0]).max(0.0));
+    let end_margin = margin.min(clearance(&raw[n - 1]).max(0.0));
+    let tolerance = (0.02 * h).max(1e-3);
+    let clear = |i: usize, j: usize| {
+        let mut m = margin;
+        if i == 0 {
+            m = m.min(start_margin);
+        }
+        if j == n - 1 {
+            m = m.min(end_margin);
+        }
+        field
+            .segment_is_clear(&raw[i], &raw[j], m, tolerance)
+            .unwrap_or(false)
+    };
+    let mut out = vec![raw[0]];
+    let mut i = 0;
+    while i < n - 1 {
+        // The far end if it is in sight, else the last point of the run of visible points
+        // after `i` (the next lattice point is always acceptable: its edge is proven clear).
+        let mut j = i + 1;
+        if clear(i, n - 1) {
+            j = n - 1;
+        } else {
+            while j + 1 < n && clear(i, j + 1) {
+                j += 1;
+            }
+        }
+        out.push(raw[j]);
+        i = j;
+    }
+    out
+}

@@ -1,0 +1,355 @@
+//! Guided planning: the attraction follows the global guide ([`crate::guide`]) through
+//! subgoals switched on arrival, and the terminal condition is at the real target.
+//!
+//! # The legs
+//! The guide's points after the start are the subgoals `g_1, ..., g_N = p_t`. Leg `i` plans
+//! from the state the previous leg ended in (position and velocity) in the field whose
+//! attraction points at `g_i`, `F_y = k_a (g_i - p)/|g_i - p|`, with the same obstacles, ground
+//! and damping: the improved method ([`plan`]) or the traditional APF ([`traditional`]). An
+//! intermediate leg arrives when its plan passes within [`GuideSettings::switch_radius`] of
+//! `g_i` (velocity free); the plan then continues from the end of that step, so every step of
+//! the guided plan is a whole `dt` (if that full step would enter an obstacle, the leg ends at
+//! its closest approach instead and later times are shifted by the fraction). The last leg is
+//! the planner's own problem: attraction, terminal condition `p(n) = p_t` (and `v(n) = 0` if
+//! asked) and arrival tolerance of the real target. Each leg's step budget is what the
+//! earlier legs left of `max_steps`; each leg chooses its own horizon (`Horizon::Auto`).
+//!
+//! # What a guided plan's samples mean
+//! `a(k) = r_i(p(k), v(k)) + u(k)` where `r_i` is the field of the leg's subgoal and `u(k)`
+//! the additional control, `|u(k)| <= u_m` exactly as in the improved method. Every field
+//! `r_i` has the same repulsion bound `C1` and attraction bound `C2 = k_a` as the real one, so
+//! the appendix theorem ([`crate::theorem::theorem_for`] on the real field) bounds the speed
+//! and the acceleration of a guided plan too.
+//!
+//! # No path
+//! When the guide finds no path at its margin, the plan is the start alone with status
+//! [`Status::Stuck`] and the guide's reason ("no path at margin 15 m (lattice 5 m): the target
+//! is enclosed ..."). A leg that does not arrive ends the plan with that leg's status and
+//! reason.
+
+use std::time::Instant;
+
+use apf_field::Field;
+use nalgebra::Vector3;
+
+use crate::guide::{self, Guide, GuideSettings, Search};
+use crate::model::{Model, step};
+use crate::result::{IterationStats, Method, Plan, Sample, Status};
+use crate::traditional::final_sample;
+use crate::{
+    Horizon, PlanError, Settings, TerminalVelocity, improved, metrics, traditional as trad,
+};
+
+/// Plans with the improved method along the guide (see the module doc).
+///
+/// # Errors
+/// [`PlanError`] for invalid settings or guide settings, or a start that is not finite or
+/// lies inside an obstacle.
+pub fn plan(
+    field: &Field,
+    start: Vector3<f64>,
+    settings: &Settings,
+    guide_settings: &GuideSettings,
+) -> Result<Plan, PlanError> {
+    follow(field, start, settings, guide_settings, Leg::Improved)
+}
+
+/// Plans with the traditional APF (`u = 0`) along the guide, for comparison. The plan's
+/// method is [`Method::Traditional`]; its reason says it was guided.
+///
+/// # Errors
+/// As [`plan`].
+pub fn traditional(
+    field: &Field,
+    start: Vector3<f64>,
+    settings: &Settings,
+    guide_settings: &GuideSettings,
+) -> Result<Plan, PlanError> {
+    follow(field, start, settings, guide_settings, Leg::Traditional)
+}
+
+/// The improved method, falling back to guided planning when its plan does not arrive. The
+/// plan's method says which ran ([`Method::Improved`] or [`Method::Guided`]) and its reason
+/// why: "improved arrived: ..." or "improved did not arrive (stuck: ...); guided: ...".
+/// `plan_time_ms` counts both runs.
+///
+/// # Errors
+/// As [`plan`].
+pub fn auto(
+    field: &Field,
+    start: Vector3<f64>,
+    settings: &Settings,
+    guide_settings: &GuideSettings,
+) -> Result<Plan, PlanError> {
+    guide_settings.validate()?;
+    let mut first = improved::plan(field, start, settings)?;
+    if first.status == Status::Arrived {
+        first.reason = format!("improved arrived: {}", first.reason);
+        return Ok(first);
+    }
+    let mut second = plan(field, start, settings, guide_settings)?;
+    second.reason = format!(
+        "improved did not arrive ({}: {}); guided: {}",
+        first.status, first.reason, second.reason
+    );
+    second.plan_time_ms += first.plan_time_ms;
+    Ok(second)
+}
+
+/// Which planner flies each leg.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Leg {
+    Improved,
+    Traditional,
+}
+
+impl Leg {
+    fn run(
+        self,
+        field: &Field,
+        start: Vector3<f64>,
+        settings: &Settings,
+    ) -> Result<Plan, PlanError> {
+        match self {
+            Leg::Improved => improved::plan(field, start, settings),
+            Leg::Traditional => trad::plan(field, start, settings),
+        }
+    }
+
+    fn method(self) -> Method {
+        match self {
+            Leg::Improved => Method::Guided,
+            Leg::Traditional => Method::Traditional,
+        }
+    }
+
+    /// The reason as the plan carries it: a guided traditional plan says it was guided (its
+    /// method is `traditional`).
+    fn label(self, reason: String) -> String {
+        match self {
+            Leg::Improved => reason,
+            Leg::Traditional => format!("guided traditional APF: {reason}"),
+        }
+    }
+}
+
+/// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`.
+fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
+    Field::new(
+        *field.params(),
+        goal,
+        field.obstacles().to_vec(),
+        field.ground().cloned(),
+    )
+    .map_err(|e| PlanError::InvalidSetting {
+        name: "guide",
+        reason: format!("the field of a subgoal could not be built: {e}"),
+    })
+}
+
+fn describe_guide(g: &Guide) -> String {
+    format!(
+        "a guide of {} legs, {:.1} m (margin {} m, lattice {} m, {} of {} lattice points evaluated)",
+        g.points.len() - 1,
+        g.length_m,
+        g.margin,
+        g.resolution,
+        g.evaluated,
+        g.cells
+    )
+}
+
+/// Adds the statistics of a leg to the total.
+fn add_stats(total: &mut IterationStats, leg: Option<&IterationStats>) {
+    if let Some(s) = leg {
+        total.horizons_tried += s.horizons_tried;
+        total.candidates_tried += s.candidates_tried;
+        total.lq_solves += s.lq_solves;
+        total.relinearisations += s.relinearisations;
+        total.field_evaluations += s.field_evaluations;
+        total.field_time_ms += s.field_time_ms;
+        total.lq_time_ms += s.lq_time_ms;
+        total.rollout_time_ms += s.rollout_time_ms;
+    }
+}
+
+fn follow(
+    field: &Field,
+    start: Vector3<f64>,
+    settings: &Settings,
+    guide_settings: &GuideSettings,
+    leg: Leg,
+) -> Result<Plan, PlanError> {
+    let clock = Instant::now();
+    let model = Model::new(field, settings)?;
+    model.check_start(start)?;
+    let guide = match guide::build(field, start, guide_settings)? {
+        Search::Found(g) => g,
+        Search::NoPath(np) => {
+            let samples = vec![final_sample(0, 0.0, start, settings.start_velocity)];
+            let metrics = metrics::compute(&samples, &model, settings);
+            return Ok(Plan {
+                method: leg.method(),
+                status: Status::Stuck,
+                reason: leg.label(np.reason),
+                samples,
+                metrics,
+                plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
+                iterations: None,
+            });
+        }
+    };
+    let Legs {
+        mut samples,
+        mut stats,
+        flown,
+        outcome,
+    } = fly_legs(field, &model, start, settings, guide_settings, &guide, leg)?;
+    let (status, reason) = outcome.unwrap_or_else(|| {
+        (
+            Status::Arrived,
+            format!(
+                "reached the target within {} m along {}",
+                settings.arrive_tolerance,
+                describe_guide(&guide)
+            ),
+        )
+    });
+    let reason = if status == Status::Arrived {
+        reason
+    } else {
+        format!("along {}: {reason}", describe_guide(&guide))
+    };
+    if samples.is_empty() {
+        samples.push(final_sample(0, 0.0, start, settings.start_velocity));
+    }
+    let metrics = metrics::compute(&samples, &model, settings);
+    stats.horizon = metrics.steps;
+    stats.candidate = format!("guided: {flown} legs");
+    Ok(Plan {
+        method: leg.method(),
+        status,
+        reason: leg.label(reason),
+        samples,
+        metrics,
+        plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
+        iterations: (leg == Leg::Improved).then_some(stats),
+    })
+}
+
+/// What flying the legs produced.
+struct Legs {
+    samples: Vec<Sample>,
+    stats: IterationStats,
+    flown: usize,
+    /// `None` when the last leg arrived.
+    outcome: Option<(Status, String)>,
+}
+
+/// Flies the legs of the guide in turn (see the module doc).
+fn fly_legs(
+    field: &Field,
+    model: &Model<'_>,
+    start: Vector3<f64>,
+    settings: &Settings,
+    guide_settings: &GuideSettings,
+    guide: &Guide,
+    leg: Leg,
+) -> Result<Legs, PlanError> {
+    let dt = settings.dt;
+    let goals = &guide.points[1..];
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut stats = IterationStats::default();
+    let (mut p, mut v) = (start, settings.start_velocity);
+    let (mut k0, mut t0) = (0usize, 0.0f64);
+    let mut flown = 0;
+    let mut outcome: Option<(Status, String)> = None;
+    for (i, &goal) in goals.iter().enumerate() {
+        let last = i + 1 == goals.len();
+        if !last && (goal - p).norm() <= guide_settings.switch_radius {
+            continue;
+        }
+        if k0 >= settings.max_steps {
+            samples.push(final_sample(k0, t0, p, v));
+            outcome = Some((
+                Status::MaxSteps,
+                format!(
+                    "the step budget of {} steps ran out on leg {}",
+                    settings.max_steps,
+                    i + 1
+                ),
+            ));
+            break;
+        }
+        let sub_field;
+        let leg_field_ref = if last {
+            field
+        } else {
+            sub_field = leg_field(field, goal)?;
+            &sub_field
+        };
+        let mut sub = settings.clone();
+        sub.start_velocity = v;
+        sub.max_steps = settings.max_steps - k0;
+        sub.horizon = Horizon::Auto;
+        if !last {
+            sub.arrive_tolerance = guide_settings.switch_radius;
+            sub.terminal_velocity = TerminalVelocity::Free;
+        }
+        let leg_plan = leg.run(leg_field_ref, p, &sub)?;
+        flown += 1;
+        add_stats(&mut stats, leg_plan.iterations.as_ref());
+        let shift = |s: &Sample| Sample {
+            k: s.k + k0,
+            t: s.t + t0,
+            ..*s
+        };
+        let n = leg_plan.samples.len();
+        if leg_plan.status != Status::Arrived || last {
+            samples.extend(leg_plan.samples.iter().map(shift));
+            if leg_plan.status != Status::Arrived {
+                outcome = Some((
+                    leg_plan.status,
+                    format!(
+                        "leg {} of {} towards ({:.1}, {:.1}, {:.1}) ended {}: {}",
+                        i + 1,
+                        goals.len(),
+                        goal.x,
+                        goal.y,
+                        goal.z,
+                        leg_plan.status,
+                        leg_plan.reason
+                    ),
+                ));
+            }
+            break;
+        }
+        if n < 2 {
+            // Nothing was flown (the plan started at its subgoal).
+            continue;
+        }
+        // An intermediate leg arrived: keep its applied steps, continue from the end of the
+        // whole step (or from the closest approach when that step would collide).
+        samples.extend(leg_plan.samples[..n - 1].iter().map(shift));
+        let last_applied = leg_plan.samples[n - 2];
+        let end = leg_plan.samples[n - 1];
+        let (p1, v1) = step(last_applied.p, last_applied.v, last_applied.a, dt);
+        if model.collision_on_segment(last_applied.p, p1).is_none() {
+            p = p1;
+            v = v1;
+            k0 += n - 1;
+            t0 += last_applied.t + dt;
+        } else {
+            p = end.p;
+            v = end.v;
+            k0 += n - 1;
+            t0 += end.t;
+        }
+    }
+    Ok(Legs {
+        samples,
+        stats,
+        flown,
+        outcome,
+    })
+}
