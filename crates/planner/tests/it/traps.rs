@@ -462,6 +462,23 @@ fn guided_arrives_in_the_paper_examples() {
         guide: gs,
     };
     check_guided(&scene, &plan, &settings);
+    // Within the scenario's space (z <= 100 m, the buildings' height) the guide cannot pass
+    // over the U-building: it goes round, and the plan stays in the space.
+    let space = Bounds {
+        min: v3(0.0, 0.0, 0.0),
+        max: v3(600.0, 600.0, 100.0),
+    };
+    let gs = GuideSettings {
+        bounds: Some(space),
+        ..GuideSettings::default()
+    };
+    let plan = guided::plan(&scene.field, start, &settings, &gs).expect("valid");
+    check_guided(&scene, &plan, &settings);
+    assert!(
+        plan.samples.iter().all(|s| s.p.z <= 100.0),
+        "{}",
+        plan.samples.iter().map(|s| s.p.z).fold(0.0, f64::max)
+    );
     // Example 2: the ridge before the target holds the traditional APF and the improved
     // method with u_m = 0.1; the guide finds the way (automatic lattice spacing).
     let (field, start) = paper_example2();
@@ -591,6 +608,42 @@ fn an_enclosed_target_is_reported_with_the_margin() {
 }
 
 #[test]
+fn a_guide_in_free_space_is_the_straight_line_and_an_enclosed_start_is_named() {
+    let field = Field::new(PAPER, v3(200.0, 80.0, 60.0), vec![], None).expect("valid");
+    let start = v3(0.0, 0.0, 20.0);
+    let Search::Found(g) = guide::build(&field, start, &guide_settings(None)).expect("valid")
+    else {
+        panic!("free space has a guide");
+    };
+    assert_eq!(g.points, vec![start, field.target()]);
+    assert!((g.length_m - (field.target() - start).norm()).abs() < 1e-9);
+    // The start inside a closed cage (walls 10 m thick, 60 m across inside), the target out.
+    let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
+    let c = v3(0.0, 0.0, 40.0);
+    let part =
+        |o: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c + o, h, rot).expect("valid cuboid");
+    let cage = Obstacle::compound(vec![
+        part(v3(35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
+        part(v3(-35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
+        part(v3(0.0, 35.0, 0.0), v3(30.0, 5.0, 40.0)),
+        part(v3(0.0, -35.0, 0.0), v3(30.0, 5.0, 40.0)),
+        part(v3(0.0, 0.0, 35.0), v3(30.0, 30.0, 5.0)),
+        part(v3(0.0, 0.0, -35.0), v3(30.0, 30.0, 5.0)),
+    ])
+    .expect("valid compound")
+    .with_repulsion(repulsion());
+    let field = Field::new(PAPER, v3(300.0, 0.0, 40.0), vec![cage], None).expect("valid field");
+    let Search::NoPath(np) = guide::build(&field, c, &guide_settings(None)).expect("valid") else {
+        panic!("the start is enclosed");
+    };
+    assert!(
+        np.reason.contains("no path at margin 15 m") && np.reason.contains("start is enclosed"),
+        "{}",
+        np.reason
+    );
+}
+
+#[test]
 fn auto_keeps_an_arriving_improved_plan_and_falls_back_otherwise() {
     let settings = Settings::default();
     // Free space: the improved method arrives and auto returns it.
@@ -699,35 +752,49 @@ fn trap_table() {
         .map(|(_, run)| scenes.iter().map(|s| run(s, &settings)).collect())
         .collect();
     println!(
-        "| scenes | n | method | arrived | mean path length of arrivals (m) | mean plan time (ms) |"
+        "| scenes | n | method | arrived | mean path length of its arrivals (m) | \
+         mean path length where all four arrive (m) | mean plan time (ms) |"
     );
-    println!("|---|---:|---|---:|---:|---:|");
+    println!("|---|---:|---|---:|---:|---:|---:|");
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            "–".to_string()
+        } else {
+            format!("{:.1}", v.iter().sum::<f64>() / v.len() as f64)
+        }
+    };
     for (kname, kind) in kinds {
         let idx: Vec<usize> = (0..scenes.len())
             .filter(|&i| kind.is_none_or(|k| scenes[i].kind == k))
             .collect();
+        let common: Vec<usize> = idx
+            .iter()
+            .copied()
+            .filter(|&i| results.iter().all(|r| r[i].status == Status::Arrived))
+            .collect();
         for (m, (mname, _)) in methods.iter().enumerate() {
-            let arrived: Vec<&Plan> = idx
+            let arrived: Vec<f64> = idx
                 .iter()
                 .map(|&i| &results[m][i])
                 .filter(|p| p.status == Status::Arrived)
+                .map(|p| p.metrics.path_length_m)
                 .collect();
-            let mean_len = if arrived.is_empty() {
-                "–".to_string()
-            } else {
-                format!(
-                    "{:.1}",
-                    arrived.iter().map(|p| p.metrics.path_length_m).sum::<f64>()
-                        / arrived.len() as f64
-                )
-            };
+            let mean_len = mean(&arrived);
+            let common_len = mean(
+                &common
+                    .iter()
+                    .map(|&i| results[m][i].metrics.path_length_m)
+                    .collect::<Vec<_>>(),
+            );
             let time =
                 idx.iter().map(|&i| results[m][i].plan_time_ms).sum::<f64>() / idx.len() as f64;
             println!(
-                "| {kname} | {} | {mname} | {} ({:.0} %) | {mean_len} | {time:.1} |",
+                "| {kname} | {} | {mname} | {} ({:.0} %) | {mean_len} | {common_len} ({} scenes) | \
+                 {time:.1} |",
                 idx.len(),
                 arrived.len(),
-                100.0 * arrived.len() as f64 / idx.len() as f64
+                100.0 * arrived.len() as f64 / idx.len() as f64,
+                common.len()
             );
         }
     }
