@@ -25,6 +25,14 @@
 //! Every segment of the result is therefore clear by `margin`, but the two joins to the start
 //! and the target, which are clear by the smaller margin above.
 //!
+//! A short leg after a turn (a point within [`GuideSettings::min_leg`] of a neighbour,
+//! typically where a join meets the lattice beside the target) makes a follower arrive at the
+//! next point with its velocity still across the way (it relaxes over `m/mu` = 5 s, 25 m at
+//! the cruise speed, for the paper's constants), and with the constant-magnitude attraction
+//! the explicit step may then circle the target for ever instead of reaching it. Such a point
+//! is dropped when the segment joining its neighbours keeps half the margin (checked).
+//! [`Guide::segment_margins`] records what each segment keeps.
+//!
 //! # No path
 //! When no lattice path joins the start to the target at this margin, the answer is
 //! [`Search::NoPath`] with a sentence naming the margin and the end that is enclosed (the one
@@ -62,6 +70,11 @@ pub struct GuideSettings {
     /// this distance of the current one, m. Default 5.0 (one step at the cruise speed
     /// `k_a/mu = 5 m/s` and `dt = 1 s`).
     pub switch_radius: f64,
+    /// An interior guide point closer than this to a neighbour is dropped when the segment
+    /// joining its neighbours keeps half the margin, m (see the module doc). Default 30.0:
+    /// a little more than the distance `k_a m / mu^2 = 25 m` over which the velocity of the
+    /// paper's particle turns to a new heading.
+    pub min_leg: f64,
 }
 
 impl Default for GuideSettings {
@@ -72,12 +85,14 @@ impl Default for GuideSettings {
             max_cells: 1_000_000,
             bounds: None,
             switch_radius: 5.0,
+            min_leg: 30.0,
         }
     }
 }
 
 impl GuideSettings {
     /// Checks every field: `margin`, `resolution` and `switch_radius` finite and `> 0`,
+    /// `min_leg` finite and `>= 0`,
     /// `max_cells >= 8`, `bounds` finite with `min < max` on every axis.
     ///
     /// # Errors
@@ -97,6 +112,12 @@ impl GuideSettings {
         };
         positive("guide.margin", self.margin)?;
         positive("guide.switch_radius", self.switch_radius)?;
+        if !(self.min_leg.is_finite() && self.min_leg >= 0.0) {
+            return Err(invalid(
+                "guide.min_leg",
+                format!("must be finite and >= 0, got {}", self.min_leg),
+            ));
+        }
         if let Some(h) = self.resolution {
             positive("guide.resolution", h)?;
         }
@@ -129,6 +150,10 @@ impl GuideSettings {
 pub struct Guide {
     /// The shortcut polyline, from the start to the target (at least two points).
     pub points: Vec<Vector3<f64>>,
+    /// The clearance each segment `points[i] -> points[i + 1]` is proven to keep, m:
+    /// `margin`, but `min(margin, clearance of the end)` for a join to the start or the
+    /// target, and half of that where a kink was merged.
+    pub segment_margins: Vec<f64>,
     /// The number of points of the lattice path before shortcutting (joins included).
     pub lattice_points: usize,
     /// The lattice spacing used, m.
@@ -484,11 +509,12 @@ pub fn build(
     raw.extend(nodes.iter().rev().map(|&n| lattice.point(n)));
     raw.push(target);
     raw.dedup_by(|a, b| (*a - *b).norm() < 1e-9);
-    let points = shortcut(field, &raw, margin, h);
+    let (points, segment_margins) = shortcut(field, &raw, margin, h, settings.min_leg);
     Ok(Search::Found(Guide {
         length_m: polyline_length(&points),
         lattice_points: raw.len(),
         points,
+        segment_margins,
         resolution: h,
         margin,
         cells: lattice.cells(),
@@ -541,43 +567,69 @@ fn choose_lattice(
     })
 }
 
-/// Line-of-sight pruning of a lattice path (see the module doc).
-fn shortcut(field: &Field, raw: &[Vector3<f64>], margin: f64, h: f64) -> Vec<Vector3<f64>> {
+/// Line-of-sight pruning of a lattice path, then merging of short kinks (see the module
+/// doc). Returns the points and, per segment, the clearance it was proven to keep.
+fn shortcut(
+    field: &Field,
+    raw: &[Vector3<f64>],
+    margin: f64,
+    h: f64,
+    kink: f64,
+) -> (Vec<Vector3<f64>>, Vec<f64>) {
     let n = raw.len();
-    if n <= 2 {
-        return raw.to_vec();
-    }
     let clearance = |p: &Vector3<f64>| field.clearance(p).map_or(f64::INFINITY, |c| c.distance);
     let start_margin = margin.min(clearance(&raw[0]).max(0.0));
     let end_margin = margin.min(clearance(&raw[n - 1]).max(0.0));
-    let tolerance = (0.02 * h).max(1e-3);
-    let clear = |i: usize, j: usize| {
-        let mut m = margin;
+    // The clearance a segment from point i to point j (of n) is checked at, out of `base`.
+    let need = |i: usize, j: usize, n: usize, base: f64| {
+        let mut m = base;
         if i == 0 {
             m = m.min(start_margin);
         }
         if j == n - 1 {
             m = m.min(end_margin);
         }
-        field
-            .segment_is_clear(&raw[i], &raw[j], m, tolerance)
-            .unwrap_or(false)
+        m
+    };
+    let tolerance = (0.02 * h).max(1e-3);
+    let clear = |a: &Vector3<f64>, b: &Vector3<f64>, m: f64| {
+        field.segment_is_clear(a, b, m, tolerance).unwrap_or(false)
     };
     let mut out = vec![raw[0]];
+    let mut margins = Vec::new();
     let mut i = 0;
-    while i < n - 1 {
+    while i + 1 < n {
         // The far end if it is in sight, else the last point of the run of visible points
-        // after `i` (the next lattice point is always acceptable: its edge is proven clear).
+        // after `i` (the next lattice point is always acceptable: a lattice edge is proven
+        // clear by `margin`, a join by its own margin, the same `need`).
         let mut j = i + 1;
-        if clear(i, n - 1) {
+        if clear(&raw[i], &raw[n - 1], need(i, n - 1, n, margin)) {
             j = n - 1;
         } else {
-            while j + 1 < n && clear(i, j + 1) {
+            while j + 1 < n && clear(&raw[i], &raw[j + 1], need(i, j + 1, n, margin)) {
                 j += 1;
             }
         }
         out.push(raw[j]);
+        margins.push(need(i, j, n, margin));
         i = j;
     }
-    out
+    // Merge kinks: drop an interior point within `kink` of a neighbour when the segment
+    // joining its neighbours keeps half the margin.
+    let mut k = 1;
+    while k + 1 < out.len() {
+        let short = (out[k] - out[k - 1])
+            .norm()
+            .min((out[k + 1] - out[k]).norm())
+            < kink;
+        let m = need(k - 1, k + 1, out.len(), 0.5 * margin);
+        if short && clear(&out[k - 1], &out[k + 1], m) {
+            out.remove(k);
+            margins.remove(k);
+            margins[k - 1] = m;
+        } else {
+            k += 1;
+        }
+    }
+    (out, margins)
 }

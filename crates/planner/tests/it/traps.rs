@@ -510,28 +510,35 @@ fn every_guide_segment_keeps_the_margin() {
         };
         assert_eq!(g.points.first(), Some(&scene.start));
         assert_eq!(g.points.last(), Some(&scene.field.target()));
-        // The interior segments keep the margin (to the sphere-tracing tolerance); the joins
-        // to the start and the target keep min(margin, clearance of the end).
+        // Each segment keeps what the guide records for it (to the sphere-tracing tolerance):
+        // the margin, min(margin, clearance of the end) for the joins, half of that at a
+        // merged kink.
         let n = g.points.len();
-        for (i, w) in g.points.windows(2).enumerate() {
+        assert_eq!(g.segment_margins.len(), n - 1);
+        let own = |p: &Vector3<f64>| {
+            scene
+                .field
+                .clearance(p)
+                .map_or(f64::INFINITY, |c| c.distance)
+        };
+        for (i, (w, &need)) in g.points.windows(2).zip(&g.segment_margins).enumerate() {
+            let mut floor = 0.5 * g.margin;
+            if i == 0 {
+                floor = floor.min(0.5 * own(&w[0]));
+            }
+            if i + 2 == n {
+                floor = floor.min(0.5 * own(&w[1]));
+            }
+            assert!(
+                need >= floor - 1e-12,
+                "{}: segment {i} keeps only {need}",
+                scene.name
+            );
             let c = scene
                 .field
                 .segment_clearance(&w[0], &w[1], 1e-3, 4096)
                 .expect("finite")
                 .expect("ground");
-            let own = |p: &Vector3<f64>| {
-                scene
-                    .field
-                    .clearance(p)
-                    .map_or(f64::INFINITY, |c| c.distance)
-            };
-            let mut need = g.margin;
-            if i == 0 {
-                need = need.min(own(&w[0]));
-            }
-            if i + 2 == n {
-                need = need.min(own(&w[1]));
-            }
             assert!(
                 c.clearance.distance >= need - 0.25,
                 "{}: segment {i} clearance {} < {need}",
@@ -696,6 +703,10 @@ fn bad_guide_settings_are_errors() {
             ..GuideSettings::default()
         },
         GuideSettings {
+            min_leg: -1.0,
+            ..GuideSettings::default()
+        },
+        GuideSettings {
             max_cells: 2,
             ..GuideSettings::default()
         },
@@ -796,6 +807,21 @@ fn trap_table() {
                 100.0 * arrived.len() as f64 / idx.len() as f64,
                 common.len()
             );
+        }
+    }
+}
+
+/// Guided planning on 416 more scenes (8 further seeds), in release:
+/// `cargo test --release -p planner --test it -- --ignored trap_sweep`.
+#[test]
+#[ignore = "416 scenes; run in release"]
+fn trap_sweep() {
+    let settings = Settings::default();
+    for seed in 1..9u64 {
+        for scene in trap_scenes(seed * 7919) {
+            let plan = guided::plan(&scene.field, scene.start, &settings, &scene.guide)
+                .expect("valid input");
+            check_guided(&scene, &plan, &settings);
         }
     }
 }
