@@ -423,10 +423,35 @@ fn check_guided(scene: &Scene, plan: &Plan, settings: &Settings) {
         "{}: segment clearance {clearance}",
         scene.name
     );
-    // Consecutive samples are one step apart (the legs are joined on whole steps).
-    for w in plan.samples.windows(2) {
+    // Consecutive samples are one step apart, and every whole step (the legs are joined on
+    // whole steps; only the arrival is a fraction) is eq. 5-6 with the sample's acceleration:
+    // p(k+1) = p + dt v + dt^2/2 a, v(k+1) = v + dt a, to 1e-9 relative.
+    let dt = settings.dt;
+    let n = plan.samples.len();
+    for (i, w) in plan.samples.windows(2).enumerate() {
         assert_eq!(w[1].k, w[0].k + 1, "{}", scene.name);
         assert!(w[1].t > w[0].t, "{}", scene.name);
+        let h = w[1].t - w[0].t;
+        if i + 2 < n {
+            assert!(
+                (h - dt).abs() < 1e-9,
+                "{}: step {i} lasts {h} s",
+                scene.name
+            );
+        }
+        let p1 = w[0].p + w[0].v * h + w[0].a * (0.5 * h * h);
+        let v1 = w[0].v + w[0].a * h;
+        let scale = 1.0 + w[1].p.norm();
+        assert!(
+            (p1 - w[1].p).norm() <= 1e-9 * scale,
+            "{}: step {i}",
+            scene.name
+        );
+        assert!(
+            (v1 - w[1].v).norm() <= 1e-9 * (1.0 + w[1].v.norm()),
+            "{}: step {i}",
+            scene.name
+        );
     }
 }
 
