@@ -12,16 +12,52 @@ pub struct Flight {
     pub note: Option<String>,
 }
 
-/// Plans `sc` with `method` from its start, on its field, with its settings.
-pub fn plan(sc: &Scenario, method: planner::Method) -> Result<planner::Plan> {
+/// Which planner a run uses (`--method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Run {
+    /// The traditional APF.
+    Traditional,
+    /// The improved method.
+    Improved,
+    /// The improved method along a global guide through free space.
+    Guided,
+    /// The improved method, falling back to the guided one when it does not arrive; the
+    /// plan's method and reason say which ran and why.
+    Auto,
+}
+
+impl std::fmt::Display for Run {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Run::Traditional => "traditional",
+            Run::Improved => "improved",
+            Run::Guided => "guided",
+            Run::Auto => "auto",
+        })
+    }
+}
+
+/// The guide's settings for a scenario: the defaults, with the lattice over the scenario's
+/// `[space]`.
+pub fn guide_settings(sc: &Scenario) -> planner::GuideSettings {
+    planner::GuideSettings {
+        bounds: Some(apf_field::Bounds {
+            min: sc.space.min,
+            max: sc.space.max,
+        }),
+        ..planner::GuideSettings::default()
+    }
+}
+
+/// Plans `sc` with `run` from its start, on its field, with its settings.
+pub fn plan(sc: &Scenario, run: Run) -> Result<planner::Plan> {
     let settings = sc.settings();
-    let plan = match method {
-        planner::Method::Traditional => {
-            planner::traditional::plan(sc.field(), sc.mission.start, &settings)
-        }
-        planner::Method::Improved => {
-            planner::improved::plan(sc.field(), sc.mission.start, &settings)
-        }
+    let (field, start) = (sc.field(), sc.mission.start);
+    let plan = match run {
+        Run::Traditional => planner::traditional::plan(field, start, &settings),
+        Run::Improved => planner::improved::plan(field, start, &settings),
+        Run::Guided => planner::guided::plan(field, start, &settings, &guide_settings(sc)),
+        Run::Auto => planner::guided::auto(field, start, &settings, &guide_settings(sc)),
     };
     Ok(plan?)
 }

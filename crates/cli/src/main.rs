@@ -19,6 +19,7 @@ use nalgebra::Vector3;
 
 use cli::output::{self, OutputFile, RunSummary, Summary};
 use cli::scenario::{self, Scenario, ScenarioError};
+use engine::Run;
 
 /// Plan UAV paths with the artificial potential field method improved by optimal control
 /// (Chen, Luo, Mei, Yu & Su 2016).
@@ -124,14 +125,21 @@ enum MethodArg {
     Improved,
     /// Both, traditional first.
     Both,
+    /// The improved method along a global guide through free space (leaves dead points the
+    /// improved method cannot).
+    Guided,
+    /// The improved method, falling back to guided when it does not arrive.
+    Auto,
 }
 
 impl MethodArg {
-    fn methods(self) -> Vec<planner::Method> {
+    fn methods(self) -> Vec<Run> {
         match self {
-            MethodArg::Traditional => vec![planner::Method::Traditional],
-            MethodArg::Improved => vec![planner::Method::Improved],
-            MethodArg::Both => vec![planner::Method::Traditional, planner::Method::Improved],
+            MethodArg::Traditional => vec![Run::Traditional],
+            MethodArg::Improved => vec![Run::Improved],
+            MethodArg::Both => vec![Run::Traditional, Run::Improved],
+            MethodArg::Guided => vec![Run::Guided],
+            MethodArg::Auto => vec![Run::Auto],
         }
     }
 }
@@ -322,7 +330,7 @@ fn track(path: Option<&Path>, out: Option<PathBuf>, common: Common) -> Result<()
     let sc = load(path)?;
     let dir = out_dir(out, &sc);
     let pb = spinner(common, "planning (improved)");
-    let plan = engine::plan(&sc, planner::Method::Improved);
+    let plan = engine::plan(&sc, Run::Improved);
     pb.finish_and_clear();
     let plan = plan.context("the improved planner failed")?;
     let pb = bar(common, "flying the quadrotor");

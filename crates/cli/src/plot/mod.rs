@@ -44,12 +44,14 @@ pub const FLOWN: RGBColor = RGBColor(44, 160, 44);
 const BUILDING: RGBColor = RGBColor(105, 105, 105);
 const BUILDING_FILL: RGBColor = RGBColor(178, 178, 178);
 const THREAT: RGBColor = RGBColor(255, 127, 14);
+const GUIDED: RGBColor = RGBColor(44, 160, 44);
 const FONT: &str = "sans-serif";
 
 fn method_color(m: planner::Method) -> RGBColor {
     match m {
         planner::Method::Traditional => TRADITIONAL,
         planner::Method::Improved => IMPROVED,
+        planner::Method::Guided => GUIDED,
     }
 }
 
@@ -57,6 +59,7 @@ fn method_label(p: &planner::Plan) -> String {
     let name = match p.method {
         planner::Method::Traditional => "traditional APF",
         planner::Method::Improved => "improved method",
+        planner::Method::Guided => "guided improved method",
     };
     format!(
         "{name}: {}, {:.1} m, {} steps",
@@ -751,6 +754,7 @@ fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
                     match p.method {
                         planner::Method::Traditional => "traditional APF".to_owned(),
                         planner::Method::Improved => "improved method".to_owned(),
+                        planner::Method::Guided => "guided improved method".to_owned(),
                     },
                     method_color(p.method),
                     false,
