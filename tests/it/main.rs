@@ -3,3 +3,4 @@
 //! the `apfplan` binary live in `crates/cli/tests/it/`, where Cargo provides the executable.)
 
 mod loader;
+mod paper;
