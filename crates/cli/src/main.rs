@@ -199,8 +199,12 @@ fn main() -> ExitCode {
 }
 
 fn is_input_error(e: &anyhow::Error) -> bool {
-    e.chain()
-        .any(|c| c.is::<ScenarioError>() || c.is::<InputError>() || c.is::<planner::PlanError>())
+    e.chain().any(|c| {
+        c.is::<ScenarioError>()
+            || c.is::<InputError>()
+            || c.downcast_ref::<planner::PlanError>()
+                .is_some_and(|p| !matches!(p, planner::PlanError::Internal(_)))
+    })
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -187,7 +187,7 @@ fn follow(
         Search::Found(g) => g,
         Search::NoPath(np) => {
             let samples = vec![final_sample(0, 0.0, start, settings.start_velocity)];
-            let metrics = metrics::compute(&samples, &model, settings);
+            let metrics = metrics::compute(&samples, &model, settings, Status::Stuck);
             return Ok(Plan {
                 method: leg.method(),
                 status: Status::Stuck,
@@ -223,7 +223,7 @@ fn follow(
     if samples.is_empty() {
         samples.push(final_sample(0, 0.0, start, settings.start_velocity));
     }
-    let metrics = metrics::compute(&samples, &model, settings);
+    let metrics = metrics::compute(&samples, &model, settings, status);
     stats.horizon = metrics.steps;
     stats.candidate = format!("guided: {flown} legs");
     Ok(Plan {

@@ -707,7 +707,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             reason
         };
         self.stats.horizon = trial.u.len();
-        let metrics = metrics::compute(&samples, self.model, settings);
+        let metrics = metrics::compute(&samples, self.model, settings, status);
         Plan {
             method: Method::Improved,
             status,

@@ -36,7 +36,7 @@ pub use guide::GuideSettings;
 pub use result::{Cost, IterationStats, Method, Metrics, Plan, Sample, Status};
 pub use settings::{ControlBound, Horizon, Linearisation, Settings, TerminalVelocity};
 
-/// Bad input to a planner: the plan cannot even start.
+/// Bad input to a planner (the plan cannot even start), or an internal failure.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum PlanError {
     /// A setting is out of its range.
@@ -50,6 +50,9 @@ pub enum PlanError {
     /// The start is not a valid place to plan from.
     #[error("invalid start: {0}")]
     InvalidStart(String),
+    /// A failure inside the planner that no input should cause (a defect, not bad input).
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 /// `ceil(x)` as a step count in `1..=max`: non-finite or non-positive `x` gives 1.

@@ -2,14 +2,20 @@
 
 use crate::Settings;
 use crate::model::Model;
-use crate::result::{Cost, Metrics, Sample};
+use crate::result::{Cost, Metrics, Sample, Status};
 
 /// Computes every figure of [`Metrics`] from the samples.
 ///
 /// `cost.distance = alpha/2 sum_k |p(k+1) - p(k)|^2` and `cost.accel = beta/2 sum_k |a(k)|^2`
 /// over the applied steps (every sample but the last); the clearance is taken at every sample
-/// but the first and the last (see [`Metrics::min_clearance_m`]).
-pub(crate) fn compute(samples: &[Sample], model: &Model<'_>, settings: &Settings) -> Metrics {
+/// but the start, and but the last when the plan arrived (see [`Metrics::min_clearance_m`]): a
+/// plan that collided reports the depth of its last point.
+pub(crate) fn compute(
+    samples: &[Sample],
+    model: &Model<'_>,
+    settings: &Settings,
+    status: Status,
+) -> Metrics {
     let mut path = 0.0;
     let mut dist2 = 0.0;
     let mut acc2 = 0.0;
@@ -19,10 +25,14 @@ pub(crate) fn compute(samples: &[Sample], model: &Model<'_>, settings: &Settings
         dist2 += dp.norm_squared();
         acc2 += w[0].a.norm_squared();
     }
-    let interior = samples.len().saturating_sub(1);
+    let counted = if status == Status::Arrived {
+        samples.len().saturating_sub(1)
+    } else {
+        samples.len()
+    };
     let min_clearance = samples
         .iter()
-        .take(interior)
+        .take(counted)
         .skip(1)
         .map(|s| model.clearance(s.p))
         .fold(f64::INFINITY, f64::min);

@@ -214,7 +214,7 @@ pub fn plan(
         let k = samples.len();
         samples.push(final_sample(k, k as f64 * dt, p, v));
     }
-    let metrics = metrics::compute(&samples, &model, settings);
+    let metrics = metrics::compute(&samples, &model, settings, end.0);
     Ok(Plan {
         method: Method::Improved,
         status: end.0,

@@ -106,16 +106,18 @@ impl Cost {
 pub struct Metrics {
     /// Number of steps taken (`samples.len() - 1`).
     pub steps: usize,
-    /// `steps * dt`, s.
+    /// The time of the last sample, s: `steps * dt`, or less when the plan arrived inside its
+    /// last step (it ends at the closest approach).
     pub flight_time_s: f64,
     /// `sum_k |p(k+1) - p(k)|`, m.
     pub path_length_m: f64,
     /// `|p(end) - p_t|`, m.
     pub final_distance_m: f64,
     /// The smallest clearance (distance to the nearest obstacle or the ground, negative inside)
-    /// of any planned point other than the start and the target (a start on the ground has
-    /// clearance 0 at take-off; touching the pad is not a collision), m. Infinite when the plan
-    /// has no interior points or the scene has no obstacles and no ground.
+    /// of any planned point but the start and, for a plan that arrived, its final point at the
+    /// target (a start on the ground has clearance 0 at take-off; touching the pad is not a
+    /// collision), m. A plan that collided counts its last point, inside the obstacle.
+    /// Infinite when no point counts or the scene has no obstacles and no ground.
     pub min_clearance_m: f64,
     /// `max_k |v(k)|`, m/s.
     pub max_speed_mps: f64,

@@ -86,6 +86,10 @@ pub struct Settings {
     pub convergence_tolerance: f64,
 }
 
+/// The largest step budget a plan may have: `10^6` steps (a fortnight of flight at 1 s); the
+/// plan's buffers grow with it.
+pub const MAX_STEPS_LIMIT: usize = 1_000_000;
+
 impl Default for Settings {
     fn default() -> Self {
         Settings {
@@ -156,10 +160,10 @@ impl Settings {
                 reason: "must be finite".into(),
             });
         }
-        if self.max_steps == 0 {
+        if self.max_steps == 0 || self.max_steps > MAX_STEPS_LIMIT {
             return Err(PlanError::InvalidSetting {
                 name: "max_steps",
-                reason: "must be at least 1".into(),
+                reason: format!("must be in 1..={MAX_STEPS_LIMIT}, got {}", self.max_steps),
             });
         }
         if self.max_iterations == 0 {

@@ -131,14 +131,15 @@ fn neighbourhood_bound(zones: &[(Bounds, f64)]) -> f64 {
 /// The theorem for a field and the planner's settings: `C1` from [`repulsion_bound`],
 /// `C2 = k_a`, `u_m` the bound on `|u|` that the settings enforce (`u_max` for the ball,
 /// `sqrt(3) u_max` for the box and the paper's clip), `v_m`, `a_m`, `dt` and `|v(0)|` from
-/// the settings.
+/// the settings. Its `largest_u_max` is in the units of `Settings::u_max` (per component for
+/// the box readings), so it can be written into a scenario as it is.
 pub fn theorem_for(field: &Field, settings: &Settings) -> TheoremReport {
     let params = field.params();
     let u_norm = match settings.control_bound {
         ControlBound::Ball => settings.u_max,
         ControlBound::Box | ControlBound::PaperClip => 3f64.sqrt() * settings.u_max,
     };
-    appendix_theorem(TheoremInput {
+    let mut report = appendix_theorem(TheoremInput {
         mass: params.mass,
         damping: params.damping,
         c1: repulsion_bound(field),
@@ -148,7 +149,12 @@ pub fn theorem_for(field: &Field, settings: &Settings) -> TheoremReport {
         a_max: settings.a_max,
         dt: settings.dt,
         initial_speed: settings.start_velocity.norm(),
-    })
+    });
+    // Reported in the units of `Settings::u_max`: per component for the box readings.
+    if settings.control_bound != ControlBound::Ball {
+        report.largest_u_max /= 3f64.sqrt();
+    }
+    report
 }
 
 /// What the theorem is evaluated on. Units: kg, N s/m, N, m/s^2, m/s, s.

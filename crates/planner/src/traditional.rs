@@ -37,7 +37,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
     let (samples, status, reason) = rollout(&model, start, settings);
-    let metrics = metrics::compute(&samples, &model, settings);
+    let metrics = metrics::compute(&samples, &model, settings, status);
     Ok(Plan {
         method: Method::Traditional,
         status,

@@ -585,7 +585,7 @@ fn the_traps_hold_the_traditional_apf() {
             traditional::plan(&s.field, s.start, &settings)
                 .expect("valid")
                 .status
-                != Status::Arrived
+                == Status::Stuck
         })
         .count();
     assert!(
