@@ -39,6 +39,15 @@ pub enum LqError {
     /// The horizon `N` is zero.
     #[error("the horizon must be at least one stage")]
     ZeroHorizon,
+    /// The horizon `N` exceeds [`MAX_HORIZON`](crate::MAX_HORIZON): the solver's buffers grow
+    /// with it.
+    #[error("the horizon {horizon} exceeds the largest supported, {max}")]
+    HorizonTooLong {
+        /// The horizon asked for.
+        horizon: usize,
+        /// [`MAX_HORIZON`](crate::MAX_HORIZON).
+        max: usize,
+    },
     /// The `stages` list has neither one entry nor `N` entries.
     #[error("the problem has {found} stages; it needs 1 (used at every step) or {horizon}")]
     StageCount {

@@ -145,6 +145,10 @@
 //! * Every residual in [`Residuals`] is an absolute infinity norm; the interior-point method
 //!   stops on residuals scaled by the size of the data ([`Settings::tolerance`]).
 
+/// The longest horizon a [`Solver`] or a [`Problem`] may have: `10^7` stages (the solver keeps
+/// a few matrices per stage, so about 10 GB at this size for `nx = 6`).
+pub const MAX_HORIZON: usize = 10_000_000;
+
 mod error;
 mod ipm;
 mod linalg;

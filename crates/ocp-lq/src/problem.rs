@@ -229,6 +229,12 @@ where
         if self.horizon == 0 {
             return Err(LqError::ZeroHorizon);
         }
+        if self.horizon > crate::MAX_HORIZON {
+            return Err(LqError::HorizonTooLong {
+                horizon: self.horizon,
+                max: crate::MAX_HORIZON,
+            });
+        }
         if self.stages.len() != 1 && self.stages.len() != self.horizon {
             return Err(LqError::StageCount {
                 horizon: self.horizon,

@@ -140,9 +140,16 @@ where
     /// with buffers for `horizon` stages (more are allocated when needed).
     ///
     /// # Errors
-    /// [`LqError::InvalidSettings`] if `settings` do not [validate](Settings::validate).
+    /// [`LqError::InvalidSettings`] if `settings` do not [validate](Settings::validate);
+    /// [`LqError::HorizonTooLong`] beyond [`MAX_HORIZON`](crate::MAX_HORIZON).
     pub fn new(nx: NX, nu: NU, horizon: usize, settings: Settings) -> Result<Self, LqError> {
         settings.validate()?;
+        if horizon > crate::MAX_HORIZON {
+            return Err(LqError::HorizonTooLong {
+                horizon,
+                max: crate::MAX_HORIZON,
+            });
+        }
         let mut s = Self {
             settings,
             nx,

@@ -46,6 +46,22 @@ fn zero_horizon() {
 }
 
 #[test]
+fn a_horizon_beyond_the_limit_is_an_error_not_an_abort() {
+    let mut p = base();
+    p.horizon = usize::MAX;
+    let limit = LqError::HorizonTooLong {
+        horizon: usize::MAX,
+        max: ocp_lq::MAX_HORIZON,
+    };
+    assert_eq!(solve(&p), Err(limit.clone()));
+    assert_eq!(p.validate(), Err(limit.clone()));
+    assert_eq!(
+        Solver::new(Dyn(2), Dyn(1), usize::MAX, Settings::default()).err(),
+        Some(limit)
+    );
+}
+
+#[test]
 fn wrong_stage_count() {
     let mut p = base();
     p.stages.push(p.stages[0].clone());
