@@ -7,7 +7,10 @@
 //!   atomically.
 //! * [`plot`]: the SVG plots.
 //! * [`report`]: the tables and JSON reports of `plan`, `check`, `probe` and `table`.
+//! * [`export`]: `apfplan export`, a plan as a QGroundControl `.plan`, `QGC WPL 110` or
+//!   GeoJSON file.
 
+pub mod export;
 pub mod output;
 pub mod plot;
 pub mod report;

@@ -2,8 +2,10 @@
 //! (interfaces.md section 1).
 //!
 //! Exit status: 0 the run completed (a stuck traditional plan is a result), 2 invalid input
-//! (bad flags, an unreadable or invalid scenario, settings the planner rejects), 1 any other
-//! failure. Human-readable tables and progress go to stderr; `--json` puts the summary JSON
+//! (bad flags, an unreadable or invalid scenario, settings the planner rejects, a scenario
+//! without `[geo]` given to `export`), 3 `export` found no mission to fly (the improved plan
+//! did not arrive, or it passes closer than `--margin` away from its start and target), 1 any
+//! other failure. Human-readable tables and progress go to stderr; `--json` puts the summary JSON
 //! alone on stdout.
 
 mod engine;
@@ -25,7 +27,7 @@ use cli::scenario::{self, Scenario, ScenarioError};
 #[derive(Debug, Parser)]
 #[command(name = "apfplan", version, about, long_about = None, propagate_version = true)]
 #[command(
-    after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40"
+    after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -96,6 +98,34 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Plan with the improved method and write the mission for the aircraft: waypoints within
+    /// --tolerance of the plan and clear of every obstacle by --margin, as a QGroundControl
+    /// .plan, a QGC WPL 110 waypoint file or GeoJSON. Needs the scenario's [geo] origin. Exit
+    /// status 3 (nothing written) when the plan does not arrive or passes closer than the
+    /// margin away from its start and target.
+    #[command(
+        after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3"
+    )]
+    Export {
+        /// Scenario file (TOML) with a [geo] origin.
+        scenario: PathBuf,
+        /// The file format: qgc-plan (QGroundControl), waypoints (QGC WPL 110: Mission
+        /// Planner, MAVSDK), geojson (GIS tools).
+        #[arg(long, value_enum)]
+        format: FormatArg,
+        /// The file to write [default: out/<scenario name>/mission.plan, .waypoints or
+        /// .geojson].
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// Largest distance of a plan point from its waypoint segment, m (> 0).
+        #[arg(long, value_name = "M", default_value_t = 1.0, value_parser = parse_positive)]
+        tolerance: f64,
+        /// Clearance every waypoint segment keeps from every obstacle and the ground, m (>= 0).
+        #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative)]
+        margin: f64,
+        #[command(flatten)]
+        common: Common,
+    },
     /// The field at one point: attraction, each obstacle's nearest point, distance, inside
     /// flag and repulsion, damping, total.
     #[command(
@@ -133,6 +163,58 @@ impl MethodArg {
             MethodArg::Improved => vec![planner::Method::Improved],
             MethodArg::Both => vec![planner::Method::Traditional, planner::Method::Improved],
         }
+    }
+}
+
+/// `--format` of `export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FormatArg {
+    /// QGroundControl's .plan JSON.
+    QgcPlan,
+    /// A QGC WPL 110 text file (Mission Planner, MAVSDK, QGroundControl).
+    Waypoints,
+    /// GeoJSON: the path as a LineString with altitudes, the obstacles as polygons.
+    #[value(name = "geojson")]
+    GeoJson,
+}
+
+impl FormatArg {
+    fn format(self) -> cli::export::Format {
+        match self {
+            FormatArg::QgcPlan => cli::export::Format::QgcPlan,
+            FormatArg::Waypoints => cli::export::Format::Waypoints,
+            FormatArg::GeoJson => cli::export::Format::GeoJson,
+        }
+    }
+}
+
+fn parse_finite(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("`{s}` is not finite"))
+    }
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    let x = parse_finite(s)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("must be > 0, got {x}"))
+    }
+}
+
+fn parse_non_negative(s: &str) -> Result<f64, String> {
+    let x = parse_finite(s)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("must be >= 0, got {x}"))
     }
 }
 
@@ -183,6 +265,8 @@ fn main() -> ExitCode {
             }
             if is_input_error(&e) {
                 ExitCode::from(2)
+            } else if is_unflyable(&e) {
+                ExitCode::from(3)
             } else {
                 ExitCode::from(1)
             }
@@ -193,6 +277,12 @@ fn main() -> ExitCode {
 fn is_input_error(e: &anyhow::Error) -> bool {
     e.chain()
         .any(|c| c.is::<ScenarioError>() || c.is::<InputError>() || c.is::<planner::PlanError>())
+}
+
+/// `export` found no mission to fly (exit 3).
+fn is_unflyable(e: &anyhow::Error) -> bool {
+    e.chain()
+        .any(<dyn std::error::Error>::is::<cli::export::Unflyable>)
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -216,6 +306,23 @@ fn run(cli: Cli) -> Result<()> {
             velocity,
             common,
         } => probe(&scenario, at.0, velocity.0, common),
+        Command::Export {
+            scenario,
+            format,
+            out,
+            tolerance,
+            margin,
+            common,
+        } => export(
+            &scenario,
+            cli::export::ExportSettings {
+                format: format.format(),
+                tolerance,
+                margin,
+            },
+            out,
+            common,
+        ),
     }
 }
 
@@ -401,6 +508,50 @@ fn probe(path: &Path, at: Vector3<f64>, velocity: Vector3<f64>, common: Common) 
     say(common, &report.to_text());
     if common.json {
         emit_json(&report.to_json())?;
+    }
+    Ok(())
+}
+
+fn export(
+    path: &Path,
+    settings: cli::export::ExportSettings,
+    out: Option<PathBuf>,
+    common: Common,
+) -> Result<()> {
+    let sc = scenario::load(path)?;
+    // Without [geo] there is nothing to export: fail before planning.
+    cli::export::require_geo(&sc)?;
+    let file = out.unwrap_or_else(|| {
+        Path::new("out")
+            .join(&sc.name)
+            .join(settings.format.default_file_name())
+    });
+    let Some(name) = file.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Err(InputError(format!("--out `{}` names no file", file.display())).into());
+    };
+    let dir = match file.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let pb = spinner(common, "planning (improved)");
+    let plan = engine::plan(&sc, planner::Method::Improved);
+    pb.finish_and_clear();
+    let plan = plan.context("the improved planner failed")?;
+    // The two classes the exit status tells apart are kept as the error itself, so that
+    // `main` finds them in the chain.
+    let exported = cli::export::export(&sc, &plan, &settings).map_err(|e| match e {
+        cli::export::ExportError::Scenario(s) => anyhow::Error::new(s),
+        cli::export::ExportError::Unflyable(u) => anyhow::Error::new(u),
+        other @ cli::export::ExportError::Mission(_) => anyhow::Error::new(other),
+    })?;
+    output::write_all(&dir, &[OutputFile::text(name, exported.text)])?;
+    say(common, &exported.report.to_text());
+    say(
+        common,
+        &format!("wrote {} ({})", file.display(), settings.format),
+    );
+    if common.json {
+        emit_json(&exported.report.to_json())?;
     }
     Ok(())
 }

@@ -14,7 +14,9 @@
 //! Additions to the contract (documented in the README): `[vehicle] control_bound =
 //! "paper-clip"` (the paper's per-component clip, for comparison); `[planner]`
 //! `linearisation = "jacobian" | "sdc"`, `stuck_window_s`, `max_iterations`,
-//! `convergence_tolerance` (the planner's settings of the same names).
+//! `convergence_tolerance` (the planner's settings of the same names); `[geo] origin = { lat,
+//! lon, alt }` (the WGS-84 position of the local origin, used by `apfplan export` and by an
+//! SRTM ground); `[ground] kind = "srtm"` (`tiles`, `resolution`, `voids`).
 //!
 //! Limits, checked before any geometry is built so that a huge file is rejected fast:
 //! [`MAX_FILE_BYTES`], [`MAX_OBSTACLES`], [`asc::MAX_TERRAIN_SAMPLES`], [`obj::MAX_TRIANGLES`].
@@ -230,6 +232,9 @@ pub enum TerrainSource {
     Peaks,
     /// `kind = "grid"`: an ESRI ASCII grid file.
     Grid(PathBuf),
+    /// `kind = "srtm"`: SRTM `.hgt` tiles, sampled on the local grid through the `[geo]`
+    /// origin.
+    Srtm(Vec<PathBuf>),
 }
 
 /// The ground's shape.
@@ -256,6 +261,17 @@ pub struct GroundSpec {
     pub shape: GroundShape,
     /// Its repulsion (the `[field]` defaults unless overridden).
     pub repulsion: Repulsion,
+}
+
+/// `[geo]`: the WGS-84 position of the local origin; the local frame is east-north-up about
+/// it (x east, y north, z up, m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geo {
+    /// `origin = { lat, lon, alt }`: degrees and metres above mean sea level, the local point
+    /// `(0, 0, 0)`.
+    pub origin: mission::geo::Geodetic,
+    /// The east-north-up frame about `origin`.
+    pub frame: mission::geo::LocalFrame,
 }
 
 /// `[planner]`, with the horizon and linearisation already in the planner's types.
@@ -309,6 +325,8 @@ pub struct Scenario {
     pub field: FieldDefaults,
     /// `[planner]`.
     pub planner: PlannerKeys,
+    /// `[geo]` (an addition): where the local frame lies on the Earth; `None` without it.
+    pub geo: Option<Geo>,
     /// `[ground]`.
     pub ground: Option<GroundSpec>,
     /// The obstacles in file order.
@@ -458,6 +476,7 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         mission,
         field,
         planner,
+        geo,
         ground,
         obstacles,
     } = checked;
@@ -470,6 +489,7 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         mission,
         field,
         planner,
+        geo,
         ground,
         obstacles,
         source,

@@ -23,9 +23,27 @@ pub(crate) struct RawScenario {
     #[serde(default)]
     pub planner: RawPlanner,
     #[serde(default)]
+    pub geo: Option<RawGeo>,
+    #[serde(default)]
     pub ground: Option<RawGround>,
     #[serde(default)]
     pub obstacle: Vec<RawObstacle>,
+}
+
+/// `[geo]`: where the local frame lies on the Earth.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGeo {
+    pub origin: RawOrigin,
+}
+
+/// `origin = { lat = .., lon = .., alt = .. }`: WGS-84 degrees and metres above mean sea level.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawOrigin {
+    pub lat: f64,
+    pub lon: f64,
+    pub alt: f64,
 }
 
 /// `[space]`.
@@ -201,18 +219,63 @@ pub(crate) struct RawGround {
     pub peaks: Option<Vec<RawPeak>>,
     pub resolution: Option<f64>,
     pub file: Option<String>,
+    pub tiles: Option<Vec<String>>,
+    pub voids: Option<RawVoids>,
     pub epsilon: Option<f64>,
     pub decay: Option<f64>,
     pub safety_distance: Option<f64>,
 }
 
-/// `kind = "plane" | "peaks" | "grid"`.
+/// `kind = "plane" | "peaks" | "grid" | "srtm"`.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum GroundKind {
     Plane,
     Peaks,
     Grid,
+    Srtm,
+}
+
+/// `voids = "error"` or `voids = { fill = h }` of an SRTM ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum RawVoids {
+    Error,
+    Fill(f64),
+}
+
+impl<'de> Deserialize<'de> for RawVoids {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct VoidsVisitor;
+        impl<'de> Visitor<'de> for VoidsVisitor {
+            type Value = RawVoids;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(r#""error" or { fill = height }"#)
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawVoids, E> {
+                if v == "error" {
+                    Ok(RawVoids::Error)
+                } else {
+                    Err(E::invalid_value(de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<RawVoids, A::Error> {
+                let mut fill = None;
+                while let Some(key) = map.next_key::<String>()? {
+                    if key == "fill" {
+                        if fill.is_some() {
+                            return Err(de::Error::duplicate_field("fill"));
+                        }
+                        fill = Some(map.next_value::<f64>()?);
+                    } else {
+                        return Err(de::Error::unknown_field(&key, &["fill"]));
+                    }
+                }
+                fill.map(RawVoids::Fill)
+                    .ok_or_else(|| de::Error::missing_field("fill"))
+            }
+        }
+        deserializer.deserialize_any(VoidsVisitor)
+    }
 }
 
 /// One Gaussian peak of a `peaks` terrain.

@@ -8,12 +8,12 @@ use toml::Spanned;
 use toml::de::DeTable;
 
 use super::raw::{
-    ControlBoundName, GroundKind, LinearisationName, ObstacleKind, PartKind, RawGround, RawHorizon,
-    RawObstacle, RawPart, RawScenario, TerminalVelocityName,
+    ControlBoundName, GroundKind, LinearisationName, ObstacleKind, PartKind, RawGeo, RawGround,
+    RawHorizon, RawObstacle, RawPart, RawScenario, RawVoids, TerminalVelocityName,
 };
 use super::spans::{self, KeyPath, Position};
 use super::{
-    ErrorKind, FieldDefaults, GroundShape, GroundSpec, HeightGrid, MAX_OBSTACLES, Mission,
+    ErrorKind, FieldDefaults, Geo, GroundShape, GroundSpec, HeightGrid, MAX_OBSTACLES, Mission,
     ObstacleSpec, PlannerKeys, Repulsion, ScenarioError, Shape, Source, Space, TerrainSource,
     Vehicle, asc, obj,
 };
@@ -122,6 +122,7 @@ pub(crate) struct Checked {
     pub mission: Mission,
     pub field: FieldDefaults,
     pub planner: PlannerKeys,
+    pub geo: Option<Geo>,
     pub ground: Option<GroundSpec>,
     pub obstacles: Vec<ObstacleSpec>,
 }
@@ -205,6 +206,10 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         }
     }
     let space = Space { min, max };
+    let geo = match &raw.geo {
+        None => None,
+        Some(g) => Some(check_geo(ctx, g)?),
+    };
 
     let vp = root.key("vehicle");
     let rv = &raw.vehicle;
@@ -297,7 +302,13 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
 
     let ground = match &raw.ground {
         None => None,
-        Some(g) => Some(check_ground(ctx, g, &space, &field.repulsion)?),
+        Some(g) => Some(check_ground(
+            ctx,
+            g,
+            &space,
+            geo.as_ref(),
+            &field.repulsion,
+        )?),
     };
 
     if raw.obstacle.len() > MAX_OBSTACLES {
@@ -326,9 +337,35 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         mission,
         field,
         planner: planner_keys,
+        geo,
         ground,
         obstacles,
     })
+}
+
+/// `[geo] origin`: finite, latitude in [-90, 90], longitude in [-180, 180] degrees.
+fn check_geo(ctx: &Ctx<'_>, g: &RawGeo) -> Result<Geo, ScenarioError> {
+    let op = KeyPath::root().key("geo").key("origin");
+    let lat = ctx.finite(&op.key("lat"), g.origin.lat)?;
+    let lon = ctx.finite(&op.key("lon"), g.origin.lon)?;
+    let alt = ctx.finite(&op.key("alt"), g.origin.alt)?;
+    if !(-90.0..=90.0).contains(&lat) {
+        return Err(ctx.invalid(
+            &op.key("lat"),
+            format!("a latitude must lie in [-90, 90] degrees, got {lat}"),
+        ));
+    }
+    if !(-180.0..=180.0).contains(&lon) {
+        return Err(ctx.invalid(
+            &op.key("lon"),
+            format!("a longitude must lie in [-180, 180] degrees, got {lon}"),
+        ));
+    }
+    let origin =
+        mission::geo::Geodetic::new(lat, lon, alt).map_err(|e| ctx.invalid(&op, e.to_string()))?;
+    let frame =
+        mission::geo::LocalFrame::new(origin).map_err(|e| ctx.invalid(&op, e.to_string()))?;
+    Ok(Geo { origin, frame })
 }
 
 /// A name is used as a folder name (`out/<name>`): letters, digits, `-`, `_`, `.`, not `.`/`..`.
@@ -722,6 +759,7 @@ fn check_ground(
     ctx: &Ctx<'_>,
     g: &RawGround,
     space: &Space,
+    geo: Option<&Geo>,
     defaults: &Repulsion,
 ) -> Result<GroundSpec, ScenarioError> {
     let path = KeyPath::root().key("ground");
@@ -729,11 +767,13 @@ fn check_ground(
         GroundKind::Plane => "plane",
         GroundKind::Peaks => "peaks",
         GroundKind::Grid => "grid",
+        GroundKind::Srtm => "srtm",
     };
     let allowed: &[&str] = match g.kind {
         GroundKind::Plane => &["height"],
         GroundKind::Peaks => &["base", "peaks", "resolution"],
         GroundKind::Grid => &["file"],
+        GroundKind::Srtm => &["tiles", "resolution", "voids"],
     };
     let present = [
         ("height", g.height.is_some()),
@@ -741,6 +781,8 @@ fn check_ground(
         ("peaks", g.peaks.is_some()),
         ("resolution", g.resolution.is_some()),
         ("file", g.file.is_some()),
+        ("tiles", g.tiles.is_some()),
+        ("voids", g.voids.is_some()),
     ];
     for (k, p) in present {
         if p && !allowed.contains(&k) {
@@ -786,6 +828,7 @@ fn check_ground(
                 source: TerrainSource::Grid(resolved),
             }
         }
+        GroundKind::Srtm => srtm_ground(ctx, &path, g, space, geo)?,
     };
     Ok(GroundSpec { shape, repulsion })
 }
@@ -800,29 +843,7 @@ fn sample_peaks(
     space: &Space,
 ) -> Result<HeightGrid, ScenarioError> {
     let base = ctx.finite(&path.key("base"), g.base.unwrap_or(0.0))?;
-    let width = space.max.x - space.min.x;
-    let depth = space.max.y - space.min.y;
-    let default_res = (width.max(depth) / 100.0).max(f64::MIN_POSITIVE);
-    let rp = path.key("resolution");
-    let res = ctx.positive(&rp, g.resolution.unwrap_or(default_res))?;
-    let cols_f = (width / res).ceil() + 1.0;
-    let rows_f = (depth / res).ceil() + 1.0;
-    if cols_f * rows_f > asc::MAX_TERRAIN_SAMPLES as f64 {
-        return Err(ctx.error(
-            ErrorKind::Limit,
-            &rp,
-            format!(
-                "{cols_f} x {rows_f} samples is more than the limit of {}",
-                asc::MAX_TERRAIN_SAMPLES
-            ),
-        ));
-    }
-    #[allow(
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss,
-        reason = "bounded above"
-    )]
-    let (cols, rows) = (cols_f as usize, rows_f as usize);
+    let (res, cols, rows) = terrain_resolution(ctx, path, g.resolution, space)?;
     let mut peaks = Vec::new();
     let pp = path.key("peaks");
     for (i, p) in g.peaks.iter().flatten().enumerate() {
@@ -856,5 +877,149 @@ fn sample_peaks(
         rows,
         cols,
         heights,
+    })
+}
+
+/// The sample spacing of a sampled terrain (`resolution`, default 1/100 of the space's larger
+/// horizontal side) and its column and row counts, checked against
+/// [`asc::MAX_TERRAIN_SAMPLES`] before anything is sampled.
+fn terrain_resolution(
+    ctx: &Ctx<'_>,
+    path: &KeyPath,
+    resolution: Option<f64>,
+    space: &Space,
+) -> Result<(f64, usize, usize), ScenarioError> {
+    let width = space.max.x - space.min.x;
+    let depth = space.max.y - space.min.y;
+    let default_res = (width.max(depth) / 100.0).max(f64::MIN_POSITIVE);
+    let rp = path.key("resolution");
+    let res = ctx.positive(&rp, resolution.unwrap_or(default_res))?;
+    let cols_f = (width / res).ceil() + 1.0;
+    let rows_f = (depth / res).ceil() + 1.0;
+    if cols_f * rows_f > asc::MAX_TERRAIN_SAMPLES as f64 {
+        return Err(ctx.error(
+            ErrorKind::Limit,
+            &rp,
+            format!(
+                "{cols_f} x {rows_f} samples is more than the limit of {}",
+                asc::MAX_TERRAIN_SAMPLES
+            ),
+        ));
+    }
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "bounded above"
+    )]
+    Ok((res, cols_f as usize, rows_f as usize))
+}
+
+/// The largest SRTM tile file read: a 1 arc-second tile, 3601 x 3601 big-endian `i16`.
+const MAX_TILE_BYTES: u64 = 2 * 3601 * 3601;
+
+/// `kind = "srtm"`: reads every tile of `tiles` (paths relative to the scenario), then samples
+/// the terrain on the local grid of [`terrain_resolution`] through the `[geo]` origin
+/// ([`mission::srtm::height_grid`]: each node is the terrain point whose local `(x, y)` is the
+/// node, so the grid carries the Earth's curvature), with the `voids` rule.
+fn srtm_ground(
+    ctx: &Ctx<'_>,
+    path: &KeyPath,
+    g: &RawGround,
+    space: &Space,
+    geo: Option<&Geo>,
+) -> Result<GroundShape, ScenarioError> {
+    use mission::MissionError;
+    use mission::srtm::{SrtmTile, VoidPolicy};
+    let Some(geo) = geo else {
+        return Err(ctx.error(
+            ErrorKind::Schema,
+            &path.key("kind"),
+            "an srtm ground needs the scenario's `[geo]` table (`origin = { lat, lon, alt }`) \
+             to place its tiles",
+        ));
+    };
+    let tp = path.key("tiles");
+    let names = g.tiles.as_ref().ok_or_else(|| {
+        ctx.error(
+            ErrorKind::Schema,
+            path,
+            "an srtm ground needs `tiles` (SRTM .hgt files, such as [\"N45E006.hgt\"])",
+        )
+    })?;
+    if names.is_empty() {
+        return Err(ctx.invalid(&tp, "needs at least one SRTM tile"));
+    }
+    let policy = match g.voids {
+        None | Some(RawVoids::Error) => VoidPolicy::Error,
+        Some(RawVoids::Fill(h)) => VoidPolicy::Fill(ctx.finite(&path.key("voids").key("fill"), h)?),
+    };
+    let (res, _, _) = terrain_resolution(ctx, path, g.resolution, space)?;
+    let mut tiles = Vec::with_capacity(names.len());
+    let mut files = Vec::with_capacity(names.len());
+    for (i, name) in names.iter().enumerate() {
+        let key = tp.index(i);
+        let resolved = resolve(ctx, name);
+        let io = |e: std::io::Error| {
+            ctx.error(
+                ErrorKind::Io,
+                &key,
+                format!("cannot read the SRTM tile `{}`: {e}", resolved.display()),
+            )
+        };
+        let meta = std::fs::metadata(&resolved).map_err(io)?;
+        if meta.len() > MAX_TILE_BYTES {
+            return Err(ctx.invalid(
+                &key,
+                format!(
+                    "the SRTM tile `{}` has {} bytes; expected 2884802 (1201 x 1201) or \
+                     25934402 (3601 x 3601)",
+                    resolved.display(),
+                    meta.len()
+                ),
+            ));
+        }
+        let bytes = std::fs::read(&resolved).map_err(io)?;
+        let file_name = resolved
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tile = SrtmTile::from_bytes(&file_name, &bytes).map_err(|e| {
+            ctx.invalid(&key, format!("bad SRTM tile `{}`: {e}", resolved.display()))
+        })?;
+        tiles.push(tile);
+        files.push(resolved);
+    }
+    let grid = mission::srtm::height_grid(
+        &tiles,
+        &geo.frame,
+        nalgebra::Vector2::new(space.min.x, space.min.y),
+        nalgebra::Vector2::new(space.max.x, space.max.y),
+        res,
+        policy,
+    )
+    .map_err(|e| match &e {
+        MissionError::NoTile { .. } => ctx.invalid(
+            &tp,
+            format!("the tiles do not cover the space's x/y extent: {e}"),
+        ),
+        MissionError::Void { .. } => ctx.invalid(
+            &tp,
+            format!(
+                "{e}; apfplan does not guess terrain: set `voids = {{ fill = HEIGHT }}` to \
+                 use one stated height for every void"
+            ),
+        ),
+        _ => ctx.invalid(&path.key("resolution"), e.to_string()),
+    })?;
+    Ok(GroundShape::Terrain {
+        grid: HeightGrid {
+            x0: grid.origin.x,
+            y0: grid.origin.y,
+            cell: grid.cell_size,
+            rows: grid.rows,
+            cols: grid.cols,
+            heights: grid.heights,
+        },
+        source: TerrainSource::Srtm(files),
     })
 }
