@@ -30,7 +30,7 @@ fn bad_flags_exit_2() {
 #[test]
 fn every_subcommand_help_shows_an_example() {
     let dir = root();
-    for sub in ["plan", "track", "check", "probe", "table"] {
+    for sub in ["plan", "track", "check", "probe", "table", "export"] {
         let r = run(&dir, &[sub, "--help"]);
         assert_eq!(r.code, 0, "{sub} --help");
         assert!(
