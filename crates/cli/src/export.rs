@@ -2,7 +2,8 @@
 //!
 //! [`export`] turns a plan of a scenario with a `[geo]` origin into the text of one file:
 //!
-//! 1. the plan must have arrived ([`planner::Status::Arrived`]); a plan that stopped short of
+//! 1. the plan (of any method; `apfplan export` runs the improved method unless `--method`
+//!    says guided or auto) must have arrived ([`planner::Status::Arrived`]); a plan that stopped short of
 //!    its target is no mission;
 //! 2. its samples are simplified to waypoints by [`mission::simplify::simplify`]: every
 //!    waypoint segment lies within `tolerance` of the plan points it replaces and is proven
@@ -95,9 +96,12 @@ impl Default for ExportSettings {
 pub enum Unflyable {
     /// The plan did not reach its target.
     #[error(
-        "the improved plan did not reach the target ({status}: {reason}); no mission file was written"
+        "the {method} plan did not reach the target ({status}: {reason}); no mission file was \
+         written"
     )]
     NotArrived {
+        /// The method of the plan (`improved`, `guided`).
+        method: &'static str,
         /// The plan's status (`stuck`, `max_steps`, `collided`).
         status: &'static str,
         /// The planner's reason.
@@ -223,6 +227,7 @@ pub fn export(
     let geo = require_geo(sc)?;
     if plan.status != planner::Status::Arrived {
         return Err(Unflyable::NotArrived {
+            method: plan.method.as_str(),
             status: plan.status.as_str(),
             reason: plan.reason.clone(),
         }

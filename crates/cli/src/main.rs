@@ -99,13 +99,13 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
-    /// Plan with the improved method and write the mission for the aircraft: waypoints within
+    /// Plan (improved method by default) and write the mission for the aircraft: waypoints within
     /// --tolerance of the plan and clear of every obstacle by --margin, as a QGroundControl
     /// .plan, a QGC WPL 110 waypoint file or GeoJSON. Needs the scenario's [geo] origin. Exit
     /// status 3 (nothing written) when the plan does not arrive or passes closer than the
     /// margin away from its start and target.
     #[command(
-        after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3"
+        after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3\n  apfplan export scenarios/paper-example2.toml --format qgc-plan --method auto"
     )]
     Export {
         /// Scenario file (TOML) with a [geo] origin.
@@ -124,6 +124,10 @@ enum Command {
         /// Clearance every waypoint segment keeps from every obstacle and the ground, m (>= 0).
         #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative)]
         margin: f64,
+        /// Which planner makes the plan (an addition: guided and auto leave dead points the
+        /// improved method cannot).
+        #[arg(long, value_enum, default_value_t = ExportMethodArg::Improved)]
+        method: ExportMethodArg,
         #[command(flatten)]
         common: Common,
     },
@@ -170,6 +174,27 @@ impl MethodArg {
             MethodArg::Both => vec![Run::Traditional, Run::Improved],
             MethodArg::Guided => vec![Run::Guided],
             MethodArg::Auto => vec![Run::Auto],
+        }
+    }
+}
+
+/// `--method` of `export`: the planners whose plan can be flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ExportMethodArg {
+    /// The improved method (optimal additional control).
+    Improved,
+    /// The improved method along a global guide through free space.
+    Guided,
+    /// The improved method, falling back to guided when it does not arrive.
+    Auto,
+}
+
+impl ExportMethodArg {
+    fn run(self) -> Run {
+        match self {
+            ExportMethodArg::Improved => Run::Improved,
+            ExportMethodArg::Guided => Run::Guided,
+            ExportMethodArg::Auto => Run::Auto,
         }
     }
 }
@@ -320,6 +345,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
             tolerance,
             margin,
+            method,
             common,
         } => export(
             &scenario,
@@ -328,6 +354,7 @@ fn run(cli: Cli) -> Result<()> {
                 tolerance,
                 margin,
             },
+            method.run(),
             out,
             common,
         ),
@@ -523,6 +550,7 @@ fn probe(path: &Path, at: Vector3<f64>, velocity: Vector3<f64>, common: Common) 
 fn export(
     path: &Path,
     settings: cli::export::ExportSettings,
+    run: Run,
     out: Option<PathBuf>,
     common: Common,
 ) -> Result<()> {
@@ -541,10 +569,10 @@ fn export(
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let pb = spinner(common, "planning (improved)");
-    let plan = engine::plan(&sc, planner::Method::Improved);
+    let pb = spinner(common, &format!("planning ({run})"));
+    let plan = engine::plan(&sc, run);
     pb.finish_and_clear();
-    let plan = plan.context("the improved planner failed")?;
+    let plan = plan.with_context(|| format!("the {run} planner failed"))?;
     // The two classes the exit status tells apart are kept as the error itself, so that
     // `main` finds them in the chain.
     let exported = cli::export::export(&sc, &plan, &settings).map_err(|e| match e {

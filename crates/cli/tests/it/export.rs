@@ -319,14 +319,30 @@ fn every_shipped_scenario_exports_waypoints_clear_of_every_obstacle_by_the_margi
     });
 }
 
-fn shipped_scenario(file: &Path) {
+/// The guided plan's points, as the binary computes them (`engine::guide_settings`: the
+/// default guide over the scenario's space).
+fn guided_points(sc: &cli::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
+    let guide = planner::GuideSettings {
+        bounds: Some(apf_field::Bounds {
+            min: sc.space.min,
+            max: sc.space.max,
+        }),
+        ..planner::GuideSettings::default()
+    };
+    let plan = planner::guided::plan(sc.field(), sc.mission.start, &sc.settings(), &guide)
+        .expect("the planner accepts a loaded scenario");
+    (plan.status, plan.samples.iter().map(|s| s.p).collect())
+}
+
+/// Exports `file` with `method` and checks the mission against the plan; when the binary
+/// refuses a plan that did not arrive (exit 3), checks the refusal (nothing written, the
+/// reason said) and returns false.
+fn shipped_export(file: &Path, method: &str) -> bool {
     let sc = cli::scenario::load(file).expect("shipped scenarios load");
     let margin = 2.0;
-    let (r, text) = export(file, "qgc-plan", &["--json"]);
-    let (status, plan) = improved_points(&sc);
-    if status != planner::Status::Arrived {
-        // No mission to fly: exit 3, nothing written, the reason said.
-        assert_eq!(r.code, 3, "{}: {}", sc.name, r.stderr);
+    let (r, text) = export(file, "qgc-plan", &["--json", "--method", method]);
+    if r.code == 3 {
+        // No mission to fly: nothing written, the reason said.
         assert!(
             text.is_none(),
             "{}: no file for a plan that did not arrive",
@@ -335,15 +351,19 @@ fn shipped_scenario(file: &Path) {
         assert!(r.stdout.is_empty());
         assert!(
             r.stderr.starts_with(&format!(
-                "error: the improved plan did not reach the target ({}: ",
-                status.as_str()
+                "error: the {method} plan did not reach the target ("
             )),
             "{}",
             r.stderr
         );
-        return;
+        return false;
     }
-    assert_eq!(r.code, 0, "{}: {}", sc.name, r.stderr);
+    assert_eq!(r.code, 0, "{} {method}: {}", sc.name, r.stderr);
+    let (status, plan) = match method {
+        "improved" => improved_points(&sc),
+        _ => guided_points(&sc),
+    };
+    assert_eq!(status, planner::Status::Arrived, "{} {method}", sc.name);
     let m = mission::qgc_plan::parse_plan(&text.expect("written")).expect("parses");
     let fr = frame(&sc);
     let w = mission_waypoints(&m, &fr, &plan[0], EXACT);
@@ -356,6 +376,19 @@ fn shipped_scenario(file: &Path) {
     assert_eq!(report["segments_below_margin"].as_u64(), Some(below as u64));
     if let Some(c) = report["min_clearance_m"].as_f64() {
         assert!(c >= margin, "{}: {c}", sc.name);
+    }
+    true
+}
+
+/// The improved method's mission; where that plan does not arrive (the paper's example 2,
+/// with the paper's control bound), the refusal and then the guided method's mission.
+fn shipped_scenario(file: &Path) {
+    if !shipped_export(file, "improved") {
+        assert!(
+            shipped_export(file, "guided"),
+            "{}: neither the improved nor the guided plan arrives",
+            file.display()
+        );
     }
 }
 
