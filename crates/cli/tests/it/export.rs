@@ -659,6 +659,8 @@ fn bad_export_input_exits_2_with_its_golden_message() {
     for required in [
         "no-geo",
         "bad-origin",
+        "origin-lon",
+        "origin-nan",
         "origin-missing-alt",
         "missing-tile",
         "srtm-without-geo",
