@@ -192,7 +192,7 @@ pub struct Summary {
 /// One method's figures.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunSummary {
-    /// `traditional` or `improved`.
+    /// `traditional`, `improved` or `guided`.
     pub method: String,
     /// `arrived`, `stuck`, `max_steps` or `collided`.
     pub status: String,

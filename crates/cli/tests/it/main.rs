@@ -12,5 +12,6 @@ mod args;
 mod common;
 mod corpus;
 mod export;
+mod guided;
 mod probe;
 mod scenarios;
