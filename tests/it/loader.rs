@@ -239,23 +239,57 @@ fn peaks_are_sampled_from_the_formula() {
 
 #[test]
 fn settings_map_every_planner_key() {
-    let sc = from_str(
-        &format!(
-            "{HEAD}[vehicle]\ncontrol_bound = \"paper-clip\"\nu_max = 0.3\n\
-             [planner]\nhorizon = 120\nlinearisation = \"sdc\"\nmax_iterations = 7\ndt = 0.5\n\
-             [mission.start_velocity]\n"
-        )
-        .replace("[mission.start_velocity]\n", ""),
-        &root(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let s = sc.settings();
-    assert_eq!(s.control_bound, planner::ControlBound::PaperClip);
-    assert_eq!(s.horizon, planner::Horizon::Fixed(120));
-    assert_eq!(s.linearisation, planner::Linearisation::Sdc);
-    assert_eq!(s.max_iterations, 7);
-    assert!((s.dt - 0.5).abs() < 1e-15 && (s.u_max - 0.3).abs() < 1e-15);
-    s.validate().expect("valid");
+    // Every key that reaches `planner::Settings`, each away from its default.
+    let text = r#"
+name = "t"
+[space]
+min = [0.0, 0.0, 0.0]
+max = [600.0, 600.0, 100.0]
+[vehicle]
+v_max = 41.0
+a_max = 21.0
+u_max = 0.3
+control_bound = "paper-clip"
+[mission]
+start = [0.0, 300.0, 5.0]
+target = [600.0, 600.0, 40.0]
+start_velocity = [0.5, -0.25, 0.125]
+arrive_tolerance = 2.5
+terminal_velocity = "zero"
+[planner]
+dt = 0.5
+alpha = 2.0
+beta = 3.0
+max_steps = 777
+horizon = 120
+linearisation = "sdc"
+stuck_window_s = 45.0
+max_iterations = 7
+convergence_tolerance = 0.02
+"#;
+    let sc = from_str(text, &root()).unwrap_or_else(|e| panic!("{e}"));
+    let expected = planner::Settings {
+        dt: 0.5,
+        alpha: 2.0,
+        beta: 3.0,
+        max_steps: 777,
+        horizon: planner::Horizon::Fixed(120),
+        u_max: 0.3,
+        control_bound: planner::ControlBound::PaperClip,
+        v_max: 41.0,
+        a_max: 21.0,
+        start_velocity: nalgebra::Vector3::new(0.5, -0.25, 0.125),
+        arrive_tolerance: 2.5,
+        terminal_velocity: planner::TerminalVelocity::Zero,
+        linearisation: planner::Linearisation::Sdc,
+        stuck_window_s: 45.0,
+        max_iterations: 7,
+        convergence_tolerance: 0.02,
+    };
+    assert_eq!(sc.settings(), expected);
+    // Every field of the settings is named above: a new one fails to compile here until it
+    // is mapped and tested.
+    sc.settings().validate().expect("valid");
 }
 
 #[test]
