@@ -299,6 +299,27 @@ fn check_reports_the_theorem_for_every_shipped_scenario() {
             t["discrete_condition"].as_bool(),
             Some(mu * num(t, "dt_s") <= m)
         );
+        // The bound on |u| the settings enforce: u_max for the ball, sqrt(3) u_max for a box.
+        let settings = sc.settings();
+        let per_norm = match settings.control_bound {
+            planner::ControlBound::Ball => 1.0,
+            _ => 3f64.sqrt(),
+        };
+        assert!(close(u, per_norm * settings.u_max));
+        let v = num(t, "speed_bound_mps");
+        assert!(close(num(t, "accel_bound_mps2"), (c + mu * v) / m + u));
+        let flag = |k: &str| t[k].as_bool().expect("a boolean");
+        assert_eq!(
+            flag("bounds_guaranteed"),
+            flag("discrete_condition")
+                && flag("initial_speed_ok")
+                && flag("speed_condition")
+                && flag("accel_condition")
+        );
+        // The shipped paper scenarios are chosen so that the theorem applies to them.
+        if sc.name.starts_with("paper-") {
+            assert!(flag("bounds_guaranteed"), "{}", sc.name);
+        }
     }
 }
 
