@@ -8,6 +8,111 @@ fn file(name: &str) -> String {
     format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// A matrix or vector of the JSON as rows of numbers.
+fn rows(v: &serde_json::Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| match r.as_array() {
+            Some(r) => r.iter().map(|x| x.as_f64().unwrap()).collect(),
+            None => vec![r.as_f64().unwrap()],
+        })
+        .collect()
+}
+
+/// The answer against the problem file itself: `x(0) = x0`, every step
+/// `x(k+1) = A x(k) + B u(k) + c`, the input bound, `C x(N) = d`, and the cost recomputed
+/// from the stage and terminal weights.
+fn check_answer(path: &str, answer: &serde_json::Value) {
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let x = rows(&answer["x"]);
+    let u = rows(&answer["u"]);
+    let x0: Vec<f64> = rows(&p["x0"]).into_iter().flatten().collect();
+    assert_eq!(x[0], x0, "{path}: x(0)");
+    let stages = p["stages"].as_array().unwrap();
+    let mat = |st: &serde_json::Value, key: &str| (!st[key].is_null()).then(|| rows(&st[key]));
+    let mul = |m: &[Vec<f64>], v: &[f64]| -> Vec<f64> {
+        m.iter()
+            .map(|r| r.iter().zip(v).map(|(a, b)| a * b).sum())
+            .collect()
+    };
+    let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
+    let mut cost = 0.0;
+    for k in 0..u.len() {
+        let st = &stages[if stages.len() == 1 { 0 } else { k }];
+        let (a, b) = (mat(st, "A").unwrap(), mat(st, "B").unwrap());
+        let c: Vec<f64> =
+            mat(st, "c").map_or(vec![0.0; x0.len()], |c| c.into_iter().flatten().collect());
+        let next: Vec<f64> = mul(&a, &x[k])
+            .iter()
+            .zip(mul(&b, &u[k]))
+            .zip(&c)
+            .map(|((a, b), c)| a + b + c)
+            .collect();
+        for (got, want) in x[k + 1].iter().zip(&next) {
+            assert!(
+                (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "{path}: step {k}"
+            );
+        }
+        let q = mat(st, "Q").unwrap();
+        let r = mat(st, "R").unwrap();
+        cost += 0.5 * dot(&x[k], &mul(&q, &x[k])) + 0.5 * dot(&u[k], &mul(&r, &u[k]));
+        if let Some(s) = mat(st, "S") {
+            cost += dot(&x[k], &mul(&s, &u[k]));
+        }
+        if let Some(q_lin) = mat(st, "q") {
+            cost += dot(&q_lin.into_iter().flatten().collect::<Vec<_>>(), &x[k]);
+        }
+        if let Some(r_lin) = mat(st, "r") {
+            cost += dot(&r_lin.into_iter().flatten().collect::<Vec<_>>(), &u[k]);
+        }
+    }
+    let xn = &x[u.len()];
+    let t = &p["terminal"];
+    cost += 0.5 * dot(xn, &mul(&rows(&t["Q"]), xn));
+    if !t["q"].is_null() {
+        cost += dot(&rows(&t["q"]).into_iter().flatten().collect::<Vec<_>>(), xn);
+    }
+    let j = answer["cost"].as_f64().unwrap();
+    assert!(
+        (j - cost).abs() <= 1e-8 * (1.0 + cost.abs()),
+        "{path}: cost {j} vs {cost}"
+    );
+    if let Some(eq) = t.get("equality").filter(|e| !e.is_null()) {
+        let d: Vec<f64> = rows(&eq["d"]).into_iter().flatten().collect();
+        for (got, want) in mul(&rows(&eq["C"]), xn).iter().zip(&d) {
+            assert!((got - want).abs() < 1e-8, "{path}: C x(N) = d");
+        }
+    }
+    match p["u_bounds"]["kind"].as_str() {
+        Some("ball") => {
+            let radius = p["u_bounds"]["radius"].as_f64().unwrap();
+            assert!(
+                u.iter().all(|uk| dot(uk, uk).sqrt() <= radius + 1e-9),
+                "{path}: ball"
+            );
+        }
+        Some("box") => {
+            let lo: Vec<f64> = rows(&p["u_bounds"]["lower"])
+                .into_iter()
+                .flatten()
+                .collect();
+            let hi: Vec<f64> = rows(&p["u_bounds"]["upper"])
+                .into_iter()
+                .flatten()
+                .collect();
+            for uk in &u {
+                for ((x, l), h) in uk.iter().zip(&lo).zip(&hi) {
+                    assert!(*l - 1e-9 <= *x && *x <= *h + 1e-9, "{path}: box");
+                }
+            }
+        }
+        _ => {}
+    }
+}
+
 #[test]
 fn shipped_problems_answer_as_documented() {
     for (name, status, code) in [
@@ -23,6 +128,7 @@ fn shipped_problems_answer_as_documented() {
             assert_eq!(v["x"].as_array().unwrap().len(), n + 1);
             assert!(v["cost"].as_f64().unwrap().is_finite());
             assert!(v["residuals"]["terminal"].as_f64().unwrap() < 1e-8);
+            check_answer(&file(name), &v);
         } else {
             assert!(v["error"].is_string());
         }
