@@ -142,6 +142,31 @@ fn check_svg(path: &Path, needles: &[&str], series: &[&str]) {
     }
 }
 
+/// J of method.md section 3 from the CSV rows: `alpha/2 sum |dp|^2` and `beta/2 sum |a|^2`
+/// over the applied steps (every row but the last) equal the summary's `cost` parts.
+fn check_cost(run: &Value, rows: &[Vec<f64>], alpha: f64, beta: f64, m: &str) {
+    let sq = |r: &[f64], i: usize| r[i] * r[i] + r[i + 1] * r[i + 1] + r[i + 2] * r[i + 2];
+    let distance: f64 = rows
+        .windows(2)
+        .map(|w| {
+            let d: Vec<f64> = (2..5).map(|i| w[1][i] - w[0][i]).collect();
+            0.5 * alpha * sq(&d, 0)
+        })
+        .sum();
+    let accel: f64 = rows[..rows.len() - 1]
+        .iter()
+        .map(|r| 0.5 * beta * sq(r, 8))
+        .sum();
+    let cost = &run["cost"];
+    for (key, value) in [("distance", distance), ("accel", accel)] {
+        let reported = num(cost, key);
+        assert!(
+            (value - reported).abs() <= 1e-6 * (1.0 + reported.abs()),
+            "{m}: cost.{key} {reported} vs {value} from the rows"
+        );
+    }
+}
+
 fn no_temp_files(dir: &Path) {
     for e in std::fs::read_dir(dir).expect("out dir").flatten() {
         let p = e.path();
@@ -197,29 +222,7 @@ fn plan_on_every_shipped_scenario() {
                 (length - summary_length).abs() <= 1e-6 * (1.0 + summary_length),
                 "{m}: {length} vs {summary_length}"
             );
-            // J of method.md section 3 from the rows: alpha/2 sum |dp|^2 and beta/2 sum |a|^2
-            // over the applied steps (every row but the last).
-            let (alpha, beta) = (sc.planner.alpha, sc.planner.beta);
-            let sq = |r: &[f64], i: usize| r[i] * r[i] + r[i + 1] * r[i + 1] + r[i + 2] * r[i + 2];
-            let distance: f64 = rows
-                .windows(2)
-                .map(|w| {
-                    let d: Vec<f64> = (2..5).map(|i| w[1][i] - w[0][i]).collect();
-                    0.5 * alpha * sq(&d, 0)
-                })
-                .sum();
-            let accel: f64 = rows[..rows.len() - 1]
-                .iter()
-                .map(|r| 0.5 * beta * sq(r, 8))
-                .sum();
-            let cost = &run["cost"];
-            for (key, value) in [("distance", distance), ("accel", accel)] {
-                let reported = num(cost, key);
-                assert!(
-                    (value - reported).abs() <= 1e-6 * (1.0 + reported.abs()),
-                    "{m}: cost.{key} {reported} vs {value} from the rows"
-                );
-            }
+            check_cost(run, &rows, sc.planner.alpha, sc.planner.beta, m);
             let u_max = rows
                 .iter()
                 .map(|r| (r[11] * r[11] + r[12] * r[12] + r[13] * r[13]).sqrt())
