@@ -3,7 +3,7 @@
 //!
 //! # The iteration
 //! For a horizon `n` and an initial trajectory `x̄(0..=n)`:
-//! 1. linearise the field along `x̄` ([`crate::linearise`]: the Jacobian form by default, the
+//! 1. linearise the field along `x̄` (`linearise.rs`: the Jacobian form by default, the
 //!    paper's SDC form as an option) and solve the LQ problem with `ocp-lq`: the exact terminal
 //!    condition `e(n) = 0` (and `v(n) = 0` if asked), the bound `|u(k)| <= u_m` solved to
 //!    optimality (ball or box), or the unconstrained optimum clipped per component (the paper's
