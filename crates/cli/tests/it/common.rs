@@ -51,3 +51,23 @@ pub fn shipped() -> Vec<PathBuf> {
     v.sort();
     v
 }
+
+/// Whether golden files are being rewritten (`APFPLAN_BLESS=1`).
+pub fn bless() -> bool {
+    std::env::var_os("APFPLAN_BLESS").is_some()
+}
+
+/// Compares `actual` with the golden file, or rewrites it when blessing.
+pub fn golden(path: &Path, actual: &str) {
+    if bless() {
+        std::fs::write(path, actual).expect("write golden");
+        return;
+    }
+    let expected = std::fs::read_to_string(path).unwrap_or_else(|e| {
+        panic!(
+            "golden file {} missing ({e}); run with APFPLAN_BLESS=1",
+            path.display()
+        )
+    });
+    assert_eq!(actual, expected, "differs from {}", path.display());
+}

@@ -3,26 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::common::{root, run};
-
-fn bless() -> bool {
-    std::env::var_os("APFPLAN_BLESS").is_some()
-}
-
-/// Compares `actual` with the golden file, or rewrites it when blessing.
-fn golden(path: &Path, actual: &str) {
-    if bless() {
-        std::fs::write(path, actual).expect("write golden");
-        return;
-    }
-    let expected = std::fs::read_to_string(path).unwrap_or_else(|e| {
-        panic!(
-            "golden file {} missing ({e}); run with APFPLAN_BLESS=1",
-            path.display()
-        )
-    });
-    assert_eq!(actual, expected, "stderr differs from {}", path.display());
-}
+use crate::common::{golden, root, run};
 
 /// The checks every rejected input must pass: exit 2, a message naming the file and a line
 /// or a key, no panic, nothing on stdout, no output folder.

@@ -14,7 +14,7 @@ use mission::{Command, Mission};
 use nalgebra::Vector3;
 use serde_json::Value;
 
-use crate::common::{Run, root, run, shipped};
+use crate::common::{Run, golden, root, run, shipped};
 
 /// Rounding of a `.plan` or GeoJSON round trip (shortest decimals, exact up to the geodetic
 /// inverse's 1e-14 rad), m.
@@ -24,25 +24,6 @@ const WPL_ROUNDING: f64 = 1e-3;
 
 fn data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export")
-}
-
-fn bless() -> bool {
-    std::env::var_os("APFPLAN_BLESS").is_some()
-}
-
-/// Compares `actual` with the golden file, or rewrites it when blessing.
-fn golden(path: &Path, actual: &str) {
-    if bless() {
-        std::fs::write(path, actual).expect("write golden");
-        return;
-    }
-    let expected = std::fs::read_to_string(path).unwrap_or_else(|e| {
-        panic!(
-            "golden file {} missing ({e}); run with APFPLAN_BLESS=1",
-            path.display()
-        )
-    });
-    assert_eq!(actual, expected, "differs from {}", path.display());
 }
 
 /// Runs `apfplan export FILE --format FORMAT --out <temp>/NAME EXTRA..` from the workspace
