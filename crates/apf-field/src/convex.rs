@@ -13,7 +13,7 @@ use parry3d_f64::shape::{Ball, ConvexPolyhedron, Cuboid, Cylinder};
 
 use crate::convert::{to_na, to_parry};
 use crate::error::{FieldError, finite, finite_vec, positive};
-use crate::params::Proximity;
+use crate::params::{Proximity, outer};
 
 /// Relative size below which a distance counts as zero (the point is on the surface).
 const REL_TINY: f64 = 1e-12;
@@ -131,10 +131,6 @@ struct Local {
     inside: bool,
     normal: Vector3<f64>,
     jac: Matrix3<f64>,
-}
-
-fn outer(a: &Vector3<f64>) -> Matrix3<f64> {
-    a * a.transpose()
 }
 
 /// `sign(x)` with `sign(0) = +1`.

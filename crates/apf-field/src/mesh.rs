@@ -5,12 +5,12 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::query::PointQueryWithLocation;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags, TrianglePointLocation};
+use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
 use crate::convert::{to_na, to_parry};
 use crate::convex::Bounds;
 use crate::error::{FieldError, finite_vec};
-use crate::params::Proximity;
+use crate::params::{Proximity, triangle_normal_jacobian};
 
 /// A closed, outward-wound triangle mesh.
 #[derive(Debug, Clone)]
@@ -22,10 +22,6 @@ pub(crate) struct ClosedMesh {
 
 fn invalid(reason: String) -> FieldError {
     FieldError::InvalidMesh { reason }
-}
-
-fn outer(a: &Vector3<f64>) -> Matrix3<f64> {
-    a * a.transpose()
 }
 
 impl ClosedMesh {
@@ -147,19 +143,7 @@ impl ClosedMesh {
             };
         }
         let m = diff / d;
-        let jm = match location {
-            TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => Matrix3::zeros(),
-            TrianglePointLocation::OnEdge(i, _) => {
-                let t = match i {
-                    0 => b - a,
-                    1 => c - b,
-                    _ => c - a,
-                }
-                .normalize();
-                (Matrix3::identity() - outer(&m) - outer(&t)) / d
-            }
-            TrianglePointLocation::OnVertex(_) => (Matrix3::identity() - outer(&m)) / d,
-        };
+        let jm = triangle_normal_jacobian(&location, [a, b, c], &m, d);
         let s = if proj.is_inside { -1.0 } else { 1.0 };
         Proximity {
             point,

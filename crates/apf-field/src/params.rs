@@ -172,3 +172,33 @@ pub struct Proximity {
     /// of the distance function outside.
     pub normal_jacobian: Matrix3<f64>,
 }
+
+/// `a a'`.
+pub(crate) fn outer(a: &Vector3<f64>) -> Matrix3<f64> {
+    a * a.transpose()
+}
+
+/// `dm/dp` for the unit vector `m = (p - p~)/d` from the nearest point `p~` of a triangle
+/// `(a, b, c)` at distance `d`, by the feature `p~` lies on: 0 on the face, `(I - m m' - t t')/d`
+/// on an edge of tangent `t`, `(I - m m')/d` at a vertex.
+pub(crate) fn triangle_normal_jacobian(
+    location: &parry3d_f64::shape::TrianglePointLocation,
+    [a, b, c]: [Vector3<f64>; 3],
+    m: &Vector3<f64>,
+    d: f64,
+) -> Matrix3<f64> {
+    use parry3d_f64::shape::TrianglePointLocation as Loc;
+    match location {
+        Loc::OnFace(..) | Loc::OnSolid => Matrix3::zeros(),
+        Loc::OnEdge(i, _) => {
+            let t = match i {
+                0 => b - a,
+                1 => c - b,
+                _ => c - a,
+            }
+            .normalize();
+            (Matrix3::identity() - outer(m) - outer(&t)) / d
+        }
+        Loc::OnVertex(_) => (Matrix3::identity() - outer(m)) / d,
+    }
+}

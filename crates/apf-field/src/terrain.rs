@@ -15,7 +15,7 @@ use parry3d_f64::utils::Array2;
 use crate::convert::{to_na, to_parry};
 use crate::convex::Bounds;
 use crate::error::{FieldError, finite, positive};
-use crate::params::Proximity;
+use crate::params::{Proximity, triangle_normal_jacobian};
 
 /// A regular grid of terrain heights.
 ///
@@ -57,10 +57,6 @@ pub(crate) struct Terrain {
     levels: Vec<Vec<(f64, f64)>>,
     dims: Vec<(usize, usize)>,
     bounds: Bounds,
-}
-
-fn outer(a: &Vector3<f64>) -> Matrix3<f64> {
-    a * a.transpose()
 }
 
 /// The local (parry) rotation as a matrix: local to world.
@@ -343,19 +339,7 @@ impl Terrain {
             });
         }
         let m = (q - pt) / d;
-        let jm = match loc {
-            TrianglePointLocation::OnFace(..) | TrianglePointLocation::OnSolid => Matrix3::zeros(),
-            TrianglePointLocation::OnEdge(e, _) => {
-                let t = match e {
-                    0 => b - a,
-                    1 => c - b,
-                    _ => c - a,
-                }
-                .normalize();
-                (Matrix3::identity() - outer(&m) - outer(&t)) / d
-            }
-            TrianglePointLocation::OnVertex(_) => (Matrix3::identity() - outer(&m)) / d,
-        };
+        let jm = triangle_normal_jacobian(&loc, [a, b, c], &m, d);
         let s = if inside { -1.0 } else { 1.0 };
         Some(Proximity {
             point,
