@@ -595,14 +595,12 @@ fn the_traps_hold_the_traditional_apf() {
     );
 }
 
-#[test]
-fn an_enclosed_target_is_reported_with_the_margin() {
-    // The target inside a closed box of walls 10 m thick, 60 m across inside.
+/// A closed box of walls 10 m thick, 60 m across inside, centred on `c`: one obstacle.
+fn cage(c: Vector3<f64>) -> Obstacle {
     let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
-    let c = v3(300.0, 0.0, 40.0);
     let part =
         |o: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c + o, h, rot).expect("valid cuboid");
-    let cage = Obstacle::compound(vec![
+    Obstacle::compound(vec![
         part(v3(35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
         part(v3(-35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
         part(v3(0.0, 35.0, 0.0), v3(30.0, 5.0, 40.0)),
@@ -611,7 +609,14 @@ fn an_enclosed_target_is_reported_with_the_margin() {
         part(v3(0.0, 0.0, -35.0), v3(30.0, 30.0, 5.0)),
     ])
     .expect("valid compound")
-    .with_repulsion(repulsion());
+    .with_repulsion(repulsion())
+}
+
+#[test]
+fn an_enclosed_target_is_reported_with_the_margin() {
+    // The target inside a closed box of walls 10 m thick, 60 m across inside.
+    let c = v3(300.0, 0.0, 40.0);
+    let cage = cage(c);
     let field = Field::new(PAPER, c, vec![cage], None).expect("valid field");
     let gs = guide_settings(None);
     let start = v3(0.0, 0.0, 40.0);
@@ -650,20 +655,8 @@ fn a_guide_in_free_space_is_the_straight_line_and_an_enclosed_start_is_named() {
     assert_eq!(g.points, vec![start, field.target()]);
     assert!((g.length_m - (field.target() - start).norm()).abs() < 1e-9);
     // The start inside a closed cage (walls 10 m thick, 60 m across inside), the target out.
-    let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
     let c = v3(0.0, 0.0, 40.0);
-    let part =
-        |o: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c + o, h, rot).expect("valid cuboid");
-    let cage = Obstacle::compound(vec![
-        part(v3(35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
-        part(v3(-35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
-        part(v3(0.0, 35.0, 0.0), v3(30.0, 5.0, 40.0)),
-        part(v3(0.0, -35.0, 0.0), v3(30.0, 5.0, 40.0)),
-        part(v3(0.0, 0.0, 35.0), v3(30.0, 30.0, 5.0)),
-        part(v3(0.0, 0.0, -35.0), v3(30.0, 30.0, 5.0)),
-    ])
-    .expect("valid compound")
-    .with_repulsion(repulsion());
+    let cage = cage(c);
     let field = Field::new(PAPER, v3(300.0, 0.0, 40.0), vec![cage], None).expect("valid field");
     let Search::NoPath(np) = guide::build(&field, c, &guide_settings(None)).expect("valid") else {
         panic!("the start is enclosed");
