@@ -1,7 +1,7 @@
 //! Field identities: attraction, repulsion law, damping, Jacobian, breakdown, clearance,
 //! segments, broad phase = linear scan.
 
-use apf_field::{BroadPhase, Field, FieldParams, Ground, Obstacle, Repulsion, Source};
+use apf_field::{Breakdown, BroadPhase, Field, FieldParams, Ground, Obstacle, Repulsion, Source};
 use nalgebra::{Matrix3, UnitQuaternion};
 
 use crate::common::{Lcg, V, central_gradient, central_jacobian, mixed_field, v};
@@ -93,6 +93,19 @@ fn breakdown_terms_add_up_and_name_the_obstacles() {
     assert!(field.breakdown(&v(f64::NAN, 0.0, 0.0), &vel).is_err());
 }
 
+/// Whether the point of the breakdown lies within `margin` of some term's `d0` jump or of its
+/// surface.
+fn near_jump(field: &Field, b: &Breakdown, margin: f64) -> bool {
+    b.terms.iter().any(|t| {
+        let d0 = match t.source {
+            Source::Obstacle(i) => field.obstacles()[i].repulsion().safety_distance,
+            Source::Ground => field.ground().unwrap().repulsion().safety_distance,
+        };
+        (t.proximity.signed_distance - d0).abs() < margin
+            || t.proximity.signed_distance.abs() < margin
+    })
+}
+
 #[test]
 fn jacobian_equals_central_differences_for_every_shape() {
     let field = mixed_field();
@@ -108,15 +121,7 @@ fn jacobian_equals_central_differences_for_every_shape() {
         );
         let b = field.breakdown(&p, &V::zeros()).unwrap();
         // Away from d0 and from the surfaces.
-        let near_jump = b.terms.iter().any(|t| {
-            let d0 = match t.source {
-                Source::Obstacle(i) => field.obstacles()[i].repulsion().safety_distance,
-                Source::Ground => field.ground().unwrap().repulsion().safety_distance,
-            };
-            (t.proximity.signed_distance - d0).abs() < 0.05
-                || t.proximity.signed_distance.abs() < 0.05
-        });
-        if near_jump {
+        if near_jump(&field, &b, 0.05) {
             continue;
         }
         let h = 1e-4;
@@ -168,16 +173,7 @@ fn force_is_minus_the_gradient_of_the_potential() {
             rng.range(0.0, 220.0),
             rng.range(1.0, 80.0),
         );
-        let b = field.breakdown(&p, &V::zeros()).unwrap();
-        let near_jump = b.terms.iter().any(|t| {
-            let d0 = match t.source {
-                Source::Obstacle(i) => field.obstacles()[i].repulsion().safety_distance,
-                Source::Ground => field.ground().unwrap().repulsion().safety_distance,
-            };
-            (t.proximity.signed_distance - d0).abs() < 0.01
-                || t.proximity.signed_distance.abs() < 0.01
-        });
-        if near_jump {
+        if near_jump(&field, &field.breakdown(&p, &V::zeros()).unwrap(), 0.01) {
             continue;
         }
         let grad = central_gradient(|x| field.potential(x), &p, 1e-5);
