@@ -71,3 +71,15 @@ pub fn golden(path: &Path, actual: &str) {
     });
     assert_eq!(actual, expected, "differs from {}", path.display());
 }
+
+/// The names of the `.toml` files in `dir`, sorted.
+pub fn toml_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(Result::ok)
+        .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}

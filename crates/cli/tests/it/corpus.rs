@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::common::{golden, root, run};
+use crate::common::{golden, root, run, toml_names};
 
 /// The checks every rejected input must pass: exit 2, a message naming the file and a line
 /// or a key, no panic, nothing on stdout, no output folder.
@@ -45,13 +45,7 @@ fn assert_rejected(dir: &Path, name: &str, expect_line: bool) -> String {
 #[test]
 fn every_corpus_file_is_rejected_with_its_golden_message() {
     let dir = root().join("tests/corpus");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .expect("tests/corpus")
-        .filter_map(Result::ok)
-        .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = toml_names(&dir);
     for required in [
         "syntax-error",
         "unknown-key",

@@ -14,7 +14,7 @@ use mission::{Command, Mission};
 use nalgebra::Vector3;
 use serde_json::Value;
 
-use crate::common::{Run, golden, root, run, shipped};
+use crate::common::{Run, golden, root, run, shipped, toml_names};
 
 /// Rounding of a `.plan` or GeoJSON round trip (shortest decimals, exact up to the geodetic
 /// inverse's 1e-14 rad), m.
@@ -630,13 +630,7 @@ fn srtm_voids_are_an_error_or_the_stated_fill() {
 #[test]
 fn bad_export_input_exits_2_with_its_golden_message() {
     let dir = data().join("bad");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .expect("bad/")
-        .filter_map(Result::ok)
-        .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = toml_names(&dir);
     for required in [
         "no-geo",
         "bad-origin",
