@@ -383,9 +383,9 @@ impl<'m, 'f> Engine<'m, 'f> {
                     .unwrap_or_else(Vector3::x);
                 let to_w = w - p;
                 let across = to_w - heading * heading.dot(&to_w);
-                across
-                    .try_normalize(1e-9)
-                    .map_or_else(Vector3::zeros, |d| self.project(d * settings.u_max))
+                across.try_normalize(1e-9).map_or_else(Vector3::zeros, |d| {
+                    self.settings.project(d * settings.u_max)
+                })
             } else {
                 Vector3::zeros()
             };
@@ -526,18 +526,6 @@ impl<'m, 'f> Engine<'m, 'f> {
         }
     }
 
-    /// Projects `u` on the control bound.
-    fn project(&self, u: Vector3<f64>) -> Vector3<f64> {
-        let um = self.settings.u_max;
-        match self.settings.control_bound {
-            ControlBound::Ball => {
-                let n = u.norm();
-                if n > um { u * (um / n) } else { u }
-            }
-            ControlBound::Box | ControlBound::PaperClip => u.map(|c| c.clamp(-um, um)),
-        }
-    }
-
     /// Rolls the policy out on the true field with step `s` on the feed-forward change.
     fn rollout(
         &mut self,
@@ -567,7 +555,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             let xk = state(p, v, target);
             let planned = pol.gains[k] * xbar[k] + pol.offsets[k];
             let raw = ubar[k] + s * (planned - ubar[k]) + pol.gains[k] * (xk - xbar[k]);
-            let u = self.project(raw);
+            let u = self.settings.project(raw);
             let a = model.acceleration(p, v) + u;
             let (p1, v1) = step(p, v, a, dt);
             if arrival.is_none()

@@ -19,7 +19,7 @@ use crate::linearise::{self, Nu, Nx, state};
 use crate::model::{Model, step};
 use crate::result::{IterationStats, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
-use crate::{ControlBound, Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
+use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
 
 /// The horizon of each step's LQ problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -101,19 +101,7 @@ impl<'f> Controller<'f> {
         }
         let sol = self.solver.solve(&problem).ok()?;
         let u = *sol.u.first()?;
-        Some(project(u, &self.settings))
-    }
-}
-
-/// Projects `u` on the control bound of the settings.
-fn project(u: Vector3<f64>, settings: &Settings) -> Vector3<f64> {
-    let um = settings.u_max;
-    match settings.control_bound {
-        ControlBound::Ball => {
-            let n = u.norm();
-            if n > um { u * (um / n) } else { u }
-        }
-        ControlBound::Box | ControlBound::PaperClip => u.map(|c| c.clamp(-um, um)),
+        Some(self.settings.project(u))
     }
 }
 

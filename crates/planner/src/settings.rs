@@ -183,6 +183,19 @@ impl Settings {
         Ok(())
     }
 
+    /// `u` projected on the control bound: scaled onto the ball `|u| <= u_max`, or clamped
+    /// per component for the box and the paper's clip.
+    pub fn project(&self, u: Vector3<f64>) -> Vector3<f64> {
+        let um = self.u_max;
+        match self.control_bound {
+            ControlBound::Ball => {
+                let n = u.norm();
+                if n > um { u * (um / n) } else { u }
+            }
+            ControlBound::Box | ControlBound::PaperClip => u.map(|c| c.clamp(-um, um)),
+        }
+    }
+
     /// The dead-point window in steps, `max(2, ceil(stuck_window_s / dt))`.
     pub fn stuck_window_steps(&self) -> usize {
         // Validated: positive and finite, so the cast is in range for any sane input.
