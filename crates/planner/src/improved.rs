@@ -485,24 +485,15 @@ impl<'m, 'f> Engine<'m, 'f> {
         self.stats.field_evaluations += n;
         self.stats.field_time_ms += t0.elapsed().as_secs_f64() * 1e3;
         let zero_v = settings.terminal_velocity == TerminalVelocity::Zero;
+        // The paper's clip is the box, solved unconstrained and clipped (InputMode::Clip).
+        let um = settings.u_max;
         let input_constraint = match settings.control_bound {
-            ControlBound::Ball | ControlBound::PaperClip if settings.u_max > 0.0 => {
-                if settings.control_bound == ControlBound::PaperClip {
-                    InputConstraint::Box {
-                        lower: Vector3::repeat(-settings.u_max),
-                        upper: Vector3::repeat(settings.u_max),
-                    }
-                } else {
-                    InputConstraint::Ball {
-                        radius: settings.u_max,
-                    }
-                }
-            }
-            ControlBound::Box if settings.u_max > 0.0 => InputConstraint::Box {
-                lower: Vector3::repeat(-settings.u_max),
-                upper: Vector3::repeat(settings.u_max),
+            _ if um <= 0.0 => InputConstraint::None,
+            ControlBound::Ball => InputConstraint::Ball { radius: um },
+            ControlBound::Box | ControlBound::PaperClip => InputConstraint::Box {
+                lower: Vector3::repeat(-um),
+                upper: Vector3::repeat(um),
             },
-            _ => InputConstraint::None,
         };
         let mut problem = Problem {
             horizon: n,
