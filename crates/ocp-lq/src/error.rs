@@ -144,4 +144,13 @@ pub enum LqError {
     /// (no previous exact solve, or the previous solve used the interior-point method).
     #[error("no factorisation to reuse: call solve() on an input-unconstrained problem first")]
     NoFactorisation,
+    /// A [`WarmStart`](crate::WarmStart) does not fit the problem: a list of the wrong length
+    /// or a value that is not finite.
+    #[error("warm start: {field} {reason}")]
+    InvalidWarmStart {
+        /// The field of the warm start (`u`, `input_multipliers`, `terminal_multiplier`).
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
 }

@@ -36,14 +36,18 @@ use nalgebra::{DefaultAllocator, Dim};
 
 use crate::linalg::gemv_t;
 use crate::solver::{Vect, constraint_rows, cost, rollout};
-use crate::{InputConstraint, LqAllocator, LqError, Problem, Solver, Status};
+use crate::{InputConstraint, LqAllocator, LqError, Problem, Solver, Status, WarmStart};
 
 impl<NX: Dim, NU: Dim> Solver<NX, NU>
 where
     DefaultAllocator: LqAllocator<NX, NU>,
 {
     /// Solves the input-constrained problem to optimality (see the module documentation).
-    pub(crate) fn solve_ipm(&mut self, problem: &Problem<NX, NU>) -> Result<(), LqError> {
+    pub(crate) fn solve_ipm(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        warm: Option<&WarmStart<'_, NU>>,
+    ) -> Result<(), LqError> {
         let n = problem.horizon;
         let nu = self.nu.value();
         let m = constraint_rows(&problem.input_constraint, nu);
@@ -70,7 +74,7 @@ where
             InputConstraint::Ball { radius } => radius * radius,
             _ => 0.0,
         };
-        self.ipm_initial_point(problem, m);
+        self.ipm_initial_point(problem, m, warm);
         let tau = self.settings.step_fraction;
         let mut status = Status::MaxIterations;
         let mut iterations = 0;
@@ -229,22 +233,37 @@ where
         self.nu_vec.axpy(alpha, &self.nu_t, 1.0);
     }
 
-    /// The initial point: `u` inside the set (the warm start or the centre), its open-loop
-    /// rollout, `s = -g(u)`, `z = 1`.
-    fn ipm_initial_point(&mut self, problem: &Problem<NX, NU>, m: usize) {
+    /// The initial point: `u` inside the set (the given warm start, else the
+    /// input-unconstrained optimum, else the centre of the set), its open-loop rollout,
+    /// `s = -g(u)`, `z` from the warm start (at least [`WarmStart::MULTIPLIER_FLOOR`]) or 1.
+    fn ipm_initial_point(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        m: usize,
+        warm: Option<&WarmStart<'_, NU>>,
+    ) {
         let n = problem.horizon;
         let nm = n * m;
         let cons = &problem.input_constraint;
-        // Warm start: the input-unconstrained optimum (when its Riccati recursion exists),
-        // pulled into the set so that every slack is at least 5 % of the box half-width or of
-        // the radius; its terminal multiplier. Otherwise the centre of the set and nu = 0.
-        let warm = self.warm_start(problem);
-        let shrink = 0.9;
+        let given = warm.filter(|w| !w.u.is_empty());
+        // Without a given input guess: the input-unconstrained optimum (when its Riccati
+        // recursion exists) and its terminal multiplier, pulled into the set so that every
+        // slack is at least 5 % of the box half-width or of the radius (10 % of the
+        // half-width, 19 % of the squared radius). Otherwise the centre of the set.
+        let (guess, shrink) = match given {
+            Some(w) => {
+                for (uk, wk) in self.sol.u[..n].iter_mut().zip(w.u) {
+                    uk.copy_from(wk);
+                }
+                (true, WARM_SHRINK)
+            }
+            None => (self.warm_start(problem), COLD_SHRINK),
+        };
         for k in 0..n {
             let uk = &mut self.sol.u[k];
             match cons {
                 InputConstraint::Box { lower, upper } => {
-                    if warm {
+                    if guess {
                         for i in 0..uk.nrows() {
                             let c = 0.5 * (lower[i] + upper[i]);
                             let h = 0.5 * (upper[i] - lower[i]) * shrink;
@@ -256,7 +275,7 @@ where
                         *uk *= 0.5;
                     }
                 }
-                InputConstraint::Ball { radius } if warm => {
+                InputConstraint::Ball { radius } if guess => {
                     let nrm = uk.norm();
                     if nrm > shrink * radius {
                         *uk *= shrink * radius / nrm;
@@ -272,9 +291,18 @@ where
         for v in &mut self.s[..nm] {
             *v = -*v;
         }
-        self.z[..nm].fill(1.0);
-        if !warm {
-            self.nu_vec.fill(0.0);
+        match warm.filter(|w| !w.input_multipliers.is_empty()) {
+            Some(w) => {
+                for (z, wz) in self.z[..nm].iter_mut().zip(w.input_multipliers) {
+                    *z = wz.max(WarmStart::<NU>::MULTIPLIER_FLOOR);
+                }
+            }
+            None => self.z[..nm].fill(1.0),
+        }
+        match warm.filter(|w| !w.terminal_multiplier.is_empty()) {
+            Some(w) => self.nu_vec.copy_from_slice(w.terminal_multiplier),
+            None if given.is_some() || !guess => self.nu_vec.fill(0.0),
+            None => {}
         }
     }
 
@@ -341,12 +369,12 @@ where
         }
         self.linear_pass(problem, true);
         self.solve_multiplier(problem, true);
-        let g = problem.terminal.equality.as_ref().map(|_| &self.g);
+        let nc = problem.terminal.equality.as_ref().map(|e| e.c.nrows());
         rollout(
             problem,
             &self.gain,
             &self.kff,
-            g.map(|g| (&self.gain_g[..], g)),
+            nc.map(|nc| (&self.gain_g[..], &self.g, nc)),
             true,
             &mut self.xt,
             &mut self.ut,
@@ -424,6 +452,12 @@ where
         lin + support_pos > thresh || -lin + support_neg > thresh
     }
 }
+
+/// The fraction of the box half-width or of the radius a cold start's inputs are pulled to.
+const COLD_SHRINK: f64 = 0.9;
+/// The same for a warm start's inputs: closer to the bound, where an earlier solution's active
+/// inputs lie.
+const WARM_SHRINK: f64 = 0.99;
 
 /// `(min, max)` of `a'u` over the input set.
 fn support<NU: Dim>(c: &InputConstraint<NU>, a: &Vect<NU>) -> (f64, f64)

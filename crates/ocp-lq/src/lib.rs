@@ -160,7 +160,7 @@ mod solver;
 pub use error::{Location, LqError};
 pub use problem::{InputConstraint, LqAllocator, Problem, Stage, Terminal, TerminalEquality};
 pub use settings::{InputMode, Settings};
-pub use solution::{Residuals, Solution, Status};
+pub use solution::{Residuals, Solution, Status, WarmStart};
 pub use solver::Solver;
 
 pub use nalgebra;

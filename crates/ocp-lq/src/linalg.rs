@@ -1,7 +1,7 @@
 //! Small dense kernels that work in place (no allocation).
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Matrix, OMatrix, OVector, StorageMut};
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
 /// In-place Cholesky factorisation `M = L L'` of a symmetric matrix. On success the strict
 /// lower triangle holds `L`, the diagonal holds the **reciprocals** `1 / L_jj` (so that the
@@ -45,9 +45,21 @@ pub(crate) fn lower_solve<D: Dim, C: Dim>(l: &OMatrix<f64, D, D>, b: &mut OMatri
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
 {
+    let cols = b.ncols();
+    lower_solve_cols(l, b, cols);
+}
+
+/// [`lower_solve`] on the first `cols` columns of `b` only.
+pub(crate) fn lower_solve_cols<D: Dim, C: Dim>(
+    l: &OMatrix<f64, D, D>,
+    b: &mut OMatrix<f64, D, C>,
+    cols: usize,
+) where
+    DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
+{
     let n = l.nrows();
     let ls = l.as_slice();
-    for col in b.as_mut_slice().chunks_exact_mut(n) {
+    for col in b.as_mut_slice().chunks_exact_mut(n).take(cols) {
         for k in 0..n {
             let lk = &ls[k * n..(k + 1) * n];
             let v = col[k] * lk[k];
@@ -65,9 +77,21 @@ pub(crate) fn lower_tr_solve<D: Dim, C: Dim>(l: &OMatrix<f64, D, D>, b: &mut OMa
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
 {
+    let cols = b.ncols();
+    lower_tr_solve_cols(l, b, cols);
+}
+
+/// [`lower_tr_solve`] on the first `cols` columns of `b` only.
+pub(crate) fn lower_tr_solve_cols<D: Dim, C: Dim>(
+    l: &OMatrix<f64, D, D>,
+    b: &mut OMatrix<f64, D, C>,
+    cols: usize,
+) where
+    DefaultAllocator: Allocator<D, D> + Allocator<D, C>,
+{
     let n = l.nrows();
     let ls = l.as_slice();
-    for col in b.as_mut_slice().chunks_exact_mut(n) {
+    for col in b.as_mut_slice().chunks_exact_mut(n).take(cols) {
         // Column-oriented: x_i = y_i / L_ii, then y_k -= L_ik x_i for k < i.
         for i in (0..n).rev() {
             let v = col[i] * ls[i + i * n];
@@ -86,18 +110,6 @@ where
 {
     lower_solve(l, b);
     lower_tr_solve(l, b);
-}
-
-/// Replaces a square matrix by its symmetric part `(M + M')/2`.
-pub(crate) fn symmetrize<D: Dim, S: StorageMut<f64, D, D>>(m: &mut Matrix<f64, D, D, S>) {
-    let n = m.nrows();
-    for j in 0..n {
-        for i in (j + 1)..n {
-            let v = 0.5 * (m[(i, j)] + m[(j, i)]);
-            m[(i, j)] = v;
-            m[(j, i)] = v;
-        }
-    }
 }
 
 /// `c = a b` (`acc`: `c += a b`) for owned column-major matrices: `a` is `r x k`, `b` is
@@ -145,6 +157,64 @@ pub(crate) fn gemm_tn<R: Dim, K: Dim, C: Dim>(
     }
 }
 
+/// `c = a' b` on the first `cols` columns of `b` and `c` (the rest of `c` is left alone):
+/// `a` is `k x r`, `b` is `k x c`.
+pub(crate) fn gemm_tn_cols<R: Dim, K: Dim, C: Dim>(
+    c: &mut OMatrix<f64, R, C>,
+    a: &OMatrix<f64, K, R>,
+    b: &OMatrix<f64, K, C>,
+    cols: usize,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<K, R> + Allocator<K, C>,
+{
+    let (nk, nr) = a.shape();
+    let (cs, as_, bs) = (c.as_mut_slice(), a.as_slice(), b.as_slice());
+    for (cj, bj) in cs.chunks_exact_mut(nr).zip(bs.chunks_exact(nk)).take(cols) {
+        for (ci, ai) in cj.iter_mut().zip(as_.chunks_exact(nk)) {
+            *ci = dot(ai, bj);
+        }
+    }
+}
+
+/// `y += a[:, ..cols] x[..cols]` for an owned `r x c` matrix.
+pub(crate) fn gemv_n_cols<R: Dim, C: Dim>(
+    y: &mut OVector<f64, R>,
+    a: &OMatrix<f64, R, C>,
+    x: &OVector<f64, C>,
+    cols: usize,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<R> + Allocator<C>,
+{
+    let nr = a.nrows();
+    let ys = y.as_mut_slice();
+    for (ak, &xk) in a.as_slice().chunks_exact(nr).zip(x.as_slice()).take(cols) {
+        for (yi, ai) in ys.iter_mut().zip(ak) {
+            *yi += ai * xk;
+        }
+    }
+}
+
+/// `y[..cols] += a[:, ..cols]' x` for an owned `r x c` matrix.
+pub(crate) fn gemv_t_cols<R: Dim, C: Dim>(
+    y: &mut OVector<f64, C>,
+    a: &OMatrix<f64, R, C>,
+    x: &OVector<f64, R>,
+    cols: usize,
+) where
+    DefaultAllocator: Allocator<R, C> + Allocator<R> + Allocator<C>,
+{
+    let nr = a.nrows();
+    let xs = x.as_slice();
+    for (yi, ai) in y
+        .as_mut_slice()
+        .iter_mut()
+        .zip(a.as_slice().chunks_exact(nr))
+        .take(cols)
+    {
+        *yi += dot(ai, xs);
+    }
+}
+
 /// Symmetric `c = alpha a' b` (`acc`: `c += alpha a' b`) where `a' b` is known to be
 /// symmetric (`b = M a` with `M` symmetric, or `b = a`): computes the upper triangle and
 /// mirrors it, so `c` is exactly symmetric. `a`, `b` are `k x n`, `c` is `n x n`.
@@ -179,16 +249,10 @@ pub(crate) fn gemv_n<R: Dim, C: Dim>(
 ) where
     DefaultAllocator: Allocator<R, C> + Allocator<R> + Allocator<C>,
 {
-    let nr = a.nrows();
-    let ys = y.as_mut_slice();
     if !acc {
-        ys.fill(0.0);
+        y.fill(0.0);
     }
-    for (ak, &xk) in a.as_slice().chunks_exact(nr).zip(x.as_slice()) {
-        for (yi, ai) in ys.iter_mut().zip(ak) {
-            *yi += ai * xk;
-        }
-    }
+    gemv_n_cols(y, a, x, a.ncols());
 }
 
 /// `y = a' x` (`acc`: `y += a' x`) for an owned `r x c` matrix.
@@ -200,16 +264,10 @@ pub(crate) fn gemv_t<R: Dim, C: Dim>(
 ) where
     DefaultAllocator: Allocator<R, C> + Allocator<R> + Allocator<C>,
 {
-    let nr = a.nrows();
-    let xs = x.as_slice();
-    for (yi, ai) in y
-        .as_mut_slice()
-        .iter_mut()
-        .zip(a.as_slice().chunks_exact(nr))
-    {
-        let d = dot(ai, xs);
-        *yi = if acc { *yi + d } else { d };
+    if !acc {
+        y.fill(0.0);
     }
+    gemv_t_cols(y, a, x, a.ncols());
 }
 
 /// `a . b` of two equal-length slices.

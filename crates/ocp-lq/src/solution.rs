@@ -110,3 +110,47 @@ where
         self.u.len()
     }
 }
+
+/// A starting point for the interior-point method: usually the [`Solution`] of an earlier,
+/// similar problem (the previous re-linearisation of a sequential scheme, the previous step
+/// of a receding horizon shifted by one stage). See [`Solver::solve_warm`](crate::Solver::solve_warm).
+///
+/// Every list may be empty, meaning "no guess": the inputs then start from the
+/// input-unconstrained optimum (as a cold [`Solver::solve`](crate::Solver::solve)), the
+/// constraint multipliers at 1 and the terminal multiplier at the unconstrained one.
+#[derive(Debug, Clone, Copy)]
+pub struct WarmStart<'a, NU: Dim>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    /// Inputs `u(0..N)` (`N` entries). Pulled strictly inside the input set before use.
+    pub u: &'a [OVector<f64, NU>],
+    /// Multipliers of the input constraint in the layout of
+    /// [`Solution::input_multipliers`] (`m` per stage). Each is raised to at least
+    /// [`WarmStart::MULTIPLIER_FLOOR`] before use.
+    pub input_multipliers: &'a [f64],
+    /// The terminal multiplier `nu` (as many entries as the terminal equality has rows).
+    pub terminal_multiplier: &'a [f64],
+}
+
+impl<'a, NU: Dim> WarmStart<'a, NU>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
+{
+    /// Smallest constraint multiplier a warm start begins with: a multiplier at zero (an
+    /// inactive constraint of the earlier problem) would pin its complementarity product at
+    /// zero and the first steps would be cut short.
+    pub const MULTIPLIER_FLOOR: f64 = 1e-3;
+
+    /// The warm start of an earlier solution of a problem with the same horizon.
+    pub fn from_solution<NX: Dim>(solution: &'a Solution<NX, NU>) -> Self
+    where
+        DefaultAllocator: LqAllocator<NX, NU>,
+    {
+        Self {
+            u: &solution.u,
+            input_multipliers: &solution.input_multipliers,
+            terminal_multiplier: solution.terminal_multiplier.as_slice(),
+        }
+    }
+}

@@ -3,18 +3,20 @@
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 use crate::linalg::{
-    cholesky_in_place, cholesky_solve, gemm_nn, gemm_tn, gemm_tn_sym, gemv_n, gemv_t, lower_solve,
-    lower_tr_solve, symmetrize,
+    cholesky_in_place, cholesky_solve, gemm_nn, gemm_tn, gemm_tn_cols, gemm_tn_sym, gemv_n,
+    gemv_n_cols, gemv_t, gemv_t_cols, lower_solve, lower_solve_cols, lower_tr_solve,
+    lower_tr_solve_cols,
 };
 use crate::{
     InputConstraint, InputMode, LqAllocator, LqError, Problem, Residuals, Settings, Solution,
-    Status,
+    Status, WarmStart,
 };
 
 pub(crate) type Mat<R, C> = OMatrix<f64, R, C>;
 pub(crate) type Vect<D> = OVector<f64, D>;
-/// The gains `K_g(k)` on the terminal gradient and the gradient `g = C'nu`.
-pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>);
+/// The gains `K_g(k)` on the terminal multiplier, the multiplier `nu` (both in their first
+/// `nc` columns or entries) and `nc`.
+pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>, usize);
 
 /// A reusable LQ solver for one pair of sizes `(nx, nu)`.
 ///
@@ -47,14 +49,17 @@ pub(crate) type GradientGains<'a, NX, NU> = (&'a [Mat<NU, NX>], &'a Vect<NX>);
 /// `Y = L^{-1} H_ux`, exactly symmetric). The terminal equality `C x(N) = d` is handled
 /// exactly by its multiplier `nu`: with the terminal gradient `g = C'nu` added to `q_N`,
 /// `p(k)` is affine in `g`, `p(k) = p0(k) + G(k)' g` with `G(N) = I`,
-/// `G(k) = G(k+1) (A + B K)` (the closed-loop transition to `N`); the input gains on `g` are
-/// `K_g(k) = -H_uu^{-1} B' G(k+1)'`, and
-/// `W(k) = W(k+1) - G(k+1) B H_uu^{-1} B' G(k+1)'`, `W(N) = 0`, is minus the closed-loop
-/// controllability Gramian, so that `x(N) = x0(N) + W(0) g` where `x0(N)` is the final state of
-/// the policy with `g = 0`. The multiplier solves the `nc x nc` system
-/// `(-C W(0) C') nu = C x0(N) - d` (Cholesky; singular means unreachable). Cost `O(N nx^3)`.
-/// For a stable closed loop `G(k)` decays geometrically; once below `1e-150` it is set to zero
-/// (its contributions are far below rounding, and subnormal arithmetic is very slow).
+/// `G(k) = G(k+1) (A + B K)` (the closed-loop transition to `N`). Only `C G(k)` is ever
+/// needed, so the recursion carries `Gamma(k) = G(k)' C'` (`nx x nc`, `Gamma(N) = C'`,
+/// `Gamma(k) = (A + B K)' Gamma(k+1)`): with `nc < nx` terminal rows this is cheaper than
+/// `G(k)` itself. The input gains on the multiplier are `K_g(k) = -H_uu^{-1} B' Gamma(k+1)`
+/// (`u = K x + k0 + K_g nu`), and with `Y_g = L^{-1} B' Gamma(k+1)` the matrix
+/// `M = sum_k Y_g' Y_g = -C W(0) C'` is `C` times minus the closed-loop controllability
+/// Gramian times `C'`, so that `C x(N) = C x0(N) - M nu` where `x0(N)` is the final state of
+/// the policy with `nu = 0`. The multiplier solves the `nc x nc` system
+/// `M nu = C x0(N) - d` (Cholesky; singular means unreachable). Cost `O(N nx^3)`.
+/// For a stable closed loop `Gamma(k)` decays geometrically; once below `1e-150` it is set to
+/// zero (its contributions are far below rounding, and subnormal arithmetic is very slow).
 ///
 /// *Input constraints* ([`InputMode::Optimal`]): a Mehrotra predictor-corrector primal-dual
 /// interior-point method whose Newton systems are LQ problems in the increments, of the same
@@ -78,7 +83,7 @@ where
     pub(crate) gain: Vec<Mat<NU, NX>>,
     /// Cholesky factor of `H_uu(k)`, lower triangle.
     pub(crate) chol: Vec<Mat<NU, NU>>,
-    /// `K_g(k)`, gains on the terminal gradient `g`.
+    /// `K_g(k)`, gains on the terminal multiplier `nu` (first `nc` columns).
     pub(crate) gain_g: Vec<Mat<NU, NX>>,
     /// `k0(k)`.
     pub(crate) kff: Vec<Vect<NU>>,
@@ -90,20 +95,20 @@ where
     gam: Mat<NX, NX>,
     gam2: Mat<NX, NX>,
     btg: Mat<NU, NX>,
-    wmat: Mat<NX, NX>,
     tx: Vect<NX>,
-    /// `dx(N)` of the `g = 0` policy in the interior-point increment problem.
+    /// `C dx(N)` of the `nu = 0` policy in the interior-point increment problem (first `nc`
+    /// entries).
     w_acc: Vect<NX>,
     tu: Vect<NU>,
     tu2: Vect<NU>,
     pub(crate) tu_cert: Vect<NU>,
-    /// `g = C'nu`.
+    /// The terminal multiplier `nu` (or its increment) in the first `nc` entries, for the
+    /// gains `K_g`.
     pub(crate) g: Vect<NX>,
     /// Cholesky factor of `-C W(0) C'`.
     mchol: DMatrix<f64>,
     /// `C C'` for the rank check of validation.
     gram: DMatrix<f64>,
-    cw: OMatrix<f64, Dyn, NX>,
     pub(crate) nu_vec: DVector<f64>,
     /// Barrier Hessians `H_b(k)` and linear terms added to `r(k)` by the interior-point method.
     pub(crate) hb: Vec<Mat<NU, NU>>,
@@ -167,7 +172,6 @@ where
             gam: Mat::zeros_generic(nx, nx),
             gam2: Mat::zeros_generic(nx, nx),
             btg: Mat::zeros_generic(nu, nx),
-            wmat: Mat::zeros_generic(nx, nx),
             tx: Vect::zeros_generic(nx, U1),
             w_acc: Vect::zeros_generic(nx, U1),
             tu: Vect::zeros_generic(nu, U1),
@@ -176,7 +180,6 @@ where
             g: Vect::zeros_generic(nx, U1),
             mchol: DMatrix::zeros(0, 0),
             gram: DMatrix::zeros(0, 0),
-            cw: OMatrix::zeros_generic(Dyn(0), nx),
             nu_vec: DVector::zeros_generic(Dyn(0), U1),
             hb: Vec::new(),
             rb: Vec::new(),
@@ -343,7 +346,6 @@ where
             self.nu_t = DVector::zeros_generic(Dyn(nc), U1);
             self.sol.terminal_multiplier = DVector::zeros_generic(Dyn(nc), U1);
             self.mchol = DMatrix::zeros(nc, nc);
-            self.cw = OMatrix::zeros_generic(Dyn(nc), self.nx);
         }
         Ok(())
     }
@@ -359,8 +361,39 @@ where
     /// An infeasible combination of input constraint and terminal equality is not an error but
     /// [`Status::Infeasible`].
     pub fn solve(&mut self, problem: &Problem<NX, NU>) -> Result<&Solution<NX, NU>, LqError> {
+        self.solve_from(problem, None)
+    }
+
+    /// Solves `problem` like [`Solver::solve`], the interior-point method starting from
+    /// `warm` (an earlier solution of a similar problem, see [`WarmStart`]) instead of the
+    /// input-unconstrained optimum. The answer is the same optimum to the tolerance; near a
+    /// good guess it takes fewer iterations. Without an input constraint, or in
+    /// [`InputMode::Clip`], the warm start is checked and then not needed: the solve is exact.
+    ///
+    /// # Errors
+    /// As [`Solver::solve`], and [`LqError::InvalidWarmStart`] if a non-empty list of `warm`
+    /// has the wrong length (`u`: `N` entries of `nu` rows, `input_multipliers`: the
+    /// constraint's rows times `N`, `terminal_multiplier`: the rows of `C`) or a value that
+    /// is not finite.
+    pub fn solve_warm(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        warm: &WarmStart<'_, NU>,
+    ) -> Result<&Solution<NX, NU>, LqError> {
+        self.solve_from(problem, Some(warm))
+    }
+
+    /// [`Solver::solve`] with an optional warm start of the interior point.
+    fn solve_from(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        warm: Option<&WarmStart<'_, NU>>,
+    ) -> Result<&Solution<NX, NU>, LqError> {
         self.reusable = None;
         self.prepare(problem)?;
+        if let Some(w) = warm {
+            check_warm_start(problem, w, self.nu.value())?;
+        }
         match (&problem.input_constraint, self.settings.input_mode) {
             (InputConstraint::None, _) => {
                 self.solve_exact(problem)?;
@@ -368,7 +401,7 @@ where
                 self.reusable = Some((problem.horizon, nc));
             }
             (_, InputMode::Clip) => self.solve_clipped(problem)?,
-            (_, InputMode::Optimal) => self.solve_ipm(problem)?,
+            (_, InputMode::Optimal) => self.solve_ipm(problem, warm)?,
         }
         Ok(&self.sol)
     }
@@ -460,10 +493,17 @@ where
             self.settings.pivot_tolerance
         };
         let eq = problem.terminal.equality.as_ref();
+        let nc = eq.map_or(0, |e| e.c.nrows());
         self.p_mat[n].copy_from(&problem.terminal.q);
-        if eq.is_some() {
-            self.gam.fill_with_identity();
-            self.wmat.fill(0.0);
+        if let Some(eq) = eq {
+            // Gamma(N) = C' in the first nc columns.
+            self.gam.fill(0.0);
+            for i in 0..nc {
+                for j in 0..eq.c.ncols() {
+                    self.gam[(j, i)] = eq.c[(i, j)];
+                }
+            }
+            self.mchol.fill(0.0);
         }
         let mut gamma_dead = false;
         for k in (0..n).rev() {
@@ -500,42 +540,50 @@ where
             if eq.is_some() && gamma_dead {
                 self.gain_g[k].fill(0.0);
             } else if eq.is_some() {
-                // G(k+1)' is `gam`; A_cl = A + B K; G(k)' = A_cl' G(k+1)'
+                // Gamma(k+1) = G(k+1)' C' is `gam` (nc columns); A_cl = A + B K;
+                // Gamma(k) = A_cl' Gamma(k+1).
                 self.acl.copy_from(&st.a);
                 gemm_nn(&mut self.acl, &st.b, kg, true);
-                gemm_tn(&mut self.gam2, 1.0, &self.acl, &self.gam, false);
-                // Y_g = L^{-1} B' G(k+1)';  W -= Y_g'Y_g;  K_g = -L^{-T} Y_g
-                gemm_tn(&mut self.btg, 1.0, &st.b, &self.gam, false);
-                lower_solve(l, &mut self.btg);
-                gemm_tn_sym(&mut self.wmat, -1.0, &self.btg, &self.btg, true);
+                gemm_tn_cols(&mut self.gam2, &self.acl, &self.gam, nc);
+                // Y_g = L^{-1} B' Gamma(k+1);  M += Y_g'Y_g;  K_g = -L^{-T} Y_g
+                gemm_tn_cols(&mut self.btg, &st.b, &self.gam, nc);
+                lower_solve_cols(l, &mut self.btg, nc);
+                let y = self.btg.as_slice();
+                let nu = l.nrows();
+                for j in 0..nc {
+                    for i in 0..=j {
+                        let d: f64 = y[i * nu..(i + 1) * nu]
+                            .iter()
+                            .zip(&y[j * nu..(j + 1) * nu])
+                            .map(|(a, b)| a * b)
+                            .sum();
+                        self.mchol[(i, j)] += d;
+                    }
+                }
                 let kgg = &mut self.gain_g[k];
                 kgg.copy_from(&self.btg);
-                lower_tr_solve(l, kgg);
+                lower_tr_solve_cols(l, kgg, nc);
                 kgg.neg_mut();
                 std::mem::swap(&mut self.gam, &mut self.gam2);
                 // A stable closed loop makes G(k) decay geometrically with N - k. Once every
-                // entry is below 1e-150 its contributions (of order |G|^2 to W, |G| to K_g)
+                // entry is below 1e-150 its contributions (of order |G|^2 to M, |G| to K_g)
                 // are far below rounding, and continuing would only produce subnormal numbers
                 // (very slow arithmetic): G is set to zero from here on.
-                if self.gam.amax() < 1e-150 {
+                if self.gam.as_slice()[..nc * self.gam.nrows()]
+                    .iter()
+                    .all(|v| v.abs() < 1e-150)
+                {
                     gamma_dead = true;
                 }
             }
         }
-        if let Some(eq) = eq {
-            // M = -C W(0) C'
-            self.cw.gemm(1.0, &eq.c, &self.wmat, 0.0);
-            let nc = eq.c.nrows();
-            for i in 0..nc {
-                for j in 0..nc {
-                    let mut v = 0.0;
-                    for c in 0..eq.c.ncols() {
-                        v -= self.cw[(i, c)] * eq.c[(j, c)];
-                    }
-                    self.mchol[(i, j)] = v;
+        if eq.is_some() {
+            // M = -C W(0) C' = sum_k Y_g(k)'Y_g(k), accumulated in the upper triangle.
+            for j in 0..nc {
+                for i in 0..j {
+                    self.mchol[(j, i)] = self.mchol[(i, j)];
                 }
             }
-            symmetrize(&mut self.mchol);
             if !cholesky_in_place(&mut self.mchol, tol) {
                 return Err(LqError::UnreachableConstraint);
             }
@@ -553,7 +601,12 @@ where
         } else {
             self.p_vec[n].copy_from(&problem.terminal.q_lin);
         }
-        let with_g = delta && problem.terminal.equality.is_some();
+        let nc = problem
+            .terminal
+            .equality
+            .as_ref()
+            .map_or(0, |e| e.c.nrows());
+        let with_g = delta && nc > 0;
         self.w_acc.fill(0.0);
         for k in (0..n).rev() {
             let st = problem.stage(k);
@@ -568,9 +621,9 @@ where
             }
             gemv_t(&mut self.tu, &st.b, &self.tx, true);
             if with_g {
-                // dx(N) of the g = 0 policy from dx(0) = 0 with c = 0:
-                // sum_k G(k+1) B k0(k) = sum_k K_g(k)' h_u(k).
-                gemv_t(&mut self.w_acc, &self.gain_g[k], &self.tu, true);
+                // C dx(N) of the nu = 0 policy from dx(0) = 0 with c = 0:
+                // sum_k C G(k+1) B k0(k) = sum_k K_g(k)' h_u(k).
+                gemv_t_cols(&mut self.w_acc, &self.gain_g[k], &self.tu, nc);
             }
             // k0 = -H_uu^{-1} h_u
             let kf = &mut self.kff[k];
@@ -591,16 +644,20 @@ where
     }
 
     /// Forward pass of an exact solve into the solution buffers: the multiplier (if any), the
-    /// trajectory and the offsets `k(k) = k0(k) + K_g(k) g`.
+    /// trajectory and the offsets `k(k) = k0(k) + K_g(k) nu`.
     pub(crate) fn forward_exact(&mut self, problem: &Problem<NX, NU>) {
         let n = problem.horizon;
         self.solve_multiplier(problem, false);
-        let with_g = problem.terminal.equality.is_some();
+        let nc = problem
+            .terminal
+            .equality
+            .as_ref()
+            .map_or(0, |e| e.c.nrows());
         for k in 0..n {
             let off = &mut self.sol.offsets[k];
             off.copy_from(&self.kff[k]);
-            if with_g {
-                gemv_n(off, &self.gain_g[k], &self.g, true);
+            if nc > 0 {
+                gemv_n_cols(off, &self.gain_g[k], &self.g, nc);
             }
         }
         rollout(
@@ -614,9 +671,9 @@ where
         );
     }
 
-    /// Computes `nu` and `g = C'nu` (zero without an equality): rolls the `g = 0` policy out
-    /// into the solution buffers, then solves `(-C W C') nu = C x0(N) - d`; writes
-    /// `self.nu_vec`. With `delta` (interior-point increments) it rolls out from `dx(0) = 0`
+    /// Computes `nu` (also into the first `nc` entries of `self.g`; zero without an
+    /// equality): rolls the `nu = 0` policy out into the solution buffers, then solves
+    /// `(-C W C') nu = C x0(N) - d`; writes `self.nu_vec`. With `delta` (interior-point increments) it rolls out from `dx(0) = 0`
     /// with `c = 0` into the step buffers and solves for the increment `dnu` of the
     /// multiplier that makes `C (x(N) + dx(N)) = d`; writes `self.nu_t`.
     pub(crate) fn solve_multiplier(&mut self, problem: &Problem<NX, NU>, delta: bool) {
@@ -626,10 +683,11 @@ where
         };
         let n = problem.horizon;
         let nuv = if delta {
-            // dnu = M^{-1} (C dx0(N) + C x(N) - d), dx0(N) accumulated by the linear pass.
+            // dnu = M^{-1} (C dx0(N) + C x(N) - d), C dx0(N) accumulated by the linear pass.
             let nuv = &mut self.nu_t;
-            nuv.copy_from(&eq.d);
-            nuv.gemv(1.0, &eq.c, &self.w_acc, -1.0);
+            for (i, v) in nuv.iter_mut().enumerate() {
+                *v = self.w_acc[i] - eq.d[i];
+            }
             nuv.gemv(1.0, &eq.c, &self.sol.x[n], 1.0);
             nuv
         } else {
@@ -649,7 +707,9 @@ where
             nuv
         };
         cholesky_solve::<Dyn, U1>(&self.mchol, nuv);
-        self.g.gemv_tr(1.0, &eq.c, nuv, 0.0);
+        for (g, v) in self.g.iter_mut().zip(nuv.iter()) {
+            *g = *v;
+        }
     }
 
     /// KKT residuals of the solution buffers with multiplier `self.nu_vec` and, for the
@@ -744,6 +804,56 @@ where
         self.finish_exact(problem, Status::Clipped);
         Ok(())
     }
+}
+
+/// Checks the lengths and values of a warm start against the problem.
+fn check_warm_start<NX: Dim, NU: Dim>(
+    problem: &Problem<NX, NU>,
+    warm: &WarmStart<'_, NU>,
+    nu: usize,
+) -> Result<(), LqError>
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    let n = problem.horizon;
+    let bad = |field: &'static str, reason: String| LqError::InvalidWarmStart { field, reason };
+    let length = |field: &'static str, found: usize, expected: usize| {
+        if found == 0 || found == expected {
+            Ok(())
+        } else {
+            Err(bad(
+                field,
+                format!("has {found} entries; the problem needs {expected} (or none)"),
+            ))
+        }
+    };
+    length("u", warm.u.len(), n)?;
+    let m = constraint_rows(&problem.input_constraint, nu);
+    length("input_multipliers", warm.input_multipliers.len(), n * m)?;
+    let nc = problem
+        .terminal
+        .equality
+        .as_ref()
+        .map_or(0, |e| e.c.nrows());
+    length("terminal_multiplier", warm.terminal_multiplier.len(), nc)?;
+    for (k, uk) in warm.u.iter().enumerate() {
+        if uk.nrows() != nu {
+            return Err(bad(
+                "u",
+                format!("entry {k} has {} rows; nu = {nu}", uk.nrows()),
+            ));
+        }
+        if !uk.iter().all(|v| v.is_finite()) {
+            return Err(bad("u", format!("entry {k} is not finite")));
+        }
+    }
+    let finite =
+        |field: &'static str, values: &[f64]| match values.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(bad(field, format!("entry {i} is not finite"))),
+            None => Ok(()),
+        };
+    finite("input_multipliers", warm.input_multipliers)?;
+    finite("terminal_multiplier", warm.terminal_multiplier)
 }
 
 /// Rows of the input constraint per stage: `2 nu` for a box, 1 for a ball, 0 for none.
@@ -847,8 +957,8 @@ pub(crate) fn rollout<NX: Dim, NU: Dim>(
         let uk = &mut u[k];
         uk.copy_from(&off[k]);
         gemv_n(uk, &gain[k], &xh[k], true);
-        if let Some((gg, g)) = with_g {
-            gemv_n(uk, &gg[k], g, true);
+        if let Some((gg, g, nc)) = with_g {
+            gemv_n_cols(uk, &gg[k], g, nc);
         }
         let xn = &mut xt[0];
         if delta {

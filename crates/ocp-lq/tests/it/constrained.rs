@@ -15,7 +15,7 @@ use crate::common::{Rng, Spec, random_problem};
 /// A problem with an active input constraint that is feasible by construction: the bound is
 /// half the largest input of the unconstrained optimum, and `d = C x(N)` of a rollout of
 /// inputs drawn inside the set.
-fn constrained_problem(spec: Spec, ball: bool) -> Problem<Dyn, Dyn> {
+pub(crate) fn constrained_problem(spec: Spec, ball: bool) -> Problem<Dyn, Dyn> {
     let mut p = random_problem(spec, InputConstraint::None);
     let mut free = Solver::for_problem(&p, Settings::default()).expect("settings");
     let umax = free
@@ -48,7 +48,7 @@ fn constrained_problem(spec: Spec, ball: bool) -> Problem<Dyn, Dyn> {
 
 /// Direct KKT check with the solver's multipliers: stationarity, dual feasibility,
 /// complementarity, primal feasibility, dynamics and the terminal equality.
-fn kkt(p: &Problem<Dyn, Dyn>, sol: &ocp_lq::Solution<Dyn, Dyn>) -> (f64, f64) {
+pub(crate) fn kkt(p: &Problem<Dyn, Dyn>, sol: &ocp_lq::Solution<Dyn, Dyn>) -> (f64, f64) {
     let n = p.horizon;
     let nu = p.nu();
     let z = &sol.input_multipliers;

@@ -7,3 +7,4 @@ mod dare;
 mod errors;
 mod exact;
 mod example;
+mod warm;
