@@ -285,6 +285,7 @@ convergence_tolerance = 0.02
         stuck_window_s: 45.0,
         max_iterations: 7,
         convergence_tolerance: 0.02,
+        parallel: true,
     };
     assert_eq!(sc.settings(), expected);
     // Every field of the settings is named above: a new one fails to compile here until it

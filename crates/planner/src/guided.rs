@@ -162,14 +162,8 @@ fn describe_guide(g: &Guide) -> String {
 /// Adds the statistics of a leg to the total.
 fn add_stats(total: &mut IterationStats, leg: Option<&IterationStats>) {
     if let Some(s) = leg {
-        total.horizons_tried += s.horizons_tried;
-        total.candidates_tried += s.candidates_tried;
-        total.lq_solves += s.lq_solves;
+        total.absorb(s);
         total.relinearisations += s.relinearisations;
-        total.field_evaluations += s.field_evaluations;
-        total.field_time_ms += s.field_time_ms;
-        total.lq_time_ms += s.lq_time_ms;
-        total.rollout_time_ms += s.rollout_time_ms;
     }
 }
 

@@ -11,10 +11,14 @@
 //! 2. roll the LQ's affine feedback policy out on the TRUE nonlinear field, with every applied
 //!    `u(k)` projected on the bound, and a backtracking step `s` on the change of the
 //!    feed-forward (`u = ū + s (K x̄ + k - ū) + K (x - x̄)`) accepted when the merit
-//!    `J + rho |e(n)|` falls;
-//! 3. re-linearise along the rollout until no planned position moves by more than
-//!    `convergence_tolerance`, or `max_iterations`.
+//!    `J + rho max(0, |e(n)| - tol/2)` falls (`tol` the arrival tolerance: an error well inside
+//!    the arrival sphere costs nothing, one beyond it costs `rho` = 10^4 per metre);
+//! 3. re-linearise along the rollout until no planned position up to the arrival moves by more
+//!    than `convergence_tolerance`, or the merit falls by less than 10^-4 of itself, or
+//!    `max_iterations`.
 //!
+//! Each LQ solve after the first of a run starts its interior point from the previous
+//! solution (`ocp_lq::Solver::solve_warm`): the same optimum in about half the iterations.
 //! When the bound and the terminal equality cannot hold together on the linear model
 //! (`ocp-lq` proves it with a certificate), that iteration uses an elastic terminal condition (a
 //! heavy terminal weight instead of the equality, method.md section 10.5); arrival is judged
@@ -23,21 +27,36 @@
 //! # Initial trajectories (method.md section 10.2)
 //! A symmetric dead point cannot be left from the traditional rollout: every linearised problem
 //! is symmetric, so its unique optimum has no lateral control. The iteration therefore starts
-//! from several trajectories and keeps the best: the traditional rollout when it arrives, the
-//! straight line, and detours left, right and over the point where the straight line comes
-//! closest to an obstacle (or where the traditional APF got stuck), through the first free
-//! waypoint at 10, 20, 40, ... m from it.
+//! from trajectories that break the symmetry: the traditional rollout when it arrives, the
+//! straight line, detours left, right and over the point where the straight line comes closest
+//! to an obstacle (or where the traditional APF got stuck) through the first free waypoint at
+//! 10, 20, 40, ... m from it, and steering rollouts towards that waypoint and twice and four
+//! times as far (full `u_m` across the heading until the way to the target is clear; dropped
+//! if they have not arrived within twice their path's steps at cruise speed). The traditional
+//! and steering rollouts are trajectories of the true field with their own `J`: when one of
+//! them arrives, the one of least `J` is the only one iterated (`SEED_ITERATIONS`), since after
+//! the search over `n` the plans from the others come within about 1 % of its `J` (measured on
+//! paper example 1) and each would cost several LQ solves. When none arrives, every initial
+//! trajectory is iterated (`EVERY_SEED_ITERATIONS`) and the best kept.
 //!
 //! # The horizon `n` (method.md section 10.4)
 //! "`n` not fixed, minimise `J`" favours ever slower plans, but the speed of this particle is
 //! pinned near the cruise speed `k_a/mu` (the bound `u_m` moves it by only `m u_m/mu`), so the
-//! rule is: start each initial trajectory at its natural horizon (`ceil(L / (dt k_a/mu))` for a
-//! path of length `L`, the arrival step for a rollout), iterate each a few times, keep the
-//! best, then search `n` around it (steps of `n0/10`, halved down to `n0/80`, within ±25 % of
-//! `n0`, at most 8 horizons, each warm-started from the best plan resampled) for the least `J`
-//! among plans that arrive, and finish the chosen one with the full `max_iterations`. Because
-//! `J` falls with `n` (for a given path `sum |dp|^2 = L^2/n`), the search tends to the slowest
-//! plan the window and the bound allow. A fixed horizon (`Horizon::Fixed`) skips the search.
+//! rule is: start from the initial trajectory's natural horizon `n0` (`ceil(L / (dt k_a/mu))`
+//! for a path of length `L`, the arrival step for a rollout), then search `n` around the best
+//! so far in rounds of two horizons `n_b ± delta` (`delta = n0/20`, halved after a round that
+//! found nothing better, down to `n0/40`; three rounds, within ±25 % of `n0`; each horizon
+//! warm-started from the best plan resampled and re-linearised until its rollout arrives, at
+//! most twice) for the least `J` among plans that arrive, and finish the chosen one with up to
+//! `max_iterations`. `J` falls with `n` (for a given path `sum |dp|^2 = L^2/n`) until the bound
+//! cannot slow the plan further, so the search tends to the slowest plan the bound allows. A
+//! fixed horizon (`Horizon::Fixed`) skips the search.
+//!
+//! # Two threads
+//! The horizons of a round and the initial rollouts are independent: with
+//! [`Settings::parallel`] (the default) they run on two threads, each with its own LQ solver.
+//! Every piece of work depends only on its own input, so the plan is the same bit for bit on one
+//! thread or two.
 //!
 //! # What is returned
 //! The arriving plan of least `J`. If the traditional APF arrives and no plan of the iteration
@@ -54,23 +73,40 @@ use nalgebra::{Vector3, Vector6};
 use ocp_lq::{InputConstraint, InputMode, Problem, Solver, Status as LqStatus};
 
 use crate::linearise::{self, Nu, Nx, state};
-use crate::model::{Model, step};
+use crate::model::{Model, StepCheck, step};
 use crate::result::{IterationStats, Method, Plan, Sample, Status};
 use crate::traditional::{self, final_sample};
 use crate::{ControlBound, Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
 
 /// Weight of the terminal error in the line-search merit `J + rho |e(n)|`, per metre.
 const MERIT_RHO: f64 = 1e4;
+/// Fraction of the arrival tolerance within which the terminal error is not penalised.
+const DEAD_ZONE: f64 = 0.5;
 /// Terminal weight of the elastic fallback.
 const ELASTIC_WEIGHT: f64 = 1e4;
 /// Waypoint offsets of the detour trajectories, m.
 const DETOUR_OFFSETS: [f64; 8] = [10.0, 20.0, 40.0, 80.0, 160.0, 320.0, 640.0, 1280.0];
-/// Re-linearisations per initial trajectory before the best one is chosen.
-const SEED_ITERATIONS: usize = 4;
-/// Horizons evaluated by the search over `n`.
-const MAX_HORIZONS: usize = 8;
-/// Re-linearisations per horizon during the search over `n`.
+/// Re-linearisations of the initial trajectory chosen by its own rollout.
+const SEED_ITERATIONS: usize = 2;
+/// Re-linearisations per initial trajectory when every one is iterated (none arrives alone).
+const EVERY_SEED_ITERATIONS: usize = 4;
+/// Rounds of the search over `n` (two horizons each) from a plan that arrives.
+const SEARCH_ROUNDS: usize = 3;
+/// Rounds of the search over `n` from a plan that does not arrive.
+const WIDE_SEARCH_ROUNDS: usize = 5;
+/// Re-linearisations per horizon during the search over `n`, at most: it stops at the first
+/// rollout that arrives.
 const SEARCH_ITERATIONS: usize = 2;
+/// The iteration also stops when the merit falls by less than this fraction of itself.
+const MERIT_STALL: f64 = 1e-4;
+/// Interior-point iterations per LQ solve: a warm-started solve takes 4 to 10, a cold one
+/// 10 to 20; one that has not converged by then is a horizon the bound and the terminal
+/// condition barely admit, whose policy is still rolled out and judged on the true field.
+const LQ_MAX_ITERATIONS: usize = 30;
+/// A steering rollout is dropped when it has not arrived within this many times the steps of
+/// its path (start, waypoint, target) at cruise speed, unless no trajectory of controls
+/// arrives: then it gets the whole step budget.
+const STEER_BUDGET: usize = 2;
 /// Clearance a detour waypoint needs, m.
 const DETOUR_CLEARANCE: f64 = 15.0;
 
@@ -87,35 +123,53 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
     let seeds = engine.seeds(start, &traditional);
     engine.stats.candidates_tried = seeds.len();
 
-    let mut best: Option<(Trial, String)> = None;
+    // The trajectories of controls are rollouts on the true field already: when one arrives,
+    // the best of them by its own J is the only one iterated (after the search over `n` the
+    // others end within a few per mille of its J, and each would cost several LQ solves).
+    let mut raw: Option<(Trial, String)> = None;
     for seed in &seeds {
-        let r = match &seed.kind {
-            SeedKind::Polyline(_) => {
-                let n = match settings.horizon {
-                    Horizon::Fixed(n) => n,
-                    Horizon::Auto => seed.horizon,
-                };
-                engine.iterate(
-                    &seed.states(n, &model, settings),
-                    None,
-                    n,
-                    None,
-                    SEED_ITERATIONS,
-                )
-            }
-            SeedKind::Controls(controls) => {
-                let first = engine.open_loop(controls);
-                let (x, u) = (first.x.clone(), first.u.clone());
-                let n = u.len();
-                engine.iterate(&x, Some(&u), n, Some(first), SEED_ITERATIONS)
-            }
-        };
-        if let Some(trial) = r
-            && better(&trial, best.as_ref().map(|b| &b.0))
+        if let SeedKind::Controls(trial) = &seed.kind
+            && trial.arrived()
+            && better(trial, raw.as_ref().map(|b| &b.0))
         {
-            best = Some((trial, seed.name.clone()));
+            raw = Some((trial.clone(), seed.name.clone()));
         }
     }
+    let mut best = if let Some((first, name)) = raw {
+        let (x, u) = (first.x.clone(), first.u.clone());
+        let n = fixed_or(settings.horizon, u.len());
+        let (x, u) = (resample(&x, n), resample3(&u, n));
+        // The interior point starts from the seed's own controls.
+        let warm = LqStart {
+            u: u.clone(),
+            ..LqStart::default()
+        };
+        let initial = (n == first.u.len()).then_some(first);
+        engine
+            .iterate(
+                &x,
+                Some(&u),
+                n,
+                initial,
+                Some(warm),
+                Budget::Converge(SEED_ITERATIONS),
+            )
+            .map(|t| (t, name))
+    } else {
+        // Otherwise every initial trajectory is iterated (on two threads) and the best kept.
+        let results = engine.map_parallel(seeds.iter().collect(), |engine, seed| {
+            engine.iterate_seed(seed, &model)
+        });
+        let mut best: Option<(Trial, String)> = None;
+        for (seed, r) in seeds.iter().zip(results) {
+            if let Some(trial) = r
+                && better(&trial, best.as_ref().map(|b| &b.0))
+            {
+                best = Some((trial, seed.name.clone()));
+            }
+        }
+        best
+    };
     if let Some((trial, name)) = best.take() {
         let trial = if settings.horizon == Horizon::Auto {
             engine.search_horizon(trial)
@@ -170,9 +224,43 @@ struct Seed {
 enum SeedKind {
     /// A geometric path flown at constant speed: only a place to linearise at.
     Polyline(Vec<Vector3<f64>>),
-    /// Controls applied open-loop from the start: a trajectory consistent with the true
-    /// field, so the iteration starts from a feasible point.
-    Controls(Vec<Vector3<f64>>),
+    /// Controls applied open-loop from the start, with their rollout on the true field: a
+    /// trajectory consistent with the field, so the iteration starts from a feasible point.
+    Controls(Trial),
+}
+
+/// When [`Engine::iterate`] stops, besides running out of line-search steps.
+#[derive(Clone, Copy)]
+enum Budget {
+    /// When converged (see [`Engine::iterate`]), at most this many re-linearisations.
+    Converge(usize),
+    /// As soon as the rollout arrives, at most this many (a horizon of the search over `n`).
+    Arrive(usize),
+}
+
+/// What a [`Rollout`] gave.
+enum Rolled {
+    /// The rollout of the controls on the true field (open loop).
+    Trial(Box<Trial>),
+    /// The steering rollout hit an obstacle.
+    Collided,
+    /// The steering rollout had not arrived when its budget of steps ran out.
+    OutOfSteps,
+}
+
+/// How a steering rollout ended without arriving.
+enum Ended {
+    Collided,
+    OutOfSteps,
+}
+
+/// A rollout that makes an initial trajectory of controls.
+#[derive(Clone, Copy)]
+enum Rollout {
+    /// `u = 0` for this many steps (the traditional plan).
+    Zeros(usize),
+    /// The steering rollout towards this waypoint, within this many steps.
+    Steer(Vector3<f64>, usize),
 }
 
 impl Seed {
@@ -227,11 +315,21 @@ struct Trial {
     merit: f64,
     /// A sentence naming the obstacle hit, if any.
     collision: Option<String>,
+    /// The LQ solution the rollout followed (none for an open-loop rollout).
+    lq: Option<LqStart>,
 }
 
 impl Trial {
     fn arrived(&self) -> bool {
         self.collision.is_none() && self.arrival.is_some()
+    }
+}
+
+/// The fixed horizon of the settings, else `natural`.
+fn fixed_or(horizon: Horizon, natural: usize) -> usize {
+    match horizon {
+        Horizon::Fixed(n) => n,
+        Horizon::Auto => natural,
     }
 }
 
@@ -268,6 +366,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             lq.input_mode = InputMode::Clip;
         }
         lq.tolerance = 1e-7;
+        lq.max_iterations = LQ_MAX_ITERATIONS;
         let solver =
             Solver::new(nalgebra::Const::<6>, nalgebra::Const::<3>, 256, lq).map_err(|e| {
                 PlanError::InvalidSetting {
@@ -284,27 +383,110 @@ impl<'m, 'f> Engine<'m, 'f> {
         })
     }
 
-    /// The initial trajectories (see the module doc).
+    /// A second engine for another thread: the same model, settings and start, its own LQ
+    /// solver, zero statistics.
+    fn fork(&self) -> Self {
+        Engine {
+            model: self.model,
+            settings: self.settings,
+            solver: self.solver.clone(),
+            x0: self.x0,
+            stats: IterationStats::default(),
+        }
+    }
+
+    /// `f` over `jobs`, on two threads when the settings allow it (jobs of even index here,
+    /// odd on a fork); the results in job order. Every job is independent of the others and
+    /// of the order they run in, so the results are the same on one thread or two.
+    fn map_parallel<J: Send, R: Send>(
+        &mut self,
+        jobs: Vec<J>,
+        f: impl Fn(&mut Self, J) -> R + Sync,
+    ) -> Vec<R> {
+        if !self.settings.parallel || jobs.len() < 2 {
+            return jobs.into_iter().map(|j| f(self, j)).collect();
+        }
+        let mut other = self.fork();
+        let (mut here, mut there) = (Vec::new(), Vec::new());
+        for (i, j) in jobs.into_iter().enumerate() {
+            if i % 2 == 0 {
+                here.push(j);
+            } else {
+                there.push(j);
+            }
+        }
+        let f = &f;
+        let (mine, theirs) = std::thread::scope(|scope| {
+            let worker = scope.spawn(|| {
+                there
+                    .into_iter()
+                    .map(|j| f(&mut other, j))
+                    .collect::<Vec<_>>()
+            });
+            let mine: Vec<R> = here.into_iter().map(|j| f(self, j)).collect();
+            let theirs = worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            (mine, theirs)
+        });
+        self.stats.absorb(&other.stats);
+        let mut out = Vec::with_capacity(mine.len() + theirs.len());
+        let mut theirs = theirs.into_iter();
+        for r in mine {
+            out.push(r);
+            out.extend(theirs.next());
+        }
+        out
+    }
+
+    /// One initial trajectory iterated `EVERY_SEED_ITERATIONS` times at its natural (or the
+    /// fixed) horizon.
+    fn iterate_seed(&mut self, seed: &Seed, model: &Model<'_>) -> Option<Trial> {
+        let settings = self.settings;
+        match &seed.kind {
+            SeedKind::Polyline(_) => {
+                let n = fixed_or(settings.horizon, seed.horizon);
+                let x = seed.states(n, model, settings);
+                self.iterate(
+                    &x,
+                    None,
+                    n,
+                    None,
+                    None,
+                    Budget::Converge(EVERY_SEED_ITERATIONS),
+                )
+            }
+            SeedKind::Controls(first) => {
+                let first = first.clone();
+                let n = fixed_or(settings.horizon, first.u.len());
+                let (x, u) = (resample(&first.x, n), resample3(&first.u, n));
+                let initial = (n == first.u.len()).then_some(first);
+                let budget = Budget::Converge(EVERY_SEED_ITERATIONS);
+                self.iterate(&x, Some(&u), n, initial, None, budget)
+            }
+        }
+    }
+
+    /// The initial trajectories (see the module doc). The rollouts of the trajectories of
+    /// controls (the traditional one, the steering ones) run on two threads.
     fn seeds(&mut self, start: Vector3<f64>, traditional: &Plan) -> Vec<Seed> {
         let model = self.model;
         let settings = self.settings;
         let target = model.target();
         let cruise = model.cruise_speed() * settings.dt;
         let horizon_for = |len: f64| ceil_steps(len / cruise, settings.max_steps);
-        let mut seeds = Vec::new();
+        // In seed order: a polyline, or a rollout still to be made (its name and job).
+        let mut pending: Vec<Result<Seed, (String, Rollout)>> = Vec::new();
         if traditional.status == Status::Arrived {
-            seeds.push(Seed {
-                name: "traditional".into(),
-                horizon: traditional.metrics.steps,
-                kind: SeedKind::Controls(vec![Vector3::zeros(); traditional.metrics.steps]),
-            });
+            let job = Rollout::Zeros(traditional.metrics.steps);
+            pending.push(Err(("traditional".into(), job)));
         }
         let direct = target - start;
-        seeds.push(Seed {
+        pending.push(Ok(Seed {
             name: "straight".into(),
             horizon: horizon_for(direct.norm()),
             kind: SeedKind::Polyline(vec![start, target]),
-        });
+        }));
         // The blocking point: where the traditional APF stopped, else where the straight line
         // comes closest to an obstacle.
         let blocking = if traditional.status == Status::Arrived {
@@ -317,52 +499,112 @@ impl<'m, 'f> Engine<'m, 'f> {
         } else {
             traditional.samples.last().map(|s| s.p)
         };
-        let Some(q) = blocking else { return seeds };
-        let axis = direct.try_normalize(1e-9).unwrap_or_else(Vector3::x);
-        let lateral = Vector3::z()
-            .cross(&axis)
-            .try_normalize(1e-9)
-            .unwrap_or_else(Vector3::y);
-        let over = axis
-            .cross(&lateral)
-            .try_normalize(1e-9)
-            .unwrap_or_else(Vector3::z);
-        let budget = settings.max_steps;
-        for (name, dir) in [("left", lateral), ("right", -lateral), ("over", over)] {
-            let Some(offset) = DETOUR_OFFSETS.iter().copied().find(|&o| {
-                let w = q + dir * o;
-                model.clearance(w) >= DETOUR_CLEARANCE
-                    && model.collision_on_segment(start, w).is_none()
-                    && model.collision_on_segment(w, target).is_none()
-            }) else {
-                continue;
-            };
-            let w = q + dir * offset;
-            let len = (w - start).norm() + (target - w).norm();
-            seeds.push(Seed {
-                name: format!("detour-{name}-{offset:.0}m"),
-                horizon: horizon_for(len),
-                kind: SeedKind::Polyline(vec![start, w, target]),
-            });
-            for scale in [1.0, 2.0, 4.0] {
-                let w = q + dir * (offset * scale);
-                if let Some(controls) = self.guided(w, budget) {
-                    seeds.push(Seed {
-                        name: format!("steer-{name}-{:.0}m", offset * scale),
-                        horizon: controls.len(),
-                        kind: SeedKind::Controls(controls),
-                    });
+        if let Some(q) = blocking {
+            let axis = direct.try_normalize(1e-9).unwrap_or_else(Vector3::x);
+            let lateral = Vector3::z()
+                .cross(&axis)
+                .try_normalize(1e-9)
+                .unwrap_or_else(Vector3::y);
+            let over = axis
+                .cross(&lateral)
+                .try_normalize(1e-9)
+                .unwrap_or_else(Vector3::z);
+            for (name, dir) in [("left", lateral), ("right", -lateral), ("over", over)] {
+                let Some(offset) = DETOUR_OFFSETS.iter().copied().find(|&o| {
+                    let w = q + dir * o;
+                    model.clearance(w) >= DETOUR_CLEARANCE
+                        && model.collision_on_segment(start, w).is_none()
+                        && model.collision_on_segment(w, target).is_none()
+                }) else {
+                    continue;
+                };
+                let w = q + dir * offset;
+                let len = (w - start).norm() + (target - w).norm();
+                pending.push(Ok(Seed {
+                    name: format!("detour-{name}-{offset:.0}m"),
+                    horizon: horizon_for(len),
+                    kind: SeedKind::Polyline(vec![start, w, target]),
+                }));
+                for scale in [1.0, 2.0, 4.0] {
+                    let name = format!("steer-{name}-{:.0}m", offset * scale);
+                    let w = q + dir * (offset * scale);
+                    // A rollout slower than twice its path at cruise speed is no seed.
+                    let len = (w - start).norm() + (target - w).norm();
+                    let budget = horizon_for(len)
+                        .saturating_mul(STEER_BUDGET)
+                        .min(settings.max_steps);
+                    pending.push(Err((name, Rollout::Steer(w, budget))));
+                }
+            }
+        }
+        let jobs: Vec<Rollout> = pending
+            .iter()
+            .filter_map(|p| p.as_ref().err().map(|(_, job)| *job))
+            .collect();
+        let mut rolled = self.roll_all(&jobs).into_iter();
+        let mut seeds = Vec::new();
+        for p in pending {
+            match p {
+                Ok(seed) => seeds.push(seed),
+                Err((name, _)) => {
+                    if let Some(Rolled::Trial(trial)) = rolled.next() {
+                        seeds.push(Seed {
+                            name,
+                            horizon: trial.u.len(),
+                            kind: SeedKind::Controls(*trial),
+                        });
+                    }
                 }
             }
         }
         seeds
     }
 
+    /// The rollouts of `jobs` (on two threads). When no trajectory of controls arrives within
+    /// its budget, the steering rollouts that ran out of steps get the whole step budget: a
+    /// slow rollout is a poor plan, but the iteration can make a good one of it.
+    fn roll_all(&mut self, jobs: &[Rollout]) -> Vec<Rolled> {
+        let mut rolled = self.map_parallel(jobs.to_vec(), Self::roll);
+        if !rolled
+            .iter()
+            .any(|r| matches!(r, Rolled::Trial(t) if t.arrived()))
+        {
+            let retry: Vec<usize> = (0..jobs.len())
+                .filter(|&i| matches!(rolled[i], Rolled::OutOfSteps))
+                .collect();
+            let longer = retry
+                .iter()
+                .map(|&i| match jobs[i] {
+                    Rollout::Steer(w, _) => Rollout::Steer(w, self.settings.max_steps),
+                    job @ Rollout::Zeros(_) => job,
+                })
+                .collect();
+            for (i, r) in retry.into_iter().zip(self.map_parallel(longer, Self::roll)) {
+                rolled[i] = r;
+            }
+        }
+        rolled
+    }
+
+    /// The rollout of a job on the true field.
+    fn roll(&mut self, job: Rollout) -> Rolled {
+        match job {
+            Rollout::Zeros(n) => {
+                Rolled::Trial(Box::new(self.open_loop(&vec![Vector3::zeros(); n])))
+            }
+            Rollout::Steer(w, budget) => match self.guided(w, budget) {
+                Ok(controls) => Rolled::Trial(Box::new(self.open_loop(&controls))),
+                Err(Ended::Collided) => Rolled::Collided,
+                Err(Ended::OutOfSteps) => Rolled::OutOfSteps,
+            },
+        }
+    }
+
     /// A closed-loop steering rollout on the true field: the full control `u_m` across the
     /// heading towards the waypoint `w` until the straight segment to the target is clear by
-    /// 10 m (or `w` is within 10 m), then `u = 0`. The controls up to the arrival, or
-    /// `None` if it does not arrive within `budget` steps.
-    fn guided(&mut self, w: Vector3<f64>, budget: usize) -> Option<Vec<Vector3<f64>>> {
+    /// 10 m (or `w` is within 10 m), then `u = 0`. The controls up to the arrival, or how it
+    /// ended without one (after `budget` steps: [`Ended::OutOfSteps`]).
+    fn guided(&mut self, w: Vector3<f64>, budget: usize) -> Result<Vec<Vector3<f64>>, Ended> {
         let model = self.model;
         let settings = self.settings;
         let target = model.target();
@@ -370,6 +612,7 @@ impl<'m, 'f> Engine<'m, 'f> {
         let mut v: Vector3<f64> = self.x0.fixed_rows::<3>(3).into();
         let mut steering = true;
         let mut controls = Vec::new();
+        let mut steps = StepCheck::default();
         for k in 0..budget {
             if steering
                 && ((w - p).norm() < 10.0 || (k % 5 == 0 && model.segment_clear(p, target, 10.0)))
@@ -394,16 +637,16 @@ impl<'m, 'f> Engine<'m, 'f> {
             controls.push(u);
             let arrived = model.arrival_on_step(p, v, a, settings.dt).is_some();
             let (p1, v1) = step(p, v, a, settings.dt);
-            if model.collision_on_segment(p, p1).is_some() {
-                return None;
+            if steps.check(model, p, p1).is_some() {
+                return Err(Ended::Collided);
             }
             if arrived {
-                return Some(controls);
+                return Ok(controls);
             }
             p = p1;
             v = v1;
         }
-        None
+        Err(Ended::OutOfSteps)
     }
 
     /// The rollout of the open-loop controls `u(0..n)` on the true field.
@@ -412,25 +655,36 @@ impl<'m, 'f> Engine<'m, 'f> {
         let pol = LqPolicy {
             gains: vec![nalgebra::Matrix3x6::zeros(); n],
             offsets: controls.to_vec(),
+            start: LqStart::default(),
         };
         let xbar = vec![Vector6::zeros(); n + 1];
         self.rollout(&pol, &xbar, controls, 1.0)
     }
 
-    /// The sequential LQ iteration from `xbar` (and `ubar`, zero if `None`) with horizon `n`.
+    /// The sequential LQ iteration from `xbar` (and `ubar`, zero if `None`) with horizon `n`,
+    /// the first interior point started from `warm` (the LQ solution of a nearby problem).
+    /// It stops when no planned position up to the arrival moves by more than the
+    /// convergence tolerance, when the merit falls by less than `MERIT_STALL` of itself, when
+    /// no step of the line search lowers the merit, or after `max_iterations`.
     fn iterate(
         &mut self,
         xbar: &[Vector6<f64>],
         ubar: Option<&[Vector3<f64>]>,
         n: usize,
         initial: Option<Trial>,
-        max_iterations: usize,
+        warm: Option<LqStart>,
+        budget: Budget,
     ) -> Option<Trial> {
+        let (max_iterations, until_arrival) = match budget {
+            Budget::Converge(n) => (n, false),
+            Budget::Arrive(n) => (n, true),
+        };
         let mut xbar = xbar.to_vec();
         let mut ubar = ubar.map_or_else(|| vec![Vector3::zeros(); n], <[_]>::to_vec);
         let mut current: Option<Trial> = initial;
+        let mut warm = warm;
         for it in 0..max_iterations {
-            let Some(sol) = self.solve_lq(&xbar, n) else {
+            let Some(sol) = self.solve_lq(&xbar, n, warm.as_ref()) else {
                 break;
             };
             let accepted = match &current {
@@ -450,17 +704,34 @@ impl<'m, 'f> Engine<'m, 'f> {
                     found
                 }
             };
-            let Some(trial) = accepted else { break };
+            let Some(mut trial) = accepted else {
+                // No step helps: the trial stays, and the solution at it is the warm start of
+                // whatever comes next (the search over `n`).
+                if let Some(c) = current.as_mut()
+                    && c.lq.is_none()
+                {
+                    c.lq = Some(sol.start);
+                }
+                break;
+            };
+            trial.lq = Some(sol.start);
+            warm.clone_from(&trial.lq);
             self.stats.relinearisations = it + 1;
-            let change = trial
-                .x
+            // The plan ends at its arrival: what the rollout does after it changes nothing.
+            let end = trial.arrival.map_or(trial.x.len(), |(k, _)| k + 2);
+            let change = trial.x[..end]
                 .iter()
                 .zip(&xbar)
                 .map(|(a, b)| (a.fixed_rows::<3>(0) - b.fixed_rows::<3>(0)).norm())
                 .fold(0.0, f64::max);
+            let stalled = current
+                .as_ref()
+                .is_some_and(|c| c.merit - trial.merit <= MERIT_STALL * trial.merit.abs());
             xbar.clone_from(&trial.x);
             ubar.clone_from(&trial.u);
-            let done = change < self.settings.convergence_tolerance;
+            let done = change < self.settings.convergence_tolerance
+                || stalled
+                || (until_arrival && trial.arrived());
             current = Some(trial);
             if done {
                 break;
@@ -470,7 +741,12 @@ impl<'m, 'f> Engine<'m, 'f> {
     }
 
     /// Linearises along `xbar` and solves the LQ problem; `None` if the solver fails.
-    fn solve_lq(&mut self, xbar: &[Vector6<f64>], n: usize) -> Option<LqPolicy> {
+    fn solve_lq(
+        &mut self,
+        xbar: &[Vector6<f64>],
+        n: usize,
+        warm: Option<&LqStart>,
+    ) -> Option<LqPolicy> {
         let settings = self.settings;
         let target = self.model.target();
         let t0 = Instant::now();
@@ -504,7 +780,18 @@ impl<'m, 'f> Engine<'m, 'f> {
         };
         let t1 = Instant::now();
         self.stats.lq_solves += 1;
-        let mut result = self.solver.solve(&problem).map(|s| (s.status, policy(s)));
+        let mut result = match warm.filter(|w| w.u.len() == n) {
+            Some(w) => {
+                let start = ocp_lq::WarmStart {
+                    u: &w.u,
+                    input_multipliers: &w.z,
+                    terminal_multiplier: &w.nu,
+                };
+                self.solver.solve_warm(&problem, &start)
+            }
+            None => self.solver.solve(&problem),
+        }
+        .map(|s| (s.status, policy(s)));
         if matches!(result, Ok((LqStatus::Infeasible, _)) | Err(_)) {
             problem.terminal = linearise::terminal_penalty(zero_v, ELASTIC_WEIGHT);
             self.stats.lq_solves += 1;
@@ -541,6 +828,7 @@ impl<'m, 'f> Engine<'m, 'f> {
         let mut arrival_cost = 0.0;
         let mut arrival_error = 0.0;
         let mut collision = None;
+        let mut steps = StepCheck::default();
         x.push(self.x0);
         for k in 0..n {
             let xk = state(p, v, target);
@@ -563,7 +851,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             cost += 0.5 * settings.alpha * (p1 - p).norm_squared()
                 + 0.5 * settings.beta * a.norm_squared();
             if collision.is_none() {
-                collision = model.collision_on_segment(p, p1);
+                collision = steps.check(model, p, p1);
             }
             us.push(u);
             acc.push(a);
@@ -582,7 +870,8 @@ impl<'m, 'f> Engine<'m, 'f> {
         let merit = if collision.is_some() {
             f64::INFINITY
         } else {
-            cost + MERIT_RHO * terminal_error
+            cost + MERIT_RHO
+                * (terminal_error - self.settings.arrive_tolerance * DEAD_ZONE).max(0.0)
         };
         Trial {
             x,
@@ -593,38 +882,59 @@ impl<'m, 'f> Engine<'m, 'f> {
             arrival,
             merit,
             collision,
+            lq: None,
         }
     }
 
-    /// Searches the horizon around the trial's `n` (see the module doc).
+    /// Searches the horizon around the trial's `n` (see the module doc): rounds of two
+    /// horizons `n_b + delta`, `n_b - delta` around the best `n_b` so far (evaluated at once,
+    /// on two threads), `delta` halved after a round that found nothing better. From an
+    /// arriving trial `delta` goes from `n0/20` to `n0/40` in `SEARCH_ROUNDS` rounds; from one
+    /// that does not arrive the search looks wider, from `n0/10` to `n0/80` in
+    /// `WIDE_SEARCH_ROUNDS`.
     fn search_horizon(&mut self, best: Trial) -> Trial {
         let n0 = best.u.len();
         let lo = (n0 * 3 / 4).max(1);
         let hi = (n0 * 5 / 4).min(self.settings.max_steps).max(n0);
+        let (first, last, rounds) = if best.arrived() {
+            (20, 40, SEARCH_ROUNDS)
+        } else {
+            (10, 80, WIDE_SEARCH_ROUNDS)
+        };
         let mut best = best;
-        let mut delta = (n0 / 10).max(1);
-        let min_delta = (n0 / 80).max(1);
-        let mut evaluations = 0;
-        while evaluations < MAX_HORIZONS {
-            let n_best = best.u.len();
+        let mut delta = (n0 / first).max(1);
+        let min_delta = (n0 / last).max(1);
+        let mut tried = vec![n0];
+        for _ in 0..rounds {
+            let nb = best.u.len();
+            let probes: Vec<usize> = [nb + delta, nb.saturating_sub(delta)]
+                .into_iter()
+                .filter(|n| (lo..=hi).contains(n) && !tried.contains(n))
+                .collect();
+            tried.extend(&probes);
+            self.stats.horizons_tried += probes.len();
+            let from = &best;
+            let trials = self.map_parallel(probes, |engine, n| {
+                let xbar = resample(&from.x, n);
+                let ubar = resample3(&from.u, n);
+                let warm = from.lq.as_ref().map(|w| w.resampled(n));
+                engine.iterate(
+                    &xbar,
+                    Some(&ubar),
+                    n,
+                    None,
+                    warm,
+                    Budget::Arrive(SEARCH_ITERATIONS),
+                )
+            });
             let mut moved = false;
-            for n in [n_best + delta, n_best.saturating_sub(delta)] {
-                if n < lo || n > hi || n == n_best {
-                    continue;
-                }
-                self.stats.horizons_tried += 1;
-                evaluations += 1;
-                let xbar = resample(&best.x, n);
-                let ubar = resample3(&best.u, n);
-                if let Some(trial) = self.iterate(&xbar, Some(&ubar), n, None, SEARCH_ITERATIONS)
-                    && trial.arrived()
-                    && (!best.arrived() || trial.cost < best.cost)
-                {
+            for trial in trials.into_iter().flatten() {
+                if trial.arrived() && better(&trial, Some(&best)) {
                     best = trial;
                     moved = true;
-                    break;
                 }
             }
+            // A step that helped is tried again; one that did not is halved.
             if !moved {
                 if delta <= min_delta {
                     break;
@@ -639,8 +949,10 @@ impl<'m, 'f> Engine<'m, 'f> {
     /// better comes of it.
     fn polish(&mut self, best: Trial) -> Trial {
         let (x, u, n) = (best.x.clone(), best.u.clone(), best.u.len());
+        let warm = best.lq.clone();
         let start = best.clone();
-        match self.iterate(&x, Some(&u), n, Some(start), self.settings.max_iterations) {
+        let max = self.settings.max_iterations;
+        match self.iterate(&x, Some(&u), n, Some(start), warm, Budget::Converge(max)) {
             Some(trial) if better(&trial, Some(&best)) => trial,
             _ => best,
         }
@@ -726,12 +1038,49 @@ impl<'m, 'f> Engine<'m, 'f> {
 struct LqPolicy {
     gains: Vec<nalgebra::Matrix3x6<f64>>,
     offsets: Vec<Vector3<f64>>,
+    /// The solution's inputs and multipliers.
+    start: LqStart,
+}
+
+/// The inputs and multipliers of an LQ solution: the warm start of the interior point in the
+/// next solve of a nearby problem (the next re-linearisation, a neighbouring horizon).
+#[derive(Clone, Default)]
+struct LqStart {
+    u: Vec<Vector3<f64>>,
+    /// Multipliers of the bound, `m` per stage (as `Solution::input_multipliers`).
+    z: Vec<f64>,
+    /// The terminal multiplier.
+    nu: Vec<f64>,
+}
+
+impl LqStart {
+    /// Resampled from its horizon to `n` stages (the nearest earlier stage, as [`resample3`]).
+    fn resampled(&self, n: usize) -> LqStart {
+        let n0 = self.u.len();
+        if n0 == 0 || n == n0 {
+            return self.clone();
+        }
+        let m = self.z.len() / n0;
+        let at = |k: usize| (k * n0 / n).min(n0 - 1);
+        LqStart {
+            u: resample3(&self.u, n),
+            z: (0..n)
+                .flat_map(|k| self.z[at(k) * m..(at(k) + 1) * m].iter().copied())
+                .collect(),
+            nu: self.nu.clone(),
+        }
+    }
 }
 
 fn policy(sol: &ocp_lq::Solution<Nx, Nu>) -> LqPolicy {
     LqPolicy {
         gains: sol.gains.clone(),
         offsets: sol.offsets.clone(),
+        start: LqStart {
+            u: sol.u.clone(),
+            z: sol.input_multipliers.clone(),
+            nu: sol.terminal_multiplier.as_slice().to_vec(),
+        },
     }
 }
 

@@ -22,6 +22,42 @@ pub(crate) struct ForceParts {
     pub repulsion: Vector3<f64>,
 }
 
+/// The collision check of consecutive steps `p(k) -> p(k+1)` of one rollout, at one
+/// clearance query a step where it can: the clearance is 1-Lipschitz, so when the clearances
+/// `c(a)`, `c(b) >= 0` of the ends satisfy `c(a) + c(b) >= |b - a|`, every point of the segment
+/// lies in a ball free of obstacles and the segment is clear; `c(a)` is the previous step's
+/// `c(b)`. Otherwise [`Model::collision_on_segment`] decides, so the answer is always that
+/// of [`Model::collision_on_segment`].
+#[derive(Default)]
+pub(crate) struct StepCheck {
+    /// The end of the last step checked and its clearance (`None`: no obstacle, no ground).
+    last: Option<(Vector3<f64>, Option<f64>)>,
+}
+
+impl StepCheck {
+    /// [`Model::collision_on_segment`]`(a, b)`.
+    pub fn check(&mut self, model: &Model<'_>, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
+        let clearance = |p: &Vector3<f64>| model.field.clearance(p).map(|c| c.distance);
+        let ca = match self.last {
+            Some((p, c)) if p == a => c,
+            _ => clearance(&a),
+        };
+        let cb = clearance(&b);
+        self.last = Some((b, cb));
+        let finite = a.iter().chain(b.iter()).all(|v| v.is_finite());
+        let covered = match (ca, cb) {
+            (Some(x), Some(y)) => x >= 0.0 && y >= 0.0 && x + y >= (b - a).norm(),
+            (None, None) => true,
+            _ => false,
+        };
+        if finite && covered {
+            None
+        } else {
+            model.collision_on_segment(a, b)
+        }
+    }
+}
+
 /// The field seen as the particle's dynamics, with the planner's settings.
 pub(crate) struct Model<'a> {
     field: &'a Field,

@@ -172,3 +172,18 @@ pub struct IterationStats {
     /// The name of the initial trajectory the returned plan grew from.
     pub candidate: String,
 }
+
+impl IterationStats {
+    /// Adds the counts and times of other work (on another thread: the times are then summed
+    /// over threads and can exceed the plan's wall time), all but `relinearisations` (of the
+    /// returned plan) and `horizon`.
+    pub(crate) fn absorb(&mut self, other: &IterationStats) {
+        self.horizons_tried += other.horizons_tried;
+        self.candidates_tried += other.candidates_tried;
+        self.lq_solves += other.lq_solves;
+        self.field_evaluations += other.field_evaluations;
+        self.field_time_ms += other.field_time_ms;
+        self.lq_time_ms += other.lq_time_ms;
+        self.rollout_time_ms += other.rollout_time_ms;
+    }
+}

@@ -84,6 +84,10 @@ pub struct Settings {
     pub max_iterations: usize,
     /// The iteration stops when no planned position moves by more than this, m. Default 0.01.
     pub convergence_tolerance: f64,
+    /// Whether the improved method may use a second thread for independent parts of its
+    /// search (horizons of the search over `n`, initial trajectories). The plan is the same
+    /// either way, bit for bit. Default `true`.
+    pub parallel: bool,
 }
 
 /// The largest step budget a plan may have: `10^6` steps (a fortnight of flight at 1 s); the
@@ -109,6 +113,7 @@ impl Default for Settings {
             stuck_window_s: 30.0,
             max_iterations: 12,
             convergence_tolerance: 0.01,
+            parallel: true,
         }
     }
 }

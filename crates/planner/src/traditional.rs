@@ -24,7 +24,7 @@ use std::time::Instant;
 use apf_field::Field;
 use nalgebra::Vector3;
 
-use crate::model::{Model, step};
+use crate::model::{Model, StepCheck, step};
 use crate::result::{Method, Plan, Sample, Status};
 use crate::{PlanError, Settings, metrics};
 
@@ -71,6 +71,7 @@ fn rollout(
         .arrive_tolerance
         .max(0.01 * window as f64 * dt * cruise);
     let mut samples: Vec<Sample> = Vec::with_capacity(settings.max_steps.min(1 << 16) + 1);
+    let mut steps = StepCheck::default();
     let mut terms: Vec<WindowTerms> = Vec::with_capacity(samples.capacity());
     let mut p = start;
     let mut v = settings.start_velocity;
@@ -101,7 +102,7 @@ fn rollout(
                 format!("reached the target within {} m", settings.arrive_tolerance),
             );
         }
-        if let Some(hit) = model.collision_on_segment(p, p1) {
+        if let Some(hit) = steps.check(model, p, p1) {
             samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p1, v1));
             return (samples, Status::Collided, hit);
         }

@@ -367,6 +367,8 @@ pub(crate) fn settings_of(
         stuck_window_s: keys.stuck_window_s,
         max_iterations: keys.max_iterations,
         convergence_tolerance: keys.convergence_tolerance,
+        // Not a scenario key: the plan is the same on one thread or two.
+        parallel: true,
     }
 }
 

@@ -161,6 +161,34 @@ fn identical_input_gives_bit_identical_plans() {
     assert_eq!(a.status, b.status);
 }
 
+/// The improved method's two threads change nothing: on paper example 1 from start B (a
+/// plan from one steering rollout, horizons searched in pairs) and on a U-trap whose initial
+/// trajectories do not arrive by themselves (every one iterated, in pairs), the plan on one
+/// thread equals the plan on two, bit for bit.
+#[test]
+fn one_thread_and_two_give_bit_identical_plans() {
+    let (paper_b, start_b) = crate::traps::paper_example1_b();
+    let trap = Field::new(PAPER, v3(400.0, 0.0, 0.0), vec![u_trap(150.0)], None).expect("valid");
+    for (field, start) in [(&paper_b, start_b), (&trap, v3(0.0, 0.0, 0.0))] {
+        let two = Settings::default();
+        assert!(two.parallel, "two threads by default");
+        let one = Settings {
+            parallel: false,
+            ..Settings::default()
+        };
+        let a = improved::plan(field, start, &two).expect("valid");
+        let b = improved::plan(field, start, &one).expect("valid");
+        assert_eq!(a.samples, b.samples);
+        assert_eq!(a.metrics, b.metrics);
+        assert_eq!((a.status, &a.reason), (b.status, &b.reason));
+        let (ia, ib) = (a.iterations.expect("stats"), b.iterations.expect("stats"));
+        assert_eq!(
+            (ia.lq_solves, ia.horizons_tried, &ia.candidate),
+            (ib.lq_solves, ib.horizons_tried, &ib.candidate)
+        );
+    }
+}
+
 #[test]
 fn receding_horizon_keeps_the_bound_and_arrives_in_free_space() {
     let field = ball_field(
