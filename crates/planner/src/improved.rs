@@ -43,14 +43,19 @@
 //! "`n` not fixed, minimise `J`" favours ever slower plans, but the speed of this particle is
 //! pinned near the cruise speed `k_a/mu` (the bound `u_m` moves it by only `m u_m/mu`), so the
 //! rule is: start from the initial trajectory's natural horizon `n0` (`ceil(L / (dt k_a/mu))`
-//! for a path of length `L`, the arrival step for a rollout), then search `n` around the best
-//! so far in rounds of two horizons `n_b ± delta` (`delta = n0/20`, halved after a round that
-//! found nothing better, down to `n0/40`; three rounds, within ±25 % of `n0`; each horizon
-//! warm-started from the best plan resampled and re-linearised until its rollout arrives, at
-//! most twice) for the least `J` among plans that arrive, and finish the chosen one with up to
-//! `max_iterations`. `J` falls with `n` (for a given path `sum |dp|^2 = L^2/n`) until the bound
-//! cannot slow the plan further, so the search tends to the slowest plan the bound allows. A
-//! fixed horizon (`Horizon::Fixed`) skips the search.
+//! for a path of length `L`, the arrival step for a rollout), then search `n` in rounds of two
+//! horizons for the least `J` among plans that arrive, and finish the chosen one with up to
+//! `max_iterations`. From an arriving plan the first round tries `n0 + delta` and
+//! `n0 + 2 delta` (`delta = n0/20`: at its natural horizon the plan flies near cruise speed, and
+//! only slower plans can be cheaper), the next `n_b ± delta` around the best `n_b` so far,
+//! `delta` halved after a round that found nothing better, down to `n0/40`; two rounds. From a
+//! plan that does not arrive the search looks wider: `n_b ± delta` from `delta = n0/10` down to
+//! `n0/80`, five rounds. Always within ±25 % of `n0`; each horizon is warm-started from the best
+//! plan resampled and re-linearised until its rollout arrives, at most twice. `J` falls with
+//! `n` (for a given path `sum |dp|^2 = L^2/n`) until the bound cannot slow the plan further, so
+//! the search tends to the slowest plan the bound allows. A fixed horizon (`Horizon::Fixed`)
+//! skips the search. While initial trajectories and horizons are compared the interior point
+//! stops at a scaled KKT residual of 10^-5; the returned plan's solves go to 10^-7.
 //!
 //! # Two threads
 //! The horizons of a round and the initial rollouts are independent: with
@@ -91,7 +96,7 @@ const SEED_ITERATIONS: usize = 2;
 /// Re-linearisations per initial trajectory when every one is iterated (none arrives alone).
 const EVERY_SEED_ITERATIONS: usize = 4;
 /// Rounds of the search over `n` (two horizons each) from a plan that arrives.
-const SEARCH_ROUNDS: usize = 3;
+const SEARCH_ROUNDS: usize = 2;
 /// Rounds of the search over `n` from a plan that does not arrive.
 const WIDE_SEARCH_ROUNDS: usize = 5;
 /// Re-linearisations per horizon during the search over `n`, at most: it stops at the first
@@ -99,6 +104,12 @@ const WIDE_SEARCH_ROUNDS: usize = 5;
 const SEARCH_ITERATIONS: usize = 2;
 /// The iteration also stops when the merit falls by less than this fraction of itself.
 const MERIT_STALL: f64 = 1e-4;
+/// Tolerance of the interior point (`ocp_lq::Settings::tolerance`) while initial trajectories
+/// and horizons are compared: their plans are judged by their rollouts on the true field, and
+/// the iteration re-linearises anyway.
+const SEARCH_LQ_TOLERANCE: f64 = 1e-5;
+/// Tolerance of the interior point for the plan that is returned.
+const LQ_TOLERANCE: f64 = 1e-7;
 /// Interior-point iterations per LQ solve: a warm-started solve takes 4 to 10, a cold one
 /// 10 to 20; one that has not converged by then is a horizon the bound and the terminal
 /// condition barely admit, whose policy is still rolled out and judged on the true field.
@@ -365,7 +376,7 @@ impl<'m, 'f> Engine<'m, 'f> {
         if settings.control_bound == ControlBound::PaperClip {
             lq.input_mode = InputMode::Clip;
         }
-        lq.tolerance = 1e-7;
+        lq.tolerance = SEARCH_LQ_TOLERANCE;
         lq.max_iterations = LQ_MAX_ITERATIONS;
         let solver =
             Solver::new(nalgebra::Const::<6>, nalgebra::Const::<3>, 256, lq).map_err(|e| {
@@ -381,6 +392,17 @@ impl<'m, 'f> Engine<'m, 'f> {
             x0: state(start, settings.start_velocity, model.target()),
             stats: IterationStats::default(),
         })
+    }
+
+    /// Sets the interior point's tolerance (valid: both constants are in `ocp-lq`'s range).
+    fn set_lq_tolerance(&mut self, tolerance: f64) {
+        let settings = ocp_lq::Settings {
+            tolerance,
+            ..*self.solver.settings()
+        };
+        if self.solver.set_settings(settings).is_err() {
+            debug_assert!(false, "tolerance {tolerance} out of ocp-lq's range");
+        }
     }
 
     /// A second engine for another thread: the same model, settings and start, its own LQ
@@ -887,16 +909,17 @@ impl<'m, 'f> Engine<'m, 'f> {
     }
 
     /// Searches the horizon around the trial's `n` (see the module doc): rounds of two
-    /// horizons `n_b + delta`, `n_b - delta` around the best `n_b` so far (evaluated at once,
-    /// on two threads), `delta` halved after a round that found nothing better. From an
-    /// arriving trial `delta` goes from `n0/20` to `n0/40` in `SEARCH_ROUNDS` rounds; from one
-    /// that does not arrive the search looks wider, from `n0/10` to `n0/80` in
-    /// `WIDE_SEARCH_ROUNDS`.
+    /// horizons (evaluated at once, on two threads), `n0 + delta` and `n0 + 2 delta` first
+    /// from an arriving trial, then `n_b ± delta` around the best `n_b` so far, `delta` halved
+    /// after a round that found nothing better. From an arriving trial `delta` goes from
+    /// `n0/20` to `n0/40` in `SEARCH_ROUNDS` rounds; from one that does not arrive the search
+    /// looks wider, from `n0/10` to `n0/80` in `WIDE_SEARCH_ROUNDS`.
     fn search_horizon(&mut self, best: Trial) -> Trial {
         let n0 = best.u.len();
         let lo = (n0 * 3 / 4).max(1);
         let hi = (n0 * 5 / 4).min(self.settings.max_steps).max(n0);
-        let (first, last, rounds) = if best.arrived() {
+        let arrived = best.arrived();
+        let (first, last, rounds) = if arrived {
             (20, 40, SEARCH_ROUNDS)
         } else {
             (10, 80, WIDE_SEARCH_ROUNDS)
@@ -905,36 +928,42 @@ impl<'m, 'f> Engine<'m, 'f> {
         let mut delta = (n0 / first).max(1);
         let min_delta = (n0 / last).max(1);
         let mut tried = vec![n0];
-        for _ in 0..rounds {
+        let mut round = 0;
+        while round < rounds {
             let nb = best.u.len();
-            let probes: Vec<usize> = [nb + delta, nb.saturating_sub(delta)]
+            // From an arriving plan at its natural horizon (near cruise speed) only slower
+            // plans can be cheaper: the first round looks up twice.
+            let pattern = if round == 0 && arrived {
+                [nb + delta, nb + 2 * delta]
+            } else {
+                [nb + delta, nb.saturating_sub(delta)]
+            };
+            let probes: Vec<usize> = pattern
                 .into_iter()
                 .filter(|n| (lo..=hi).contains(n) && !tried.contains(n))
                 .collect();
-            tried.extend(&probes);
-            self.stats.horizons_tried += probes.len();
-            let from = &best;
-            let trials = self.map_parallel(probes, |engine, n| {
-                let xbar = resample(&from.x, n);
-                let ubar = resample3(&from.u, n);
-                let warm = from.lq.as_ref().map(|w| w.resampled(n));
-                engine.iterate(
-                    &xbar,
-                    Some(&ubar),
-                    n,
-                    None,
-                    warm,
-                    Budget::Arrive(SEARCH_ITERATIONS),
-                )
-            });
             let mut moved = false;
-            for trial in trials.into_iter().flatten() {
-                if trial.arrived() && better(&trial, Some(&best)) {
-                    best = trial;
-                    moved = true;
+            if !probes.is_empty() {
+                round += 1;
+                tried.extend(&probes);
+                self.stats.horizons_tried += probes.len();
+                let from = &best;
+                let trials = self.map_parallel(probes, |engine, n| {
+                    let xbar = resample(&from.x, n);
+                    let ubar = resample3(&from.u, n);
+                    let warm = from.lq.as_ref().map(|w| w.resampled(n));
+                    let budget = Budget::Arrive(SEARCH_ITERATIONS);
+                    engine.iterate(&xbar, Some(&ubar), n, None, warm, budget)
+                });
+                for trial in trials.into_iter().flatten() {
+                    if trial.arrived() && better(&trial, Some(&best)) {
+                        best = trial;
+                        moved = true;
+                    }
                 }
             }
-            // A step that helped is tried again; one that did not is halved.
+            // A step that helped is tried again; one that did not (or found every horizon
+            // tried already) is halved.
             if !moved {
                 if delta <= min_delta {
                     break;
@@ -948,6 +977,7 @@ impl<'m, 'f> Engine<'m, 'f> {
     /// Finishes a trial with the full number of re-linearisations, keeping it if nothing
     /// better comes of it.
     fn polish(&mut self, best: Trial) -> Trial {
+        self.set_lq_tolerance(LQ_TOLERANCE);
         let (x, u, n) = (best.x.clone(), best.u.clone(), best.u.len());
         let warm = best.lq.clone();
         let start = best.clone();
