@@ -163,11 +163,12 @@ pub struct IterationStats {
     pub relinearisations: usize,
     /// Field evaluations in all (accelerations and Jacobians).
     pub field_evaluations: usize,
-    /// Time in field evaluations, ms.
+    /// Time in field evaluations, ms (summed over the improved method's threads, so the three
+    /// times can exceed the plan's wall time).
     pub field_time_ms: f64,
-    /// Time in LQ solves, ms.
+    /// Time in LQ solves, ms (summed over threads).
     pub lq_time_ms: f64,
-    /// Time in rollouts on the true field, ms.
+    /// Time in rollouts on the true field, ms (summed over threads).
     pub rollout_time_ms: f64,
     /// The name of the initial trajectory the returned plan grew from.
     pub candidate: String,
