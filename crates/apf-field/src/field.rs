@@ -433,7 +433,8 @@ impl Field {
     /// segments over the grid.
     ///
     /// # Errors
-    /// [`FieldError`] for non-finite input or a `tolerance` that is not `> 0`.
+    /// [`FieldError`] for non-finite input, ends so far apart that the length overflows, or a
+    /// `tolerance` that is not `> 0`.
     pub fn segment_is_clear(
         &self,
         a: &Vector3<f64>,
@@ -446,6 +447,9 @@ impl Field {
         finite("margin", margin)?;
         crate::error::positive("tolerance", tolerance)?;
         let len = (b - a).norm();
+        // Finite ends can still be too far apart for a finite length (the march would never
+        // end).
+        finite("segment length", len)?;
         let mut s = 0.0;
         loop {
             let x = if len > 0.0 {

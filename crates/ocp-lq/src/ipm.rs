@@ -35,15 +35,36 @@
 use nalgebra::{DefaultAllocator, Dim};
 
 use crate::linalg::gemv_t;
-use crate::solver::{Vect, constraint_rows, cost, rollout};
+use crate::solver::{Vect, constraint_rows, cost, nan_max, rollout};
 use crate::{InputConstraint, LqAllocator, LqError, Problem, Solver, Status, WarmStart};
 
 impl<NX: Dim, NU: Dim> Solver<NX, NU>
 where
     DefaultAllocator: LqAllocator<NX, NU>,
 {
-    /// Solves the input-constrained problem to optimality (see the module documentation).
+    /// Solves the input-constrained problem to optimality (see the module documentation),
+    /// from `warm` if given. A warm start that does not end in [`Status::Solved`] or a proof of
+    /// [`Status::Infeasible`] (an error, a breakdown, the iteration limit: a guess of absurd
+    /// magnitude, say) is dropped and the cold start decides, so a warm start never changes
+    /// what a problem is reported to be.
     pub(crate) fn solve_ipm(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        warm: Option<&WarmStart<'_, NU>>,
+    ) -> Result<(), LqError> {
+        if warm.is_some()
+            && matches!(
+                self.ipm_run(problem, warm),
+                Ok(()) if matches!(self.sol.status, Status::Solved | Status::Infeasible)
+            )
+        {
+            return Ok(());
+        }
+        self.ipm_run(problem, None)
+    }
+
+    /// One run of the interior-point method from `warm` or the cold start.
+    fn ipm_run(
         &mut self,
         problem: &Problem<NX, NU>,
         warm: Option<&WarmStart<'_, NU>>,
@@ -80,6 +101,12 @@ where
         let mut iterations = 0;
         let mut stalls = 0;
         for it in 0..=self.settings.max_iterations {
+            // A non-finite iterate (from a warm start of absurd magnitude, say) is a breakdown,
+            // never a solution (its residuals are NaN and would fail every test below anyway).
+            if !self.iterate_finite(n, nm) {
+                status = Status::NumericalError;
+                break;
+            }
             if self.ipm_converged(problem, m, d_scale, ball_scale) {
                 status = Status::Solved;
                 break;
@@ -99,9 +126,10 @@ where
                 );
             }
             if let Err(e) = self.factor(problem, true) {
-                // On the first iteration the problem itself is not convex in u; later, a
-                // factorisation that fails after succeeding is a numerical breakdown (the
-                // barrier terms span too many orders of magnitude).
+                // On the first iteration of a cold start the problem itself is not convex in
+                // u (of a warm start, its barrier terms may be what fails: `solve_ipm` then
+                // tries the cold start); later, a factorisation that fails after succeeding is
+                // a numerical breakdown (the barrier terms span too many orders of magnitude).
                 if it == 0 {
                     return Err(e);
                 }
@@ -136,6 +164,16 @@ where
         }
         self.ipm_finish(problem, status, iterations);
         Ok(())
+    }
+
+    /// Whether every entry of the iterate (`x`, `u`, `s`, `z`, `nu`) is finite.
+    fn iterate_finite(&self, n: usize, nm: usize) -> bool {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        self.sol.x[..=n].iter().all(|x| finite(x.as_slice()))
+            && self.sol.u[..n].iter().all(|u| finite(u.as_slice()))
+            && finite(&self.s[..nm])
+            && finite(&self.z[..nm])
+            && finite(self.nu_vec.as_slice())
     }
 
     /// One Mehrotra predictor-corrector step on the current factorisation: leaves the
@@ -201,7 +239,9 @@ where
                 *ri += si;
             }
         }
-        let rp_max = self.rp[..nm].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let rp_max = self.rp[..nm]
+            .iter()
+            .fold(0.0_f64, |a, v| nan_max(a, v.abs()));
         let scale = 1.0 + self.stat_scale;
         if res.stationarity <= tol * scale
             && res.terminal <= tol * (1.0 + d_scale)

@@ -115,9 +115,12 @@ where
 /// similar problem (the previous re-linearisation of a sequential scheme, the previous step
 /// of a receding horizon shifted by one stage). See [`Solver::solve_warm`](crate::Solver::solve_warm).
 ///
-/// Every list may be empty, meaning "no guess": the inputs then start from the
-/// input-unconstrained optimum (as a cold [`Solver::solve`](crate::Solver::solve)), the
-/// constraint multipliers at 1 and the terminal multiplier at the unconstrained one.
+/// Every list may be empty, meaning "no guess": without `u` the inputs start from the
+/// input-unconstrained optimum (as a cold [`Solver::solve`](crate::Solver::solve)) and the
+/// terminal multiplier at that optimum's; with `u` but no terminal multiplier, it starts at
+/// zero; without multipliers of the input constraint, they start at 1. A warm start that
+/// does not end in a solution or a proof of infeasibility is dropped and the cold start
+/// decides: a guess changes how fast a problem is solved, never what it is reported to be.
 #[derive(Debug, Clone, Copy)]
 pub struct WarmStart<'a, NU: Dim>
 where

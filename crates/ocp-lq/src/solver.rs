@@ -727,7 +727,7 @@ where
             lam[n].gemv_tr(1.0, &eq.c, &self.nu_vec, 1.0);
             for i in 0..eq.c.nrows() {
                 let v = eq.c.row(i).tr_dot(&x[n]) - eq.d[i];
-                terminal = terminal.max(v.abs());
+                terminal = nan_max(terminal, v.abs());
             }
         }
         let mut stationarity = 0.0_f64;
@@ -752,7 +752,7 @@ where
                     t,
                 );
             }
-            stationarity = stationarity.max(t.amax());
+            stationarity = t.iter().fold(stationarity, |m, v| nan_max(m, v.abs()));
             if ipm.is_some() {
                 self.rd[k].copy_from(t);
             }
@@ -769,7 +769,7 @@ where
             self.s[..n * m]
                 .iter()
                 .zip(&self.z[..n * m])
-                .fold(0.0_f64, |a, (s, z)| a.max((s * z).abs()))
+                .fold(0.0_f64, |a, (s, z)| nan_max(a, (s * z).abs()))
         } else {
             0.0
         };
@@ -854,6 +854,16 @@ where
         };
     finite("input_multipliers", warm.input_multipliers)?;
     finite("terminal_multiplier", warm.terminal_multiplier)
+}
+
+/// `max(a, b)` that keeps a NaN (`f64::max` drops it), so that a residual of a non-finite
+/// iterate is NaN and never passes a tolerance test.
+pub(crate) fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
 }
 
 /// Rows of the input constraint per stage: `2 nu` for a box, 1 for a ball, 0 for none.

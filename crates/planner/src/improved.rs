@@ -32,7 +32,9 @@
 //! to an obstacle (or where the traditional APF got stuck) through the first free waypoint at
 //! 10, 20, 40, ... m from it, and steering rollouts towards that waypoint and twice and four
 //! times as far (full `u_m` across the heading until the way to the target is clear; dropped
-//! if they have not arrived within twice their path's steps at cruise speed). The traditional
+//! if they have not arrived within twice their path's steps at cruise speed, unless no
+//! trajectory of controls arrives at all: then those are rolled out again with the whole step
+//! budget, since a slow rollout can still be iterated into a good plan). The traditional
 //! and steering rollouts are trajectories of the true field with their own `J`: when one of
 //! them arrives, the one of least `J` is the only one iterated (`SEED_ITERATIONS`), since after
 //! the search over `n` the plans from the others come within about 1 % of its `J` (measured on
@@ -55,7 +57,8 @@
 //! `n` (for a given path `sum |dp|^2 = L^2/n`) until the bound cannot slow the plan further, so
 //! the search tends to the slowest plan the bound allows. A fixed horizon (`Horizon::Fixed`)
 //! skips the search. While initial trajectories and horizons are compared the interior point
-//! stops at a scaled KKT residual of 10^-5; the returned plan's solves go to 10^-7.
+//! stops at a scaled KKT residual of 10^-5; the finishing iterations at 10^-7 (if they find no
+//! better plan, the one of the search is returned, from solves at 10^-5).
 //!
 //! # Two threads
 //! The horizons of a round and the initial rollouts are independent: with
@@ -83,7 +86,8 @@ use crate::result::{IterationStats, Method, Plan, Sample, Status};
 use crate::traditional::{self, final_sample};
 use crate::{ControlBound, Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
 
-/// Weight of the terminal error in the line-search merit `J + rho |e(n)|`, per metre.
+/// Weight of the terminal error in the line-search merit
+/// `J + rho max(0, |e(n)| - DEAD_ZONE tol)`, per metre.
 const MERIT_RHO: f64 = 1e4;
 /// Fraction of the arrival tolerance within which the terminal error is not penalised.
 const DEAD_ZONE: f64 = 0.5;
@@ -111,7 +115,7 @@ const SEARCH_LQ_TOLERANCE: f64 = 1e-5;
 /// Tolerance of the interior point for the plan that is returned.
 const LQ_TOLERANCE: f64 = 1e-7;
 /// Interior-point iterations per LQ solve: a warm-started solve takes 4 to 10, a cold one
-/// 10 to 20; one that has not converged by then is a horizon the bound and the terminal
+/// 11 to 22 (paper example 1); one that has not converged by then is a horizon the bound and the terminal
 /// condition barely admit, whose policy is still rolled out and judged on the true field.
 const LQ_MAX_ITERATIONS: usize = 30;
 /// A steering rollout is dropped when it has not arrived within this many times the steps of
@@ -146,7 +150,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
             raw = Some((trial.clone(), seed.name.clone()));
         }
     }
-    let mut best = if let Some((first, name)) = raw {
+    let mut best = raw.and_then(|(first, name)| {
         let (x, u) = (first.x.clone(), first.u.clone());
         let n = fixed_or(settings.horizon, u.len());
         let (x, u) = (resample(&x, n), resample3(&u, n));
@@ -156,22 +160,17 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
             ..LqStart::default()
         };
         let initial = (n == first.u.len()).then_some(first);
+        let budget = Budget::Converge(SEED_ITERATIONS);
         engine
-            .iterate(
-                &x,
-                Some(&u),
-                n,
-                initial,
-                Some(warm),
-                Budget::Converge(SEED_ITERATIONS),
-            )
+            .iterate(&x, Some(&u), n, initial, Some(warm), budget)
             .map(|t| (t, name))
-    } else {
-        // Otherwise every initial trajectory is iterated (on two threads) and the best kept.
+    });
+    if best.is_none() {
+        // Otherwise (or if that one could not be followed) every initial trajectory is
+        // iterated, on two threads, and the best kept.
         let results = engine.map_parallel(seeds.iter().collect(), |engine, seed| {
             engine.iterate_seed(seed, &model)
         });
-        let mut best: Option<(Trial, String)> = None;
         for (seed, r) in seeds.iter().zip(results) {
             if let Some(trial) = r
                 && better(&trial, best.as_ref().map(|b| &b.0))
@@ -179,8 +178,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
                 best = Some((trial, seed.name.clone()));
             }
         }
-        best
-    };
+    }
     if let Some((trial, name)) = best.take() {
         let trial = if settings.horizon == Horizon::Auto {
             engine.search_horizon(trial)
@@ -210,6 +208,15 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
             engine.stats.candidate = name;
             let reason = engine.no_arrival_reason(&trial);
             engine.finish(&trial, Status::Stuck, reason)
+        }
+        // No trajectory could be followed: the traditional plan, arrived or not.
+        None if trad_cost.is_some() => {
+            engine.stats.candidate = "traditional".into();
+            let mut p = traditional.clone();
+            p.reason = "arrived; no plan with additional control could be followed without \
+                        collision, so the traditional plan (u = 0) is returned"
+                .into();
+            p
         }
         None => {
             let mut p = traditional.clone();
@@ -322,12 +329,14 @@ struct Trial {
     terminal_error: f64,
     /// The first step whose arc passes within the tolerance, and the fraction of it.
     arrival: Option<(usize, f64)>,
-    /// `J + rho |e(n)|`, infinite for a colliding rollout.
+    /// `J + rho max(0, |e(n)| - DEAD_ZONE tol)`, infinite for a colliding rollout.
     merit: f64,
     /// A sentence naming the obstacle hit, if any.
     collision: Option<String>,
     /// The LQ solution the rollout followed (none for an open-loop rollout).
     lq: Option<LqStart>,
+    /// Re-linearisations of the run of [`Engine::iterate`] that made it (0: a rollout).
+    relinearisations: usize,
 }
 
 impl Trial {
@@ -738,7 +747,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             };
             trial.lq = Some(sol.start);
             warm.clone_from(&trial.lq);
-            self.stats.relinearisations = it + 1;
+            trial.relinearisations = it + 1;
             // The plan ends at its arrival: what the rollout does after it changes nothing.
             let end = trial.arrival.map_or(trial.x.len(), |(k, _)| k + 2);
             let change = trial.x[..end]
@@ -905,6 +914,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             merit,
             collision,
             lq: None,
+            relinearisations: 0,
         }
     }
 
@@ -1028,6 +1038,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             reason
         };
         self.stats.horizon = trial.u.len();
+        self.stats.relinearisations = trial.relinearisations;
         let metrics = metrics::compute(&samples, self.model, settings, status);
         Plan {
             method: Method::Improved,

@@ -26,8 +26,10 @@ pub(crate) struct ForceParts {
 /// clearance query a step where it can: the clearance is 1-Lipschitz, so when the clearances
 /// `c(a)`, `c(b) >= 0` of the ends satisfy `c(a) + c(b) >= |b - a|`, every point of the segment
 /// lies in a ball free of obstacles and the segment is clear; `c(a)` is the previous step's
-/// `c(b)`. Otherwise [`Model::collision_on_segment`] decides, so the answer is always that
-/// of [`Model::collision_on_segment`].
+/// `c(b)`. Otherwise [`Model::collision_on_segment`] decides, so the answer is that of
+/// [`Model::collision_on_segment`] wherever the clearance is 1-Lipschitz (everywhere but
+/// beside the border wall of a terrain grid, where `Field::segment_is_clear`, which that
+/// check uses, relies on the same bound).
 #[derive(Default)]
 pub(crate) struct StepCheck {
     /// The end of the last step checked and its clearance (`None`: no obstacle, no ground).

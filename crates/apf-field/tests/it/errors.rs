@@ -277,4 +277,15 @@ fn non_finite_positions_never_panic() {
             let _ = o.proximity(&bad);
         }
     }
+    // Finite ends whose distance overflows: an error, not an endless march.
+    let far = v(1e308, 1e308, 1e308);
+    for f in [&field, &with_terrain] {
+        assert!(matches!(
+            f.segment_is_clear(&-far, &far, 1.0, 1e-3),
+            Err(FieldError::NonFinite {
+                what: "segment length",
+                ..
+            })
+        ));
+    }
 }

@@ -97,6 +97,56 @@ fn warm_start_from_a_nearby_solution_saves_iterations() {
     assert!(fewer >= 9, "fewer iterations in only {fewer} of 12");
 }
 
+/// Guesses of absurd magnitude (finite, so valid) never change the reported outcome: the
+/// warm start breaks down or stalls, is dropped, and the cold start decides, with the same
+/// status and cost; the result is never a `Solved` with non-finite numbers.
+#[test]
+fn absurd_warm_starts_fall_back_to_the_cold_start() {
+    for (ball, nc) in [(true, 3), (false, 3), (true, 6), (false, 0)] {
+        let p = constrained_problem(
+            Spec {
+                nx: 6,
+                nu: 3,
+                n: 40,
+                nc,
+                time_varying: true,
+                seed: 5,
+            },
+            ball,
+        );
+        let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
+        let cold = solver.solve(&p).unwrap().clone();
+        assert_eq!(cold.status, Status::Solved);
+        let m = cold.input_multipliers.len();
+        let nus = [vec![1e300; nc], vec![1e200; nc], vec![1e50; nc]];
+        let zs = [vec![f64::MAX; m], vec![1e300; m], vec![1e20; m]];
+        let mut cases: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+        for nu in &nus {
+            cases.push((Vec::new(), nu.clone()));
+        }
+        for z in &zs {
+            cases.push((z.clone(), Vec::new()));
+        }
+        for (z, nu) in &cases {
+            let warm = WarmStart {
+                u: &cold.u,
+                input_multipliers: z,
+                terminal_multiplier: if nc == 0 { &[] } else { nu },
+            };
+            let sol = solver.solve_warm(&p, &warm).unwrap();
+            assert_eq!(sol.status, Status::Solved, "ball {ball}, nc {nc}");
+            assert!(sol.cost.is_finite());
+            let rel = (sol.cost - cold.cost).abs() / cold.cost.abs().max(1.0);
+            assert!(
+                rel <= 1e-8,
+                "ball {ball}, nc {nc}: cost {} vs {}",
+                sol.cost,
+                cold.cost
+            );
+        }
+    }
+}
+
 /// A warm start with every list empty is the cold start: the same solution, bit for bit.
 #[test]
 fn an_empty_warm_start_is_the_cold_start() {

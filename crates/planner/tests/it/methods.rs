@@ -181,11 +181,13 @@ fn one_thread_and_two_give_bit_identical_plans() {
         assert_eq!(a.samples, b.samples);
         assert_eq!(a.metrics, b.metrics);
         assert_eq!((a.status, &a.reason), (b.status, &b.reason));
-        let (ia, ib) = (a.iterations.expect("stats"), b.iterations.expect("stats"));
-        assert_eq!(
-            (ia.lq_solves, ia.horizons_tried, &ia.candidate),
-            (ib.lq_solves, ib.horizons_tried, &ib.candidate)
-        );
+        // The statistics too, but for the times.
+        let untimed = |p: &planner::Plan| {
+            let mut it = p.iterations.clone().expect("stats");
+            (it.field_time_ms, it.lq_time_ms, it.rollout_time_ms) = (0.0, 0.0, 0.0);
+            it
+        };
+        assert_eq!(untimed(&a), untimed(&b));
     }
 }
 
