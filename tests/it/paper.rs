@@ -6,9 +6,6 @@ use std::path::PathBuf;
 
 use cli::scenario::{self, Scenario};
 use planner::{Plan, Status, improved, traditional};
-use quadrotor::{
-    ControllerSettings, Reference, ReferenceSample, SimSettings, Tracker, VehicleParams,
-};
 
 fn load(name: &str) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -53,21 +50,8 @@ fn check_arrived(sc: &Scenario, plan: &Plan) {
 
 /// Flies the plan with the default (1 kg class) quadrotor; the largest position error, m.
 fn fly(plan: &Plan) -> f64 {
-    let samples = plan
-        .samples
-        .iter()
-        .map(|s| ReferenceSample {
-            t: s.t,
-            position: s.p,
-            velocity: s.v,
-            acceleration: s.a,
-        })
-        .collect();
-    let reference = Reference::cubic(samples).expect("a plan is a valid reference");
-    let vehicle = VehicleParams::default();
-    let controller = ControllerSettings::for_vehicle(&vehicle);
-    let tracker =
-        Tracker::new(vehicle, controller, SimSettings::default()).expect("valid settings");
+    let reference = cli::flight::reference(plan).expect("a plan is a valid reference");
+    let tracker = cli::flight::default_tracker().expect("valid settings");
     let flight = tracker.fly(&reference, None, None).expect("flyable");
     flight.metrics.max_error_m
 }

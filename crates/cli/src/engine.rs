@@ -67,25 +67,9 @@ pub fn plan(sc: &Scenario, run: Run) -> Result<planner::Plan> {
 /// recording every 0.1 s. A reference the vehicle cannot follow is still flown and reported in
 /// the note.
 pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight> {
-    use quadrotor::{
-        ControllerSettings, FlightStatus, Reference, ReferenceSample, SimSettings, Tracker,
-        VehicleParams,
-    };
-    let samples: Vec<ReferenceSample> = plan
-        .samples
-        .iter()
-        .map(|s| ReferenceSample {
-            t: s.t,
-            position: s.p,
-            velocity: s.v,
-            acceleration: s.a,
-        })
-        .collect();
-    let reference = Reference::cubic(samples).context("the plan is not a valid reference")?;
-    let vehicle = VehicleParams::default();
-    let controller = ControllerSettings::for_vehicle(&vehicle);
-    let tracker = Tracker::new(vehicle, controller, SimSettings::default())
-        .context("the quadrotor's settings are invalid")?;
+    use quadrotor::FlightStatus;
+    let reference = cli::flight::reference(plan).context("the plan is not a valid reference")?;
+    let tracker = cli::flight::default_tracker().context("the quadrotor's settings are invalid")?;
     let mut progress = |fraction: f64| {
         // fraction is in (0, 1].
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]

@@ -7,10 +7,12 @@
 //!   atomically.
 //! * [`plot`]: the SVG plots.
 //! * [`report`]: the tables and JSON reports of `plan`, `check`, `probe` and `table`.
+//! * [`flight`]: the reference and the default quadrotor that fly a plan.
 //! * [`export`]: `apfplan export`, a plan as a QGroundControl `.plan`, `QGC WPL 110` or
 //!   GeoJSON file.
 
 pub mod export;
+pub mod flight;
 pub mod output;
 pub mod plot;
 pub mod report;

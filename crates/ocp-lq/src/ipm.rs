@@ -101,15 +101,18 @@ where
         let mut iterations = 0;
         let mut stalls = 0;
         for it in 0..=self.settings.max_iterations {
-            // A non-finite iterate (from a warm start of absurd magnitude, say) is a breakdown,
-            // never a solution (its residuals are NaN and would fail every test below anyway).
-            if !self.iterate_finite(n, nm) {
-                status = Status::NumericalError;
-                break;
-            }
-            if self.ipm_converged(problem, m, d_scale, ball_scale) {
-                status = Status::Solved;
-                break;
+            match self.ipm_converged(problem, m, d_scale, ball_scale) {
+                Check::Converged => {
+                    status = Status::Solved;
+                    break;
+                }
+                // A non-finite iterate (from a warm start of absurd magnitude, say) is a
+                // breakdown, never a solution.
+                Check::NonFinite => {
+                    status = Status::NumericalError;
+                    break;
+                }
+                Check::Continue => {}
             }
             if it == self.settings.max_iterations {
                 break;
@@ -166,16 +169,6 @@ where
         Ok(())
     }
 
-    /// Whether every entry of the iterate (`x`, `u`, `s`, `z`, `nu`) is finite.
-    fn iterate_finite(&self, n: usize, nm: usize) -> bool {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        self.sol.x[..=n].iter().all(|x| finite(x.as_slice()))
-            && self.sol.u[..n].iter().all(|u| finite(u.as_slice()))
-            && finite(&self.s[..nm])
-            && finite(&self.z[..nm])
-            && finite(self.nu_vec.as_slice())
-    }
-
     /// One Mehrotra predictor-corrector step on the current factorisation: leaves the
     /// directions in `xt`, `ut`, `nu_t`, `ds`, `dz` and returns the step length.
     fn mehrotra_step(&mut self, problem: &Problem<NX, NU>, m: usize, tau: f64) -> f64 {
@@ -219,13 +212,15 @@ where
     }
 
     /// Computes the residuals (`r_p` into `self.rp`) and tests them against the tolerance.
+    /// Every part of the iterate (`x`, `u`, `s`, `z`, `nu`) enters some residual, and the
+    /// residuals keep a NaN ([`nan_max`]), so a non-finite iterate shows here.
     fn ipm_converged(
         &mut self,
         problem: &Problem<NX, NU>,
         m: usize,
         d_scale: f64,
         ball_scale: f64,
-    ) -> bool {
+    ) -> Check {
         let n = problem.horizon;
         let nm = n * m;
         let cons = &problem.input_constraint;
@@ -243,14 +238,18 @@ where
             .iter()
             .fold(0.0_f64, |a, v| nan_max(a, v.abs()));
         let scale = 1.0 + self.stat_scale;
-        if res.stationarity <= tol * scale
+        let parts = [res.stationarity, res.terminal, rp_max, res.complementarity];
+        if parts.iter().any(|v| v.is_nan()) {
+            Check::NonFinite
+        } else if res.stationarity <= tol * scale
             && res.terminal <= tol * (1.0 + d_scale)
             && rp_max <= tol * (1.0 + ball_scale)
             && res.complementarity <= tol * scale
         {
-            return true;
+            Check::Converged
+        } else {
+            Check::Continue
         }
-        false
     }
 
     /// Takes the step `alpha` towards the targets and along `ds`, `dz`.
@@ -491,6 +490,14 @@ where
         // nu'(C x - d) >= lin + support_pos > 0, or -nu'(C x - d) >= -lin + support_neg > 0.
         lin + support_pos > thresh || -lin + support_neg > thresh
     }
+}
+
+/// What the convergence test of an interior-point iterate found.
+enum Check {
+    Converged,
+    Continue,
+    /// A residual is NaN: the iterate is not finite.
+    NonFinite,
 }
 
 /// The fraction of the box half-width or of the radius a cold start's inputs are pulled to.

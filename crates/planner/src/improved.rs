@@ -151,18 +151,8 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
         }
     }
     let mut best = raw.and_then(|(first, name)| {
-        let (x, u) = (first.x.clone(), first.u.clone());
-        let n = fixed_or(settings.horizon, u.len());
-        let (x, u) = (resample(&x, n), resample3(&u, n));
-        // The interior point starts from the seed's own controls.
-        let warm = LqStart {
-            u: u.clone(),
-            ..LqStart::default()
-        };
-        let initial = (n == first.u.len()).then_some(first);
-        let budget = Budget::Converge(SEED_ITERATIONS);
         engine
-            .iterate(&x, Some(&u), n, initial, Some(warm), budget)
+            .iterate_rollout(first, true, SEED_ITERATIONS)
             .map(|t| (t, name))
     });
     if best.is_none() {
@@ -488,14 +478,23 @@ impl<'m, 'f> Engine<'m, 'f> {
                 )
             }
             SeedKind::Controls(first) => {
-                let first = first.clone();
-                let n = fixed_or(settings.horizon, first.u.len());
-                let (x, u) = (resample(&first.x, n), resample3(&first.u, n));
-                let initial = (n == first.u.len()).then_some(first);
-                let budget = Budget::Converge(EVERY_SEED_ITERATIONS);
-                self.iterate(&x, Some(&u), n, initial, None, budget)
+                self.iterate_rollout(first.clone(), false, EVERY_SEED_ITERATIONS)
             }
         }
+    }
+
+    /// A trajectory of controls (its rollout `first`) iterated `iterations` times at its own
+    /// (or the fixed) horizon, from the rollout itself when the horizon is its own; with
+    /// `warm` the interior point starts from its controls.
+    fn iterate_rollout(&mut self, first: Trial, warm: bool, iterations: usize) -> Option<Trial> {
+        let n = fixed_or(self.settings.horizon, first.u.len());
+        let (x, u) = (resample(&first.x, n), resample3(&first.u, n));
+        let warm = warm.then(|| LqStart {
+            u: u.clone(),
+            ..LqStart::default()
+        });
+        let initial = (n == first.u.len()).then_some(first);
+        self.iterate(&x, Some(&u), n, initial, warm, Budget::Converge(iterations))
     }
 
     /// The initial trajectories (see the module doc). The rollouts of the trajectories of
