@@ -85,10 +85,13 @@ impl Footprint {
                 got: ring.len(),
             });
         }
-        // Shoelace formula: twice the signed area, > 0 when counter-clockwise.
-        let area2: f64 = (0..ring.len())
+        // Shoelace formula: twice the signed area, > 0 when counter-clockwise. Taken about the
+        // first vertex, so that a tiny ring far from the origin (a ball of radius 1e-11 at
+        // x = 50 m) keeps its area instead of cancelling to zero in the products.
+        let o = ring[0];
+        let area2: f64 = (1..ring.len() - 1)
             .map(|k| {
-                let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                let (a, b) = (ring[k] - o, ring[k + 1] - o);
                 a.x * b.y - b.x * a.y
             })
             .sum();

@@ -303,6 +303,22 @@ fn geojson_structure_and_values() {
 }
 
 #[test]
+fn geojson_keeps_a_tiny_footprint_far_from_the_origin() {
+    // A ball of radius 1e-11 m at x = 50 m: the shoelace products cancel to exactly zero about
+    // the origin, but not about the ring's first vertex.
+    let frame = LocalFrame::new(Geodetic::new(45.0, 6.0, 400.0).unwrap()).unwrap();
+    let b = Bounds {
+        min: Vector3::new(50.0 - 1e-11, 50.0 - 1e-11, 40.0 - 1e-11),
+        max: Vector3::new(50.0 + 1e-11, 50.0 + 1e-11, 40.0 + 1e-11),
+    };
+    let fp = Footprint::from_bounds(Some("speck".into()), &b);
+    let text = write_geojson(&frame, &arc_plan(3), &[fp]).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["features"].as_array().unwrap().len(), 2);
+    assert_eq!(v["features"][1]["properties"]["name"], "speck");
+}
+
+#[test]
 fn geojson_bad_input_is_a_typed_error() {
     let frame = LocalFrame::new(Geodetic::new(45.0, 6.0, 400.0).unwrap()).unwrap();
     let path = arc_plan(3);
