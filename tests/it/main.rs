@@ -4,3 +4,4 @@
 
 mod loader;
 mod paper;
+mod tidy;
