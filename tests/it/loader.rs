@@ -94,7 +94,7 @@ fn every_obstacle_kind_and_override_is_read() {
     // C1 = sum_i eps_i l_i (method.md section 7) over the obstacles and the ground.
     let c1: f64 =
         30.0 * 0.1 + 40.0 * 0.1 + 30.0 * 0.1 + 30.0 * 0.1 + 30.0 * 0.1 + 30.0 * 0.15 + 10.0 * 0.2;
-    assert!((sc.field().repulsion_bound() - c1).abs() < 1e-12);
+    assert!((sc.field().repulsion_sum() - c1).abs() < 1e-12);
     let Shape::Mesh { triangles, .. } = &sc.obstacles[5].shape else {
         panic!("a mesh");
     };

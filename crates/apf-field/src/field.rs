@@ -8,11 +8,12 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query::PointQuery;
 
+use crate::bounds::Bounds;
 use crate::convert::to_parry;
-use crate::convex::Bounds;
 use crate::error::{FieldError, finite, finite_vec};
 use crate::grid::{Grid, Zone};
-use crate::obstacle::{Ground, Obstacle};
+use crate::ground::Ground;
+use crate::obstacle::Obstacle;
 use crate::params::{FieldParams, Proximity, Repulsion};
 
 /// How a field evaluation finds the obstacles within their `d0`.
@@ -213,9 +214,11 @@ impl Field {
         self.params.damping
     }
 
-    /// `C1 = sum_i eps_i l_i` over the obstacles and the ground: a bound of `|sum F_c|`
-    /// (appendix theorem, method.md section 7).
-    pub fn repulsion_bound(&self) -> f64 {
+    /// The plain sum `sum_i eps_i l_i` over the obstacles and the ground: a loose bound of
+    /// `|sum F_c|` (every term at its maximal magnitude at once). The appendix theorem's `C1`
+    /// (method.md section 7) is the tight bound `planner::theorem::repulsion_bound`, at most
+    /// this sum.
+    pub fn repulsion_sum(&self) -> f64 {
         self.obstacles
             .iter()
             .map(|o| o.repulsion().max_force())

@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 
-use crate::convex::Bounds;
+use crate::bounds::Bounds;
 
 /// Boxes covering more cells than this are tested by every query instead of being bucketed.
 const LARGE: usize = 512;

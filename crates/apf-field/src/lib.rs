@@ -50,19 +50,25 @@
 //! precondition and never panic (a non-finite position gives a meaningless but non-panicking
 //! answer); [`Field::breakdown`] and the segment queries check their input.
 
+mod bounds;
 mod convert;
-mod convex;
 mod error;
 mod field;
 mod grid;
-mod mesh;
+mod ground;
 mod obstacle;
 mod params;
+mod part;
+mod rotation;
+mod shape;
 mod terrain;
 
-pub use convex::{Bounds, Part, PartKind, rotation_from_rpy, rotation_from_rpy_degrees};
+pub use bounds::Bounds;
 pub use error::FieldError;
 pub use field::{Breakdown, BroadPhase, Clearance, Field, SegmentClearance, Source, Term};
-pub use obstacle::{Ground, Obstacle, ShapeKind};
+pub use ground::Ground;
+pub use obstacle::{Obstacle, ShapeKind};
 pub use params::{FieldParams, Proximity, Repulsion};
+pub use part::{Part, PartKind};
+pub use rotation::{rotation_from_rpy, rotation_from_rpy_degrees};
 pub use terrain::HeightGrid;

@@ -12,8 +12,8 @@ use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{HeightField, TrianglePointLocation};
 use parry3d_f64::utils::Array2;
 
+use crate::bounds::Bounds;
 use crate::convert::{to_na, to_parry};
-use crate::convex::Bounds;
 use crate::error::{FieldError, finite, positive};
 use crate::params::{Proximity, triangle_normal_jacobian};
 

@@ -34,7 +34,7 @@ fn attraction_has_magnitude_k_a_and_vanishes_at_the_target() {
     assert_eq!(field.field_force(&target), V::zeros());
     assert_eq!(field.field_jacobian(&target), Matrix3::zeros());
     assert_eq!(field.attraction_bound(), 2.5);
-    assert_eq!(field.repulsion_bound(), 0.0);
+    assert_eq!(field.repulsion_sum(), 0.0);
     assert!(field.clearance(&target).is_none());
 }
 
@@ -64,7 +64,7 @@ fn repulsion_follows_eq_4_and_vanishes_beyond_d0() {
     // Inside: the maximal magnitude eps l, out along the nearest boundary point.
     let f = field.field_force(&v(0.0, 0.0, -4.0));
     assert!((f - v(0.0, 0.0, -3.0)).norm() < 1e-12);
-    assert_eq!(field.repulsion_bound(), 3.0);
+    assert_eq!(field.repulsion_sum(), 3.0);
 }
 
 #[test]
@@ -294,7 +294,7 @@ fn ground_height_and_accessors() {
         .map(|o| o.repulsion().epsilon * o.repulsion().decay)
         .sum::<f64>()
         + 10.0 * 0.2;
-    assert!((field.repulsion_bound() - c1).abs() < 1e-12);
+    assert!((field.repulsion_sum() - c1).abs() < 1e-12);
     for o in field.obstacles() {
         let b = o.bounds();
         assert!((0..3).all(|k| b.min[k] < b.max[k]));

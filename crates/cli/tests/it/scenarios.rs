@@ -292,7 +292,7 @@ fn check_reports_the_theorem_for_every_shipped_scenario() {
             planner::theorem::repulsion_bound(sc.field())
         ));
         assert!(
-            num(t, "c1_n") <= sc.field().repulsion_bound() + 1e-12,
+            num(t, "c1_n") <= sc.field().repulsion_sum() + 1e-12,
             "C1 <= sum eps_i l_i"
         );
         assert!(close(num(t, "c2_n"), sc.field().attraction_bound()));

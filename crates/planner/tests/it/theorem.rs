@@ -60,7 +60,7 @@ proptest! {
         prop_assume!(balls.iter().all(|(c, r)| (start - c).norm() > r + 1.0 && (target - c).norm() > r + 1.0));
         let field = ball_field(params, target, &balls, rep, false);
         // C1 of the neighbourhood bound never exceeds the plain sum.
-        prop_assert!(repulsion_bound(&field) <= field.repulsion_bound() + 1e-12);
+        prop_assert!(repulsion_bound(&field) <= field.repulsion_sum() + 1e-12);
         let (m, mu) = (params.mass, params.damping);
         let (c1, c2) = (repulsion_bound(&field), params.attraction_gain);
         let v_max = (c1 + c2 + m * u_m) / mu * 1.001;
@@ -151,7 +151,7 @@ fn c1_is_the_deepest_overlap_of_repulsion_zones() {
         "{}",
         repulsion_bound(&field)
     );
-    assert!((field.repulsion_bound() - 8.5).abs() < 1e-12);
+    assert!((field.repulsion_sum() - 8.5).abs() < 1e-12);
     // Lowered to the ground, the far ball's zone meets the ground's: 5 + 0.5.
     let obstacles = vec![
         ball(0.0, 10.0),

@@ -1,4 +1,4 @@
-//! Closed triangle meshes: validated closed and consistently (outward) wound, projected with
+//! A closed triangle mesh: validated closed and consistently (outward) wound, projected with
 //! parry's `TriMesh` whose pseudo-normals give a correct inside test.
 
 use std::collections::BTreeMap;
@@ -7,14 +7,17 @@ use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
+use super::{Placed, Pose, ProximityQuery, sphere_around};
+use crate::bounds::Bounds;
 use crate::convert::{to_na, to_parry};
-use crate::convex::Bounds;
-use crate::error::{FieldError, finite_vec};
+use crate::error::{FieldError, finite, finite_vec};
+use crate::obstacle::{Obstacle, ShapeKind};
 use crate::params::{Proximity, triangle_normal_jacobian};
 
-/// A closed, outward-wound triangle mesh.
+/// A closed, outward-wound triangle mesh in world coordinates (its local frame is the
+/// world's).
 #[derive(Debug, Clone)]
-pub(crate) struct ClosedMesh {
+struct ClosedMesh {
     mesh: TriMesh,
     bounds: Bounds,
     size: f64,
@@ -29,10 +32,7 @@ impl ClosedMesh {
     /// triangle, every directed edge used exactly once and its reverse exactly once (closed,
     /// two triangles per edge, consistent winding), and a positive enclosed volume (the
     /// triangles are counter-clockwise seen from outside).
-    pub(crate) fn new(
-        vertices: &[Vector3<f64>],
-        triangles: Vec<[u32; 3]>,
-    ) -> Result<Self, FieldError> {
+    fn new(vertices: &[Vector3<f64>], triangles: Vec<[u32; 3]>) -> Result<Self, FieldError> {
         for v in vertices {
             finite_vec("mesh vertex", v)?;
         }
@@ -53,6 +53,9 @@ impl ClosedMesh {
             bounds = bounds.union(&Bounds { min: *v, max: *v });
         }
         let size = (bounds.max - bounds.min).norm();
+        if !vertices.is_empty() {
+            finite("mesh diameter", size)?;
+        }
         for (t, tri) in triangles.iter().enumerate() {
             if tri.iter().any(|&i| i as usize >= nv) {
                 return Err(invalid(format!(
@@ -103,27 +106,13 @@ impl ClosedMesh {
         }
         Ok(Self { mesh, bounds, size })
     }
+}
 
-    pub(crate) fn bounds(&self) -> Bounds {
-        self.bounds
-    }
-
-    /// A sphere (centre, radius) holding the mesh.
-    pub(crate) fn bounding_sphere(&self) -> (Vector3<f64>, f64) {
-        let centre = (self.bounds.min + self.bounds.max) / 2.0;
-        let r = self
-            .mesh
-            .vertices()
-            .iter()
-            .map(|v| (to_na(*v) - centre).norm())
-            .fold(0.0, f64::max);
-        (centre, r)
-    }
-
+impl ProximityQuery for ClosedMesh {
     /// The nearest boundary point: with `m = (p - p~)/d`, `dm/dp = 0` on a face,
     /// `(I - m m' - t t')/d` on an edge of tangent `t`, `(I - m m')/d` on a vertex; the force
     /// direction is `n = m` outside and `-m` inside, so `dn/dp = +-dm/dp`.
-    pub(crate) fn proximity(&self, p: &Vector3<f64>) -> Proximity {
+    fn local_proximity(&self, p: &Vector3<f64>, _jacobian: bool) -> Proximity {
         let (proj, (tri_id, location)) = self
             .mesh
             .project_local_point_and_get_location(to_parry(p), false);
@@ -152,5 +141,32 @@ impl ClosedMesh {
             normal: m * s,
             normal_jacobian: jm * s,
         }
+    }
+
+    fn local_bounds(&self) -> Bounds {
+        self.bounds
+    }
+
+    fn local_bounding_sphere(&self) -> (Vector3<f64>, f64) {
+        sphere_around(&self.bounds, self.mesh.vertices().iter().map(|v| to_na(*v)))
+    }
+}
+
+impl Obstacle {
+    /// A closed triangle mesh: `vertices` (world frame, m) and `triangles` (indices into
+    /// `vertices`, counter-clockwise seen from outside). Its inside test uses the mesh's
+    /// pseudo-normals (parry's `TriMesh` with `TriMeshFlags::ORIENTED`).
+    ///
+    /// # Errors
+    /// [`FieldError::NonFinite`] for a non-finite vertex (or a diameter that overflows);
+    /// [`FieldError::InvalidMesh`] for an index out of range, a degenerate triangle, an open
+    /// surface (an edge with no opposite triangle), an edge traversed twice in the same
+    /// direction (inconsistent winding or a non-manifold edge), or a non-positive enclosed
+    /// volume (inward winding).
+    pub fn mesh(vertices: &[Vector3<f64>], triangles: Vec<[u32; 3]>) -> Result<Self, FieldError> {
+        Ok(Self::from_placed(
+            ShapeKind::Mesh,
+            Placed::new(Pose::Identity, ClosedMesh::new(vertices, triangles)?)?,
+        ))
     }
 }
