@@ -24,6 +24,16 @@ pub enum FieldError {
         /// The offending value.
         value: f64,
     },
+    /// A coordinate beyond the magnitude this crate accepts for it.
+    #[error("{what} must be within +-{limit} m, got {value}")]
+    OutOfRange {
+        /// Which quantity.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The largest magnitude accepted (m).
+        limit: f64,
+    },
     /// A number that must be zero or positive is negative.
     #[error("{what} must be >= 0, got {value}")]
     Negative {

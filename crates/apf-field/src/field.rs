@@ -21,6 +21,11 @@ use crate::params::{FieldParams, Proximity, Repulsion};
 pub enum BroadPhase {
     /// A uniform grid of buckets over each obstacle's bounding box grown by its `d0`: an
     /// evaluation looks up one cell and tests the few boxes listed there. The default.
+    ///
+    /// At most `8 M + 64` cells and `32 M + 4096` bucket entries for `M` obstacles, for any
+    /// finite input: the grid spans the core of the obstacles (far-away ones fall into its
+    /// border cells), and boxes too large for it are kept in an overflow list that every
+    /// evaluation scans.
     #[default]
     Grid,
     /// parry's `Bvh` over the grown boxes: an evaluation descends to the boxes holding the
@@ -133,8 +138,11 @@ impl Field {
     /// A field over `obstacles` and an optional `ground`, attracting to `target`.
     ///
     /// # Errors
-    /// [`FieldError`] for invalid `params`, a non-finite target or an invalid repulsion of
-    /// any obstacle or of the ground.
+    /// [`FieldError`] for invalid `params`, a non-finite target, an invalid repulsion of any
+    /// obstacle or of the ground, or an obstacle whose box grown by its `d0` overflows.
+    ///
+    /// Building the broad phase takes `O(M log M)` time and `O(M)` memory for `M` obstacles
+    /// whatever their sizes and positions (see [`BroadPhase::Grid`]).
     pub fn new(
         params: FieldParams,
         target: Vector3<f64>,
@@ -154,13 +162,17 @@ impl Field {
             .map(|o| {
                 let d0 = o.repulsion().safety_distance;
                 let (center, radius) = o.bounding_sphere();
-                Zone {
+                let zone = Zone {
                     bounds: o.bounds().inflated(d0),
                     center,
                     radius: radius + d0,
-                }
+                };
+                finite_vec("obstacle bounds grown by d0", &zone.bounds.min)?;
+                finite_vec("obstacle bounds grown by d0", &zone.bounds.max)?;
+                finite("obstacle bounding radius grown by d0", zone.radius)?;
+                Ok(zone)
             })
-            .collect();
+            .collect::<Result<_, FieldError>>()?;
         let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
         let tight_aabbs: Vec<Aabb> = obstacles.iter().map(|o| aabb(&o.bounds())).collect();
         Ok(Self {

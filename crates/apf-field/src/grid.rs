@@ -2,11 +2,24 @@
 //!
 //! Each obstacle is listed in every cell its box (grown by its `d0`) overlaps, with a copy of
 //! its zone (grown box and grown bounding sphere) so that a query sweeps contiguous memory; a
-//! query looks up the one cell holding the point and tests the zones listed there. The cell size is the
-//! median box extent (at least the size that keeps the grid within `8 M + 64` cells), so a
-//! typical box overlaps at most 2 x 2 x 2 cells and a query touches a bounded number of
-//! candidates whatever `M`. A box that would cover more than [`LARGE`] cells is kept in a
-//! separate list tested by every query instead.
+//! query looks up the one cell holding the point and tests the zones listed there.
+//!
+//! Bounded for any finite input: the grid has at most `8 M + 64` cells and at most
+//! `32 M + 4096` bucket entries for `M` obstacles, whatever their sizes and positions.
+//!
+//! * The grid spans the *core* of the obstacles: per axis, from the `M/8`-th smallest box
+//!   minimum to the `M/8`-th largest box maximum, so that a few far-away obstacles do not
+//!   stretch it. Cells are boxes with one size per axis: about the median box extent, coarser
+//!   along an axis (by halving that axis' cell count) until the cell count is within budget.
+//! * Every coordinate is mapped to a cell by a clamped, monotone map (half-scaled, so no
+//!   subtraction overflows; the float is clamped to the cell range before it becomes an
+//!   index): points and boxes beyond the core land in the border cells, and a zone holding a
+//!   point is always listed in the point's cell.
+//! * A box covering more than [`LARGE`] cells, or one that would take the bucket entries past
+//!   their budget, is kept in an overflow list that every query scans.
+//!
+//! A query reports the zones holding the point in increasing obstacle index, the order of a
+//! linear scan, so that every broad phase sums the same terms in the same order.
 
 use nalgebra::Vector3;
 
@@ -17,8 +30,10 @@ const LARGE: usize = 512;
 
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Grid {
-    origin: Vector3<f64>,
-    inv_cell: f64,
+    /// Half of the core's smallest corner.
+    half_origin: Vector3<f64>,
+    /// Cells per half-scaled metre, per axis.
+    inv_cell: Vector3<f64>,
     dims: [usize; 3],
     bounds: Option<Bounds>,
     /// CSR layout: the boxes of cell `c` are `entries[starts[c]..starts[c + 1]]`, each
@@ -65,42 +80,81 @@ fn index_u32(i: usize) -> u32 {
     u32::try_from(i).unwrap_or(u32::MAX)
 }
 
+/// The number of cells (at least 1, at most `cap`) of size `cell` along an extent `e`.
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn cells_along(e: f64, cell: f64, cap: usize) -> usize {
+    let n = (e / cell).ceil();
+    // NaN fails both comparisons and gives 1.
+    if n >= cap as f64 {
+        cap
+    } else if n >= 1.0 {
+        n as usize
+    } else {
+        1
+    }
+}
+
 impl Grid {
     pub(crate) fn new(zones: &[Zone]) -> Self {
-        let boxes: Vec<Bounds> = zones.iter().map(|z| z.bounds).collect();
-        let Some(first) = boxes.first() else {
+        let Some(first) = zones.first() else {
             return Self::default();
         };
-        let all = boxes.iter().fold(*first, |a, b| a.union(b));
-        let extent = all.max - all.min;
-        let mut sizes: Vec<f64> = boxes.iter().map(|b| (b.max - b.min).max()).collect();
+        let m = zones.len();
+        let all = zones.iter().fold(first.bounds, |a, z| a.union(&z.bounds));
+        let cell_budget = 8 * m + 64;
+        let entry_budget = 32 * m + 4096;
+        // Half-scaled coordinates: `x/2 - y/2` never overflows for finite `x`, `y`.
+        let mut sizes: Vec<f64> = zones
+            .iter()
+            .map(|z| (z.bounds.max / 2.0 - z.bounds.min / 2.0).max())
+            .collect();
         sizes.sort_by(f64::total_cmp);
-        let median = sizes[sizes.len() / 2];
-        let volume = extent.x.max(1e-9) * extent.y.max(1e-9) * extent.z.max(1e-9);
-        let budget = (8 * boxes.len() + 64) as f64;
-        let cell = median.max((volume / budget).cbrt()).max(1e-9);
-        let inv_cell = 1.0 / cell;
-        let dims = [0, 1, 2].map(|k| cell_of(extent[k] * inv_cell, usize::MAX / 4) + 1);
-        let range = |b: &Bounds, k: usize| {
-            (
-                cell_of((b.min[k] - all.min[k]) * inv_cell, dims[k]),
-                cell_of((b.max[k] - all.min[k]) * inv_cell, dims[k]),
-            )
-        };
+        let median = sizes[m / 2].max(1e-9);
+        let trim = m / 8;
+        let mut lo = Vector3::zeros();
+        let mut extent = Vector3::zeros();
+        for k in 0..3 {
+            let mut mins: Vec<f64> = zones.iter().map(|z| z.bounds.min[k] / 2.0).collect();
+            let mut maxs: Vec<f64> = zones.iter().map(|z| z.bounds.max[k] / 2.0).collect();
+            mins.sort_by(f64::total_cmp);
+            maxs.sort_by(f64::total_cmp);
+            lo[k] = mins[trim];
+            extent[k] = (maxs[m - 1 - trim] - lo[k]).max(0.0);
+        }
+        let mut dims = [0, 1, 2].map(|k| cells_along(extent[k], median, cell_budget));
+        while dims.iter().map(|&d| d as u128).product::<u128>() > cell_budget as u128 {
+            let k = (0..3).max_by_key(|&k| dims[k]).unwrap_or(0);
+            dims[k] = dims[k].div_ceil(2);
+        }
+        let inv_cell = Vector3::from_fn(|k, _| {
+            if extent[k] > 0.0 {
+                dims[k] as f64 / extent[k]
+            } else {
+                0.0
+            }
+        });
+        let cell = |x: f64, k: usize| cell_of((x / 2.0 - lo[k]) * inv_cell[k], dims[k]);
+        let range = |b: &Bounds, k: usize| (cell(b.min[k], k), cell(b.max[k], k));
         let ncells = dims[0] * dims[1] * dims[2];
         let mut counts = vec![0u32; ncells + 1];
         let mut large = Vec::new();
-        let mut bucketed = Vec::with_capacity(boxes.len());
-        for (i, b) in boxes.iter().enumerate() {
-            let r = [range(b, 0), range(b, 1), range(b, 2)];
+        let mut bucketed = Vec::with_capacity(m);
+        let mut total = 0usize;
+        for (i, z) in zones.iter().enumerate() {
+            let r = [
+                range(&z.bounds, 0),
+                range(&z.bounds, 1),
+                range(&z.bounds, 2),
+            ];
             let covered: usize = r.iter().map(|(lo, hi)| hi - lo + 1).product();
-            if covered > LARGE {
+            if covered > LARGE || total + covered > entry_budget {
                 large.push(Entry {
-                    zone: zones[i],
+                    zone: *z,
                     index: index_u32(i),
                 });
                 continue;
             }
+            total += covered;
             bucketed.push((i, r));
             for z in r[2].0..=r[2].1 {
                 for y in r[1].0..=r[1].1 {
@@ -135,7 +189,7 @@ impl Grid {
             }
         }
         Self {
-            origin: all.min,
+            half_origin: lo,
             inv_cell,
             dims,
             bounds: Some(all),
@@ -145,8 +199,13 @@ impl Grid {
         }
     }
 
-    /// Calls `f` with the index of every zone that holds `p`: bucketed ones in increasing
-    /// index order, then the large ones.
+    /// The number of cells and of bucket entries (the memory the grid holds).
+    #[cfg(test)]
+    fn size(&self) -> (usize, usize) {
+        (self.starts.len() - 1, self.entries.len() + self.large.len())
+    }
+
+    /// Calls `f` with the index of every zone that holds `p`, in increasing index order.
     pub(crate) fn for_each_containing(&self, p: &Vector3<f64>, mut f: impl FnMut(usize)) {
         let Some(all) = &self.bounds else {
             return;
@@ -154,15 +213,77 @@ impl Grid {
         if !all.contains(p) {
             return;
         }
-        let x = cell_of((p.x - self.origin.x) * self.inv_cell, self.dims[0]);
-        let y = cell_of((p.y - self.origin.y) * self.inv_cell, self.dims[1]);
-        let z = cell_of((p.z - self.origin.z) * self.inv_cell, self.dims[2]);
-        let c = (z * self.dims[1] + y) * self.dims[0] + x;
-        let cell = &self.entries[self.starts[c] as usize..self.starts[c + 1] as usize];
-        for e in cell.iter().chain(&self.large) {
-            if e.zone.holds(p) {
+        let cell = |k: usize| {
+            cell_of(
+                (p[k] / 2.0 - self.half_origin[k]) * self.inv_cell[k],
+                self.dims[k],
+            )
+        };
+        let c = (cell(2) * self.dims[1] + cell(1)) * self.dims[0] + cell(0);
+        let bucket = &self.entries[self.starts[c] as usize..self.starts[c + 1] as usize];
+        // Both lists are in increasing index order: merge them.
+        let (mut a, mut b) = (bucket.iter().peekable(), self.large.iter().peekable());
+        loop {
+            let e = match (a.peek(), b.peek()) {
+                (Some(x), Some(y)) if x.index < y.index => a.next(),
+                (_, Some(_)) => b.next(),
+                (Some(_), None) => a.next(),
+                (None, None) => break,
+            };
+            if let Some(e) = e
+                && e.zone.holds(p)
+            {
                 f(e.index as usize);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn zone(c: Vector3<f64>, h: f64) -> Zone {
+        Zone {
+            bounds: Bounds {
+                min: c - Vector3::repeat(h),
+                max: c + Vector3::repeat(h),
+            },
+            center: c,
+            radius: h * 3f64.sqrt(),
+        }
+    }
+
+    /// Far-away, huge and crowded boxes keep the grid within its cell and entry budgets.
+    #[test]
+    fn cells_and_entries_stay_within_budget() {
+        for far in [1e14, 1e18, 1e30, 1e300] {
+            let zones = [
+                zone(Vector3::repeat(50.0), 35.0),
+                zone(Vector3::new(far, 50.0, 50.0), 35.0),
+            ];
+            let g = Grid::new(&zones);
+            let (cells, entries) = g.size();
+            assert!(
+                cells <= 8 * 2 + 64 && entries <= 32 * 2 + 4096,
+                "{far}: {cells} {entries}"
+            );
+            let mut seen = Vec::new();
+            g.for_each_containing(&Vector3::new(far, 50.0, 50.0), |i| seen.push(i));
+            assert_eq!(seen, [1]);
+        }
+        // 1000 boxes each spanning the whole core: all beyond LARGE or the entry budget.
+        let zones: Vec<Zone> = (0..1000)
+            .map(|i| zone(Vector3::repeat(f64::from(i)), 1e13))
+            .collect();
+        let g = Grid::new(&zones);
+        let (cells, entries) = g.size();
+        assert!(
+            cells <= 8 * 1000 + 64 && entries <= 32 * 1000 + 4096,
+            "{cells} {entries}"
+        );
+        let mut seen = Vec::new();
+        g.for_each_containing(&Vector3::repeat(3.0), |i| seen.push(i));
+        assert_eq!(seen, (0..1000).collect::<Vec<_>>());
     }
 }

@@ -50,7 +50,9 @@ impl Ground {
     /// # Errors
     /// [`FieldError::InvalidGrid`] for fewer than 2 x 2 samples (an empty grid included) or a
     /// height list of the wrong length; [`FieldError::NonFinite`] / [`FieldError::NotPositive`]
-    /// for a non-finite value or a cell size that is not `> 0`.
+    /// for a non-finite value or a cell size that is not `> 0`; [`FieldError::OutOfRange`]
+    /// for an origin, a far edge (`origin + cell_size (count - 1)`) or a height beyond
+    /// `1e7` m in magnitude (refused, never clamped).
     pub fn height_field(grid: &HeightGrid) -> Result<Self, FieldError> {
         Ok(Self {
             surface: Surface::Terrain(Box::new(Terrain::new(grid)?)),

@@ -31,11 +31,12 @@ pub struct HeightGrid {
     pub rows: usize,
     /// Number of sample columns (along x), at least 2.
     pub cols: usize,
-    /// World `(x, y)` of sample `(0, 0)`, the south-west corner (m).
+    /// World `(x, y)` of sample `(0, 0)`, the south-west corner (m). The whole grid
+    /// (origin, far edges and heights) must lie within `1e7` m of the world origin.
     pub origin: Vector2<f64>,
     /// Spacing of the samples in x and in y (m), `> 0`.
     pub cell_size: f64,
-    /// `rows * cols` finite heights (m), row-major from the south row.
+    /// `rows * cols` finite heights (m), row-major from the south row, each within `+-1e7` m.
     pub heights: Vec<f64>,
 }
 
@@ -77,6 +78,25 @@ fn quad_index(i: usize, j: usize, cols: usize) -> usize {
     ((i >> 1) * cols.div_ceil(2) + (j >> 1)) * 4 + ((i & 1) << 1) + (j & 1)
 }
 
+/// The largest magnitude of a terrain coordinate (m): `1e7` m, beyond the Earth's radius, so
+/// every real terrain fits while every derived coordinate (edges, centre, distances, squared
+/// distances of the pyramid search) stays far from overflow and keeps sub-millimetre
+/// resolution.
+pub(crate) const TERRAIN_LIMIT: f64 = 1e7;
+
+/// `Ok(())` when `|value| <= TERRAIN_LIMIT` (`value` finite).
+fn within(what: &'static str, value: f64) -> Result<(), FieldError> {
+    if value.abs() <= TERRAIN_LIMIT {
+        Ok(())
+    } else {
+        Err(FieldError::OutOfRange {
+            what,
+            value,
+            limit: TERRAIN_LIMIT,
+        })
+    }
+}
+
 /// A nearest surface point: distance, local point, triangle vertices, location on it.
 type Nearest = (f64, Vector3<f64>, [Vector3<f64>; 3], TrianglePointLocation);
 
@@ -113,6 +133,19 @@ impl Terrain {
         let (rows, cols, cell) = (grid.rows, grid.cols, grid.cell_size);
         let width = (cols - 1) as f64 * cell;
         let depth = (rows - 1) as f64 * cell;
+        within("grid origin x", grid.origin.x)?;
+        within("grid origin y", grid.origin.y)?;
+        within(
+            "grid east edge x (origin + cell_size (cols - 1))",
+            grid.origin.x + width,
+        )?;
+        within(
+            "grid north edge y (origin + cell_size (rows - 1))",
+            grid.origin.y + depth,
+        )?;
+        for &h in &grid.heights {
+            within("grid height", h)?;
+        }
         let heights = Array2::from_fn(rows, cols, |i, j| grid.heights[(rows - 1 - i) * cols + j]);
         let field = HeightField::new(heights, to_parry(&Vector3::new(width, 1.0, depth)));
         let (nz, nx) = (rows - 1, cols - 1);

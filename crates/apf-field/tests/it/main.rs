@@ -8,6 +8,7 @@
 mod common;
 mod errors;
 mod field;
+mod hostile;
 mod props;
 mod shapes;
 mod terrain;
