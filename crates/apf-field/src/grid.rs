@@ -7,8 +7,8 @@
 //! Bounded for any finite input: the grid has at most `8 M + 64` cells and at most
 //! `32 M + 4096` bucket entries for `M` obstacles, whatever their sizes and positions.
 //!
-//! * The grid spans the *core* of the obstacles: per axis, from the `M/8`-th smallest box
-//!   minimum to the `M/8`-th largest box maximum, so that a few far-away obstacles do not
+//! * The grid spans the *core* of the obstacles: per axis, from the `M/32`-th smallest box
+//!   minimum to the `M/32`-th largest box maximum, so that a few far-away obstacles do not
 //!   stretch it. Cells are boxes with one size per axis: about the median box extent, coarser
 //!   along an axis (by halving that axis' cell count) until the cell count is within budget.
 //! * Every coordinate is mapped to a cell by a clamped, monotone map (half-scaled, so no
@@ -110,7 +110,7 @@ impl Grid {
             .collect();
         sizes.sort_by(f64::total_cmp);
         let median = sizes[m / 2].max(1e-9);
-        let trim = m / 8;
+        let trim = m / 32;
         let mut lo = Vector3::zeros();
         let mut extent = Vector3::zeros();
         for k in 0..3 {
