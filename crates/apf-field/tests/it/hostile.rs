@@ -61,7 +61,11 @@ fn two_balls_far_apart_build_fast_and_agree() {
 fn a_huge_cuboid_builds_fast_and_agrees() {
     let start = Instant::now();
     let id = UnitQuaternion::identity();
-    let mut obstacles = vec![Obstacle::cuboid(v(0.0, 0.0, 0.0), V::repeat(3e13), id).unwrap()];
+    let huge = || Obstacle::cuboid(v(0.0, 0.0, 0.0), V::repeat(3e13), id).unwrap();
+    // Alone, then among small obstacles.
+    let alone = Field::new(FieldParams::default(), v(1.0, 2.0, 3.0), vec![huge()], None).unwrap();
+    broad_phases_agree(&alone, &probes(v(3e13, 0.0, 0.0)));
+    let mut obstacles = vec![huge()];
     let mut rng = Lcg(9);
     for _ in 0..50 {
         obstacles.push(Obstacle::ball(rng.vec(0.0, 100.0), rng.range(1.0, 5.0)).unwrap());
