@@ -32,11 +32,83 @@
 //! value (for `nu` or `-nu`) is a Farkas certificate that no admissible input reaches
 //! `C x(N) = d`.
 
-use nalgebra::{DefaultAllocator, Dim};
+use nalgebra::{DefaultAllocator, Dim, U1};
 
+use crate::kkt::{InputMultipliers, Kkt, cost, nan_max};
 use crate::linalg::gemv_t;
-use crate::solver::{Vect, constraint_rows, cost, nan_max, rollout};
-use crate::{InputConstraint, LqAllocator, LqError, Problem, Solver, Status, WarmStart};
+use crate::riccati::Riccati;
+use crate::sets::InputSet;
+use crate::solver::{Mat, Vect};
+use crate::{LqAllocator, LqError, Problem, Solver, Status, WarmStart};
+
+/// The interior-point state: slacks, multipliers, their directions, the barrier terms of the
+/// Newton systems and the step targets.
+#[derive(Debug, Clone)]
+pub(crate) struct IpmWorkspace<NX: Dim, NU: Dim>
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    /// Barrier Hessians `H_b(k)` added to `R(k)`.
+    pub(crate) hb: Vec<Mat<NU, NU>>,
+    /// Linear terms `r(k)` of the Newton system in increments.
+    rb: Vec<Vect<NU>>,
+    /// Stationarity residuals `r_d(k)` of the iterate.
+    rd: Vec<Vect<NU>>,
+    /// Slacks and multipliers, `m` per stage, and directions.
+    s: Vec<f64>,
+    z: Vec<f64>,
+    ds: Vec<f64>,
+    dz: Vec<f64>,
+    ds_aff: Vec<f64>,
+    dz_aff: Vec<f64>,
+    /// Primal residuals `g(u) + s`.
+    rp: Vec<f64>,
+    /// Step targets `dx`, `du`.
+    xt: Vec<Vect<NX>>,
+    ut: Vec<Vect<NU>>,
+    /// `B' mu(k+1)` of the infeasibility certificate.
+    tu_cert: Vect<NU>,
+}
+
+impl<NX: Dim, NU: Dim> IpmWorkspace<NX, NU>
+where
+    DefaultAllocator: LqAllocator<NX, NU>,
+{
+    /// Empty buffers.
+    pub(crate) fn new(nu: NU) -> Self {
+        Self {
+            hb: Vec::new(),
+            rb: Vec::new(),
+            rd: Vec::new(),
+            s: Vec::new(),
+            z: Vec::new(),
+            ds: Vec::new(),
+            dz: Vec::new(),
+            ds_aff: Vec::new(),
+            dz_aff: Vec::new(),
+            rp: Vec::new(),
+            xt: Vec::new(),
+            ut: Vec::new(),
+            tu_cert: Vect::zeros_generic(nu, U1),
+        }
+    }
+
+    /// Grows the per-stage buffers to `n` stages (the slacks and multipliers are sized by
+    /// each run, for its number of constraint rows).
+    pub(crate) fn reserve(&mut self, nx: NX, nu: NU, n: usize) {
+        while self.xt.len() < n + 1 {
+            self.xt.push(Vect::zeros_generic(nx, U1));
+        }
+        while self.hb.len() < n {
+            self.hb.push(Mat::zeros_generic(nu, nu));
+        }
+        for v in [&mut self.rb, &mut self.rd, &mut self.ut] {
+            while v.len() < n {
+                v.push(Vect::zeros_generic(nu, U1));
+            }
+        }
+    }
+}
 
 impl<NX: Dim, NU: Dim> Solver<NX, NU>
 where
@@ -50,58 +122,56 @@ where
     pub(crate) fn solve_ipm(
         &mut self,
         problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
         warm: Option<&WarmStart<'_, NU>>,
     ) -> Result<(), LqError> {
         if warm.is_some()
             && matches!(
-                self.ipm_run(problem, warm),
+                self.ipm_run(problem, set, warm),
                 Ok(()) if matches!(self.sol.status, Status::Solved | Status::Infeasible)
             )
         {
             return Ok(());
         }
-        self.ipm_run(problem, None)
+        self.ipm_run(problem, set, None)
     }
 
     /// One run of the interior-point method from `warm` or the cold start.
     fn ipm_run(
         &mut self,
         problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
         warm: Option<&WarmStart<'_, NU>>,
     ) -> Result<(), LqError> {
         let n = problem.horizon;
         let nu = self.nu.value();
-        let m = constraint_rows(&problem.input_constraint, nu);
+        let m = set.rows(nu);
         let nm = n * m;
         for v in [
-            &mut self.s,
-            &mut self.z,
-            &mut self.ds,
-            &mut self.dz,
-            &mut self.ds_aff,
-            &mut self.dz_aff,
-            &mut self.rp,
+            &mut self.ipm.s,
+            &mut self.ipm.z,
+            &mut self.ipm.ds,
+            &mut self.ipm.dz,
+            &mut self.ipm.ds_aff,
+            &mut self.ipm.dz_aff,
+            &mut self.ipm.rp,
         ] {
             v.resize(nm, 0.0);
         }
-        let cons = &problem.input_constraint;
         let has_eq = problem.terminal.equality.is_some();
         let d_scale = problem
             .terminal
             .equality
             .as_ref()
             .map_or(0.0, |e| e.d.amax());
-        let ball_scale = match cons {
-            InputConstraint::Ball { radius } => radius * radius,
-            _ => 0.0,
-        };
-        self.ipm_initial_point(problem, m, warm);
+        let value_scale = set.value_scale();
+        self.ipm_initial_point(problem, set, m, warm);
         let tau = self.settings.step_fraction;
         let mut status = Status::MaxIterations;
         let mut iterations = 0;
         let mut stalls = 0;
         for it in 0..=self.settings.max_iterations {
-            match self.ipm_converged(problem, m, d_scale, ball_scale) {
+            match self.ipm_converged(problem, set, m, d_scale, value_scale) {
                 Check::Converged => {
                     status = Status::Solved;
                     break;
@@ -120,12 +190,11 @@ where
             iterations = it + 1;
             // Barrier Hessians and the factorisation.
             for k in 0..n {
-                barrier_hessian(
-                    cons,
+                set.barrier_hessian(
                     &self.sol.u[k],
-                    &self.s[k * m..(k + 1) * m],
-                    &self.z[k * m..(k + 1) * m],
-                    &mut self.hb[k],
+                    &self.ipm.s[k * m..(k + 1) * m],
+                    &self.ipm.z[k * m..(k + 1) * m],
+                    &mut self.ipm.hb[k],
                 );
             }
             if let Err(e) = self.factor(problem, true) {
@@ -136,14 +205,14 @@ where
                 if it == 0 {
                     return Err(e);
                 }
-                status = if has_eq && self.infeasibility_certificate(problem) {
+                status = if has_eq && self.infeasibility_certificate(problem, set) {
                     Status::Infeasible
                 } else {
                     Status::NumericalError
                 };
                 break;
             }
-            let alpha = self.mehrotra_step(problem, m, tau);
+            let alpha = self.mehrotra_step(problem, set, m, tau);
             if !alpha.is_finite() {
                 // A non-finite direction: keep the last finite iterate.
                 status = Status::NumericalError;
@@ -152,7 +221,7 @@ where
             self.ipm_update(problem, m, alpha);
             // Infeasibility shows as short steps (the terminal residual cannot shrink): look
             // for a certificate then, not on every healthy iteration.
-            if has_eq && alpha < 0.5 && self.infeasibility_certificate(problem) {
+            if has_eq && alpha < 0.5 && self.infeasibility_certificate(problem, set) {
                 status = Status::Infeasible;
                 break;
             }
@@ -162,7 +231,8 @@ where
                 break;
             }
         }
-        if status == Status::MaxIterations && has_eq && self.infeasibility_certificate(problem) {
+        if status == Status::MaxIterations && has_eq && self.infeasibility_certificate(problem, set)
+        {
             status = Status::Infeasible;
         }
         self.ipm_finish(problem, status, iterations);
@@ -171,27 +241,33 @@ where
 
     /// One Mehrotra predictor-corrector step on the current factorisation: leaves the
     /// directions in `xt`, `ut`, `nu_t`, `ds`, `dz` and returns the step length.
-    fn mehrotra_step(&mut self, problem: &Problem<NX, NU>, m: usize, tau: f64) -> f64 {
+    fn mehrotra_step(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
+        m: usize,
+        tau: f64,
+    ) -> f64 {
         let nm = problem.horizon * m;
-        let mu = self.s[..nm]
+        let mu = self.ipm.s[..nm]
             .iter()
-            .zip(&self.z[..nm])
+            .zip(&self.ipm.z[..nm])
             .map(|(s, z)| s * z)
             .sum::<f64>()
             / nm as f64;
         // Predictor: r_c = -s o z.
         for i in 0..nm {
-            self.ds[i] = -self.s[i] * self.z[i];
+            self.ipm.ds[i] = -self.ipm.s[i] * self.ipm.z[i];
         }
-        self.newton_step(problem, m);
-        self.directions(problem, m, true);
-        let a_aff = max_step(&self.s[..nm], &self.ds_aff[..nm])
-            .min(max_step(&self.z[..nm], &self.dz_aff[..nm]))
+        self.newton_step(problem, set, m);
+        self.directions(problem, set, m, true);
+        let a_aff = max_step(&self.ipm.s[..nm], &self.ipm.ds_aff[..nm])
+            .min(max_step(&self.ipm.z[..nm], &self.ipm.dz_aff[..nm]))
             .min(1.0);
-        let mu_aff = self.s[..nm]
+        let mu_aff = self.ipm.s[..nm]
             .iter()
-            .zip(&self.z[..nm])
-            .zip(self.ds_aff[..nm].iter().zip(&self.dz_aff[..nm]))
+            .zip(&self.ipm.z[..nm])
+            .zip(self.ipm.ds_aff[..nm].iter().zip(&self.ipm.dz_aff[..nm]))
             .map(|((s, z), (ds, dz))| (s + a_aff * ds) * (z + a_aff * dz))
             .sum::<f64>()
             / nm as f64;
@@ -202,48 +278,53 @@ where
         };
         // Corrector: r_c = sigma mu - s o z - ds_aff o dz_aff.
         for i in 0..nm {
-            self.ds[i] = sigma * mu - self.s[i] * self.z[i] - self.ds_aff[i] * self.dz_aff[i];
+            self.ipm.ds[i] = sigma * mu
+                - self.ipm.s[i] * self.ipm.z[i]
+                - self.ipm.ds_aff[i] * self.ipm.dz_aff[i];
         }
-        self.newton_step(problem, m);
-        self.directions(problem, m, false);
-        let a_max =
-            max_step(&self.s[..nm], &self.ds[..nm]).min(max_step(&self.z[..nm], &self.dz[..nm]));
+        self.newton_step(problem, set, m);
+        self.directions(problem, set, m, false);
+        let a_max = max_step(&self.ipm.s[..nm], &self.ipm.ds[..nm])
+            .min(max_step(&self.ipm.z[..nm], &self.ipm.dz[..nm]));
         (tau * a_max).min(1.0)
     }
 
-    /// Computes the residuals (`r_p` into `self.rp`) and tests them against the tolerance.
+    /// Computes the residuals (`r_p` into `self.ipm.rp`) and tests them against the tolerance.
     /// Every part of the iterate (`x`, `u`, `s`, `z`, `nu`) enters some residual, and the
     /// residuals keep a NaN ([`nan_max`]), so a non-finite iterate shows here.
     fn ipm_converged(
         &mut self,
         problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
         m: usize,
         d_scale: f64,
-        ball_scale: f64,
+        value_scale: f64,
     ) -> Check {
         let n = problem.horizon;
         let nm = n * m;
-        let cons = &problem.input_constraint;
         let tol = self.settings.tolerance;
         // Residuals at the current iterate.
-        let res = self.residuals(problem, Some(()));
+        let Kkt {
+            residuals: res,
+            stationarity_scale,
+        } = self.ipm_residuals(problem);
         for k in 0..n {
-            let r = &mut self.rp[k * m..(k + 1) * m];
-            constraint_values(cons, &self.sol.u[k], r);
-            for (ri, si) in r.iter_mut().zip(&self.s[k * m..(k + 1) * m]) {
+            let r = &mut self.ipm.rp[k * m..(k + 1) * m];
+            set.values(&self.sol.u[k], r);
+            for (ri, si) in r.iter_mut().zip(&self.ipm.s[k * m..(k + 1) * m]) {
                 *ri += si;
             }
         }
-        let rp_max = self.rp[..nm]
+        let rp_max = self.ipm.rp[..nm]
             .iter()
             .fold(0.0_f64, |a, v| nan_max(a, v.abs()));
-        let scale = 1.0 + self.stat_scale;
+        let scale = 1.0 + stationarity_scale;
         let parts = [res.stationarity, res.terminal, rp_max, res.complementarity];
         if parts.iter().any(|v| v.is_nan()) {
             Check::NonFinite
         } else if res.stationarity <= tol * scale
             && res.terminal <= tol * (1.0 + d_scale)
-            && rp_max <= tol * (1.0 + ball_scale)
+            && rp_max <= tol * (1.0 + value_scale)
             && res.complementarity <= tol * scale
         {
             Check::Converged
@@ -258,18 +339,18 @@ where
         let nm = n * m;
         // Update.
         for k in 0..=n {
-            let (x, xt) = (&mut self.sol.x[k], &self.xt[k]);
+            let (x, xt) = (&mut self.sol.x[k], &self.ipm.xt[k]);
             x.axpy(alpha, xt, 1.0);
         }
         for k in 0..n {
-            let (u, ut) = (&mut self.sol.u[k], &self.ut[k]);
+            let (u, ut) = (&mut self.sol.u[k], &self.ipm.ut[k]);
             u.axpy(alpha, ut, 1.0);
         }
         for i in 0..nm {
-            self.s[i] += alpha * self.ds[i];
-            self.z[i] += alpha * self.dz[i];
+            self.ipm.s[i] += alpha * self.ipm.ds[i];
+            self.ipm.z[i] += alpha * self.ipm.dz[i];
         }
-        self.nu_vec.axpy(alpha, &self.nu_t, 1.0);
+        self.terminal.nu.axpy(alpha, &self.terminal.dnu, 1.0);
     }
 
     /// The initial point: `u` inside the set (the given warm start, else the
@@ -278,12 +359,12 @@ where
     fn ipm_initial_point(
         &mut self,
         problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
         m: usize,
         warm: Option<&WarmStart<'_, NU>>,
     ) {
         let n = problem.horizon;
         let nm = n * m;
-        let cons = &problem.input_constraint;
         let given = warm.filter(|w| !w.u.is_empty());
         // Without a given input guess: the input-unconstrained optimum (when its Riccati
         // recursion exists) and its terminal multiplier, pulled into the set so that every
@@ -298,49 +379,31 @@ where
             }
             None => (self.warm_start(problem), COLD_SHRINK),
         };
-        for k in 0..n {
-            let uk = &mut self.sol.u[k];
-            match cons {
-                InputConstraint::Box { lower, upper } => {
-                    if guess {
-                        for i in 0..uk.nrows() {
-                            let c = 0.5 * (lower[i] + upper[i]);
-                            let h = 0.5 * (upper[i] - lower[i]) * shrink;
-                            uk[i] = uk[i].clamp(c - h, c + h);
-                        }
-                    } else {
-                        uk.copy_from(lower);
-                        *uk += upper;
-                        *uk *= 0.5;
-                    }
-                }
-                InputConstraint::Ball { radius } if guess => {
-                    let nrm = uk.norm();
-                    if nrm > shrink * radius {
-                        *uk *= shrink * radius / nrm;
-                    }
-                }
-                _ => uk.fill(0.0),
+        for uk in &mut self.sol.u[..n] {
+            if guess {
+                set.pull_inside(uk, shrink);
+            } else {
+                set.centre(uk);
             }
         }
         open_loop(problem, &mut self.sol.x, &self.sol.u);
         for k in 0..n {
-            constraint_values(cons, &self.sol.u[k], &mut self.s[k * m..(k + 1) * m]);
+            set.values(&self.sol.u[k], &mut self.ipm.s[k * m..(k + 1) * m]);
         }
-        for v in &mut self.s[..nm] {
+        for v in &mut self.ipm.s[..nm] {
             *v = -*v;
         }
         match warm.filter(|w| !w.input_multipliers.is_empty()) {
             Some(w) => {
-                for (z, wz) in self.z[..nm].iter_mut().zip(w.input_multipliers) {
+                for (z, wz) in self.ipm.z[..nm].iter_mut().zip(w.input_multipliers) {
                     *z = wz.max(WarmStart::<NU>::MULTIPLIER_FLOOR);
                 }
             }
-            None => self.z[..nm].fill(1.0),
+            None => self.ipm.z[..nm].fill(1.0),
         }
         match warm.filter(|w| !w.terminal_multiplier.is_empty()) {
-            Some(w) => self.nu_vec.copy_from_slice(w.terminal_multiplier),
-            None if given.is_some() || !guess => self.nu_vec.fill(0.0),
+            Some(w) => self.terminal.nu.copy_from_slice(w.terminal_multiplier),
+            None if given.is_some() || !guess => self.terminal.nu.fill(0.0),
             None => {}
         }
     }
@@ -351,8 +414,7 @@ where
         if self.factor(problem, false).is_err() {
             return false;
         }
-        self.linear_pass(problem, false);
-        self.forward_exact(problem);
+        self.linear_and_forward(problem);
         true
     }
 
@@ -361,129 +423,119 @@ where
         let n = problem.horizon;
         // The policy of the final factorisation, with k(k) = u(k) - K(k) x(k).
         for k in 0..n {
-            self.sol.gains[k].copy_from(&self.gain[k]);
+            self.sol.gains[k].copy_from(&self.riccati.gain[k]);
             let off = &mut self.sol.offsets[k];
             off.copy_from(&self.sol.u[k]);
-            off.gemv(-1.0, &self.gain[k], &self.sol.x[k], 1.0);
+            off.gemv(-1.0, &self.riccati.gain[k], &self.sol.x[k], 1.0);
         }
-        self.sol.terminal_multiplier.copy_from(&self.nu_vec);
+        self.sol.terminal_multiplier.copy_from(&self.terminal.nu);
         self.sol.input_multipliers.clear();
         self.sol
             .input_multipliers
-            .extend_from_slice(&self.z[..self.s.len()]);
+            .extend_from_slice(&self.ipm.z[..self.ipm.s.len()]);
         self.sol.status = status;
         self.sol.iterations = iterations;
         self.sol.cost = cost(problem, &self.sol.x, &self.sol.u);
-        self.sol.residuals = self.residuals(problem, Some(()));
+        self.sol.residuals = self.ipm_residuals(problem).residuals;
     }
 
-    /// With `self.ds` holding `r_c`: sets `rb(k) = r_d(k) + G'((r_c + z o r_p) / s)`, runs the
+    /// The KKT residuals of the interior-point iterate (`r_d(k)` into the workspace).
+    fn ipm_residuals(&mut self, problem: &Problem<NX, NU>) -> Kkt {
+        let ipm = &mut self.ipm;
+        self.kkt.residuals(
+            problem,
+            (&self.sol.x, &self.sol.u),
+            &self.terminal.nu,
+            InputMultipliers::InteriorPoint {
+                s: &ipm.s,
+                z: &ipm.z,
+                rd: &mut ipm.rd,
+            },
+        )
+    }
+
+    /// With `self.ipm.ds` holding `r_c`: sets `rb(k) = r_d(k) + G'((r_c + z o r_p) / s)`, runs the
     /// linear pass and the forward pass of the increment problem into `xt = dx`, `ut = du`,
     /// `nu_t = dnu`.
-    fn newton_step(&mut self, problem: &Problem<NX, NU>, m: usize) {
-        let cons = &problem.input_constraint;
+    fn newton_step(&mut self, problem: &Problem<NX, NU>, set: &dyn InputSet<NU>, m: usize) {
         let n = problem.horizon;
+        let ipm = &mut self.ipm;
         for k in 0..n {
-            let rb = &mut self.rb[k];
-            rb.copy_from(&self.rd[k]);
+            let rb = &mut ipm.rb[k];
+            rb.copy_from(&ipm.rd[k]);
             let u = &self.sol.u[k];
-            let (s, z) = (&self.s[k * m..(k + 1) * m], &self.z[k * m..(k + 1) * m]);
-            let (rc, rp) = (&self.ds[k * m..(k + 1) * m], &self.rp[k * m..(k + 1) * m]);
-            match cons {
-                InputConstraint::None => {}
-                InputConstraint::Box { .. } => {
-                    let nu = u.nrows();
-                    for i in 0..nu {
-                        let (il, iu) = (i, nu + i);
-                        let wl = (rc[il] + z[il] * rp[il]) / s[il];
-                        let wu = (rc[iu] + z[iu] * rp[iu]) / s[iu];
-                        rb[i] += wu - wl;
-                    }
-                }
-                InputConstraint::Ball { .. } => {
-                    let w = (rc[0] + z[0] * rp[0]) / s[0];
-                    rb.axpy(w, u, 1.0);
-                }
-            }
+            let (s, z) = (&ipm.s[k * m..(k + 1) * m], &ipm.z[k * m..(k + 1) * m]);
+            let (rc, rp) = (&ipm.ds[k * m..(k + 1) * m], &ipm.rp[k * m..(k + 1) * m]);
+            set.add_newton_term(u, (s, z), (rc, rp), rb);
         }
-        self.linear_pass(problem, true);
-        self.solve_multiplier(problem, true);
-        let nc = problem.terminal.equality.as_ref().map(|e| e.c.nrows());
-        rollout(
-            problem,
-            &self.gain,
-            &self.kff,
-            nc.map(|nc| (&self.gain_g[..], &self.g, nc)),
-            true,
-            &mut self.xt,
-            &mut self.ut,
-        );
+        let (ric, term) = (&mut self.riccati, &mut self.terminal);
+        ric.linear_pass(problem, Some(&ipm.rb), term);
+        Riccati::solve_multiplier_step(problem, term, &self.sol.x[n]);
+        ric.rollout_step(problem, term, &mut ipm.xt, &mut ipm.ut);
     }
 
     /// `ds = -r_p - G du`, `dz = (r_c - z o ds) / s` with `du = ut`, into the affine
-    /// (`aff`) or the final direction buffers. Reads `r_c` from `self.ds`.
-    fn directions(&mut self, problem: &Problem<NX, NU>, m: usize, aff: bool) {
-        let cons = &problem.input_constraint;
+    /// (`aff`) or the final direction buffers. Reads `r_c` from `self.ipm.ds`.
+    fn directions(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
+        m: usize,
+        aff: bool,
+    ) {
         for k in 0..problem.horizon {
-            let (u, ut) = (&self.sol.u[k], &self.ut[k]);
-            let nu = u.nrows();
-            let mut ball_gdu = 0.0;
-            if let InputConstraint::Ball { .. } = cons {
-                for i in 0..nu {
-                    ball_gdu += u[i] * ut[i];
-                }
-            }
+            let (u, ut) = (&self.sol.u[k], &self.ipm.ut[k]);
             for j in 0..m {
                 let idx = k * m + j;
-                let gdu = match cons {
-                    InputConstraint::Box { .. } if j < nu => -ut[j],
-                    InputConstraint::Box { .. } => ut[j - nu],
-                    _ => ball_gdu,
-                };
-                let ds = -self.rp[idx] - gdu;
-                let dz = (self.ds[idx] - self.z[idx] * ds) / self.s[idx];
+                let gdu = set.jacobian_row_dot(u, ut, j);
+                let ds = -self.ipm.rp[idx] - gdu;
+                let dz = (self.ipm.ds[idx] - self.ipm.z[idx] * ds) / self.ipm.s[idx];
                 if aff {
-                    self.ds_aff[idx] = ds;
-                    self.dz_aff[idx] = dz;
+                    self.ipm.ds_aff[idx] = ds;
+                    self.ipm.dz_aff[idx] = dz;
                 } else {
-                    self.ds[idx] = ds;
-                    self.dz[idx] = dz;
+                    self.ipm.ds[idx] = ds;
+                    self.ipm.dz[idx] = dz;
                 }
             }
         }
     }
 
     /// Whether the current terminal multiplier (or its negative) proves infeasibility.
-    fn infeasibility_certificate(&mut self, problem: &Problem<NX, NU>) -> bool {
+    fn infeasibility_certificate(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        set: &dyn InputSet<NU>,
+    ) -> bool {
         let Some(eq) = problem.terminal.equality.as_ref() else {
             return false;
         };
-        if self.nu_vec.amax() == 0.0 {
+        if self.terminal.nu.amax() == 0.0 {
             return false;
         }
         let n = problem.horizon;
         // mu(N) = C' nu, mu(k) = A' mu(k+1); accumulate value and magnitude.
-        self.lam[n].gemv_tr(1.0, &eq.c, &self.nu_vec, 0.0);
-        let nud = self.nu_vec.dot(&eq.d);
+        self.kkt.lam[n].gemv_tr(1.0, &eq.c, &self.terminal.nu, 0.0);
+        let nud = self.terminal.nu.dot(&eq.d);
         let mut lin = -nud; // the nu-linear part, independent of u
         let mut mag = nud.abs();
         let mut support_pos = 0.0; // sum_k min_u (B'mu)'u
         let mut support_neg = 0.0; // sum_k min_u -(B'mu)'u
         for k in (0..n).rev() {
             let st = problem.stage(k);
-            let (head, tail) = self.lam.split_at_mut(k + 1);
+            let (head, tail) = self.kkt.lam.split_at_mut(k + 1);
             let mu_next = &tail[0];
             let t = st.c.dot(mu_next);
             lin += t;
             mag += t.abs();
-            gemv_t(&mut self.tu_cert, &st.b, mu_next, false);
-            let (lo, hi) = support(&problem.input_constraint, &self.tu_cert);
+            gemv_t(&mut self.ipm.tu_cert, &st.b, mu_next, false);
+            let (lo, hi) = set.support(&self.ipm.tu_cert);
             support_pos += lo;
             support_neg += -hi;
             mag += lo.abs().max(hi.abs());
             gemv_t(&mut head[k], &st.a, mu_next, false);
         }
-        let t = self.lam[0].dot(&problem.x0);
+        let t = self.kkt.lam[0].dot(&problem.x0);
         lin += t;
         mag += t.abs();
         let thresh = 1e-9 * mag;
@@ -506,29 +558,6 @@ const COLD_SHRINK: f64 = 0.9;
 /// inputs lie.
 const WARM_SHRINK: f64 = 0.99;
 
-/// `(min, max)` of `a'u` over the input set.
-fn support<NU: Dim>(c: &InputConstraint<NU>, a: &Vect<NU>) -> (f64, f64)
-where
-    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
-{
-    match c {
-        InputConstraint::None => (f64::NEG_INFINITY, f64::INFINITY),
-        InputConstraint::Box { lower, upper } => {
-            let (mut lo, mut hi) = (0.0, 0.0);
-            for i in 0..a.nrows() {
-                let (p, q) = (a[i] * lower[i], a[i] * upper[i]);
-                lo += p.min(q);
-                hi += p.max(q);
-            }
-            (lo, hi)
-        }
-        InputConstraint::Ball { radius } => {
-            let v = radius * a.norm();
-            (-v, v)
-        }
-    }
-}
-
 /// `x(k+1) = A x + B u + c` from `x0` for fixed inputs.
 fn open_loop<NX: Dim, NU: Dim>(problem: &Problem<NX, NU>, x: &mut [Vect<NX>], u: &[Vect<NU>])
 where
@@ -542,58 +571,6 @@ where
         xn.copy_from(&st.c);
         xn.gemv(1.0, &st.a, &xh[k], 1.0);
         xn.gemv(1.0, &st.b, &u[k], 1.0);
-    }
-}
-
-/// The constraint values `g(u)` into `out`.
-fn constraint_values<NU: Dim>(c: &InputConstraint<NU>, u: &Vect<NU>, out: &mut [f64])
-where
-    DefaultAllocator: nalgebra::allocator::Allocator<NU>,
-{
-    match c {
-        InputConstraint::None => {}
-        InputConstraint::Box { lower, upper } => {
-            let nu = u.nrows();
-            for i in 0..nu {
-                out[i] = lower[i] - u[i];
-                out[nu + i] = u[i] - upper[i];
-            }
-        }
-        InputConstraint::Ball { radius } => {
-            out[0] = 0.5 * (u.norm_squared() - radius * radius);
-        }
-    }
-}
-
-/// `H_b = sum_i z_i grad^2 g_i + G' diag(z/s) G` into `h`.
-fn barrier_hessian<NU: Dim>(
-    c: &InputConstraint<NU>,
-    u: &Vect<NU>,
-    s: &[f64],
-    z: &[f64],
-    h: &mut crate::solver::Mat<NU, NU>,
-) where
-    DefaultAllocator: nalgebra::allocator::Allocator<NU, NU> + nalgebra::allocator::Allocator<NU>,
-{
-    h.fill(0.0);
-    match c {
-        InputConstraint::None => {}
-        InputConstraint::Box { .. } => {
-            let nu = u.nrows();
-            for i in 0..nu {
-                h[(i, i)] = z[i] / s[i] + z[nu + i] / s[nu + i];
-            }
-        }
-        InputConstraint::Ball { .. } => {
-            let nu = u.nrows();
-            let w = z[0] / s[0];
-            for j in 0..nu {
-                for i in 0..nu {
-                    h[(i, j)] = w * u[i] * u[j];
-                }
-                h[(j, j)] += z[0];
-            }
-        }
     }
 }
 

@@ -151,8 +151,11 @@ pub const MAX_HORIZON: usize = 10_000_000;
 
 mod error;
 mod ipm;
+mod kkt;
 mod linalg;
 mod problem;
+mod riccati;
+mod sets;
 mod settings;
 mod solution;
 mod solver;

@@ -210,6 +210,11 @@ where
         self.stages.first().map_or(0, |s| s.b.ncols())
     }
 
+    /// The number `nc` of terminal-equality rows (0 without one).
+    pub(crate) fn terminal_rows(&self) -> usize {
+        self.terminal.equality.as_ref().map_or(0, |e| e.c.nrows())
+    }
+
     /// Checks shapes, finiteness, symmetry of `Q`, `R`, `Q_N`, the shape and rank of `C`, and
     /// the input constraint. [`Solver::solve`](crate::Solver::solve) calls it on every solve.
     ///
