@@ -136,6 +136,18 @@
 //! # Ok::<(), ocp_lq::LqError>(())
 //! ```
 //!
+//! # Without writing Rust: `ocp-lq-solve`
+//!
+//! The binary `ocp-lq-solve` (feature `cli`) solves a problem given as a JSON file and prints
+//! the solution as JSON; three problem files ship in the crate's `problems/` folder:
+//!
+//! ```sh
+//! cargo run --release -p ocp-lq --features cli --bin ocp-lq-solve -- crates/ocp-lq/problems/double-integrator.json
+//! ```
+//!
+//! The file format, the answer, its exit codes and the speed against Clarabel are in the
+//! crate's README.
+//!
 //! # Conventions
 //!
 //! * Matrices are nalgebra's (column-major); JSON and docs write them as lists of rows.
@@ -144,6 +156,11 @@
 //!   of stage `k` is `lambda(k) = dJ*/dx(k)`.
 //! * Every residual in [`Residuals`] is an absolute infinity norm; the interior-point method
 //!   stops on residuals scaled by the size of the data ([`Settings::tolerance`]).
+
+// The README's examples run as doc tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
 
 /// The longest horizon a [`Solver`] or a [`Problem`] may have: `10^7` stages (the solver keeps
 /// a few matrices per stage, so about 10 GB at this size for `nx = 6`).

@@ -72,7 +72,10 @@ where
     pub x: Vec<OVector<f64, NX>>,
     /// Inputs `u(0..N)` (`N` entries).
     pub u: Vec<OVector<f64, NU>>,
-    /// The cost `J` of `(x, u)`.
+    /// The cost `J` of `(x, u)`: the optimal cost for [`Status::Solved`], the cost of the
+    /// clipped rollout for [`Status::Clipped`]. For every other status it is the cost of the
+    /// last iterate, which is no solution (it may violate the input bound or the terminal
+    /// equality), and means nothing; report none then.
     pub cost: f64,
     /// The multiplier `nu` of `C x(N) = d` (empty without a terminal equality). The
     /// Lagrangian is `J + nu'(C x(N) - d)`.

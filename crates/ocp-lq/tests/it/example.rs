@@ -1,7 +1,7 @@
-//! The shipped problem files through the `solve` example's own code (the README's main job).
+//! The shipped problem files through the `ocp-lq-solve` binary's own code (the README's main job).
 
-#[allow(dead_code, reason = "the example's `main` is not called here")]
-#[path = "../../examples/solve.rs"]
+#[allow(dead_code, reason = "the binary's `main` is not called here")]
+#[path = "../../src/bin/solve.rs"]
 mod solve;
 
 fn file(name: &str) -> String {
@@ -131,6 +131,8 @@ fn shipped_problems_answer_as_documented() {
             check_answer(&file(name), &v);
         } else {
             assert!(v["error"].is_string());
+            // The last iterate of an unsolved problem has no meaningful cost.
+            assert!(v["cost"].is_null(), "{name}: {v}");
         }
     }
 }

@@ -1,8 +1,11 @@
-//! Solves an LQ problem given as JSON and prints the solution as JSON.
+//! `ocp-lq-solve`: solves an LQ problem given as JSON and prints the solution as JSON.
 //!
 //! ```sh
-//! cargo run --release -p ocp-lq --example solve -- crates/ocp-lq/problems/double-integrator.json
+//! cargo run --release -p ocp-lq --features cli --bin ocp-lq-solve -- crates/ocp-lq/problems/double-integrator.json
 //! ```
+//!
+//! A binary behind the `cli` feature (not an example, which would build the crate's
+//! benchmark and test dependencies first).
 //!
 //! The problem (matrices as lists of rows; a `stages` list of one entry applies to every step;
 //! `c`, `S`, `q`, `r`, `terminal.q`, `terminal.equality`, `u_bounds`, `input_mode` optional):
@@ -21,8 +24,11 @@
 //! `u_bounds` may also be `{ "kind": "ball", "radius": 1.0 }`; `input_mode` is `"optimal"`
 //! (default) or `"clip"` (the paper's clipping heuristic). The answer on stdout is
 //! `{ "status": "solved", "cost", "x", "u", "terminal_multiplier", "iterations", "residuals" }`
-//! with exit status 0; an infeasible or unsolved problem prints its status and exits with 1;
-//! bad input prints `{ "status": "invalid", "error": ... }` and exits with 2.
+//! with exit status 0 (also for `"clipped"`); an infeasible or unsolved problem prints its
+//! status, the last iterate and an `error` and exits with 1; bad input prints
+//! `{ "status": "invalid", "error": ... }` and exits with 2. `cost` is the cost of `x`, `u` for
+//! `"solved"` (the optimum) and `"clipped"` (the clipped rollout), and `null` for every other
+//! status, whose last iterate is no solution.
 
 use std::process::ExitCode;
 
@@ -184,11 +190,17 @@ fn status_name(s: Status) -> &'static str {
     }
 }
 
+/// Whether the answer reports a cost: only when `x`, `u` are a solution (the optimum, or the
+/// clipped rollout of the heuristic).
+fn reports_cost(status: Status) -> bool {
+    matches!(status, Status::Solved | Status::Clipped)
+}
+
 fn answer(sol: &Solution<Dyn, Dyn>) -> serde_json::Value {
     let r = &sol.residuals;
     let mut v = json!({
         "status": status_name(sol.status),
-        "cost": sol.cost,
+        "cost": reports_cost(sol.status).then_some(sol.cost),
         "x": rows(&sol.x),
         "u": rows(&sol.u),
         "terminal_multiplier": sol.terminal_multiplier.as_slice(),
@@ -246,7 +258,7 @@ pub fn run(path: &str) -> (serde_json::Value, u8) {
     };
     match solver.solve(&problem) {
         Ok(sol) => {
-            let code = u8::from(!matches!(sol.status, Status::Solved | Status::Clipped));
+            let code = u8::from(!reports_cost(sol.status));
             (answer(sol), code)
         }
         Err(e) => invalid(&format!("{path}: {e}")),
