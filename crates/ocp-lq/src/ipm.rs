@@ -36,6 +36,7 @@ use nalgebra::{DefaultAllocator, Dim, U1};
 
 use crate::kkt::{InputMultipliers, Kkt, cost, nan_max};
 use crate::linalg::gemv_t;
+use crate::memory::{grow, resize_exact};
 use crate::riccati::Riccati;
 use crate::sets::InputSet;
 use crate::solver::{Mat, Vect};
@@ -96,17 +97,36 @@ where
     /// Grows the per-stage buffers to `n` stages (the slacks and multipliers are sized by
     /// each run, for its number of constraint rows).
     pub(crate) fn reserve(&mut self, nx: NX, nu: NU, n: usize) {
-        while self.xt.len() < n + 1 {
-            self.xt.push(Vect::zeros_generic(nx, U1));
-        }
-        while self.hb.len() < n {
-            self.hb.push(Mat::zeros_generic(nu, nu));
-        }
+        grow(&mut self.xt, n + 1, || Vect::zeros_generic(nx, U1));
+        grow(&mut self.hb, n, || Mat::zeros_generic(nu, nu));
         for v in [&mut self.rb, &mut self.rd, &mut self.ut] {
-            while v.len() < n {
-                v.push(Vect::zeros_generic(nu, U1));
-            }
+            grow(v, n, || Vect::zeros_generic(nu, U1));
         }
+    }
+
+    /// The heap bytes the buffers hold.
+    #[cfg(test)]
+    pub(crate) fn held_bytes(&self) -> usize {
+        use crate::memory::{heap_bytes, list_bytes};
+        let scalars: usize = [
+            &self.s,
+            &self.z,
+            &self.ds,
+            &self.dz,
+            &self.ds_aff,
+            &self.dz_aff,
+            &self.rp,
+        ]
+        .iter()
+        .map(|v| v.capacity() * std::mem::size_of::<f64>())
+        .sum();
+        list_bytes(&self.hb, self.hb.capacity())
+            + list_bytes(&self.rb, self.rb.capacity())
+            + list_bytes(&self.rd, self.rd.capacity())
+            + list_bytes(&self.xt, self.xt.capacity())
+            + list_bytes(&self.ut, self.ut.capacity())
+            + scalars
+            + heap_bytes(&self.tu_cert)
     }
 }
 
@@ -156,7 +176,7 @@ where
             &mut self.ipm.dz_aff,
             &mut self.ipm.rp,
         ] {
-            v.resize(nm, 0.0);
+            resize_exact(v, nm);
         }
         let has_eq = problem.terminal.equality.is_some();
         let d_scale = problem
@@ -429,10 +449,13 @@ where
             off.gemv(-1.0, &self.riccati.gain[k], &self.sol.x[k], 1.0);
         }
         self.sol.terminal_multiplier.copy_from(&self.terminal.nu);
+        let nm = self.ipm.s.len();
         self.sol.input_multipliers.clear();
+        // Exactly `nm` entries when it grows (see `Solver::workspace_bytes`).
+        self.sol.input_multipliers.reserve_exact(nm);
         self.sol
             .input_multipliers
-            .extend_from_slice(&self.ipm.z[..self.ipm.s.len()]);
+            .extend_from_slice(&self.ipm.z[..nm]);
         self.sol.status = status;
         self.sol.iterations = iterations;
         self.sol.cost = cost(problem, &self.sol.x, &self.sol.u);

@@ -3,6 +3,7 @@
 use nalgebra::{DVector, DefaultAllocator, Dim, U1};
 
 use crate::linalg::{gemv_n, gemv_t};
+use crate::memory::grow;
 use crate::solver::{Mat, Vect};
 use crate::{LqAllocator, Problem, Residuals, sets};
 
@@ -61,9 +62,14 @@ where
 
     /// Grows the costates to `n` stages.
     pub(crate) fn reserve(&mut self, nx: NX, n: usize) {
-        while self.lam.len() < n + 1 {
-            self.lam.push(Vect::zeros_generic(nx, U1));
-        }
+        grow(&mut self.lam, n + 1, || Vect::zeros_generic(nx, U1));
+    }
+
+    /// The heap bytes the buffers hold.
+    #[cfg(test)]
+    pub(crate) fn held_bytes(&self) -> usize {
+        use crate::memory::{heap_bytes, list_bytes};
+        list_bytes(&self.lam, self.lam.capacity()) + heap_bytes(&self.tu) + heap_bytes(&self.tu2)
     }
 
     /// KKT residuals of `(x, u)` with terminal multiplier `nu` and the input multipliers

@@ -162,14 +162,17 @@
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
-/// The longest horizon a [`Solver`] or a [`Problem`] may have: `10^7` stages (the solver keeps
-/// a few matrices per stage, so about 10 GB at this size for `nx = 6`).
+/// The longest horizon a [`Solver`] or a [`Problem`] may have: `10^7` stages. The solver keeps
+/// a few matrices per stage, about 16 GB at this size for `nx = 6`, `nu = 3` (static sizes;
+/// 21 GB with runtime sizes);
+/// [`Solver::workspace_bytes`] estimates it for any sizes before anything is allocated.
 pub const MAX_HORIZON: usize = 10_000_000;
 
 mod error;
 mod ipm;
 mod kkt;
 mod linalg;
+mod memory;
 mod problem;
 mod riccati;
 mod sets;

@@ -9,6 +9,7 @@ use crate::linalg::{
     gemv_n_cols, gemv_t, gemv_t_cols, lower_solve, lower_solve_cols, lower_tr_solve,
     lower_tr_solve_cols,
 };
+use crate::memory::grow;
 use crate::solver::{GradientGains, Mat, Vect};
 use crate::{LqAllocator, LqError, Problem, Solution};
 
@@ -87,6 +88,17 @@ where
         self.mchol = DMatrix::zeros(nc, nc);
         true
     }
+
+    /// The heap bytes the buffers hold.
+    #[cfg(test)]
+    pub(crate) fn held_bytes(&self) -> usize {
+        use crate::memory::heap_bytes;
+        heap_bytes::<Dyn, Dyn>(&self.mchol)
+            + heap_bytes::<Dyn, U1>(&self.nu)
+            + heap_bytes::<Dyn, U1>(&self.dnu)
+            + heap_bytes(&self.g)
+            + heap_bytes(&self.w_acc)
+    }
 }
 
 impl<NX: Dim, NU: Dim> Riccati<NX, NU>
@@ -121,24 +133,34 @@ where
 
     /// Grows the per-stage buffers to `n` stages.
     pub(crate) fn reserve(&mut self, nx: NX, nu: NU, n: usize) {
-        while self.p_mat.len() < n + 1 {
-            self.p_mat.push(Mat::zeros_generic(nx, nx));
+        grow(&mut self.p_mat, n + 1, || Mat::zeros_generic(nx, nx));
+        grow(&mut self.p_vec, n + 1, || Vect::zeros_generic(nx, U1));
+        for v in [&mut self.gain, &mut self.gain_g] {
+            grow(v, n, || Mat::zeros_generic(nu, nx));
         }
-        while self.p_vec.len() < n + 1 {
-            self.p_vec.push(Vect::zeros_generic(nx, U1));
-        }
-        while self.gain.len() < n {
-            self.gain.push(Mat::zeros_generic(nu, nx));
-        }
-        while self.gain_g.len() < n {
-            self.gain_g.push(Mat::zeros_generic(nu, nx));
-        }
-        while self.chol.len() < n {
-            self.chol.push(Mat::zeros_generic(nu, nu));
-        }
-        while self.kff.len() < n {
-            self.kff.push(Vect::zeros_generic(nu, U1));
-        }
+        grow(&mut self.chol, n, || Mat::zeros_generic(nu, nu));
+        grow(&mut self.kff, n, || Vect::zeros_generic(nu, U1));
+    }
+
+    /// The heap bytes the buffers hold.
+    #[cfg(test)]
+    pub(crate) fn held_bytes(&self) -> usize {
+        use crate::memory::{heap_bytes, list_bytes};
+        list_bytes(&self.p_mat, self.p_mat.capacity())
+            + list_bytes(&self.p_vec, self.p_vec.capacity())
+            + list_bytes(&self.gain, self.gain.capacity())
+            + list_bytes(&self.chol, self.chol.capacity())
+            + list_bytes(&self.gain_g, self.gain_g.capacity())
+            + list_bytes(&self.kff, self.kff.capacity())
+            + [&self.pa, &self.acl, &self.gam, &self.gam2]
+                .iter()
+                .map(|m| heap_bytes(m))
+                .sum::<usize>()
+            + heap_bytes(&self.pb)
+            + heap_bytes(&self.hux)
+            + heap_bytes(&self.btg)
+            + heap_bytes(&self.tx)
+            + heap_bytes(&self.tu)
     }
 
     /// Backward pass: `P(k)`, `K(k)`, Cholesky factors of `H_uu(k)`, and for a terminal

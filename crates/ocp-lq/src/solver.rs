@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U
 use crate::ipm::IpmWorkspace;
 use crate::kkt::{InputMultipliers, KktWorkspace, cost};
 use crate::linalg::gemv_n;
+use crate::memory::grow;
 use crate::riccati::{Riccati, TerminalFactor};
 use crate::{
     InputConstraint, InputMode, LqAllocator, LqError, Problem, Residuals, Settings, Solution,
@@ -188,14 +189,30 @@ where
         self.riccati.reserve(nx, nu, n);
         self.kkt.reserve(nx, n);
         self.ipm.reserve(nx, nu, n);
-        self.sol
-            .x
-            .resize_with(n + 1, || Vect::zeros_generic(nx, U1));
-        self.sol.u.resize_with(n, || Vect::zeros_generic(nu, U1));
-        self.sol
-            .offsets
-            .resize_with(n, || Vect::zeros_generic(nu, U1));
-        self.sol.gains.resize_with(n, || Mat::zeros_generic(nu, nx));
+        grow(&mut self.sol.x, n + 1, || Vect::zeros_generic(nx, U1));
+        for v in [&mut self.sol.u, &mut self.sol.offsets] {
+            grow(v, n, || Vect::zeros_generic(nu, U1));
+        }
+        grow(&mut self.sol.gains, n, || Mat::zeros_generic(nu, nx));
+    }
+
+    /// The bytes the solver holds: its own size and the heap data of every buffer.
+    #[cfg(test)]
+    pub(crate) fn held_bytes(&self) -> usize {
+        use crate::memory::{heap_bytes, list_bytes};
+        let sol = &self.sol;
+        std::mem::size_of::<Self>()
+            + self.riccati.held_bytes()
+            + self.terminal.held_bytes()
+            + self.ipm.held_bytes()
+            + self.kkt.held_bytes()
+            + heap_bytes::<Dyn, Dyn>(&self.gram)
+            + list_bytes(&sol.x, sol.x.capacity())
+            + list_bytes(&sol.u, sol.u.capacity())
+            + list_bytes(&sol.gains, sol.gains.capacity())
+            + list_bytes(&sol.offsets, sol.offsets.capacity())
+            + sol.input_multipliers.capacity() * std::mem::size_of::<f64>()
+            + heap_bytes::<Dyn, U1>(&sol.terminal_multiplier)
     }
 
     /// Sizes the buffers for `problem`, after checking it.

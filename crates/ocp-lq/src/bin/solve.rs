@@ -7,6 +7,15 @@
 //! A binary behind the `cli` feature (not an example, which would build the crate's
 //! benchmark and test dependencies first).
 //!
+//! Before allocating, the solver's memory is estimated by
+//! [`Solver::workspace_bytes`](ocp_lq::Solver::workspace_bytes); a problem that needs more
+//! than the budget (2 GiB, raised by `--memory-budget GIB`) is refused as invalid input, with
+//! the estimate in the message, before anything is allocated:
+//!
+//! ```sh
+//! ocp-lq-solve --memory-budget 16 long-horizon.json
+//! ```
+//!
 //! The problem (matrices as lists of rows; a `stages` list of one entry applies to every step;
 //! `c`, `S`, `q`, `r`, `terminal.q`, `terminal.equality`, `u_bounds`, `input_mode` optional):
 //!
@@ -223,6 +232,37 @@ fn answer(sol: &Solution<Dyn, Dyn>) -> serde_json::Value {
     v
 }
 
+/// The default memory budget of the solver, bytes (2 GiB).
+pub const DEFAULT_BUDGET: usize = 2 << 30;
+
+/// Bytes per GiB.
+const GIB: f64 = (1_u64 << 30) as f64;
+
+/// Refuses a problem whose solver would need more than `budget` bytes.
+///
+/// # Errors
+/// A message with the estimate, the budget and the flag that raises it.
+fn check_budget(problem: &Problem<Dyn, Dyn>, budget: usize) -> Result<(), String> {
+    let nc = problem
+        .terminal
+        .equality
+        .as_ref()
+        .map_or(0, |e| e.c.nrows());
+    let (nx, nu) = (problem.nx(), problem.nu());
+    let need = Solver::workspace_bytes(Dyn(nx), Dyn(nu), problem.horizon, nc);
+    if need <= budget {
+        return Ok(());
+    }
+    Err(format!(
+        "horizon {} with nx = {nx}, nu = {nu} needs about {:.2} GiB of solver memory \
+         (Solver::workspace_bytes), more than the budget of {:.2} GiB; \
+         raise it with --memory-budget GIB",
+        problem.horizon,
+        need as f64 / GIB,
+        budget as f64 / GIB,
+    ))
+}
+
 fn invalid(msg: &str) -> (serde_json::Value, u8) {
     (json!({ "status": "invalid", "error": msg }), 2)
 }
@@ -245,13 +285,21 @@ pub fn load(path: &str) -> Result<(Problem<Dyn, Dyn>, Settings), String> {
     Ok((problem, settings))
 }
 
-/// Solves the problem file at `path`: the answer JSON and the exit code (0 solved or clipped,
-/// 1 another status, 2 invalid input).
+/// Solves the problem file at `path` within [`DEFAULT_BUDGET`]: the answer JSON and the exit
+/// code (0 solved or clipped, 1 another status, 2 invalid input or beyond the budget).
 pub fn run(path: &str) -> (serde_json::Value, u8) {
+    run_within(path, DEFAULT_BUDGET)
+}
+
+/// [`run`] with a memory budget of `budget` bytes for the solver.
+pub fn run_within(path: &str, budget: usize) -> (serde_json::Value, u8) {
     let (problem, settings) = match load(path) {
         Ok(v) => v,
         Err(e) => return invalid(&e),
     };
+    if let Err(e) = check_budget(&problem, budget) {
+        return invalid(&format!("{path}: {e}"));
+    }
     let mut solver = match Solver::for_problem(&problem, settings) {
         Ok(s) => s,
         Err(e) => return invalid(&format!("{path}: {e}")),
@@ -262,6 +310,36 @@ pub fn run(path: &str) -> (serde_json::Value, u8) {
             (answer(sol), code)
         }
         Err(e) => invalid(&format!("{path}: {e}")),
+    }
+}
+
+/// The problem path and the memory budget in bytes from `[--memory-budget GIB] PROBLEM.json`.
+///
+/// # Errors
+/// The usage, or what is wrong with the budget.
+fn parse_args(args: &[String]) -> Result<(&str, usize), String> {
+    const USAGE: &str = "usage: ocp-lq-solve [--memory-budget GIB] PROBLEM.json";
+    match args {
+        [path] if !path.starts_with("--") => Ok((path, DEFAULT_BUDGET)),
+        [flag, gib, path] | [path, flag, gib] if flag == "--memory-budget" => {
+            let gib: f64 = gib
+                .parse()
+                .map_err(|e| format!("--memory-budget {gib}: {e}; {USAGE}"))?;
+            if !(gib.is_finite() && gib > 0.0) {
+                return Err(format!(
+                    "--memory-budget {gib}: not a positive size; {USAGE}"
+                ));
+            }
+            // Saturating float-to-integer conversion: a budget beyond usize::MAX is no limit.
+            #[allow(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "positive, saturating"
+            )]
+            let bytes = (gib * GIB) as usize;
+            Ok((path, bytes))
+        }
+        _ => Err(USAGE.to_owned()),
     }
 }
 
@@ -276,9 +354,10 @@ fn emit(v: &serde_json::Value) -> bool {
     reason = "the tests include this file as a module and call `run`"
 )]
 fn main() -> ExitCode {
-    let (v, code) = match std::env::args().nth(1) {
-        Some(path) => run(&path),
-        None => invalid("usage: solve PROBLEM.json"),
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (v, code) = match parse_args(&args) {
+        Ok((path, budget)) => run_within(path, budget),
+        Err(e) => invalid(&e),
     };
     if emit(&v) {
         ExitCode::from(code)

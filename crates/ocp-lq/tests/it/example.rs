@@ -137,6 +137,40 @@ fn shipped_problems_answer_as_documented() {
     }
 }
 
+/// A horizon inside `MAX_HORIZON` whose solver would need more memory than the budget is
+/// refused before any allocation, with the estimate in the message; a larger budget admits a
+/// problem the default refuses (checked by the estimate alone, without solving it).
+#[test]
+fn a_horizon_beyond_the_memory_budget_is_refused_with_the_estimate() {
+    let dir = std::env::temp_dir().join(format!("ocp-lq-budget-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("long.json");
+    let text = std::fs::read_to_string(file("point-mass-ball.json")).unwrap();
+    let mut p: serde_json::Value = serde_json::from_str(&text).unwrap();
+    p["horizon"] = serde_json::json!(10_000_000);
+    std::fs::write(&path, p.to_string()).unwrap();
+    let (v, c) = solve::run(path.to_str().unwrap());
+    assert_eq!((v["status"].as_str(), c), (Some("invalid"), 2), "{v}");
+    let msg = v["error"].as_str().unwrap();
+    let need = ocp_lq::Solver::workspace_bytes(
+        ocp_lq::nalgebra::Dyn(6),
+        ocp_lq::nalgebra::Dyn(3),
+        10_000_000,
+        6,
+    );
+    assert!(need > solve::DEFAULT_BUDGET, "{need}");
+    let gib = format!("{:.2} GiB", need as f64 / f64::from(1_u32 << 30));
+    assert!(
+        msg.contains(&gib) && msg.contains("--memory-budget"),
+        "{msg}"
+    );
+    // A tiny budget refuses even the shipped problem; the default admits it.
+    let (v, c) = solve::run_within(&file("point-mass-ball.json"), 1000);
+    assert_eq!((v["status"].as_str(), c), (Some("invalid"), 2), "{v}");
+    assert_eq!(solve::run(&file("point-mass-ball.json")).1, 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn bad_files_are_invalid_with_exit_code_two() {
     let (v, c) = solve::run(&file("no-such-file.json"));
