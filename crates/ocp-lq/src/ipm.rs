@@ -139,10 +139,10 @@ where
     /// [`Status::Infeasible`] (an error, a breakdown, the iteration limit: a guess of absurd
     /// magnitude, say) is dropped and the cold start decides, so a warm start never changes
     /// what a problem is reported to be.
-    pub(crate) fn solve_ipm(
+    pub(crate) fn solve_ipm<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
         warm: Option<&WarmStart<'_, NU>>,
     ) -> Result<(), LqError> {
         if warm.is_some()
@@ -157,10 +157,10 @@ where
     }
 
     /// One run of the interior-point method from `warm` or the cold start.
-    fn ipm_run(
+    fn ipm_run<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
         warm: Option<&WarmStart<'_, NU>>,
     ) -> Result<(), LqError> {
         let n = problem.horizon;
@@ -261,10 +261,10 @@ where
 
     /// One Mehrotra predictor-corrector step on the current factorisation: leaves the
     /// directions in `xt`, `ut`, `nu_t`, `ds`, `dz` and returns the step length.
-    fn mehrotra_step(
+    fn mehrotra_step<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
         m: usize,
         tau: f64,
     ) -> f64 {
@@ -312,10 +312,10 @@ where
     /// Computes the residuals (`r_p` into `self.ipm.rp`) and tests them against the tolerance.
     /// Every part of the iterate (`x`, `u`, `s`, `z`, `nu`) enters some residual, and the
     /// residuals keep a NaN ([`nan_max`]), so a non-finite iterate shows here.
-    fn ipm_converged(
+    fn ipm_converged<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
         m: usize,
         d_scale: f64,
         value_scale: f64,
@@ -376,10 +376,10 @@ where
     /// The initial point: `u` inside the set (the given warm start, else the
     /// input-unconstrained optimum, else the centre of the set), its open-loop rollout,
     /// `s = -g(u)`, `z` from the warm start (at least [`WarmStart::MULTIPLIER_FLOOR`]) or 1.
-    fn ipm_initial_point(
+    fn ipm_initial_point<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
         m: usize,
         warm: Option<&WarmStart<'_, NU>>,
     ) {
@@ -480,7 +480,12 @@ where
     /// With `self.ipm.ds` holding `r_c`: sets `rb(k) = r_d(k) + G'((r_c + z o r_p) / s)`, runs the
     /// linear pass and the forward pass of the increment problem into `xt = dx`, `ut = du`,
     /// `nu_t = dnu`.
-    fn newton_step(&mut self, problem: &Problem<NX, NU>, set: &dyn InputSet<NU>, m: usize) {
+    fn newton_step<S: InputSet<NU> + ?Sized>(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        set: &S,
+        m: usize,
+    ) {
         let n = problem.horizon;
         let ipm = &mut self.ipm;
         for k in 0..n {
@@ -499,10 +504,10 @@ where
 
     /// `ds = -r_p - G du`, `dz = (r_c - z o ds) / s` with `du = ut`, into the affine
     /// (`aff`) or the final direction buffers. Reads `r_c` from `self.ipm.ds`.
-    fn directions(
+    fn directions<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
         m: usize,
         aff: bool,
     ) {
@@ -525,10 +530,10 @@ where
     }
 
     /// Whether the current terminal multiplier (or its negative) proves infeasibility.
-    fn infeasibility_certificate(
+    fn infeasibility_certificate<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
-        set: &dyn InputSet<NU>,
+        set: &S,
     ) -> bool {
         let Some(eq) = problem.terminal.equality.as_ref() else {
             return false;

@@ -8,6 +8,7 @@ use crate::kkt::{InputMultipliers, KktWorkspace, cost};
 use crate::linalg::gemv_n;
 use crate::memory::grow;
 use crate::riccati::{Riccati, TerminalFactor};
+use crate::sets::AnySet;
 use crate::{
     InputConstraint, InputMode, LqAllocator, LqError, Problem, Residuals, Settings, Solution,
     Status, WarmStart, sets,
@@ -304,7 +305,9 @@ where
                 self.reusable = Some((problem.horizon, nc));
             }
             (_, InputMode::Clip) => self.solve_clipped(problem)?,
-            (Some(set), InputMode::Optimal) => self.solve_ipm(problem, &*set, warm)?,
+            // One monomorphised interior point per set: no dynamic dispatch in its loops.
+            (Some(AnySet::Box(set)), InputMode::Optimal) => self.solve_ipm(problem, &set, warm)?,
+            (Some(AnySet::Ball(set)), InputMode::Optimal) => self.solve_ipm(problem, &set, warm)?,
         }
         Ok(&self.sol)
     }

@@ -4,7 +4,9 @@
 //! A set is written as `m` smooth convex rows `g(u) <= 0`; the interior-point method, the
 //! KKT residuals, the clipping heuristic and the infeasibility certificate use it only
 //! through this trait. A new set is a new file implementing [`InputSet`], a variant of
-//! [`InputConstraint`] and of [`AnySet`], and one arm in [`of`] and in `AnySet`'s `Deref`.
+//! [`InputConstraint`] and of [`AnySet`], and one arm in [`of`], in `AnySet`'s `Deref` and
+//! in the solver's dispatch to the interior point (which is generic over the set, so that
+//! its per-stage loops call the set's methods statically).
 
 use std::ops::Deref;
 
