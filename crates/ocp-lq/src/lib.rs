@@ -136,6 +136,18 @@
 //! # Ok::<(), ocp_lq::LqError>(())
 //! ```
 //!
+//! # Without writing Rust: `ocp-lq-solve`
+//!
+//! The binary `ocp-lq-solve` (feature `cli`) solves a problem given as a JSON file and prints
+//! the solution as JSON; three problem files ship in the crate's `problems/` folder:
+//!
+//! ```sh
+//! cargo run --release -p ocp-lq --features cli --bin ocp-lq-solve -- crates/ocp-lq/problems/double-integrator.json
+//! ```
+//!
+//! The file format, the answer, its exit codes and the speed against Clarabel are in the
+//! crate's README.
+//!
 //! # Conventions
 //!
 //! * Matrices are nalgebra's (column-major); JSON and docs write them as lists of rows.
@@ -145,14 +157,25 @@
 //! * Every residual in [`Residuals`] is an absolute infinity norm; the interior-point method
 //!   stops on residuals scaled by the size of the data ([`Settings::tolerance`]).
 
-/// The longest horizon a [`Solver`] or a [`Problem`] may have: `10^7` stages (the solver keeps
-/// a few matrices per stage, so about 10 GB at this size for `nx = 6`).
+// The README's examples run as doc tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
+/// The longest horizon a [`Solver`] or a [`Problem`] may have: `10^7` stages. The solver keeps
+/// a few matrices per stage, about 16 GB at this size for `nx = 6`, `nu = 3` (static sizes;
+/// 21 GB with runtime sizes);
+/// [`Solver::workspace_bytes`] estimates it for any sizes before anything is allocated.
 pub const MAX_HORIZON: usize = 10_000_000;
 
 mod error;
 mod ipm;
+mod kkt;
 mod linalg;
+mod memory;
 mod problem;
+mod riccati;
+mod sets;
 mod settings;
 mod solution;
 mod solver;
