@@ -1,0 +1,160 @@
+//! `apfplan export`: an arriving plan written as a mission file for the aircraft.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, Result};
+use clap::{Args, ValueEnum};
+
+use cli::export::{ExportError, ExportSettings, Format};
+use cli::output::{self, OutputFile};
+use cli::scenario;
+
+use super::console::{emit_json, say, spinner};
+use super::{Common, InputError};
+use crate::engine::{self, Run};
+
+/// The flags of `apfplan export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Scenario file (TOML) with a [geo] origin.
+    scenario: PathBuf,
+    /// The file format: qgc-plan (QGroundControl), waypoints (QGC WPL 110: Mission
+    /// Planner, MAVSDK), geojson (GIS tools).
+    #[arg(long, value_enum)]
+    format: FormatArg,
+    /// The file to write [default: out/<scenario name>/mission.plan, .waypoints or
+    /// .geojson].
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Largest distance of a plan point from its waypoint segment, m (> 0).
+    #[arg(long, value_name = "M", default_value_t = 1.0, value_parser = parse_positive)]
+    tolerance: f64,
+    /// Clearance every waypoint segment keeps from every obstacle and the ground, m (>= 0).
+    #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative)]
+    margin: f64,
+    /// Which planner makes the plan (an addition: guided and auto leave dead points the
+    /// improved method cannot).
+    #[arg(long, value_enum, default_value_t = ExportMethodArg::Improved)]
+    method: ExportMethodArg,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// `--method` of `export`: the planners whose plan can be flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ExportMethodArg {
+    /// The improved method (optimal additional control).
+    Improved,
+    /// The improved method along a global guide through free space.
+    Guided,
+    /// The improved method, falling back to guided when it does not arrive.
+    Auto,
+}
+
+impl ExportMethodArg {
+    fn run(self) -> Run {
+        match self {
+            ExportMethodArg::Improved => Run::Improved,
+            ExportMethodArg::Guided => Run::Guided,
+            ExportMethodArg::Auto => Run::Auto,
+        }
+    }
+}
+
+/// `--format` of `export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FormatArg {
+    /// QGroundControl's .plan JSON.
+    QgcPlan,
+    /// A QGC WPL 110 text file (Mission Planner, MAVSDK, QGroundControl).
+    Waypoints,
+    /// GeoJSON: the path as a LineString with altitudes, the obstacles as polygons.
+    #[value(name = "geojson")]
+    GeoJson,
+}
+
+impl FormatArg {
+    fn format(self) -> Format {
+        match self {
+            FormatArg::QgcPlan => Format::QgcPlan,
+            FormatArg::Waypoints => Format::Waypoints,
+            FormatArg::GeoJson => Format::GeoJson,
+        }
+    }
+}
+
+fn parse_finite(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("`{s}` is not finite"))
+    }
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    let x = parse_finite(s)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("must be > 0, got {x}"))
+    }
+}
+
+fn parse_non_negative(s: &str) -> Result<f64, String> {
+    let x = parse_finite(s)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("must be >= 0, got {x}"))
+    }
+}
+
+/// Plans, checks and simplifies the plan, then writes the mission file.
+pub fn run(args: ExportArgs) -> Result<()> {
+    let settings = ExportSettings {
+        format: args.format.format(),
+        tolerance: args.tolerance,
+        margin: args.margin,
+    };
+    let (run, common) = (args.method.run(), args.common);
+    let sc = scenario::load(&args.scenario)?;
+    // Without [geo] there is nothing to export: fail before planning.
+    cli::export::require_geo(&sc)?;
+    let file = args.out.unwrap_or_else(|| {
+        Path::new("out")
+            .join(&sc.name)
+            .join(settings.format.default_file_name())
+    });
+    let Some(name) = file.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Err(InputError(format!("--out `{}` names no file", file.display())).into());
+    };
+    let dir = match file.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let pb = spinner(common, &format!("planning ({run})"));
+    let plan = engine::plan(&sc, run);
+    pb.finish_and_clear();
+    let plan = plan.with_context(|| format!("the {run} planner failed"))?;
+    // The two classes the exit status tells apart are kept as the error itself, so that
+    // `exit_code` finds them in the chain.
+    let exported = cli::export::export(&sc, &plan, &settings).map_err(|e| match e {
+        ExportError::Scenario(s) => anyhow::Error::new(s),
+        ExportError::Unflyable(u) => anyhow::Error::new(u),
+        other @ ExportError::Mission(_) => anyhow::Error::new(other),
+    })?;
+    output::write_all(&dir, &[OutputFile::text(name, exported.text)])?;
+    say(common, &exported.report.to_text());
+    say(
+        common,
+        &format!("wrote {} ({})", file.display(), settings.format),
+    );
+    if common.json {
+        emit_json(&exported.report.to_json())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,153 @@
+//! The subcommands of `apfplan`, one module each, the flags they share ([`Common`]) and the
+//! exit status of each class of error ([`exit_code`]).
+
+mod check;
+mod console;
+mod export;
+mod plan;
+mod probe;
+mod table;
+mod track;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+
+use cli::scenario::{self, Scenario, ScenarioError};
+
+/// Plan UAV paths with the artificial potential field method improved by optimal control
+/// (Chen, Luo, Mei, Yu & Su 2016).
+#[derive(Debug, Parser)]
+#[command(name = "apfplan", version, about, long_about = None, propagate_version = true)]
+#[command(
+    after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Flags every subcommand has.
+#[derive(Debug, Args, Clone, Copy)]
+pub struct Common {
+    /// Print the summary JSON on stdout and nothing else there (tables still go to stderr).
+    #[arg(long)]
+    pub json: bool,
+    /// No tables and no progress on stderr (errors are still printed).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan with the traditional APF and/or the improved method and write CSV, JSON and SVG.
+    #[command(
+        after_help = "Examples:\n  apfplan plan                       # the built-in paper example 1, start B\n  apfplan plan scenarios/paper-example1-a.toml --method improved --out out/a\n  apfplan plan scenarios/paper-example2.toml --json > summary.json"
+    )]
+    Plan(plan::PlanArgs),
+    /// Plan with the improved method, then fly the 6-DOF quadrotor along the plan.
+    #[command(
+        after_help = "Examples:\n  apfplan track\n  apfplan track scenarios/paper-example2.toml --out out/ex2"
+    )]
+    Track(track::TrackArgs),
+    /// Plan several scenarios with both methods and print a Markdown table of the results on
+    /// stdout (no files are written). An addition to the four commands of the contract.
+    #[command(
+        after_help = "Examples:\n  apfplan table scenarios/*.toml\n  apfplan table scenarios/paper-example1-a.toml scenarios/paper-example1-b.toml --json"
+    )]
+    Table(table::TableArgs),
+    /// Validate a scenario and report the appendix theorem (bounded speed and acceleration).
+    #[command(
+        after_help = "Examples:\n  apfplan check scenarios/paper-example1-b.toml\n  apfplan check my-scene.toml --json"
+    )]
+    Check(check::CheckArgs),
+    /// Plan (improved method by default) and write the mission for the aircraft: waypoints within
+    /// --tolerance of the plan and clear of every obstacle by --margin, as a QGroundControl
+    /// .plan, a QGC WPL 110 waypoint file or GeoJSON. Needs the scenario's [geo] origin. Exit
+    /// status 3 (nothing written) when the plan does not arrive or passes closer than the
+    /// margin away from its start and target.
+    #[command(
+        after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3\n  apfplan export scenarios/paper-example2.toml --format qgc-plan --method auto"
+    )]
+    Export(export::ExportArgs),
+    /// The field at one point: attraction, each obstacle's nearest point, distance, inside
+    /// flag and repulsion, damping, total.
+    #[command(
+        after_help = "Examples:\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40 --velocity 2,1,0 --json"
+    )]
+    Probe(probe::ProbeArgs),
+}
+
+/// Runs the subcommand the command line names.
+///
+/// # Errors
+/// The subcommand's error; [`exit_code`] tells its class.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Plan(args) => plan::run(args),
+        Command::Track(args) => track::run(args),
+        Command::Check(args) => check::run(&args),
+        Command::Table(args) => table::run(&args),
+        Command::Probe(args) => probe::run(&args),
+        Command::Export(args) => export::run(args),
+    }
+}
+
+/// Invalid input found after parsing the flags (exit 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);
+
+/// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
+/// a [`planner::PlanError`] other than an internal one), 3 no mission to fly
+/// ([`cli::export::Unflyable`]), 1 anything else.
+pub fn exit_code(e: &anyhow::Error) -> ExitCode {
+    if is_input_error(e) {
+        ExitCode::from(2)
+    } else if is_unflyable(e) {
+        ExitCode::from(3)
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+fn is_input_error(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.is::<ScenarioError>()
+            || c.is::<InputError>()
+            || c.downcast_ref::<planner::PlanError>()
+                .is_some_and(|p| !matches!(p, planner::PlanError::Internal(_)))
+    })
+}
+
+/// `export` found no mission to fly (exit 3).
+fn is_unflyable(e: &anyhow::Error) -> bool {
+    e.chain()
+        .any(<dyn std::error::Error>::is::<cli::export::Unflyable>)
+}
+
+/// The scenario file, or the built-in default without one.
+fn load(path: Option<&Path>) -> Result<Scenario> {
+    Ok(match path {
+        Some(p) => scenario::load(p)?,
+        None => scenario::builtin_default()?,
+    })
+}
+
+/// `--out`, or `out/<scenario name>`.
+fn out_dir(out: Option<PathBuf>, sc: &Scenario) -> PathBuf {
+    out.unwrap_or_else(|| Path::new("out").join(&sc.name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory as _;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+}

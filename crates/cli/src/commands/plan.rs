@@ -1,0 +1,98 @@
+//! `apfplan plan`: the traditional APF and/or the improved method, written as CSV, JSON and
+//! SVG.
+
+use std::path::PathBuf;
+
+use anyhow::{Context as _, Result};
+use clap::{Args, ValueEnum};
+
+use cli::output::{self, OutputFile, RunSummary, Summary};
+
+use super::console::{emit_json, say, spinner};
+use super::{Common, load, out_dir};
+use crate::engine::{self, Run};
+
+/// The flags of `apfplan plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// Scenario file (TOML); without it, the built-in paper example 1 from start B.
+    scenario: Option<PathBuf>,
+    /// Which method(s) to run.
+    #[arg(long, value_enum, default_value_t = MethodArg::Both)]
+    method: MethodArg,
+    /// Output folder [default: out/<scenario name>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// The traditional APF (u = 0).
+    Traditional,
+    /// The improved method (optimal additional control).
+    Improved,
+    /// Both, traditional first.
+    Both,
+    /// The improved method along a global guide through free space (leaves dead points the
+    /// improved method cannot).
+    Guided,
+    /// The improved method, falling back to guided when it does not arrive.
+    Auto,
+}
+
+impl MethodArg {
+    /// The runs, in the order run.
+    pub fn methods(self) -> Vec<Run> {
+        match self {
+            MethodArg::Traditional => vec![Run::Traditional],
+            MethodArg::Improved => vec![Run::Improved],
+            MethodArg::Both => vec![Run::Traditional, Run::Improved],
+            MethodArg::Guided => vec![Run::Guided],
+            MethodArg::Auto => vec![Run::Auto],
+        }
+    }
+}
+
+/// Plans, then writes `<method>.csv`, `summary.json` and the plan plots.
+pub fn run(args: PlanArgs) -> Result<()> {
+    let PlanArgs {
+        scenario,
+        method,
+        out,
+        common,
+    } = args;
+    let sc = load(scenario.as_deref())?;
+    let dir = out_dir(out, &sc);
+    let mut plans = Vec::new();
+    for m in method.methods() {
+        let pb = spinner(common, &format!("planning ({m})"));
+        let plan = engine::plan(&sc, m);
+        pb.finish_and_clear();
+        plans.push(plan.with_context(|| format!("the {m} planner failed"))?);
+    }
+    let summary = Summary {
+        scenario: sc.name.clone(),
+        runs: plans.iter().map(RunSummary::of).collect(),
+        tracking: None,
+    };
+    let mut files: Vec<OutputFile> = plans
+        .iter()
+        .map(|p| OutputFile::text(format!("{}.csv", p.method), output::plan_csv(p)))
+        .collect();
+    let json = summary.to_json();
+    files.push(OutputFile::text("summary.json", json.clone()));
+    files.extend(cli::plot::plan_plots(&sc, &plans)?);
+    output::write_all(&dir, &files)?;
+    say(common, &cli::report::runs_table(&sc, &summary));
+    say(
+        common,
+        &format!("wrote {} files to {}", files.len(), dir.display()),
+    );
+    if common.json {
+        emit_json(&json)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,70 @@
+//! `apfplan track`: the improved plan flown by the 6-DOF quadrotor.
+
+use std::path::PathBuf;
+
+use anyhow::{Context as _, Result};
+use clap::Args;
+
+use cli::output::{self, OutputFile, RunSummary, Summary};
+
+use super::console::{bar, emit_json, say, spinner};
+use super::{Common, load, out_dir};
+use crate::engine::{self, Run};
+
+/// The flags of `apfplan track`.
+#[derive(Debug, Args)]
+pub struct TrackArgs {
+    /// Scenario file (TOML); without it, the built-in paper example 1 from start B.
+    scenario: Option<PathBuf>,
+    /// Output folder [default: out/<scenario name>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// Plans with the improved method, flies it, then writes `improved.csv`, `track.csv`,
+/// `summary.json`, the plan plots and `track.svg`.
+pub fn run(args: TrackArgs) -> Result<()> {
+    let TrackArgs {
+        scenario,
+        out,
+        common,
+    } = args;
+    let sc = load(scenario.as_deref())?;
+    let dir = out_dir(out, &sc);
+    let pb = spinner(common, "planning (improved)");
+    let plan = engine::plan(&sc, Run::Improved);
+    pb.finish_and_clear();
+    let plan = plan.context("the improved planner failed")?;
+    let pb = bar(common, "flying the quadrotor");
+    let flight = engine::track(&plan, &pb);
+    pb.finish_and_clear();
+    let flight = flight.context("tracking failed")?;
+    let summary = Summary {
+        scenario: sc.name.clone(),
+        runs: vec![RunSummary::of(&plan)],
+        tracking: Some(flight.summary),
+    };
+    let json = summary.to_json();
+    let mut files = vec![
+        OutputFile::text("improved.csv", output::plan_csv(&plan)),
+        OutputFile::text("track.csv", output::track_csv(&flight.rows)),
+        OutputFile::text("summary.json", json.clone()),
+    ];
+    files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
+    files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows)?);
+    output::write_all(&dir, &files)?;
+    say(common, &cli::report::runs_table(&sc, &summary));
+    if let Some(note) = &flight.note {
+        say(common, note);
+    }
+    say(
+        common,
+        &format!("wrote {} files to {}", files.len(), dir.display()),
+    );
+    if common.json {
+        emit_json(&json)?;
+    }
+    Ok(())
+}
