@@ -2,8 +2,10 @@
 
 use anyhow::{Context as _, Result};
 
-use cli::output::{TrackRow, TrackingSummary};
+use cli::output::TrackRow;
 use cli::scenario::Scenario;
+
+use crate::summary::TrackingSummary;
 
 /// A flown plan: the rows of `track.csv`, the summary figures and a note for a person.
 pub struct Flight {

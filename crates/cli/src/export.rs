@@ -24,12 +24,12 @@
 
 use std::fmt::{self, Write as _};
 
-use mission::simplify::{Simplified, SimplifySettings};
+use mission::simplify::SimplifySettings;
 use mission::{Mission, MissionError, MissionSettings};
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::scenario::{ErrorKind, Geo, Scenario, ScenarioError};
+use cli::scenario::{ErrorKind, Geo, Scenario, ScenarioError};
 
 /// The file formats of `apfplan export --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,10 +175,6 @@ pub struct ExportReport {
 pub struct Export {
     /// The file's contents.
     pub text: String,
-    /// The waypoints chosen from the plan, with one check per segment.
-    pub simplified: Simplified,
-    /// The mission the `.plan` and WPL writers write (also built for GeoJSON).
-    pub mission: Mission,
     /// The figures of the export.
     pub report: ExportReport,
 }
@@ -311,12 +307,7 @@ pub fn export(
             mission.home.alt_m,
         ],
     };
-    Ok(Export {
-        text,
-        simplified,
-        mission,
-        report,
-    })
+    Ok(Export { text, report })
 }
 
 impl ExportReport {

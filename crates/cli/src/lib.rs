@@ -3,17 +3,14 @@
 //!
 //! * [`scenario`]: the scenario loader (interfaces.md section 2), shared by the binary and the
 //!   tests.
-//! * [`output`]: `<method>.csv`, `track.csv`, `summary.json` (sections 3-4), written
-//!   atomically.
+//! * [`output`]: `<method>.csv` and `track.csv` (section 4), rendered into memory.
 //! * [`plot`]: the SVG plots.
-//! * [`report`]: the tables and JSON reports of `plan`, `check`, `probe` and `table`.
 //! * [`flight`]: the reference and the default quadrotor that fly a plan.
-//! * [`export`]: `apfplan export`, a plan as a QGroundControl `.plan`, `QGC WPL 110` or
-//!   GeoJSON file.
+//!
+//! The subcommands, their reports, `summary.json`, the mission export and the writing of the
+//! output folder are the `apfplan` binary's own modules.
 
-pub mod export;
 pub mod flight;
 pub mod output;
 pub mod plot;
-pub mod report;
 pub mod scenario;

@@ -13,6 +13,10 @@
 
 mod commands;
 mod engine;
+mod export;
+mod folder;
+mod report;
+mod summary;
 
 use std::io::Write as _;
 use std::process::ExitCode;

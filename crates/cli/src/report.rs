@@ -5,8 +5,9 @@ use std::fmt::Write as _;
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::output::Summary;
-use crate::scenario::Scenario;
+use cli::scenario::{GroundShape, Scenario};
+
+use crate::summary::Summary;
 
 /// The table of runs printed on stderr after `plan` and `track`.
 pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
@@ -258,8 +259,8 @@ pub fn check_report(sc: &Scenario) -> CheckReport {
         ground: match &sc.ground {
             None => "none".into(),
             Some(g) => match g.shape {
-                crate::scenario::GroundShape::Plane { .. } => "plane".into(),
-                crate::scenario::GroundShape::Terrain { .. } => "terrain".into(),
+                GroundShape::Plane { .. } => "plane".into(),
+                GroundShape::Terrain { .. } => "terrain".into(),
             },
         },
         theorem: TheoremFigures {
@@ -429,7 +430,7 @@ pub fn probe_report(
                 apf_field::Source::Ground => {
                     let g = sc.ground.as_ref();
                     let kind = match g.map(|g| &g.shape) {
-                        Some(crate::scenario::GroundShape::Terrain { .. }) => "terrain",
+                        Some(GroundShape::Terrain { .. }) => "terrain",
                         _ => "plane",
                     };
                     (

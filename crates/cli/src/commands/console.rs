@@ -1,6 +1,7 @@
 //! What a subcommand shows a person on stderr (tables, progress) and prints on stdout (JSON).
 
 use std::io::{IsTerminal as _, Write as _};
+use std::path::Path;
 use std::time::Duration;
 
 use anyhow::{Context as _, Result};
@@ -55,4 +56,14 @@ pub fn emit_json(json: &str) -> Result<()> {
     out.write_all(json.as_bytes())
         .and_then(|()| out.flush())
         .context("cannot write to stdout")
+}
+
+/// The end of a run that wrote `files` files into `dir`: says so, and prints its summary
+/// `json` with `--json`.
+pub fn wrote(common: Common, files: usize, dir: &Path, json: &str) -> Result<()> {
+    say(common, &format!("wrote {files} files to {}", dir.display()));
+    if common.json {
+        emit_json(json)?;
+    }
+    Ok(())
 }

@@ -5,13 +5,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result};
 use clap::{Args, ValueEnum};
 
-use cli::export::{ExportError, ExportSettings, Format};
-use cli::output::{self, OutputFile};
+use cli::output::OutputFile;
 use cli::scenario;
 
 use super::console::{emit_json, say, spinner};
 use super::{Common, InputError};
 use crate::engine::{self, Run};
+use crate::export::{ExportError, ExportSettings, Format};
+use crate::folder;
 
 /// The flags of `apfplan export`.
 #[derive(Debug, Args)]
@@ -123,7 +124,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let (run, common) = (args.method.run(), args.common);
     let sc = scenario::load(&args.scenario)?;
     // Without [geo] there is nothing to export: fail before planning.
-    cli::export::require_geo(&sc)?;
+    crate::export::require_geo(&sc)?;
     let file = args.out.unwrap_or_else(|| {
         Path::new("out")
             .join(&sc.name)
@@ -142,12 +143,12 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let plan = plan.with_context(|| format!("the {run} planner failed"))?;
     // The two classes the exit status tells apart are kept as the error itself, so that
     // `exit_code` finds them in the chain.
-    let exported = cli::export::export(&sc, &plan, &settings).map_err(|e| match e {
+    let exported = crate::export::export(&sc, &plan, &settings).map_err(|e| match e {
         ExportError::Scenario(s) => anyhow::Error::new(s),
         ExportError::Unflyable(u) => anyhow::Error::new(u),
         other @ ExportError::Mission(_) => anyhow::Error::new(other),
     })?;
-    output::write_all(&dir, &[OutputFile::text(name, exported.text)])?;
+    folder::write_all(&dir, &[OutputFile::text(name, exported.text)])?;
     say(common, &exported.report.to_text());
     say(
         common,

@@ -102,7 +102,7 @@ pub struct InputError(pub String);
 
 /// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
 /// a [`planner::PlanError`] other than an internal one), 3 no mission to fly
-/// ([`cli::export::Unflyable`]), 1 anything else.
+/// ([`crate::export::Unflyable`]), 1 anything else.
 pub fn exit_code(e: &anyhow::Error) -> ExitCode {
     if is_input_error(e) {
         ExitCode::from(2)
@@ -125,7 +125,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
 /// `export` found no mission to fly (exit 3).
 fn is_unflyable(e: &anyhow::Error) -> bool {
     e.chain()
-        .any(<dyn std::error::Error>::is::<cli::export::Unflyable>)
+        .any(<dyn std::error::Error>::is::<crate::export::Unflyable>)
 }
 
 /// The scenario file, or the built-in default without one.

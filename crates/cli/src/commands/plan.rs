@@ -6,11 +6,13 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result};
 use clap::{Args, ValueEnum};
 
-use cli::output::{self, OutputFile, RunSummary, Summary};
+use cli::output::{self, OutputFile};
 
-use super::console::{emit_json, say, spinner};
+use super::console::{say, spinner, wrote};
 use super::{Common, load, out_dir};
 use crate::engine::{self, Run};
+use crate::folder;
+use crate::summary::{RunSummary, Summary};
 
 /// The flags of `apfplan plan`.
 #[derive(Debug, Args)]
@@ -85,14 +87,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let json = summary.to_json();
     files.push(OutputFile::text("summary.json", json.clone()));
     files.extend(cli::plot::plan_plots(&sc, &plans)?);
-    output::write_all(&dir, &files)?;
-    say(common, &cli::report::runs_table(&sc, &summary));
-    say(
-        common,
-        &format!("wrote {} files to {}", files.len(), dir.display()),
-    );
-    if common.json {
-        emit_json(&json)?;
-    }
-    Ok(())
+    folder::write_all(&dir, &files)?;
+    say(common, &crate::report::runs_table(&sc, &summary));
+    wrote(common, files.len(), &dir, &json)
 }

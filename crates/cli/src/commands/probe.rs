@@ -49,7 +49,7 @@ fn parse_vec3(s: &str) -> Result<Vec3Arg, String> {
 /// Loads the scenario and reports the field at `--at` with `--velocity`.
 pub fn run(args: &ProbeArgs) -> Result<()> {
     let sc = scenario::load(&args.scenario)?;
-    let report = cli::report::probe_report(&sc, args.at.0, args.velocity.0)
+    let report = crate::report::probe_report(&sc, args.at.0, args.velocity.0)
         .map_err(|e| InputError(format!("--at/--velocity: {e}")))?;
     say(args.common, &report.to_text());
     if args.common.json {

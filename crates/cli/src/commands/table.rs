@@ -5,13 +5,13 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result};
 use clap::Args;
 
-use cli::output::{RunSummary, Summary};
 use cli::scenario;
 
 use super::Common;
 use super::console::{emit_json, spinner};
 use super::plan::MethodArg;
 use crate::engine;
+use crate::summary::{RunSummary, Summary};
 
 /// The flags of `apfplan table`.
 #[derive(Debug, Args)]
@@ -48,6 +48,6 @@ pub fn run(args: &TableArgs) -> Result<()> {
         s.push('\n');
         emit_json(&s)
     } else {
-        emit_json(&cli::report::markdown_table(&summaries))
+        emit_json(&crate::report::markdown_table(&summaries))
     }
 }

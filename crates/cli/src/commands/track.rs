@@ -5,11 +5,13 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result};
 use clap::Args;
 
-use cli::output::{self, OutputFile, RunSummary, Summary};
+use cli::output::{self, OutputFile};
 
-use super::console::{bar, emit_json, say, spinner};
+use super::console::{bar, say, spinner, wrote};
 use super::{Common, load, out_dir};
 use crate::engine::{self, Run};
+use crate::folder;
+use crate::summary::{RunSummary, Summary};
 
 /// The flags of `apfplan track`.
 #[derive(Debug, Args)]
@@ -54,17 +56,10 @@ pub fn run(args: TrackArgs) -> Result<()> {
     ];
     files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
     files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows)?);
-    output::write_all(&dir, &files)?;
-    say(common, &cli::report::runs_table(&sc, &summary));
+    folder::write_all(&dir, &files)?;
+    say(common, &crate::report::runs_table(&sc, &summary));
     if let Some(note) = &flight.note {
         say(common, note);
     }
-    say(
-        common,
-        &format!("wrote {} files to {}", files.len(), dir.display()),
-    );
-    if common.json {
-        emit_json(&json)?;
-    }
-    Ok(())
+    wrote(common, files.len(), &dir, &json)
 }

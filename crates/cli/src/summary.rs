@@ -1,0 +1,154 @@
+//! `summary.json` (interfaces.md section 3): the figures of each run of `plan` and `track`,
+//! and the flight's after `track`; also what `table --json` prints.
+
+use serde::Serialize;
+
+/// `summary.json` (interfaces.md section 3) with this project's additions: `description`,
+/// per run `reason` and `iterations`, and the tracking figures beyond the two required.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// The scenario's name.
+    pub scenario: String,
+    /// One entry per method run, in the order run.
+    pub runs: Vec<RunSummary>,
+    /// Present after `track`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<TrackingSummary>,
+}
+
+/// One method's figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// `traditional`, `improved` or `guided`.
+    pub method: String,
+    /// `arrived`, `stuck`, `max_steps` or `collided`.
+    pub status: String,
+    /// Steps taken.
+    pub steps: usize,
+    /// s.
+    pub flight_time_s: f64,
+    /// m.
+    pub path_length_m: f64,
+    /// m.
+    pub final_distance_m: f64,
+    /// m; `null` when the scene has neither obstacles nor ground (the clearance is infinite).
+    pub min_clearance_m: Option<f64>,
+    /// m/s.
+    pub max_speed_mps: f64,
+    /// m/s^2.
+    pub max_accel_mps2: f64,
+    /// m/s^2.
+    pub max_control_mps2: f64,
+    /// J with its two parts.
+    pub cost: CostSummary,
+    /// Wall-clock planning time, ms.
+    pub plan_time_ms: f64,
+    /// Addition: why the run ended so, for a person.
+    pub reason: String,
+    /// Addition: the improved method's iteration statistics.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub iterations: Option<IterationSummary>,
+}
+
+/// `cost`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CostSummary {
+    /// `distance + accel`.
+    pub total: f64,
+    /// `alpha/2 sum |p(k+1) - p(k)|^2`.
+    pub distance: f64,
+    /// `beta/2 sum |a(k)|^2`.
+    pub accel: f64,
+}
+
+/// Addition: what the improved method's iteration did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IterationSummary {
+    /// The horizon `n` of the plan.
+    pub horizon: usize,
+    /// Horizons tried.
+    pub horizons_tried: usize,
+    /// Initial trajectories tried.
+    pub candidates_tried: usize,
+    /// The initial trajectory the plan grew from.
+    pub candidate: String,
+    /// LQ problems solved.
+    pub lq_solves: usize,
+    /// Re-linearisations of the returned plan.
+    pub relinearisations: usize,
+    /// Field evaluations.
+    pub field_evaluations: usize,
+    /// ms in field evaluations.
+    pub field_time_ms: f64,
+    /// ms in LQ solves.
+    pub lq_time_ms: f64,
+    /// ms in rollouts.
+    pub rollout_time_ms: f64,
+}
+
+/// `tracking`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrackingSummary {
+    /// Largest `|position - reference|`, m.
+    pub max_error_m: f64,
+    /// Root mean square of the error, m.
+    pub rms_error_m: f64,
+    /// Addition: largest tilt from the vertical, degrees.
+    pub max_tilt_deg: f64,
+    /// Addition: time with at least one rotor at its speed limit, s.
+    pub saturated_time_s: f64,
+}
+
+fn finite_or_none(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+impl RunSummary {
+    /// The summary of one plan.
+    pub fn of(plan: &planner::Plan) -> Self {
+        let m = &plan.metrics;
+        RunSummary {
+            method: plan.method.as_str().into(),
+            status: plan.status.as_str().into(),
+            steps: m.steps,
+            flight_time_s: m.flight_time_s,
+            path_length_m: m.path_length_m,
+            final_distance_m: m.final_distance_m,
+            min_clearance_m: finite_or_none(m.min_clearance_m),
+            max_speed_mps: m.max_speed_mps,
+            max_accel_mps2: m.max_accel_mps2,
+            max_control_mps2: m.max_control_mps2,
+            cost: CostSummary {
+                total: m.cost.total(),
+                distance: m.cost.distance,
+                accel: m.cost.accel,
+            },
+            plan_time_ms: plan.plan_time_ms,
+            reason: plan.reason.clone(),
+            iterations: plan.iterations.as_ref().map(|it| IterationSummary {
+                horizon: it.horizon,
+                horizons_tried: it.horizons_tried,
+                candidates_tried: it.candidates_tried,
+                candidate: it.candidate.clone(),
+                lq_solves: it.lq_solves,
+                relinearisations: it.relinearisations,
+                field_evaluations: it.field_evaluations,
+                field_time_ms: it.field_time_ms,
+                lq_time_ms: it.lq_time_ms,
+                rollout_time_ms: it.rollout_time_ms,
+            }),
+        }
+    }
+}
+
+impl Summary {
+    /// Pretty JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| {
+            // Serialising plain numbers and strings cannot fail; keep a valid document anyway.
+            format!("{{\"error\": \"{e}\"}}")
+        });
+        s.push('\n');
+        s
+    }
+}
