@@ -2,7 +2,7 @@
 //! baseline of the improved method. Also one receding-horizon step with a 100-step window,
 //! against the bare exact LQ solve of the same 100-stage problem.
 //!
-//! `cargo bench -p cli --bench planner -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p benches --bench planner -- --warm-up-time 1 --measurement-time 3`
 //!
 //! Before timing, each improved plan's split of time (field evaluations for the
 //! linearisations, LQ solves, rollouts on the true field) is printed from its statistics.
@@ -16,7 +16,7 @@ use planner::receding::Controller;
 use planner::{improved, traditional};
 
 fn scenarios() -> Vec<cli::scenario::Scenario> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let mut paths: Vec<_> = std::fs::read_dir(&dir)
         .expect("the scenarios folder")
         .filter_map(|e| e.ok().map(|e| e.path()))
