@@ -1,23 +1,82 @@
-//! Writing the output: each file to a temporary file in the output folder, renamed into place,
-//! so a failed run leaves no half-written file (and an invalid scenario leaves nothing at all:
-//! no file is rendered before the scenario is valid).
+//! Writing output whole: a run's folder ([`write_run`]) and one mission file
+//! ([`write_file`]).
+//!
+//! A run of `plan` or `track` writes a set of files into its output folder `OUT` (in the
+//! folder `P`, named `N`). After any failure or kill, `OUT` holds either the previous complete
+//! set or the new complete set, never a mix, and what a killed run left beside it is removed
+//! by the next run. [`write_run`] goes through these steps:
+//!
+//! 1. **Lock.** `P/.N.apfplan-lock`, an empty file, is locked exclusively
+//!    ([`std::fs::File::lock`]) for the rest of the write, so runs into one folder take turns:
+//!    a later run waits, then replaces the earlier run whole. The lock file stays (a lock file
+//!    removed after use would let two runs lock two different files of one name). The lock is
+//!    taken after planning, so concurrent runs plan in parallel and wait only for each
+//!    other's writing.
+//! 2. **Recover and sweep.** `P/.N.apfplan-new` (a staging folder) and `P/.N.apfplan-old`
+//!    (the previous run during a swap) exist only while a run holds the lock, so under the
+//!    lock they are provably left by a killed run. If `OUT` is missing and `.N.apfplan-old`
+//!    exists (a kill inside the two-rename fallback of step 5), the previous run is renamed
+//!    back to `OUT`; then both are removed.
+//! 3. **Check.** Every entry of an existing `OUT` must be a file apfplan writes: the run files
+//!    of `plan` and `track` ([`RUN_FILES`]), the mission files of `export`
+//!    ([`MISSION_FILES`]) or a temporary file of the per-file writer (`.apfplan-*.tmp`).
+//!    Anything else (a folder, a file of another name, a link) refuses the run with
+//!    [`OutputError::Foreign`] (exit 2) naming it, before anything is changed. So is an `OUT`
+//!    that is the current folder or holds it.
+//! 4. **Stage.** `P/.N.apfplan-new` is created beside `OUT` (so on the same filesystem), every
+//!    file is written into it and synced, the mission files of `OUT` (an `export` into the
+//!    run's folder, which a run does not replace) are hard-linked (or copied) into it, and
+//!    the folder is synced. Old run files and stale temporary files are not carried over.
+//! 5. **Swap.** Without `OUT`, the staging folder is renamed to `OUT`. Otherwise Linux's
+//!    `renameat2(RENAME_EXCHANGE)` swaps the two folders in one step; where the system or the
+//!    filesystem refuses it, `OUT` is renamed to `.N.apfplan-old` and the staging folder to
+//!    `OUT` (a kill between the two renames leaves no `OUT`, the previous run whole in
+//!    `.N.apfplan-old`, restored by the next run's step 2). `P` is synced.
+//! 6. **Remove** the previous run, now under a hidden name (a failure here leaves it for the
+//!    next run's sweep; the new run is in place either way).
+//!
+//! A failure before step 5 removes the staging folder and leaves `OUT` as it was.
+//!
+//! `export` writes one file, which [`write_file`] replaces atomically (a temporary file in the
+//! same folder, synced, renamed into place); it takes no lock, so an `export` into a run's
+//! folder at the same moment as a `plan` into it may be lost with the previous run.
 
-use std::io::Write as _;
+use std::ffi::OsString;
+use std::fs::{self, File};
+use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
 use cli::output::OutputFile;
 
+/// The files a run of `plan` or `track` writes: a folder holding only these (and
+/// [`MISSION_FILES`]) is apfplan's to replace.
+pub const RUN_FILES: &[&str] = &[
+    "traditional.csv",
+    "improved.csv",
+    "guided.csv",
+    "summary.json",
+    "track.csv",
+    "plan-top.svg",
+    "plan-3d.svg",
+    "profiles.svg",
+    "track.svg",
+];
+
+/// The default files of `export` (`out/<scenario name>/mission.*`): kept across a run's
+/// replacement of the folder.
+pub const MISSION_FILES: &[&str] = &["mission.plan", "mission.waypoints", "mission.geojson"];
+
 /// Why the output could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    /// The output folder cannot be created.
+    /// The output folder (or the folder it goes in) cannot be created.
     #[error("cannot create the output folder `{dir}`")]
     CreateDir {
         /// The folder.
         dir: PathBuf,
         /// The cause.
         #[source]
-        source: std::io::Error,
+        source: io::Error,
     },
     /// A file cannot be written or renamed into place.
     #[error("cannot write `{path}`")]
@@ -26,53 +85,293 @@ pub enum OutputError {
         path: PathBuf,
         /// The cause.
         #[source]
-        source: std::io::Error,
+        source: io::Error,
+    },
+    /// The output folder holds something apfplan did not write (exit 2).
+    #[error(
+        "the output folder `{dir}` holds `{entry}`, which apfplan did not write; apfplan \
+         replaces its output folder whole, so choose an --out folder of its own"
+    )]
+    Foreign {
+        /// The folder.
+        dir: PathBuf,
+        /// The foreign entry's name.
+        entry: String,
     },
 }
 
-/// Writes one file atomically: a temporary file in the same folder, flushed and synced, then
-/// renamed onto `path` (mode 0644 on Unix).
-///
-/// # Errors
-/// [`OutputError::Write`] if any step fails (the temporary file is then removed).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let err = |source| OutputError::Write {
+impl OutputError {
+    /// The output folder the user named cannot be used as given (exit 2), rather than a
+    /// failure of the system.
+    pub fn is_input(&self) -> bool {
+        matches!(self, OutputError::Foreign { .. })
+    }
+}
+
+/// Where a run's folder lives: `OUT = parent/name` and the hidden names beside it.
+struct Place {
+    out: PathBuf,
+    parent: PathBuf,
+    stage: PathBuf,
+    old: PathBuf,
+    lock: PathBuf,
+}
+
+impl Place {
+    fn new(out: &Path) -> Result<Self, OutputError> {
+        // `--out .` or `--out a/..` name no folder of their own: find the real one.
+        let resolved;
+        let out_path = if out.file_name().is_some() {
+            out
+        } else {
+            resolved = fs::canonicalize(out).map_err(|source| OutputError::CreateDir {
+                dir: out.to_path_buf(),
+                source,
+            })?;
+            &resolved
+        };
+        let (Some(parent), Some(name)) = (out_path.parent(), out_path.file_name()) else {
+            return Err(OutputError::Foreign {
+                dir: out.to_path_buf(),
+                entry: out.display().to_string(),
+            });
+        };
+        let parent = if parent.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            parent.to_path_buf()
+        };
+        let hidden = |suffix: &str| {
+            let mut n = OsString::from(".");
+            n.push(name);
+            n.push(suffix);
+            parent.join(n)
+        };
+        Ok(Place {
+            out: out.to_path_buf(),
+            stage: hidden(".apfplan-new"),
+            old: hidden(".apfplan-old"),
+            lock: hidden(".apfplan-lock"),
+            parent,
+        })
+    }
+}
+
+fn write_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
+    move |source| OutputError::Write {
         path: path.to_path_buf(),
         source,
+    }
+}
+
+/// Whether `path` exists (a link counts, whatever it points to).
+fn exists(path: &Path) -> bool {
+    fs::symlink_metadata(path).is_ok()
+}
+
+/// Removes a folder or file left by a killed run; a missing one is fine.
+fn remove_any(path: &Path) -> io::Result<()> {
+    match fs::symlink_metadata(path) {
+        Ok(m) if m.is_dir() => fs::remove_dir_all(path),
+        Ok(_) => fs::remove_file(path),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e),
+    }
+}
+
+/// Makes the entries of a folder durable (a no-op where folders cannot be opened).
+fn sync_dir(dir: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    {
+        File::open(dir)?.sync_all()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
+    }
+}
+
+/// A temporary file of the per-file writer: `.apfplan-*.tmp`.
+fn is_temp_name(name: &str) -> bool {
+    name.starts_with(".apfplan-") && Path::new(name).extension().is_some_and(|x| x == "tmp")
+}
+
+/// The mission files of `OUT` to carry into the new run (step 3 of the module docs).
+fn check_entries(place: &Place) -> Result<Vec<String>, OutputError> {
+    let meta = match fs::symlink_metadata(&place.out) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(source) => {
+            return Err(OutputError::CreateDir {
+                dir: place.out.clone(),
+                source,
+            });
+        }
     };
+    if !meta.is_dir() {
+        return Err(OutputError::CreateDir {
+            dir: place.out.clone(),
+            source: io::Error::new(io::ErrorKind::NotADirectory, "it exists and is no folder"),
+        });
+    }
+    let read_err = |source| OutputError::CreateDir {
+        dir: place.out.clone(),
+        source,
+    };
+    let mut keep = Vec::new();
+    for entry in fs::read_dir(&place.out).map_err(read_err)? {
+        let entry = entry.map_err(read_err)?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let is_file = entry.file_type().map_err(read_err)?.is_file();
+        let ours = is_file
+            && (RUN_FILES.contains(&name.as_str())
+                || MISSION_FILES.contains(&name.as_str())
+                || is_temp_name(&name));
+        if !ours {
+            return Err(OutputError::Foreign {
+                dir: place.out.clone(),
+                entry: name,
+            });
+        }
+        if MISSION_FILES.contains(&name.as_str()) {
+            keep.push(name);
+        }
+    }
+    // Replacing the current folder (or one holding it) would pull it from under the shell.
+    if let (Ok(out), Ok(cwd)) = (
+        fs::canonicalize(&place.out),
+        std::env::current_dir().and_then(fs::canonicalize),
+    ) && cwd.starts_with(&out)
+    {
+        return Err(OutputError::Foreign {
+            dir: place.out.clone(),
+            entry: "the current folder".into(),
+        });
+    }
+    keep.sort();
+    Ok(keep)
+}
+
+/// Step 4: the new run's folder at `place.stage`, every file synced.
+fn stage(place: &Place, files: &[OutputFile], keep: &[String]) -> Result<(), OutputError> {
+    fs::create_dir(&place.stage).map_err(write_err(&place.stage))?;
+    for f in files {
+        // Errors name the file where the user looks for it.
+        let shown = place.out.join(&f.name);
+        let mut file = File::create(place.stage.join(&f.name)).map_err(write_err(&shown))?;
+        file.write_all(&f.bytes).map_err(write_err(&shown))?;
+        file.sync_all().map_err(write_err(&shown))?;
+    }
+    for name in keep {
+        let (from, to) = (place.out.join(name), place.stage.join(name));
+        if fs::hard_link(&from, &to).is_err() {
+            fs::copy(&from, &to).map_err(write_err(&to))?;
+            File::open(&to)
+                .and_then(|f| f.sync_all())
+                .map_err(write_err(&to))?;
+        }
+    }
+    sync_dir(&place.stage).map_err(write_err(&place.stage))
+}
+
+/// `renameat2(a, b, RENAME_EXCHANGE)`: both exist, their names swap in one step.
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> io::Result<()> {
+    use rustix::fs::{CWD, RenameFlags, renameat_with};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).map_err(io::Error::from)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn exchange(_a: &Path, _b: &Path) -> io::Result<()> {
+    Err(io::Error::from(io::ErrorKind::Unsupported))
+}
+
+/// Step 5: the staged run becomes `OUT`; returns where the previous run is now, if any.
+fn swap(place: &Place) -> Result<Option<&Path>, OutputError> {
+    let err = write_err(&place.out);
+    if !exists(&place.out) {
+        fs::rename(&place.stage, &place.out).map_err(err)?;
+        return Ok(None);
+    }
+    if exchange(&place.stage, &place.out).is_ok() {
+        return Ok(Some(&place.stage));
+    }
+    fs::rename(&place.out, &place.old).map_err(write_err(&place.out))?;
+    fs::rename(&place.stage, &place.out).map_err(err)?;
+    Ok(Some(&place.old))
+}
+
+/// Writes a run's `files` as the whole content of the folder `out` (with the mission files
+/// it already holds), as the module documentation describes.
+///
+/// # Errors
+/// [`OutputError::Foreign`] for a folder holding what apfplan did not write (nothing is
+/// changed), [`OutputError::CreateDir`] or [`OutputError::Write`] for the first step that
+/// fails (the previous run is then left in place).
+pub fn write_run(out: &Path, files: &[OutputFile]) -> Result<(), OutputError> {
+    let place = Place::new(out)?;
+    fs::create_dir_all(&place.parent).map_err(|source| OutputError::CreateDir {
+        dir: out.to_path_buf(),
+        source,
+    })?;
+    let lock = File::options()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&place.lock)
+        .map_err(write_err(&place.lock))?;
+    lock.lock().map_err(write_err(&place.lock))?;
+    if !exists(&place.out) && exists(&place.old) {
+        fs::rename(&place.old, &place.out).map_err(write_err(&place.old))?;
+    }
+    remove_any(&place.stage).map_err(write_err(&place.stage))?;
+    remove_any(&place.old).map_err(write_err(&place.old))?;
+    let keep = check_entries(&place)?;
+    let staged = stage(&place, files, &keep).and_then(|()| swap(&place));
+    match staged {
+        Ok(previous) => {
+            // The new run is in place; what follows only tidies up.
+            let _ = sync_dir(&place.parent);
+            if let Some(previous) = previous {
+                let _ = remove_any(previous);
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let _ = remove_any(&place.stage);
+            Err(e)
+        }
+    }
+}
+
+/// Writes one file atomically: a temporary file in the same folder (created with its
+/// parents), flushed and synced, then renamed onto `path`.
+///
+/// # Errors
+/// [`OutputError::CreateDir`] if the folder cannot be created, [`OutputError::Write`] if any
+/// other step fails (the temporary file is then removed).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    let err = write_err(path);
     let mut builder = tempfile::Builder::new();
     builder.prefix(".apfplan-").suffix(".tmp");
     // A temporary file is private (0600); the result is an ordinary file (0644).
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt as _;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
+        builder.permissions(fs::Permissions::from_mode(0o644));
     }
-    let mut tmp = builder.tempfile_in(dir).map_err(err)?;
-    tmp.write_all(bytes).map_err(err)?;
-    tmp.as_file().sync_all().map_err(err)?;
+    let mut tmp = builder.tempfile_in(dir).map_err(write_err(path))?;
+    tmp.write_all(bytes).map_err(write_err(path))?;
+    tmp.as_file().sync_all().map_err(write_err(path))?;
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
-}
-
-/// Creates `dir` (and its parents) and writes every file into it atomically.
-///
-/// # Errors
-/// [`OutputError`] for the first folder or file that cannot be written.
-pub fn write_all(dir: &Path, files: &[OutputFile]) -> Result<Vec<PathBuf>, OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
-        dir: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::with_capacity(files.len());
-    for f in files {
-        let path = dir.join(&f.name);
-        write_atomic(&path, &f.bytes)?;
-        written.push(path);
-    }
-    Ok(written)
 }

@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result};
 use clap::{Args, ValueEnum};
 
-use cli::output::OutputFile;
 use cli::scenario;
 
 use super::console::{emit_json, say, spinner};
@@ -130,13 +129,9 @@ pub fn run(args: ExportArgs) -> Result<()> {
             .join(&sc.name)
             .join(settings.format.default_file_name())
     });
-    let Some(name) = file.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+    if file.file_name().is_none() {
         return Err(InputError(format!("--out `{}` names no file", file.display())).into());
-    };
-    let dir = match file.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    }
     let pb = spinner(common, &format!("planning ({run})"));
     let plan = engine::plan(&sc, run);
     pb.finish_and_clear();
@@ -148,7 +143,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
         ExportError::Unflyable(u) => anyhow::Error::new(u),
         other @ ExportError::Mission(_) => anyhow::Error::new(other),
     })?;
-    folder::write_all(&dir, &[OutputFile::text(name, exported.text)])?;
+    folder::write_file(&file, exported.text.as_bytes())?;
     say(common, &exported.report.to_text());
     say(
         common,

@@ -101,7 +101,8 @@ pub fn run(cli: Cli) -> Result<()> {
 pub struct InputError(pub String);
 
 /// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
-/// a [`planner::PlanError`] other than an internal one), 3 no mission to fly
+/// an output folder holding files apfplan did not write, a [`planner::PlanError`] other than
+/// an internal one), 3 no mission to fly
 /// ([`crate::export::Unflyable`]), 1 anything else.
 pub fn exit_code(e: &anyhow::Error) -> ExitCode {
     if is_input_error(e) {
@@ -117,6 +118,8 @@ fn is_input_error(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.is::<ScenarioError>()
             || c.is::<InputError>()
+            || c.downcast_ref::<crate::folder::OutputError>()
+                .is_some_and(crate::folder::OutputError::is_input)
             || c.downcast_ref::<planner::PlanError>()
                 .is_some_and(|p| !matches!(p, planner::PlanError::Internal(_)))
     })

@@ -87,7 +87,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let json = summary.to_json();
     files.push(OutputFile::text("summary.json", json.clone()));
     files.extend(cli::plot::plan_plots(&sc, &plans)?);
-    folder::write_all(&dir, &files)?;
+    folder::write_run(&dir, &files)?;
     say(common, &crate::report::runs_table(&sc, &summary));
     wrote(common, files.len(), &dir, &json)
 }

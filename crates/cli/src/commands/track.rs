@@ -56,7 +56,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     ];
     files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
     files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows)?);
-    folder::write_all(&dir, &files)?;
+    folder::write_run(&dir, &files)?;
     say(common, &crate::report::runs_table(&sc, &summary));
     if let Some(note) = &flight.note {
         say(common, note);

@@ -15,3 +15,4 @@ mod export;
 mod guided;
 mod probe;
 mod scenarios;
+mod whole;
