@@ -168,6 +168,10 @@ pub struct ExportReport {
     pub segments_below_margin: usize,
     /// The home position `[lat, lon, alt]` (degrees, degrees, m above mean sea level).
     pub home: [f64; 3],
+    /// What the export found doubtful about the scene ([`crate::report::warnings`]); absent
+    /// when there is nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// An exported mission: the file's text and how it was made.
@@ -306,6 +310,7 @@ pub fn export(
             mission.home.lon_deg,
             mission.home.alt_m,
         ],
+        warnings: crate::report::warnings(sc),
     };
     Ok(Export { text, report })
 }

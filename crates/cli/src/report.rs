@@ -63,6 +63,28 @@ pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
     s.trim_end().to_owned()
 }
 
+/// What plans without an error but deserves a word: the discrete dynamics are unstable when
+/// `mu dt > m` (the appendix theorem's condition `mu dt <= m`, reported by `apfplan check`,
+/// fails: each explicit step overshoots the damping, and nothing bounds the speed).
+pub fn warnings(sc: &Scenario) -> Vec<String> {
+    let p = sc.field().params();
+    let dt = sc.settings().dt;
+    let mut w = Vec::new();
+    if p.damping * dt > p.mass {
+        w.push(format!(
+            "the discrete dynamics are unstable: mu dt = {} > m = {} ([field] damping = {} N s/m, \
+             [planner] dt = {} s, [vehicle] mass = {} kg); the appendix theorem's condition mu dt \
+             <= m fails (see apfplan check), so nothing bounds the plan's speed and acceleration",
+            p.damping * dt,
+            p.mass,
+            p.damping,
+            dt,
+            p.mass
+        ));
+    }
+    w
+}
+
 /// A Markdown table of the runs of several scenarios (`apfplan table`).
 pub fn markdown_table(summaries: &[Summary]) -> String {
     let mut s = String::new();

@@ -14,6 +14,10 @@ pub struct Summary {
     /// Present after `track`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tracking: Option<TrackingSummary>,
+    /// Addition: what the run found doubtful about the scene ([`crate::report::warnings`]);
+    /// absent when there is nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// One method's figures.

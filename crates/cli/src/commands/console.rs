@@ -50,6 +50,13 @@ pub fn say(common: Common, text: &str) {
     }
 }
 
+/// Each warning on stderr (`warning: ...`) unless `--quiet`.
+pub fn warn(common: Common, warnings: &[String]) {
+    for w in warnings {
+        say(common, &format!("warning: {w}"));
+    }
+}
+
 /// `json` alone on stdout.
 pub fn emit_json(json: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();

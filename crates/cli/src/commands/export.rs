@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 
 use cli::scenario;
 
-use super::console::{emit_json, say, spinner};
+use super::console::{emit_json, say, spinner, warn};
 use super::{Common, InputError};
 use crate::engine::{self, Run};
 use crate::export::{ExportError, ExportSettings, Format};
@@ -144,6 +144,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
         other @ ExportError::Mission(_) => anyhow::Error::new(other),
     })?;
     folder::write_file(&file, exported.text.as_bytes())?;
+    warn(common, &exported.report.warnings);
     say(common, &exported.report.to_text());
     say(
         common,

@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 
 use cli::output::{self, OutputFile};
 
-use super::console::{say, spinner, wrote};
+use super::console::{say, spinner, warn, wrote};
 use super::{Common, load, out_dir};
 use crate::engine::{self, Run};
 use crate::folder;
@@ -79,6 +79,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         scenario: sc.name.clone(),
         runs: plans.iter().map(RunSummary::of).collect(),
         tracking: None,
+        warnings: crate::report::warnings(&sc),
     };
     let mut files: Vec<OutputFile> = plans
         .iter()
@@ -88,6 +89,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     files.push(OutputFile::text("summary.json", json.clone()));
     files.extend(cli::plot::plan_plots(&sc, &plans)?);
     folder::write_run(&dir, &files)?;
+    warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));
     wrote(common, files.len(), &dir, &json)
 }

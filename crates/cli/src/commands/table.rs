@@ -41,6 +41,7 @@ pub fn run(args: &TableArgs) -> Result<()> {
             scenario: sc.name.clone(),
             runs,
             tracking: None,
+            warnings: crate::report::warnings(&sc),
         });
     }
     if common.json {

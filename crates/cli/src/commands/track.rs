@@ -7,7 +7,7 @@ use clap::Args;
 
 use cli::output::{self, OutputFile};
 
-use super::console::{bar, say, spinner, wrote};
+use super::console::{bar, say, spinner, warn, wrote};
 use super::{Common, load, out_dir};
 use crate::engine::{self, Run};
 use crate::folder;
@@ -47,6 +47,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
         scenario: sc.name.clone(),
         runs: vec![RunSummary::of(&plan)],
         tracking: Some(flight.summary),
+        warnings: crate::report::warnings(&sc),
     };
     let json = summary.to_json();
     let mut files = vec![
@@ -57,6 +58,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
     files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows)?);
     folder::write_run(&dir, &files)?;
+    warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));
     if let Some(note) = &flight.note {
         say(common, note);

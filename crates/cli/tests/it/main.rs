@@ -15,4 +15,5 @@ mod export;
 mod guided;
 mod probe;
 mod scenarios;
+mod warnings;
 mod whole;
