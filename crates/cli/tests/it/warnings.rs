@@ -1,9 +1,11 @@
 //! A scene whose discrete dynamics are unstable (`mu dt > m`) is planned with a warning on
 //! stderr and in the summary JSON; a stable one has neither.
 
+use std::path::Path;
+
 use serde_json::Value;
 
-use crate::common::{root, run};
+use crate::common::{Run, root, run};
 
 /// `mu dt = 1.5 > m = 1`.
 const UNSTABLE: &str = r#"
@@ -24,22 +26,26 @@ max_steps = 500
 const WARNING: &str = "the discrete dynamics are unstable: mu dt = 1.5 > m = 1 ([field] \
                        damping = 1.5 N s/m, [planner] dt = 1 s, [vehicle] mass = 1 kg)";
 
+/// `apfplan plan unstable.toml --method traditional --out o --json EXTRA..` in `dir`.
+fn plan_unstable(dir: &Path, extra: &[&str]) -> Run {
+    let mut args = vec![
+        "plan",
+        "unstable.toml",
+        "--method",
+        "traditional",
+        "--out",
+        "o",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    run(dir, &args)
+}
+
 #[test]
 fn an_unstable_scene_is_planned_with_a_warning() {
     let tmp = tempfile::tempdir().expect("tempdir");
     std::fs::write(tmp.path().join("unstable.toml"), UNSTABLE).expect("write");
-    let r = run(
-        tmp.path(),
-        &[
-            "plan",
-            "unstable.toml",
-            "--method",
-            "traditional",
-            "--out",
-            "o",
-            "--json",
-        ],
-    );
+    let r = plan_unstable(tmp.path(), &[]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(
         r.stderr.starts_with(&format!("warning: {WARNING}")),
@@ -60,19 +66,7 @@ fn an_unstable_scene_is_planned_with_a_warning() {
         warnings[0]
     );
     // --quiet silences the warning on stderr, not in the JSON.
-    let r = run(
-        tmp.path(),
-        &[
-            "plan",
-            "unstable.toml",
-            "--method",
-            "traditional",
-            "--out",
-            "o",
-            "--json",
-            "--quiet",
-        ],
-    );
+    let r = plan_unstable(tmp.path(), &["--quiet"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stderr.is_empty(), "{}", r.stderr);
     assert!(r.stdout.contains(WARNING));
