@@ -24,12 +24,12 @@
 
 use std::fmt::{self, Write as _};
 
-use mission::simplify::{Simplified, SimplifySettings};
+use mission::simplify::SimplifySettings;
 use mission::{Mission, MissionError, MissionSettings};
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::scenario::{ErrorKind, Geo, Scenario, ScenarioError};
+use cli::scenario::{ErrorKind, Geo, Scenario, ScenarioError};
 
 /// The file formats of `apfplan export --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -168,6 +168,10 @@ pub struct ExportReport {
     pub segments_below_margin: usize,
     /// The home position `[lat, lon, alt]` (degrees, degrees, m above mean sea level).
     pub home: [f64; 3],
+    /// What the export found doubtful about the scene ([`crate::report::warnings`]); absent
+    /// when there is nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// An exported mission: the file's text and how it was made.
@@ -175,10 +179,6 @@ pub struct ExportReport {
 pub struct Export {
     /// The file's contents.
     pub text: String,
-    /// The waypoints chosen from the plan, with one check per segment.
-    pub simplified: Simplified,
-    /// The mission the `.plan` and WPL writers write (also built for GeoJSON).
-    pub mission: Mission,
     /// The figures of the export.
     pub report: ExportReport,
 }
@@ -310,13 +310,9 @@ pub fn export(
             mission.home.lon_deg,
             mission.home.alt_m,
         ],
+        warnings: crate::report::warnings(sc),
     };
-    Ok(Export {
-        text,
-        simplified,
-        mission,
-        report,
-    })
+    Ok(Export { text, report })
 }
 
 impl ExportReport {

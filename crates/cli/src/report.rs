@@ -5,8 +5,9 @@ use std::fmt::Write as _;
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::output::Summary;
-use crate::scenario::Scenario;
+use cli::scenario::{GroundShape, Scenario};
+
+use crate::summary::Summary;
 
 /// The table of runs printed on stderr after `plan` and `track`.
 pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
@@ -60,6 +61,28 @@ pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
         );
     }
     s.trim_end().to_owned()
+}
+
+/// What plans without an error but deserves a word: the discrete dynamics are unstable when
+/// `mu dt > m` (the appendix theorem's condition `mu dt <= m`, reported by `apfplan check`,
+/// fails: each explicit step overshoots the damping, and nothing bounds the speed).
+pub fn warnings(sc: &Scenario) -> Vec<String> {
+    let p = sc.field().params();
+    let dt = sc.settings().dt;
+    let mut w = Vec::new();
+    if p.damping * dt > p.mass {
+        w.push(format!(
+            "the discrete dynamics are unstable: mu dt = {} > m = {} ([field] damping = {} N s/m, \
+             [planner] dt = {} s, [vehicle] mass = {} kg); the appendix theorem's condition mu dt \
+             <= m fails (see apfplan check), so nothing bounds the plan's speed and acceleration",
+            p.damping * dt,
+            p.mass,
+            p.damping,
+            dt,
+            p.mass
+        ));
+    }
+    w
 }
 
 /// A Markdown table of the runs of several scenarios (`apfplan table`).
@@ -258,8 +281,8 @@ pub fn check_report(sc: &Scenario) -> CheckReport {
         ground: match &sc.ground {
             None => "none".into(),
             Some(g) => match g.shape {
-                crate::scenario::GroundShape::Plane { .. } => "plane".into(),
-                crate::scenario::GroundShape::Terrain { .. } => "terrain".into(),
+                GroundShape::Plane { .. } => "plane".into(),
+                GroundShape::Terrain { .. } => "terrain".into(),
             },
         },
         theorem: TheoremFigures {
@@ -429,7 +452,7 @@ pub fn probe_report(
                 apf_field::Source::Ground => {
                     let g = sc.ground.as_ref();
                     let kind = match g.map(|g| &g.shape) {
-                        Some(crate::scenario::GroundShape::Terrain { .. }) => "terrain",
+                        Some(GroundShape::Terrain { .. }) => "terrain",
                         _ => "plane",
                     };
                     (
