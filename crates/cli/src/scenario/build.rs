@@ -4,8 +4,9 @@
 use apf_field::{Field, FieldError, FieldParams, Ground, Obstacle, Part, Source};
 use nalgebra::{Vector2, Vector3};
 
+use super::context::Ctx;
 use super::spans::KeyPath;
-use super::validate::{Checked, Ctx};
+use super::validate::Checked;
 use super::{GroundShape, Repulsion, ScenarioError, Shape};
 
 /// What building produced.

@@ -19,14 +19,20 @@
 //! SRTM ground); `[ground] kind = "srtm"` (`tiles`, `resolution`, `voids`).
 //!
 //! Limits, checked before any geometry is built so that a huge file is rejected fast:
-//! [`MAX_FILE_BYTES`], [`MAX_OBSTACLES`], [`asc::MAX_TERRAIN_SAMPLES`], [`obj::MAX_TRIANGLES`].
+//! the file size (`MAX_FILE_BYTES`, 128 MiB), the obstacle count (`MAX_OBSTACLES`, 10 000), the
+//! terrain samples (2048 x 2048) and the triangles of a mesh (1 000 000).
 
-pub mod asc;
+mod asc;
 mod build;
+mod context;
 mod error;
-pub mod obj;
+mod files;
+mod keys;
+mod obj;
+mod obstacle;
 mod raw;
-pub mod spans;
+mod spans;
+mod terrain;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -34,20 +40,20 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 pub use error::{ErrorKind, ScenarioError};
-pub use spans::{KeyPath, Position};
+pub use spans::Position;
 
 /// The largest scenario file read, bytes (128 MiB).
-pub const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
+const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
 
 /// The most obstacles a scenario may hold. A file with more is rejected by a line scan before
 /// it is parsed, naming the line of the first obstacle over the limit.
-pub const MAX_OBSTACLES: usize = 10_000;
+const MAX_OBSTACLES: usize = 10_000;
 
 /// The built-in default scenario: the paper's example 1 from start B.
-pub const DEFAULT_SCENARIO: &str = include_str!("../../../../scenarios/paper-example1-b.toml");
+const DEFAULT_SCENARIO: &str = include_str!("../../../../scenarios/paper-example1-b.toml");
 
 /// The name under which the built-in default appears in messages.
-pub const DEFAULT_SCENARIO_FILE: &str = "<built-in paper-example1-b>";
+const DEFAULT_SCENARIO_FILE: &str = "<built-in paper-example1-b>";
 
 /// Repulsion parameters of one obstacle or the ground (method.md section 1, eq. 3-4).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -375,67 +381,10 @@ pub(crate) fn settings_of(
 /// Reads and validates a scenario file.
 ///
 /// # Errors
-/// A [`ScenarioError`] if the file cannot be read, is larger than [`MAX_FILE_BYTES`], is not
+/// A [`ScenarioError`] if the file cannot be read, is larger than 128 MiB, is not
 /// UTF-8 TOML, does not fit the schema, or holds an invalid value (see [`from_source`]).
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let file = path.display().to_string();
-    let io = |message: String| ScenarioError {
-        file: file.clone(),
-        key: None,
-        position: None,
-        message,
-        kind: ErrorKind::Io,
-    };
-    let meta = std::fs::metadata(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
-    if meta.is_dir() {
-        return Err(io("is a folder, not a scenario file".into()));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(ScenarioError {
-            kind: ErrorKind::Limit,
-            ..io(format!(
-                "the file has {} bytes, more than the limit of {MAX_FILE_BYTES}",
-                meta.len()
-            ))
-        });
-    }
-    let bytes = std::fs::read(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
-    let text = match String::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let offset = e.utf8_error().valid_up_to();
-            let lossy = String::from_utf8_lossy(e.as_bytes()).into_owned();
-            let valid = &e.as_bytes()[..offset];
-            let line = String::from_utf8_lossy(valid).matches('\n').count() + 1;
-            let line_start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-            let column = String::from_utf8_lossy(&valid[line_start..])
-                .chars()
-                .count()
-                + 1;
-            let text_line = lossy.lines().nth(line - 1).unwrap_or("").to_owned();
-            return Err(ScenarioError {
-                file,
-                key: None,
-                position: Some(Box::new(Position {
-                    line,
-                    column,
-                    text: text_line,
-                    width: 1,
-                })),
-                message: "not UTF-8 text (a scenario is a TOML file)".into(),
-                kind: ErrorKind::Syntax,
-            });
-        }
-    };
-    let dir = path
-        .parent()
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-    let dir = if dir.as_os_str().is_empty() {
-        PathBuf::from(".")
-    } else {
-        dir
-    };
-    from_source(Source { file, dir, text })
+    from_source(files::read_scenario(path)?)
 }
 
 /// The built-in default scenario (the paper's example 1 from start B).
@@ -460,11 +409,11 @@ pub fn builtin_default() -> Result<Scenario, ScenarioError> {
 pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
     validate::obstacle_count_prescan(&source)?;
     let doc = toml::de::DeTable::parse(&source.text)
-        .map_err(|e| validate::toml_error(&source, None, &e))?;
+        .map_err(|e| context::toml_error(&source, None, &e))?;
     let raw: raw::RawScenario =
         serde::Deserialize::deserialize(toml::de::Deserializer::from(doc.clone()))
-            .map_err(|e| validate::toml_error(&source, Some(&doc), &e))?;
-    let ctx = validate::Ctx {
+            .map_err(|e| context::toml_error(&source, Some(&doc), &e))?;
+    let ctx = context::Ctx {
         source: &source,
         doc: &doc,
     };

@@ -1,8 +1,9 @@
 //! The serde model of a scenario file, exactly as written (interfaces.md section 2).
 //!
 //! Every table denies unknown keys. Obstacles, compound parts and the ground are flat tables
-//! whose `kind` decides which of the optional keys are allowed and required; that check is in
-//! `validate`, so a key of another kind (a `radius` on a cuboid) is named precisely.
+//! whose `kind` decides which of the optional keys are allowed and required; the table of
+//! those is in `keys`, so a key of another kind (a `radius` on a cuboid) is named precisely.
+//! The shape keys of an obstacle and of a part are read through one view, [`ShapeKeys`].
 
 use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
@@ -226,6 +227,28 @@ pub(crate) struct RawGround {
     pub safety_distance: Option<f64>,
 }
 
+impl RawGround {
+    /// The shape keys given, in a fixed order.
+    pub fn present(&self) -> Vec<&'static str> {
+        given([
+            ("height", self.height.is_some()),
+            ("base", self.base.is_some()),
+            ("peaks", self.peaks.is_some()),
+            ("resolution", self.resolution.is_some()),
+            ("file", self.file.is_some()),
+            ("tiles", self.tiles.is_some()),
+            ("voids", self.voids.is_some()),
+        ])
+    }
+}
+
+/// The names of the keys marked given, in order.
+fn given<const N: usize>(keys: [(&'static str, bool); N]) -> Vec<&'static str> {
+    keys.into_iter()
+        .filter_map(|(k, p)| p.then_some(k))
+        .collect()
+}
+
 /// `kind = "plane" | "peaks" | "grid" | "srtm"`.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -320,6 +343,67 @@ pub(crate) struct RawPart {
     pub points: Option<Vec<[f64; 3]>>,
 }
 
+/// The shape keys of an obstacle or a compound part, borrowed (a part has no `parts` or
+/// `file`).
+pub(crate) struct ShapeKeys<'r> {
+    pub center: Option<[f64; 3]>,
+    pub half_extents: Option<[f64; 3]>,
+    pub rotation: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+    pub half_height: Option<f64>,
+    pub points: Option<&'r Vec<[f64; 3]>>,
+    pub parts: Option<&'r Vec<RawPart>>,
+    pub file: Option<&'r String>,
+}
+
+impl ShapeKeys<'_> {
+    /// The keys given, in a fixed order.
+    pub fn present(&self) -> Vec<&'static str> {
+        given([
+            ("center", self.center.is_some()),
+            ("half_extents", self.half_extents.is_some()),
+            ("rotation", self.rotation.is_some()),
+            ("radius", self.radius.is_some()),
+            ("half_height", self.half_height.is_some()),
+            ("points", self.points.is_some()),
+            ("parts", self.parts.is_some()),
+            ("file", self.file.is_some()),
+        ])
+    }
+}
+
+impl RawObstacle {
+    /// Its shape keys.
+    pub fn shape(&self) -> ShapeKeys<'_> {
+        ShapeKeys {
+            center: self.center,
+            half_extents: self.half_extents,
+            rotation: self.rotation,
+            radius: self.radius,
+            half_height: self.half_height,
+            points: self.points.as_ref(),
+            parts: self.parts.as_ref(),
+            file: self.file.as_ref(),
+        }
+    }
+}
+
+impl RawPart {
+    /// Its shape keys.
+    pub fn shape(&self) -> ShapeKeys<'_> {
+        ShapeKeys {
+            center: self.center,
+            half_extents: self.half_extents,
+            rotation: self.rotation,
+            radius: self.radius,
+            half_height: self.half_height,
+            points: self.points.as_ref(),
+            parts: None,
+            file: None,
+        }
+    }
+}
+
 /// `kind` of an obstacle.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -332,7 +416,7 @@ pub(crate) enum ObstacleKind {
     Mesh,
 }
 
-/// `kind` of a compound part.
+/// `kind` of a compound part: the convex obstacle kinds.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub(crate) enum PartKind {
@@ -340,4 +424,15 @@ pub(crate) enum PartKind {
     Ball,
     Cylinder,
     Convex,
+}
+
+impl From<PartKind> for ObstacleKind {
+    fn from(k: PartKind) -> ObstacleKind {
+        match k {
+            PartKind::Cuboid => ObstacleKind::Cuboid,
+            PartKind::Ball => ObstacleKind::Ball,
+            PartKind::Cylinder => ObstacleKind::Cylinder,
+            PartKind::Convex => ObstacleKind::Convex,
+        }
+    }
 }

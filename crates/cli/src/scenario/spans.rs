@@ -61,9 +61,9 @@ impl fmt::Display for KeyPath {
     }
 }
 
-/// The span of the value at `path`, if the document has it; for a missing key, the span of the
+/// The span of the value at `path`; for a missing key, the span of the
 /// deepest existing table on the path (so the message points at that table).
-pub fn span_of(doc: &Spanned<DeTable<'_>>, path: &KeyPath) -> Option<Range<usize>> {
+pub fn span_of(doc: &Spanned<DeTable<'_>>, path: &KeyPath) -> Range<usize> {
     let mut span = doc.span();
     let mut table: Option<&DeTable<'_>> = Some(doc.get_ref());
     let mut value: Option<&DeValue<'_>> = None;
@@ -80,7 +80,7 @@ pub fn span_of(doc: &Spanned<DeTable<'_>>, path: &KeyPath) -> Option<Range<usize
         value = Some(next.get_ref());
         table = None;
     }
-    Some(span)
+    span
 }
 
 /// The path of the value whose span is exactly `span` (a table an error is about, e.g. one
