@@ -370,3 +370,56 @@ fn a_mesh_that_is_not_closed_is_rejected_with_its_file() {
     assert!(e.message.contains("invalid triangle mesh"), "{}", e.message);
     assert!(e.message.contains("open.obj"), "{}", e.message);
 }
+
+/// Makes a FIFO at `path` with `mkfifo`.
+#[cfg(unix)]
+fn mkfifo(path: &Path) {
+    let status = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .expect("mkfifo runs");
+    assert!(status.success(), "mkfifo {}", path.display());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_without_being_opened() {
+    // Opening a FIFO for reading blocks until a writer comes: each load below would hang
+    // for ever if the loader opened it.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fifo = dir.path().join("pipe");
+    mkfifo(&fifo);
+    let e = scenario::load(&fifo).expect_err("a FIFO scenario");
+    assert_eq!(e.kind, ErrorKind::Io);
+    assert!(
+        e.message
+            .contains("is a FIFO (named pipe), not a regular file"),
+        "{e}"
+    );
+    for (table, what) in [
+        (
+            "[[obstacle]]\nkind = \"mesh\"\nfile = \"pipe\"\n",
+            "mesh file",
+        ),
+        ("[ground]\nkind = \"grid\"\nfile = \"pipe\"\n", "grid file"),
+    ] {
+        let e = from_str(&format!("{HEAD}{table}"), dir.path()).expect_err("a FIFO input");
+        assert_eq!(e.kind, ErrorKind::Io);
+        let shown = format!("the {what} `{}` is a FIFO (named pipe)", fifo.display());
+        assert!(e.message.contains(&shown), "{e}");
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_device_is_refused_not_read_until_memory_runs_out() {
+    // /dev/zero reports a length of 0 and never ends.
+    let e = scenario::load(Path::new("/dev/zero")).expect_err("a device scenario");
+    assert_eq!(e.kind, ErrorKind::Io);
+    assert!(e.message.contains("is a device, not a regular file"), "{e}");
+    let e = err("[[obstacle]]\nkind = \"mesh\"\nfile = \"/dev/zero\"\n");
+    assert_eq!(e.key.as_deref(), Some("obstacle[0].file"));
+    assert!(e.message.contains("`/dev/zero` is a device"), "{e}");
+    let e = scenario::load(&root().join("tests")).expect_err("a folder");
+    assert!(e.message.contains("is a folder"), "{e}");
+}

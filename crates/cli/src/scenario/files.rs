@@ -1,5 +1,7 @@
-//! Every file the loader reads: the scenario itself, OBJ meshes, ESRI grids and SRTM tiles.
-//! Paths in a scenario are resolved against its folder.
+//! Every file the loader reads: the scenario itself, OBJ meshes, ESRI grids and SRTM tiles,
+//! each through one bounded reader that refuses what is not a regular file (a folder, a FIFO,
+//! a device, a socket) before opening it and never reads past its limit. Paths in a scenario
+//! are resolved against its folder.
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +11,70 @@ use super::{ErrorKind, HeightGrid, MAX_FILE_BYTES, ScenarioError, Shape, Source,
 
 /// The largest SRTM tile file read: a 1 arc-second tile, 3601 x 3601 big-endian `i16`.
 const MAX_TILE_BYTES: u64 = 2 * 3601 * 3601;
+
+/// Why a file could not be read whole.
+enum ReadError {
+    /// Opening or reading failed.
+    Io(std::io::Error),
+    /// Not a regular file: what it is instead ("a folder", "a FIFO (named pipe)", ...).
+    NotRegular(&'static str),
+    /// More bytes than the limit: the length the file reports, or `None` when its content
+    /// ran past the limit (a file whose reported length is not its content).
+    TooLarge(Option<u64>),
+}
+
+/// What a file that is not a regular file is, for messages.
+fn kind_of(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a folder"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Reads the regular file at `path` whole, at most `limit` bytes.
+///
+/// The file's type is checked before it is opened, so a FIFO is never opened (opening one
+/// blocks until a writer comes) and a device is never read; the content is then read through
+/// `take(limit + 1)`, so a file whose reported length is not its content (`/proc`, a file
+/// growing while read) cannot read past the limit either.
+fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+    use std::io::Read as _;
+    let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
+    if !meta.is_file() {
+        return Err(ReadError::NotRegular(kind_of(meta.file_type())));
+    }
+    if meta.len() > limit {
+        return Err(ReadError::TooLarge(Some(meta.len())));
+    }
+    let file = std::fs::File::open(path).map_err(ReadError::Io)?;
+    // The path may have been replaced between the two looks: check what was opened.
+    let opened = file.metadata().map_err(ReadError::Io)?;
+    if !opened.is_file() {
+        return Err(ReadError::NotRegular(kind_of(opened.file_type())));
+    }
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(ReadError::Io)?;
+    if bytes.len() as u64 > limit {
+        return Err(ReadError::TooLarge(None));
+    }
+    Ok(bytes)
+}
 
 /// Reads a scenario file into its [`Source`] (UTF-8 checked, with the line and column of the
 /// first bad byte).
@@ -21,20 +87,22 @@ pub(crate) fn read_scenario(path: &Path) -> Result<Source, ScenarioError> {
         message,
         kind: ErrorKind::Io,
     };
-    let meta = std::fs::metadata(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
-    if meta.is_dir() {
-        return Err(io("is a folder, not a scenario file".into()));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(ScenarioError {
+    let bytes = read_bounded(path, MAX_FILE_BYTES).map_err(|e| match e {
+        ReadError::Io(e) => io(format!("cannot read the file: {e}")),
+        ReadError::NotRegular("a folder") => io("is a folder, not a scenario file".into()),
+        ReadError::NotRegular(what) => io(format!(
+            "is {what}, not a regular file; a scenario is a TOML file"
+        )),
+        ReadError::TooLarge(len) => ScenarioError {
             kind: ErrorKind::Limit,
-            ..io(format!(
-                "the file has {} bytes, more than the limit of {MAX_FILE_BYTES}",
-                meta.len()
-            ))
-        });
-    }
-    let bytes = std::fs::read(path).map_err(|e| io(format!("cannot read the file: {e}")))?;
+            ..io(match len {
+                Some(n) => {
+                    format!("the file has {n} bytes, more than the limit of {MAX_FILE_BYTES}")
+                }
+                None => format!("the file has more than the limit of {MAX_FILE_BYTES} bytes"),
+            })
+        },
+    })?;
     let text = String::from_utf8(bytes).map_err(|e| not_utf8(&file, &e))?;
     let dir = path
         .parent()
@@ -91,29 +159,23 @@ fn read_text(
     file: &str,
 ) -> Result<(PathBuf, String), ScenarioError> {
     let resolved = resolve(ctx, file);
-    let io = |m: String| ctx.error(ErrorKind::Io, path, m);
-    let meta = std::fs::metadata(&resolved).map_err(|e| {
-        io(format!(
-            "cannot read the {what} `{}`: {e}",
-            resolved.display()
-        ))
-    })?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(ctx.error(
+    let shown = resolved.display();
+    let bytes = read_bounded(&resolved, MAX_FILE_BYTES).map_err(|e| match e {
+        ReadError::Io(e) => ctx.error(
+            ErrorKind::Io,
+            path,
+            format!("cannot read the {what} `{shown}`: {e}"),
+        ),
+        ReadError::NotRegular(kind) => ctx.error(
+            ErrorKind::Io,
+            path,
+            format!("the {what} `{shown}` is {kind}, not a regular file"),
+        ),
+        ReadError::TooLarge(_) => ctx.error(
             ErrorKind::Limit,
             path,
-            format!(
-                "the {what} `{}` is larger than {} bytes",
-                resolved.display(),
-                MAX_FILE_BYTES
-            ),
-        ));
-    }
-    let bytes = std::fs::read(&resolved).map_err(|e| {
-        io(format!(
-            "cannot read the {what} `{}`: {e}",
-            resolved.display()
-        ))
+            format!("the {what} `{shown}` is larger than {MAX_FILE_BYTES} bytes"),
+        ),
     })?;
     let text = String::from_utf8(bytes).map_err(|_| {
         ctx.invalid(
@@ -185,26 +247,27 @@ pub(crate) fn read_srtm_tiles(
     for (i, name) in names.iter().enumerate() {
         let key = path.index(i);
         let resolved = resolve(ctx, name);
-        let io = |e: std::io::Error| {
-            ctx.error(
+        let shown = resolved.display();
+        let bytes = read_bounded(&resolved, MAX_TILE_BYTES).map_err(|e| match e {
+            ReadError::Io(e) => ctx.error(
                 ErrorKind::Io,
                 &key,
-                format!("cannot read the SRTM tile `{}`: {e}", resolved.display()),
-            )
-        };
-        let meta = std::fs::metadata(&resolved).map_err(io)?;
-        if meta.len() > MAX_TILE_BYTES {
-            return Err(ctx.invalid(
+                format!("cannot read the SRTM tile `{shown}`: {e}"),
+            ),
+            ReadError::NotRegular(kind) => ctx.error(
+                ErrorKind::Io,
+                &key,
+                format!("the SRTM tile `{shown}` is {kind}, not a regular file"),
+            ),
+            ReadError::TooLarge(len) => ctx.invalid(
                 &key,
                 format!(
-                    "the SRTM tile `{}` has {} bytes; expected 2884802 (1201 x 1201) or \
+                    "the SRTM tile `{shown}` has {} bytes; expected 2884802 (1201 x 1201) or \
                      25934402 (3601 x 3601)",
-                    resolved.display(),
-                    meta.len()
+                    len.map_or_else(|| format!("more than {MAX_TILE_BYTES}"), |n| n.to_string())
                 ),
-            ));
-        }
-        let bytes = std::fs::read(&resolved).map_err(io)?;
+            ),
+        })?;
         let file_name = resolved
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -216,4 +279,31 @@ pub(crate) fn read_srtm_tiles(
         files.push(resolved);
     }
     Ok((tiles, files))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_limit_holds_whatever_length_a_file_reports() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let f = dir.path().join("f");
+        std::fs::write(&f, [b'x'; 17]).expect("write");
+        assert!(matches!(
+            read_bounded(&f, 16),
+            Err(ReadError::TooLarge(Some(17)))
+        ));
+        assert_eq!(read_bounded(&f, 17).ok().map(|b| b.len()), Some(17));
+        // /proc files report a length of 0 whatever their content.
+        #[cfg(target_os = "linux")]
+        {
+            let maps = Path::new("/proc/self/maps");
+            assert_eq!(std::fs::metadata(maps).map(|m| m.len()).ok(), Some(0));
+            assert!(matches!(
+                read_bounded(maps, 16),
+                Err(ReadError::TooLarge(None))
+            ));
+        }
+    }
 }
