@@ -9,11 +9,14 @@
 //! is `x = XLLCORNER + (j + 1/2) CELLSIZE`, with `XLLCENTER` it is `x = XLLCENTER + j CELLSIZE`
 //! (likewise for y, counted from the south row).
 //!
+//! **Bounds:** the corners and every cell edge lie within |x|, |y| <= 1e7 m of the local
+//! origin, and every height within +-1e5 m, so that no derived coordinate overflows.
+//!
 //! **NODATA rule:** a cell equal to `NODATA_VALUE` is an error naming its line and column.
 //! apfplan does not guess terrain it was not given (a hole filled wrongly is a hidden obstacle
 //! or a hidden gap); fill the holes in the grid before planning over it.
 
-use super::HeightGrid;
+use super::{HeightGrid, MAX_COORDINATE, MAX_HEIGHT};
 
 /// The most samples a terrain grid may have (2048 x 2048), so that a typo in a header cannot
 /// make the loader allocate gigabytes.
@@ -35,11 +38,23 @@ fn err(line: usize, message: impl Into<String>) -> AscError {
     }
 }
 
+/// `v` if it lies within the local frame's bound.
+fn coordinate(line: usize, key: &str, v: f64) -> Result<f64, AscError> {
+    if v.abs() <= MAX_COORDINATE {
+        Ok(v)
+    } else {
+        Err(err(
+            line,
+            format!("`{key}`: {v:e} m is beyond the local frame's bound of {MAX_COORDINATE:e} m"),
+        ))
+    }
+}
+
 /// Parses an ESRI ASCII grid into a [`HeightGrid`] (row 0 = south).
 ///
 /// # Errors
 /// An [`AscError`] naming the line for a missing, repeated, unknown or malformed header key, a
-/// non-positive size, too few or too many values, a non-numeric or non-finite value, or a
+/// non-positive size, a corner or cell edge beyond 1e7 m, a height beyond +-1e5 m, too few or too many values, a non-numeric or non-finite value, or a
 /// NODATA cell.
 #[allow(
     clippy::too_many_lines,
@@ -51,6 +66,7 @@ pub fn parse(text: &str) -> Result<HeightGrid, AscError> {
     let mut x: Option<(f64, bool)> = None; // (value, is_corner)
     let mut y: Option<(f64, bool)> = None;
     let mut cell: Option<f64> = None;
+    let mut cell_line = 0;
     let mut nodata: Option<f64> = None;
     let mut lines = text.lines().enumerate().peekable();
     // Header: lines whose first token starts with a letter.
@@ -117,11 +133,11 @@ pub fn parse(text: &str) -> Result<HeightGrid, AscError> {
             }
             "XLLCORNER" | "XLLCENTER" => {
                 dup(x.is_some())?;
-                x = Some((number()?, upper == "XLLCORNER"));
+                x = Some((coordinate(n, key, number()?)?, upper == "XLLCORNER"));
             }
             "YLLCORNER" | "YLLCENTER" => {
                 dup(y.is_some())?;
-                y = Some((number()?, upper == "YLLCORNER"));
+                y = Some((coordinate(n, key, number()?)?, upper == "YLLCORNER"));
             }
             "CELLSIZE" => {
                 dup(cell.is_some())?;
@@ -130,6 +146,7 @@ pub fn parse(text: &str) -> Result<HeightGrid, AscError> {
                     return Err(err(n, format!("`{key}`: must be > 0, got {value}")));
                 }
                 cell = Some(c);
+                cell_line = n;
             }
             "NODATA_VALUE" => {
                 dup(nodata.is_some())?;
@@ -170,6 +187,19 @@ pub fn parse(text: &str) -> Result<HeightGrid, AscError> {
             format!("a terrain needs at least 2 x 2 cells, got {ncols} x {nrows}"),
         ));
     }
+    // The far cell edges: `x0 + ncols cell` from a corner, half a cell less from a centre.
+    for (axis, origin, corner, count) in [("x", x0, x_corner, ncols), ("y", y0, y_corner, nrows)] {
+        let far = origin + (count as f64 - if corner { 0.0 } else { 0.5 }) * cell;
+        if far.is_nan() || far.abs() > MAX_COORDINATE {
+            return Err(err(
+                cell_line,
+                format!(
+                    "the grid reaches {axis} = {far:e} m, beyond the local frame's bound of \
+                     |{axis}| <= {MAX_COORDINATE:e} m"
+                ),
+            ));
+        }
+    }
     let mut file_rows: Vec<f64> = Vec::with_capacity(total);
     let mut last_line = header_end;
     for (i, line) in lines {
@@ -186,6 +216,12 @@ pub fn parse(text: &str) -> Result<HeightGrid, AscError> {
                 .ok()
                 .filter(|v: &f64| v.is_finite())
                 .ok_or_else(|| err(n, format!("expected a finite number, got `{token}`")))?;
+            if nodata != Some(v) && v.abs() > MAX_HEIGHT {
+                return Err(err(
+                    n,
+                    format!("height {v:e} m is beyond the bound of +-{MAX_HEIGHT:e} m"),
+                ));
+            }
             if nodata == Some(v) {
                 let k = file_rows.len();
                 return Err(err(
@@ -263,5 +299,39 @@ mod tests {
         assert!(e.message.contains("3 values"));
         let e = parse("NCOLS 2\nNROWS 2\nXLLCENTER 0\nCELLSIZE 5\n1 2\n3 4\n").unwrap_err();
         assert!(e.message.contains("YLLCORNER or YLLCENTER"));
+    }
+
+    #[test]
+    fn coordinates_and_heights_are_bounded() {
+        let grid = |x: &str, cell: &str, h: &str| {
+            parse(&format!(
+                "NCOLS 2\nNROWS 2\nXLLCORNER {x}\nYLLCORNER 0\nCELLSIZE {cell}\n1 2\n3 {h}\n"
+            ))
+        };
+        assert!(grid("-4999990", "5", "1e5").is_ok());
+        let e = grid("1e308", "1", "0").unwrap_err();
+        assert_eq!(e.line, 3);
+        assert!(
+            e.message.contains("beyond the local frame's bound"),
+            "{}",
+            e.message
+        );
+        // Each value is finite, their sum is not.
+        let e = grid("0", "1e308", "0").unwrap_err();
+        assert_eq!(e.line, 5);
+        assert!(e.message.contains("reaches x = inf m"), "{}", e.message);
+        let e = grid("9999995", "5", "0").unwrap_err();
+        assert!(
+            e.message.contains("reaches x = 1.0000005e7 m"),
+            "{}",
+            e.message
+        );
+        let e = grid("0", "5", "-1e308").unwrap_err();
+        assert_eq!(e.line, 7);
+        assert!(
+            e.message.contains("height -1e308 m is beyond"),
+            "{}",
+            e.message
+        );
     }
 }

@@ -45,6 +45,14 @@ pub use spans::Position;
 /// The largest scenario file read, bytes (128 MiB).
 const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
 
+/// The largest magnitude of a coordinate in the local frame, m: every corner of the space,
+/// of a grid and of an obstacle lies within `|x|, |y|, |z| <= 1e7` m of the origin (beyond
+/// the Earth's radius nothing is planned; the bound keeps every derived value finite).
+const MAX_COORDINATE: f64 = 1e7;
+
+/// The largest magnitude of a terrain height, m (`|z| <= 1e5`, far beyond any mountain).
+const MAX_HEIGHT: f64 = 1e5;
+
 /// The most obstacles a scenario may hold. A file with more is rejected by a line scan before
 /// it is parsed, naming the line of the first obstacle over the limit.
 const MAX_OBSTACLES: usize = 10_000;

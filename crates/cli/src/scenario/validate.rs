@@ -327,7 +327,9 @@ fn check_ground(
                     "a grid ground needs `file` (an ESRI ASCII grid)",
                 )
             })?;
-            let (resolved, grid) = files::read_grid(ctx, &path.key("file"), file)?;
+            let fp = path.key("file");
+            let (resolved, grid) = files::read_grid(ctx, &fp, file)?;
+            grid_covers_space(ctx, &fp, &resolved, &grid, space)?;
             GroundShape::Terrain {
                 grid,
                 source: TerrainSource::Grid(resolved),
@@ -336,6 +338,46 @@ fn check_ground(
         GroundKind::Srtm => srtm_ground(ctx, &path, g, space, geo)?,
     };
     Ok(GroundSpec { shape, repulsion })
+}
+
+/// A grid ground must cover the space's x/y extent with its cells (each value's cell, its
+/// centre +- half a cell): beyond the grid there is no ground at all, and a plan over a hole
+/// in the ground is not a plan over the terrain the file describes.
+fn grid_covers_space(
+    ctx: &Ctx<'_>,
+    path: &KeyPath,
+    resolved: &std::path::Path,
+    grid: &HeightGrid,
+    space: &Space,
+) -> Result<(), ScenarioError> {
+    let half = 0.5 * grid.cell;
+    let x = (
+        grid.x0 - half,
+        grid.x0 + (grid.cols - 1) as f64 * grid.cell + half,
+    );
+    let y = (
+        grid.y0 - half,
+        grid.y0 + (grid.rows - 1) as f64 * grid.cell + half,
+    );
+    if x.0 <= space.min.x && space.max.x <= x.1 && y.0 <= space.min.y && space.max.y <= y.1 {
+        return Ok(());
+    }
+    Err(ctx.invalid(
+        path,
+        format!(
+            "the grid file `{}` covers x [{}, {}], y [{}, {}], less than the space's x [{}, {}], \
+             y [{}, {}]; beyond the grid there is no ground: extend the grid or shrink [space]",
+            resolved.display(),
+            x.0,
+            x.1,
+            y.0,
+            y.1,
+            space.min.x,
+            space.max.x,
+            space.min.y,
+            space.max.y
+        ),
+    ))
 }
 
 /// `kind = "peaks"`: `base`, the sampling grid and every peak checked, then sampled.
