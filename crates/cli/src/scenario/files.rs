@@ -186,12 +186,13 @@ fn read_text(
     Ok((resolved, text))
 }
 
-/// `file@line` of a problem in a mesh or grid file (the file alone for line 0).
-fn at_line(resolved: &Path, line: usize) -> String {
-    if line > 0 {
-        format!("{}:{line}", resolved.display())
-    } else {
-        resolved.display().to_string()
+/// `file:line[:column]` of a problem in a mesh or grid file (the file alone for line 0, no
+/// column for column 0).
+fn at_line(resolved: &Path, line: usize, column: usize) -> String {
+    match (line, column) {
+        (0, _) => resolved.display().to_string(),
+        (_, 0) => format!("{}:{line}", resolved.display()),
+        _ => format!("{}:{line}:{column}", resolved.display()),
     }
 }
 
@@ -203,7 +204,7 @@ pub(crate) fn read_mesh(ctx: &Ctx<'_>, path: &KeyPath, file: &str) -> Result<Sha
             path,
             format!(
                 "bad mesh file {}: {}",
-                at_line(&resolved, e.line),
+                at_line(&resolved, e.line, e.column),
                 e.message
             ),
         )
@@ -227,7 +228,7 @@ pub(crate) fn read_grid(
             path,
             format!(
                 "bad grid file {}: {}",
-                at_line(&resolved, e.line),
+                at_line(&resolved, e.line, 0),
                 e.message
             ),
         )

@@ -24,6 +24,8 @@ pub struct ObjMesh {
 pub struct ObjError {
     /// 1-based line.
     pub line: usize,
+    /// 1-based column in characters, 0 when the problem is the whole line.
+    pub column: usize,
     /// What is wrong.
     pub message: String,
 }
@@ -39,7 +41,11 @@ pub fn parse(text: &str) -> Result<ObjMesh, ObjError> {
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let n = i + 1;
-        let e = |message: String| ObjError { line: n, message };
+        let e = |message: String| ObjError {
+            line: n,
+            column: 0,
+            message,
+        };
         let line = raw.split('#').next().unwrap_or("").trim();
         let mut tokens = line.split_whitespace();
         let Some(tag) = tokens.next() else { continue };
@@ -61,6 +67,19 @@ pub fn parse(text: &str) -> Result<ObjMesh, ObjError> {
             "f" => {
                 let mut idx: Vec<u32> = Vec::new();
                 for t in tokens {
+                    // A polygon of k vertices fans into k - 2 triangles: refuse a face that
+                    // would pass the limit at its first index too many, before collecting
+                    // the rest of the line.
+                    if triangles.len() + idx.len().saturating_sub(1) > MAX_TRIANGLES {
+                        let offset = t.as_ptr() as usize - raw.as_ptr() as usize;
+                        return Err(ObjError {
+                            line: n,
+                            column: raw[..offset].chars().count() + 1,
+                            message: format!(
+                                "more than {MAX_TRIANGLES} triangles (the limit) with this face"
+                            ),
+                        });
+                    }
                     let first = t.split('/').next().unwrap_or("");
                     let k: i64 = first
                         .parse()
@@ -83,9 +102,6 @@ pub fn parse(text: &str) -> Result<ObjMesh, ObjError> {
                 for w in 1..idx.len() - 1 {
                     triangles.push([idx[0], idx[w], idx[w + 1]]);
                 }
-                if triangles.len() > MAX_TRIANGLES {
-                    return Err(e(format!("more than {MAX_TRIANGLES} triangles")));
-                }
             }
             "vn" | "vt" | "vp" | "g" | "o" | "s" | "usemtl" | "mtllib" | "l" | "p" => {}
             other => return Err(e(format!("unknown OBJ statement `{other}`"))),
@@ -94,6 +110,7 @@ pub fn parse(text: &str) -> Result<ObjMesh, ObjError> {
     if triangles.is_empty() {
         return Err(ObjError {
             line: 0,
+            column: 0,
             message: "no face (`f`) in the file".into(),
         });
     }
@@ -121,5 +138,22 @@ mod tests {
         assert_eq!(parse("v 0 0 x\n").unwrap_err().line, 1);
         assert_eq!(parse("v 0 0 0\n").unwrap_err().line, 0);
         assert_eq!(parse("v 0 0 0\nbogus\n").unwrap_err().line, 2);
+    }
+
+    #[test]
+    fn a_face_past_the_triangle_limit_is_refused_at_its_index() {
+        let head = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        // MAX_TRIANGLES + 2 indices fan into exactly MAX_TRIANGLES triangles.
+        let fits = format!("{head}f{}\n", " 1".repeat(MAX_TRIANGLES + 2));
+        assert_eq!(parse(&fits).map(|m| m.triangles.len()), Ok(MAX_TRIANGLES));
+        let over = format!("{head}f{}\n", " 1".repeat(MAX_TRIANGLES + 10));
+        let e = parse(&over).unwrap_err();
+        // "f" then " 1" per index: index k (0-based) starts at column 2 k + 3.
+        assert_eq!((e.line, e.column), (4, 2 * (MAX_TRIANGLES + 2) + 3));
+        assert!(
+            e.message.contains("more than 1000000 triangles"),
+            "{}",
+            e.message
+        );
     }
 }
