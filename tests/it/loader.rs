@@ -423,3 +423,29 @@ fn a_device_is_refused_not_read_until_memory_runs_out() {
     let e = scenario::load(&root().join("tests")).expect_err("a folder");
     assert!(e.message.contains("is a folder"), "{e}");
 }
+
+#[test]
+fn an_obstacle_counts_while_within_its_safety_distance_of_the_space() {
+    // HEAD's space ends at x = 600; the default d0 is 30 m. A ball of radius 5 acts on the
+    // space while its surface lies within 30 m of it: centre up to x = 635.
+    let ball = |x: f64| {
+        format!("[[obstacle]]\nkind = \"ball\"\ncenter = [{x}, 300.0, 50.0]\nradius = 5.0\n")
+    };
+    from_str(&format!("{HEAD}{}", ball(634.0)), &root()).unwrap_or_else(|e| panic!("{e}"));
+    let e = err(&ball(636.0));
+    assert_eq!(e.key.as_deref(), Some("obstacle[0]"));
+    assert_eq!(e.kind, ErrorKind::Invalid);
+    assert!(
+        e.message
+            .contains("lies outside the space beyond its safety distance d0 = 30 m"),
+        "{e}"
+    );
+    // A yawed box's extent is that of the rotated box: 45 degrees widens 10 m to 14.1 m.
+    let cuboid = |x: f64| {
+        format!(
+            "[[obstacle]]\nkind = \"cuboid\"\ncenter = [{x}, 300.0, 50.0]\nhalf_extents = [10.0, 10.0, 10.0]\nrotation = [0.0, 0.0, 45.0]\n"
+        )
+    };
+    from_str(&format!("{HEAD}{}", cuboid(644.0)), &root()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(err(&cuboid(645.0)).message.contains("lies outside"));
+}

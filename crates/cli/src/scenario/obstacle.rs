@@ -6,7 +6,9 @@ use nalgebra::Vector3;
 use super::context::Ctx;
 use super::raw::{ObstacleKind, RawObstacle, RawPart, ShapeKeys};
 use super::spans::KeyPath;
-use super::{ErrorKind, ObstacleSpec, Repulsion, ScenarioError, Shape, files, keys};
+use super::{
+    ErrorKind, MAX_COORDINATE, ObstacleSpec, Repulsion, ScenarioError, Shape, Space, files, keys,
+};
 
 /// Checks one `[[obstacle]]` (`path` is `obstacle[index]`); reads its mesh file.
 pub(crate) fn check_obstacle(
@@ -15,6 +17,7 @@ pub(crate) fn check_obstacle(
     index: usize,
     o: &RawObstacle,
     defaults: &Repulsion,
+    space: &Space,
 ) -> Result<ObstacleSpec, ScenarioError> {
     let kind = o.kind;
     let given = o.shape();
@@ -57,6 +60,7 @@ pub(crate) fn check_obstacle(
         }
         _ => convex_shape(ctx, path, kind, &given)?,
     };
+    check_place(ctx, path, o.name.as_deref(), &shape, &repulsion, space)?;
     Ok(ObstacleSpec {
         name,
         repulsion,
@@ -174,4 +178,108 @@ fn check_hull(ctx: &Ctx<'_>, path: &KeyPath, points: &[Vector3<f64>]) -> Result<
         ));
     }
     Ok(())
+}
+
+/// The axis-aligned box holding `shape`
+/// lower and upper corners, m.
+fn bounds(shape: &Shape) -> (Vector3<f64>, Vector3<f64>) {
+    let around = |c: &Vector3<f64>, h: Vector3<f64>| (c - h, c + h);
+    let of_points = |points: &[Vector3<f64>]| {
+        points.iter().fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        )
+    };
+    match shape {
+        Shape::Cuboid {
+            center,
+            half_extents,
+            rotation_deg: r,
+        } => {
+            // R = Rz(yaw) Ry(pitch) Rx(roll); the box's half extents along the world axes are
+            // |R| h.
+            let rot = nalgebra::Rotation3::from_euler_angles(
+                r.x.to_radians(),
+                r.y.to_radians(),
+                r.z.to_radians(),
+            );
+            around(center, rot.matrix().abs() * half_extents)
+        }
+        Shape::Ball { center, radius } => around(center, Vector3::repeat(*radius)),
+        Shape::Cylinder {
+            center,
+            radius,
+            half_height,
+        } => around(center, Vector3::new(*radius, *radius, *half_height)),
+        Shape::Convex { points } => of_points(points),
+        Shape::Mesh { vertices, .. } => of_points(vertices),
+        Shape::Compound { parts } => parts.iter().map(bounds).fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), (a, b)| (lo.inf(&a), hi.sup(&b)),
+        ),
+    }
+}
+
+/// An obstacle must lie within the local frame's bound (`|x|, |y|, |z| <= 1e7` m, sizes
+/// included), and reach into the space grown by its safety distance `d0`: one entirely
+/// beyond that cannot act on any plan in the space (its repulsion is zero beyond `d0`).
+fn check_place(
+    ctx: &Ctx<'_>,
+    path: &KeyPath,
+    name: Option<&str>,
+    shape: &Shape,
+    repulsion: &Repulsion,
+    space: &Space,
+) -> Result<(), ScenarioError> {
+    let (lo, hi) = bounds(shape);
+    let which = name.map_or_else(|| "the obstacle".to_owned(), |n| format!("`{n}`"));
+    // Plain metres, or exponent notation for the huge values this check is about.
+    let m = |v: f64| {
+        if v.abs() < MAX_COORDINATE {
+            v.to_string()
+        } else {
+            format!("{v:e}")
+        }
+    };
+    let extent = format!(
+        "x [{}, {}], y [{}, {}], z [{}, {}]",
+        m(lo.x),
+        m(hi.x),
+        m(lo.y),
+        m(hi.y),
+        m(lo.z),
+        m(hi.z)
+    );
+    let d0 = repulsion.safety_distance;
+    let reaches = (0..3).all(|i| hi[i] >= space.min[i] - d0 && lo[i] <= space.max[i] + d0);
+    if !reaches {
+        return Err(ctx.invalid(
+            path,
+            format!(
+                "{which} (bounding box {extent}) lies outside the space beyond its safety \
+                 distance d0 = {d0} m: it cannot act on any plan; remove it or enlarge [space]"
+            ),
+        ));
+    }
+    if lo
+        .iter()
+        .chain(hi.iter())
+        .all(|v| v.abs() <= MAX_COORDINATE)
+    {
+        Ok(())
+    } else {
+        Err(ctx.invalid(
+            path,
+            format!(
+                "{which} (bounding box {extent}) reaches beyond the local frame's bound of \
+                 {MAX_COORDINATE:e} m (coordinates and sizes)"
+            ),
+        ))
+    }
 }

@@ -204,6 +204,7 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
             i,
             o,
             &field.repulsion,
+            &space,
         )?);
     }
 
