@@ -449,3 +449,26 @@ fn an_obstacle_counts_while_within_its_safety_distance_of_the_space() {
     from_str(&format!("{HEAD}{}", cuboid(644.0)), &root()).unwrap_or_else(|e| panic!("{e}"));
     assert!(err(&cuboid(645.0)).message.contains("lies outside"));
 }
+
+#[test]
+fn counts_of_one_are_written_in_the_singular() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(
+        dir.path().join("one.asc"),
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 400\n7\n",
+    )
+    .expect("write");
+    std::fs::write(dir.path().join("one.obj"), "v 0 0 0\nf 1 2 3\n").expect("write");
+    let e = from_str(
+        &format!("{HEAD}[ground]\nkind = \"grid\"\nfile = \"one.asc\"\n"),
+        dir.path(),
+    )
+    .expect_err("one value");
+    assert!(e.message.contains(": 1 value, expected"), "{e}");
+    let e = from_str(
+        &format!("{HEAD}[[obstacle]]\nkind = \"mesh\"\nfile = \"one.obj\"\n"),
+        dir.path(),
+    )
+    .expect_err("one vertex");
+    assert!(e.message.contains("(the file has 1 vertex so far)"), "{e}");
+}

@@ -242,8 +242,13 @@ pub fn parse(text: &str) -> Result<HeightGrid, AscError> {
         return Err(err(
             last_line,
             format!(
-                "{} values, expected NCOLS x NROWS = {ncols} x {nrows} = {total}",
-                file_rows.len()
+                "{} {}, expected NCOLS x NROWS = {ncols} x {nrows} = {total}",
+                file_rows.len(),
+                if file_rows.len() == 1 {
+                    "value"
+                } else {
+                    "values"
+                }
             ),
         ));
     }

@@ -179,10 +179,19 @@ fn check_point(
         && cl.distance < -TOUCH
     {
         let msg = match cl.source {
-            Source::Obstacle(i) => format!(
-                "the {what} {at} is inside obstacle[{i}] `{}` ({:.3} m deep)",
-                c.obstacles[i].name, -cl.distance
-            ),
+            Source::Obstacle(i) => {
+                // An obstacle without a `name` is called `obstacle[i]`: not repeated.
+                let name = &c.obstacles[i].name;
+                let named = if *name == format!("obstacle[{i}]") {
+                    String::new()
+                } else {
+                    format!(" `{name}`")
+                };
+                format!(
+                    "the {what} {at} is inside obstacle[{i}]{named} ({:.3} m deep)",
+                    -cl.distance
+                )
+            }
             Source::Ground => format!("the {what} {at} is below the ground"),
         };
         return Err(ctx.invalid(path, msg));

@@ -8,7 +8,7 @@ use toml::Spanned;
 use toml::de::DeTable;
 
 use super::spans::{self, KeyPath, Position};
-use super::{ErrorKind, ScenarioError, Source};
+use super::{ErrorKind, ScenarioError, Source, keys};
 
 /// What the checks need to write an error: the source and its spanned document.
 pub(crate) struct Ctx<'a> {
@@ -51,14 +51,26 @@ pub(crate) fn toml_error(
     e: &toml::de::Error,
 ) -> ScenarioError {
     let span: Option<Range<usize>> = e.span();
-    let key = match (doc, &span) {
-        (Some(d), Some(s)) => {
-            let p = spans::path_of_span(d, s);
-            (!p.is_root()).then(|| p.to_string())
-        }
+    let path = match (doc, &span) {
+        (Some(d), Some(s)) => Some(spans::path_of_span(d, s)),
         _ => None,
     };
-    let message = e.message().trim().replace('\n', "; ");
+    let key = path
+        .as_ref()
+        .and_then(|p| (!p.is_root()).then(|| p.to_string()));
+    let mut message = e.message().trim().replace('\n', "; ");
+    if let (Some(d), Some(p)) = (doc, &path)
+        && let Some(keys) = keys::of_kind_at(d, p)
+        && let Some(rest) = message.strip_prefix("unknown field `")
+        && let Some((field, _)) = rest.split_once('`')
+    {
+        // serde offers every key of the flat table; only those of the table's kind apply.
+        let offered: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+        message = format!(
+            "unknown field `{field}`, expected one of {}",
+            offered.join(", ")
+        );
+    }
     let message = if source.text.trim().is_empty() {
         format!(
             "the file is empty; a scenario needs at least `name`, `[space]` and `[mission]` ({message})"

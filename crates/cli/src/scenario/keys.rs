@@ -2,12 +2,23 @@
 //! loader checks flat tables against, so that a key of another kind (a `radius` on a cuboid)
 //! or a missing one is named precisely.
 
+use super::ErrorKind;
 use super::ScenarioError;
 use super::context::Ctx;
 use super::raw::{GroundKind, ObstacleKind};
-use super::{ErrorKind, spans::KeyPath};
+use super::spans::{self, KeyPath, Segment};
 
 impl ObstacleKind {
+    /// Every kind.
+    const ALL: [ObstacleKind; 6] = [
+        ObstacleKind::Cuboid,
+        ObstacleKind::Ball,
+        ObstacleKind::Cylinder,
+        ObstacleKind::Convex,
+        ObstacleKind::Compound,
+        ObstacleKind::Mesh,
+    ];
+
     /// The kind as written in the file.
     pub fn name(self) -> &'static str {
         match self {
@@ -35,6 +46,14 @@ impl ObstacleKind {
 }
 
 impl GroundKind {
+    /// Every kind.
+    const ALL: [GroundKind; 4] = [
+        GroundKind::Plane,
+        GroundKind::Peaks,
+        GroundKind::Grid,
+        GroundKind::Srtm,
+    ];
+
     /// The kind as written in the file.
     pub fn name(self) -> &'static str {
         match self {
@@ -100,4 +119,48 @@ pub(crate) fn need<T>(
             ),
         )
     })
+}
+
+/// Every key a flat table at `key`'s parent may hold, given the `kind` it names: for
+/// `obstacle[i].x`, `obstacle[i].parts[j].x` and `ground.x` (the keys every table of its
+/// class takes, then the kind's shape keys). `None` elsewhere, or when the kind is missing or
+/// unknown.
+pub(crate) fn of_kind_at(
+    doc: &toml::Spanned<toml::de::DeTable<'_>>,
+    key: &KeyPath,
+) -> Option<Vec<&'static str>> {
+    let parent = KeyPath(key.0.split_last()?.1.to_vec());
+    let kind = spans::str_at(doc, &parent.key("kind"))?;
+    let is = |s: &Segment, k: &str| matches!(s, Segment::Key(x) if x == k);
+    let (common, shape): (&[&str], &[&str]) = match parent.0.as_slice() {
+        [o, Segment::Index(_)] if is(o, "obstacle") => (
+            &["kind", "name", "epsilon", "decay", "safety_distance"],
+            ObstacleKind::ALL
+                .into_iter()
+                .find(|k| k.name() == kind)?
+                .shape_keys(),
+        ),
+        [o, Segment::Index(_), p, Segment::Index(_)] if is(o, "obstacle") && is(p, "parts") => (
+            &["kind"],
+            ObstacleKind::ALL
+                .into_iter()
+                .filter(|k| !matches!(k, ObstacleKind::Compound | ObstacleKind::Mesh))
+                .find(|k| k.name() == kind)?
+                .shape_keys(),
+        ),
+        [g] if is(g, "ground") => (
+            &["kind"],
+            GroundKind::ALL
+                .into_iter()
+                .find(|k| k.name() == kind)?
+                .shape_keys(),
+        ),
+        _ => return None,
+    };
+    let tail: &[&str] = if matches!(parent.0.as_slice(), [_]) {
+        &["epsilon", "decay", "safety_distance"]
+    } else {
+        &[]
+    };
+    Some(common.iter().chain(shape).chain(tail).copied().collect())
 }

@@ -88,7 +88,8 @@ pub fn parse(text: &str) -> Result<ObjMesh, ObjError> {
                     let zero_based = if k > 0 { k - 1 } else { count + k };
                     if k == 0 || zero_based < 0 || zero_based >= count {
                         return Err(e(format!(
-                            "vertex index {k} out of range (the file has {count} vertices so far)"
+                            "vertex index {k} out of range (the file has {count} {} so far)",
+                            if count == 1 { "vertex" } else { "vertices" }
                         )));
                     }
                     idx.push(u32::try_from(zero_based).map_err(|_| e("index too large".into()))?);

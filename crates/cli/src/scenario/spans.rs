@@ -83,6 +83,23 @@ pub fn span_of(doc: &Spanned<DeTable<'_>>, path: &KeyPath) -> Range<usize> {
     span
 }
 
+/// The string at `path`, if the document has one there.
+pub fn str_at<'d>(doc: &'d Spanned<DeTable<'_>>, path: &KeyPath) -> Option<&'d str> {
+    let mut value: Option<&DeValue<'_>> = None;
+    for (i, seg) in path.0.iter().enumerate() {
+        value = Some(
+            match (seg, value) {
+                (Segment::Key(k), None) if i == 0 => doc.get_ref().get(k.as_str()),
+                (Segment::Key(k), Some(DeValue::Table(t))) => t.get(k.as_str()),
+                (Segment::Index(n), Some(DeValue::Array(a))) => a.get(*n),
+                _ => None,
+            }?
+            .get_ref(),
+        );
+    }
+    value?.as_str()
+}
+
 /// The path of the value whose span is exactly `span` (a table an error is about, e.g. one
 /// with a missing key), or else the deepest key path containing `span.start`.
 pub fn path_of_span(doc: &Spanned<DeTable<'_>>, span: &Range<usize>) -> KeyPath {
