@@ -109,6 +109,24 @@ impl Ctx<'_> {
         }
     }
 
+    /// `x`, if `|x| <= bound` (`what`: whose bound it is, for the message).
+    pub fn within(
+        &self,
+        path: &KeyPath,
+        x: f64,
+        bound: f64,
+        what: &str,
+    ) -> Result<f64, ScenarioError> {
+        if x.abs() <= bound {
+            Ok(x)
+        } else {
+            Err(self.invalid(
+                path,
+                format!("{x:e} m is beyond {what} bound of +-{bound:e} m"),
+            ))
+        }
+    }
+
     /// `x`, if finite and > 0.
     pub fn positive(&self, path: &KeyPath, x: f64) -> Result<f64, ScenarioError> {
         self.finite(path, x)?;

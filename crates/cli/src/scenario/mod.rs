@@ -413,7 +413,9 @@ pub fn builtin_default() -> Result<Scenario, ScenarioError> {
 /// A [`ScenarioError`]: TOML syntax (line and column), schema (unknown key, wrong type,
 /// missing key), an invalid value (non-finite number, `dt <= 0`, a negative radius, extent or
 /// gain, `min >= max`, a start or target outside the space, inside an obstacle or below the
-/// ground, a degenerate hull, an unreadable or malformed mesh or grid), or a limit exceeded.
+/// ground, a degenerate hull, an unreadable or malformed mesh or grid, a grid that does not
+/// cover the space, a coordinate beyond 1e7 m or a terrain height beyond 1e5 m, an obstacle
+/// outside the space by more than its safety distance), or a limit exceeded.
 pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
     validate::obstacle_count_prescan(&source)?;
     let doc = toml::de::DeTable::parse(&source.text)

@@ -12,9 +12,9 @@ use super::raw::{
 };
 use super::spans::{KeyPath, Position};
 use super::{
-    ErrorKind, FieldDefaults, Geo, GroundShape, GroundSpec, HeightGrid, MAX_OBSTACLES, Mission,
-    ObstacleSpec, PlannerKeys, Repulsion, ScenarioError, Source, Space, TerrainSource, Vehicle,
-    files, keys, terrain,
+    ErrorKind, FieldDefaults, Geo, GroundShape, GroundSpec, HeightGrid, MAX_COORDINATE, MAX_HEIGHT,
+    MAX_OBSTACLES, Mission, ObstacleSpec, PlannerKeys, Repulsion, ScenarioError, Source, Space,
+    TerrainSource, Vehicle, files, keys, terrain,
 };
 
 /// Rejects a file with more than [`MAX_OBSTACLES`] `[[obstacle]]` tables by a line scan,
@@ -72,6 +72,16 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
     let sp = root.key("space");
     let min = ctx.vec3(&sp.key("min"), raw.space.min)?;
     let max = ctx.vec3(&sp.key("max"), raw.space.max)?;
+    for (key, corner) in [("min", &min), ("max", &max)] {
+        for i in 0..3 {
+            ctx.within(
+                &sp.key(key).index(i),
+                corner[i],
+                MAX_COORDINATE,
+                "the local frame's",
+            )?;
+        }
+    }
     for i in 0..3 {
         if min[i] >= max[i] {
             return Err(ctx.invalid(
@@ -389,6 +399,7 @@ fn peaks_ground(
     space: &Space,
 ) -> Result<HeightGrid, ScenarioError> {
     let base = ctx.finite(&path.key("base"), g.base.unwrap_or(0.0))?;
+    ctx.within(&path.key("base"), base, MAX_HEIGHT, "a terrain height's")?;
     let sampling = terrain::sampling(ctx, path, g.resolution, space)?;
     let mut peaks = Vec::new();
     let pp = path.key("peaks");
@@ -397,7 +408,12 @@ fn peaks_ground(
         peaks.push(terrain::Peak {
             x: ctx.finite(&q.key("center").index(0), p.center[0])?,
             y: ctx.finite(&q.key("center").index(1), p.center[1])?,
-            height: ctx.finite(&q.key("height"), p.height)?,
+            height: ctx.within(
+                &q.key("height"),
+                ctx.finite(&q.key("height"), p.height)?,
+                MAX_HEIGHT,
+                "a terrain height's",
+            )?,
             sigma_x: ctx.positive(&q.key("sigma").index(0), p.sigma[0])?,
             sigma_y: ctx.positive(&q.key("sigma").index(1), p.sigma[1])?,
         });
