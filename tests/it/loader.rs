@@ -370,3 +370,105 @@ fn a_mesh_that_is_not_closed_is_rejected_with_its_file() {
     assert!(e.message.contains("invalid triangle mesh"), "{}", e.message);
     assert!(e.message.contains("open.obj"), "{}", e.message);
 }
+
+/// Makes a FIFO at `path` with `mkfifo`.
+#[cfg(unix)]
+fn mkfifo(path: &Path) {
+    let status = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .expect("mkfifo runs");
+    assert!(status.success(), "mkfifo {}", path.display());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_without_being_opened() {
+    // Opening a FIFO for reading blocks until a writer comes: each load below would hang
+    // for ever if the loader opened it.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fifo = dir.path().join("pipe");
+    mkfifo(&fifo);
+    let e = scenario::load(&fifo).expect_err("a FIFO scenario");
+    assert_eq!(e.kind, ErrorKind::Io);
+    assert!(
+        e.message
+            .contains("is a FIFO (named pipe), not a regular file"),
+        "{e}"
+    );
+    for (table, what) in [
+        (
+            "[[obstacle]]\nkind = \"mesh\"\nfile = \"pipe\"\n",
+            "mesh file",
+        ),
+        ("[ground]\nkind = \"grid\"\nfile = \"pipe\"\n", "grid file"),
+    ] {
+        let e = from_str(&format!("{HEAD}{table}"), dir.path()).expect_err("a FIFO input");
+        assert_eq!(e.kind, ErrorKind::Io);
+        let shown = format!("the {what} `{}` is a FIFO (named pipe)", fifo.display());
+        assert!(e.message.contains(&shown), "{e}");
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_device_is_refused_not_read_until_memory_runs_out() {
+    // /dev/zero reports a length of 0 and never ends.
+    let e = scenario::load(Path::new("/dev/zero")).expect_err("a device scenario");
+    assert_eq!(e.kind, ErrorKind::Io);
+    assert!(e.message.contains("is a device, not a regular file"), "{e}");
+    let e = err("[[obstacle]]\nkind = \"mesh\"\nfile = \"/dev/zero\"\n");
+    assert_eq!(e.key.as_deref(), Some("obstacle[0].file"));
+    assert!(e.message.contains("`/dev/zero` is a device"), "{e}");
+    let e = scenario::load(&root().join("tests")).expect_err("a folder");
+    assert!(e.message.contains("is a folder"), "{e}");
+}
+
+#[test]
+fn an_obstacle_counts_while_within_its_safety_distance_of_the_space() {
+    // HEAD's space ends at x = 600; the default d0 is 30 m. A ball of radius 5 acts on the
+    // space while its surface lies within 30 m of it: centre up to x = 635.
+    let ball = |x: f64| {
+        format!("[[obstacle]]\nkind = \"ball\"\ncenter = [{x}, 300.0, 50.0]\nradius = 5.0\n")
+    };
+    from_str(&format!("{HEAD}{}", ball(634.0)), &root()).unwrap_or_else(|e| panic!("{e}"));
+    let e = err(&ball(636.0));
+    assert_eq!(e.key.as_deref(), Some("obstacle[0]"));
+    assert_eq!(e.kind, ErrorKind::Invalid);
+    assert!(
+        e.message
+            .contains("lies outside the space beyond its safety distance d0 = 30 m"),
+        "{e}"
+    );
+    // A yawed box's extent is that of the rotated box: 45 degrees widens 10 m to 14.1 m.
+    let cuboid = |x: f64| {
+        format!(
+            "[[obstacle]]\nkind = \"cuboid\"\ncenter = [{x}, 300.0, 50.0]\nhalf_extents = [10.0, 10.0, 10.0]\nrotation = [0.0, 0.0, 45.0]\n"
+        )
+    };
+    from_str(&format!("{HEAD}{}", cuboid(644.0)), &root()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(err(&cuboid(645.0)).message.contains("lies outside"));
+}
+
+#[test]
+fn counts_of_one_are_written_in_the_singular() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    std::fs::write(
+        dir.path().join("one.asc"),
+        "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 400\n7\n",
+    )
+    .expect("write");
+    std::fs::write(dir.path().join("one.obj"), "v 0 0 0\nf 1 2 3\n").expect("write");
+    let e = from_str(
+        &format!("{HEAD}[ground]\nkind = \"grid\"\nfile = \"one.asc\"\n"),
+        dir.path(),
+    )
+    .expect_err("one value");
+    assert!(e.message.contains(": 1 value, expected"), "{e}");
+    let e = from_str(
+        &format!("{HEAD}[[obstacle]]\nkind = \"mesh\"\nfile = \"one.obj\"\n"),
+        dir.path(),
+    )
+    .expect_err("one vertex");
+    assert!(e.message.contains("(the file has 1 vertex so far)"), "{e}");
+}
