@@ -244,12 +244,7 @@ fn mentions(text: &str, lib: &str) -> bool {
 /// Declared dependencies known to be unused, as `(member, dependency)`: each is a defect of
 /// that member's manifest, listed here until the line is removed from it. An entry that has
 /// become used (or whose line is gone) must be removed from this list too.
-const KNOWN_UNUSED: [(&str, &str); 2] = [
-    // Defect: `tests/Cargo.toml` declares these dev-dependencies, but no test of the `tests`
-    // crate uses them. Remove the two lines there, then these entries.
-    ("tests", "ocp-lq"),
-    ("tests", "proptest"),
-];
+const KNOWN_UNUSED: [(&str, &str); 0] = [];
 
 /// (b) Every `[dependencies]` and `[dev-dependencies]` entry of every member is referenced in
 /// that member's sources (but the [`KNOWN_UNUSED`] ones, which must still be unused).

@@ -49,6 +49,15 @@ fn parse_vec3(s: &str) -> Result<Vec3Arg, String> {
 /// Loads the scenario and reports the field at `--at` with `--velocity`.
 pub fn run(args: &ProbeArgs) -> Result<()> {
     let sc = scenario::load(&args.scenario)?;
+    let (p, s) = (args.at.0, sc.space);
+    if !s.contains(&p) {
+        return Err(InputError(format!(
+            "--at ({}, {}, {}) lies outside [space] ({}, {}, {}) .. ({}, {}, {}): the field is \
+             probed only inside the planning volume",
+            p.x, p.y, p.z, s.min.x, s.min.y, s.min.z, s.max.x, s.max.y, s.max.z
+        ))
+        .into());
+    }
     let report = crate::report::probe_report(&sc, args.at.0, args.velocity.0)
         .map_err(|e| InputError(format!("--at/--velocity: {e}")))?;
     say(args.common, &report.to_text());

@@ -83,3 +83,24 @@ fn probe_reports_the_fields_breakdown() {
         }
     }
 }
+
+/// A point outside `[space]` is refused with a message naming the space (exit 2), never
+/// answered with distances that overflow.
+#[test]
+fn probe_outside_the_space_is_refused() {
+    let root = crate::common::root();
+    for at in ["1e308,0,0", "330,440,-1", "-0.5,440,40"] {
+        let r = crate::common::run(
+            &root,
+            &[
+                "probe",
+                "scenarios/paper-example1-b.toml",
+                "--at",
+                at,
+                "--json",
+            ],
+        );
+        assert_eq!(r.code, 2, "{at}: {}", r.stderr);
+        assert!(r.stderr.contains("outside [space]"), "{at}: {}", r.stderr);
+    }
+}
