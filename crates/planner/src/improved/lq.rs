@@ -1,0 +1,133 @@
+//! One LQ problem of the iteration: the field linearised along a trajectory, solved by
+//! `ocp-lq` (warm-started, with the elastic fallback), and its affine policy.
+
+use std::time::Instant;
+
+use nalgebra::{Vector3, Vector6};
+use ocp_lq::{InputConstraint, Problem, Status as LqStatus};
+
+use super::ELASTIC_WEIGHT;
+use super::engine::Engine;
+use super::horizon::resample3;
+use crate::linearise::{self, Nu, Nx};
+use crate::{ControlBound, TerminalVelocity};
+
+/// The affine policy of an LQ solution.
+pub(super) struct LqPolicy {
+    /// Feedback gains `K(k)`.
+    pub(super) gains: Vec<nalgebra::Matrix3x6<f64>>,
+    /// Feed-forward terms `k(k)`.
+    pub(super) offsets: Vec<Vector3<f64>>,
+    /// The solution's inputs and multipliers.
+    pub(super) start: LqStart,
+}
+
+/// The inputs and multipliers of an LQ solution: the warm start of the interior point in the
+/// next solve of a nearby problem (the next re-linearisation, a neighbouring horizon).
+#[derive(Clone, Default)]
+pub(super) struct LqStart {
+    /// The inputs `u(0..n)`.
+    pub(super) u: Vec<Vector3<f64>>,
+    /// Multipliers of the bound, `m` per stage (as `Solution::input_multipliers`).
+    pub(super) z: Vec<f64>,
+    /// The terminal multiplier.
+    pub(super) nu: Vec<f64>,
+}
+
+impl LqStart {
+    /// Resampled from its horizon to `n` stages (the nearest earlier stage, as [`resample3`]).
+    pub(super) fn resampled(&self, n: usize) -> LqStart {
+        let n0 = self.u.len();
+        if n0 == 0 || n == n0 {
+            return self.clone();
+        }
+        let m = self.z.len() / n0;
+        let at = |k: usize| (k * n0 / n).min(n0 - 1);
+        LqStart {
+            u: resample3(&self.u, n),
+            z: (0..n)
+                .flat_map(|k| self.z[at(k) * m..(at(k) + 1) * m].iter().copied())
+                .collect(),
+            nu: self.nu.clone(),
+        }
+    }
+}
+
+/// The policy, inputs and multipliers of a solution.
+fn policy(sol: &ocp_lq::Solution<Nx, Nu>) -> LqPolicy {
+    LqPolicy {
+        gains: sol.gains.clone(),
+        offsets: sol.offsets.clone(),
+        start: LqStart {
+            u: sol.u.clone(),
+            z: sol.input_multipliers.clone(),
+            nu: sol.terminal_multiplier.as_slice().to_vec(),
+        },
+    }
+}
+
+impl Engine<'_, '_> {
+    /// Linearises along `xbar` and solves the LQ problem; `None` if the solver fails.
+    pub(super) fn solve_lq(
+        &mut self,
+        xbar: &[Vector6<f64>],
+        n: usize,
+        warm: Option<&LqStart>,
+    ) -> Option<LqPolicy> {
+        let settings = self.settings;
+        let target = self.model.target();
+        let t0 = Instant::now();
+        let stages: Vec<_> = xbar[..n]
+            .iter()
+            .map(|x| {
+                let p = x.fixed_rows::<3>(0) + target;
+                let lin = linearise::linearise(self.model, p, settings.linearisation);
+                linearise::stage(&lin, settings.dt, settings.alpha, settings.beta)
+            })
+            .collect();
+        self.stats.field_evaluations += n;
+        self.stats.field_time_ms += t0.elapsed().as_secs_f64() * 1e3;
+        let zero_v = settings.terminal_velocity == TerminalVelocity::Zero;
+        // The paper's clip is the box, solved unconstrained and clipped (InputMode::Clip).
+        let um = settings.u_max;
+        let input_constraint = match settings.control_bound {
+            _ if um <= 0.0 => InputConstraint::None,
+            ControlBound::Ball => InputConstraint::Ball { radius: um },
+            ControlBound::Box | ControlBound::PaperClip => InputConstraint::Box {
+                lower: Vector3::repeat(-um),
+                upper: Vector3::repeat(um),
+            },
+        };
+        let mut problem = Problem {
+            horizon: n,
+            x0: self.x0,
+            stages,
+            terminal: linearise::terminal_equality(zero_v),
+            input_constraint,
+        };
+        let t1 = Instant::now();
+        self.stats.lq_solves += 1;
+        let mut result = match warm.filter(|w| w.u.len() == n) {
+            Some(w) => {
+                let start = ocp_lq::WarmStart {
+                    u: &w.u,
+                    input_multipliers: &w.z,
+                    terminal_multiplier: &w.nu,
+                };
+                self.solver.solve_warm(&problem, &start)
+            }
+            None => self.solver.solve(&problem),
+        }
+        .map(|s| (s.status, policy(s)));
+        if matches!(result, Ok((LqStatus::Infeasible, _)) | Err(_)) {
+            problem.terminal = linearise::terminal_penalty(zero_v, ELASTIC_WEIGHT);
+            self.stats.lq_solves += 1;
+            result = self.solver.solve(&problem).map(|s| (s.status, policy(s)));
+        }
+        self.stats.lq_time_ms += t1.elapsed().as_secs_f64() * 1e3;
+        match result {
+            Ok((_, p)) => Some(p),
+            Err(_) => None,
+        }
+    }
+}
