@@ -312,7 +312,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
         c.is::<ScenarioError>()
             || c.is::<InputError>()
             || c.downcast_ref::<planner::PlanError>()
-                .is_some_and(|p| !matches!(p, planner::PlanError::Internal(_)))
+                .is_some_and(|p| !matches!(p, planner::PlanError::Lq(_)))
     })
 }
 

@@ -257,6 +257,25 @@ pub struct IterationSummary {
     pub lq_time_ms: f64,
     /// ms in rollouts.
     pub rollout_time_ms: f64,
+    /// How the LQ solves ended.
+    pub lq_outcomes: LqOutcomesSummary,
+}
+
+/// `iterations.lq_outcomes`: LQ solves per outcome (their sum is `lq_solves`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct LqOutcomesSummary {
+    /// Solved to optimality.
+    pub solved: usize,
+    /// The paper's clipped rollout.
+    pub clipped: usize,
+    /// Proven infeasible.
+    pub infeasible: usize,
+    /// Out of interior-point iterations.
+    pub max_iterations: usize,
+    /// The interior point broke down.
+    pub numerical_error: usize,
+    /// Refused by the solver.
+    pub error: usize,
 }
 
 /// `tracking`.
@@ -309,6 +328,14 @@ impl RunSummary {
                 field_time_ms: it.field_time_ms,
                 lq_time_ms: it.lq_time_ms,
                 rollout_time_ms: it.rollout_time_ms,
+                lq_outcomes: LqOutcomesSummary {
+                    solved: it.lq_outcomes.solved,
+                    clipped: it.lq_outcomes.clipped,
+                    infeasible: it.lq_outcomes.infeasible,
+                    max_iterations: it.lq_outcomes.max_iterations,
+                    numerical_error: it.lq_outcomes.numerical_error,
+                    error: it.lq_outcomes.error,
+                },
             }),
         }
     }

@@ -24,6 +24,7 @@ pub mod guide;
 pub mod guided;
 pub mod improved;
 mod linearise;
+mod lq_outcome;
 mod metrics;
 mod model;
 pub mod receding;
@@ -50,9 +51,10 @@ pub enum PlanError {
     /// The start is not a valid place to plan from.
     #[error("invalid start: {0}")]
     InvalidStart(String),
-    /// A failure inside the planner that no input should cause (a defect, not bad input).
-    #[error("internal error: {0}")]
-    Internal(String),
+    /// The LQ solver refused the settings or a problem the planner built from valid input: a
+    /// defect of the planner, not bad input.
+    #[error("the LQ solver refused what the planner gave it")]
+    Lq(#[source] ocp_lq::LqError),
 }
 
 /// `ceil(x)` as a step count in `1..=max`: non-finite or non-positive `x` gives 1.

@@ -16,8 +16,9 @@ use nalgebra::{Matrix6, Vector3};
 use ocp_lq::{InputConstraint, Problem, Solver};
 
 use crate::linearise::{self, Nu, Nx, state};
+use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, step};
-use crate::result::{IterationStats, Method, Plan, Sample, Status};
+use crate::result::{IterationStats, LqOutcomes, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
 use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
 
@@ -38,6 +39,8 @@ pub struct Controller<'f> {
     model: Model<'f>,
     settings: Settings,
     solver: Solver<Nx, Nu>,
+    /// How its LQ solves ended.
+    outcomes: LqOutcomes,
 }
 
 impl<'f> Controller<'f> {
@@ -53,21 +56,20 @@ impl<'f> Controller<'f> {
             128,
             ocp_lq::Settings::default(),
         )
-        .map_err(|e| PlanError::InvalidSetting {
-            name: "lq",
-            reason: e.to_string(),
-        })?;
+        .map_err(PlanError::Lq)?;
         Ok(Controller {
             model,
             settings: settings.clone(),
             solver,
+            outcomes: LqOutcomes::default(),
         })
     }
 
     /// The control to apply at the state `(p, v)` with `steps` steps left in the window:
     /// linearise at `p`, solve the time-invariant LQ problem over `steps` stages with the exact
     /// terminal condition (`exact`) or the terminal cost `alpha/2 |e|^2`, project `u(0)` on the
-    /// bound. `None` if the LQ solve fails or `steps` is 0.
+    /// bound. `None` if `steps` is 0, or the LQ solve is refused or ends in a status whose
+    /// policy is not followed (infeasible, a numerical breakdown).
     pub fn control(
         &mut self,
         p: Vector3<f64>,
@@ -99,8 +101,15 @@ impl<'f> Controller<'f> {
         if steps == 0 {
             return None;
         }
-        let sol = self.solver.solve(&problem).ok()?;
-        let u = *sol.u.first()?;
+        let result = self.solver.solve(&problem);
+        let outcome = result.as_ref().map(|s| s.status);
+        self.outcomes.count(outcome);
+        // No terminal equality to relax here (the fixed window has none already): a solve
+        // whose policy is not worth following ends the run.
+        if lq_outcome::verdict(outcome, false) != Verdict::Follow {
+            return None;
+        }
+        let u = *result.ok()?.u.first()?;
         Some(self.settings.project(u))
     }
 }
@@ -164,7 +173,6 @@ pub fn plan(
             );
             break;
         };
-        stats.lq_solves += 1;
         stats.lq_time_ms += t_lq.elapsed().as_secs_f64() * 1e3;
         let a = model.acceleration(p, v) + u;
         stats.field_evaluations += 2;
@@ -210,6 +218,10 @@ pub fn plan(
         samples,
         metrics,
         plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
-        iterations: Some(stats),
+        iterations: Some(IterationStats {
+            lq_solves: ctl.outcomes.total(),
+            lq_outcomes: ctl.outcomes,
+            ..stats
+        }),
     })
 }

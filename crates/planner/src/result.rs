@@ -1,6 +1,7 @@
 //! What a planner returns: the sampled plan, its status and the figures of the summary.
 
 use nalgebra::Vector3;
+use ocp_lq::{LqError, Status as LqStatus};
 
 /// How a planning run ended (interfaces.md section 3, `status`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -172,6 +173,65 @@ pub struct IterationStats {
     pub rollout_time_ms: f64,
     /// The name of the initial trajectory the returned plan grew from.
     pub candidate: String,
+    /// How the LQ solves ended (their total is `lq_solves`).
+    pub lq_outcomes: LqOutcomes,
+}
+
+/// How the LQ solves of a plan ended: one count per [`ocp_lq::Status`] and one for solves the
+/// solver refused ([`ocp_lq::LqError`]). What the planner does with each is in the planner's
+/// module docs: a solution is followed when it is solved, clipped or out of iterations; an
+/// infeasible, broken-down or refused exact problem is solved again with the elastic terminal
+/// condition; an elastic one that ends so stops that run of the iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct LqOutcomes {
+    /// [`ocp_lq::Status::Solved`].
+    pub solved: usize,
+    /// [`ocp_lq::Status::Clipped`].
+    pub clipped: usize,
+    /// [`ocp_lq::Status::Infeasible`].
+    pub infeasible: usize,
+    /// [`ocp_lq::Status::MaxIterations`].
+    pub max_iterations: usize,
+    /// [`ocp_lq::Status::NumericalError`].
+    pub numerical_error: usize,
+    /// Solves the solver refused with an [`ocp_lq::LqError`] (a problem that is not valid,
+    /// e.g. linearised at a non-finite state).
+    pub error: usize,
+}
+
+impl LqOutcomes {
+    /// All solves counted.
+    pub fn total(&self) -> usize {
+        self.solved
+            + self.clipped
+            + self.infeasible
+            + self.max_iterations
+            + self.numerical_error
+            + self.error
+    }
+
+    /// Counts one solve that ended with `outcome`.
+    pub(crate) fn count(&mut self, outcome: Result<LqStatus, &LqError>) {
+        let slot = match outcome {
+            Ok(LqStatus::Solved) => &mut self.solved,
+            Ok(LqStatus::Clipped) => &mut self.clipped,
+            Ok(LqStatus::Infeasible) => &mut self.infeasible,
+            Ok(LqStatus::MaxIterations) => &mut self.max_iterations,
+            Ok(LqStatus::NumericalError) => &mut self.numerical_error,
+            Err(_) => &mut self.error,
+        };
+        *slot += 1;
+    }
+
+    /// Adds the counts of `other`.
+    pub(crate) fn add(&mut self, other: &LqOutcomes) {
+        self.solved += other.solved;
+        self.clipped += other.clipped;
+        self.infeasible += other.infeasible;
+        self.max_iterations += other.max_iterations;
+        self.numerical_error += other.numerical_error;
+        self.error += other.error;
+    }
 }
 
 impl IterationStats {
@@ -186,5 +246,6 @@ impl IterationStats {
         self.field_time_ms += other.field_time_ms;
         self.lq_time_ms += other.lq_time_ms;
         self.rollout_time_ms += other.rollout_time_ms;
+        self.lq_outcomes.add(&other.lq_outcomes);
     }
 }

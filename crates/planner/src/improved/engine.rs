@@ -38,13 +38,8 @@ impl<'m, 'f> Engine<'m, 'f> {
         }
         lq.tolerance = SEARCH_LQ_TOLERANCE;
         lq.max_iterations = LQ_MAX_ITERATIONS;
-        let solver =
-            Solver::new(nalgebra::Const::<6>, nalgebra::Const::<3>, 256, lq).map_err(|e| {
-                PlanError::InvalidSetting {
-                    name: "lq",
-                    reason: e.to_string(),
-                }
-            })?;
+        let solver = Solver::new(nalgebra::Const::<6>, nalgebra::Const::<3>, 256, lq)
+            .map_err(PlanError::Lq)?;
         Ok(Engine {
             model,
             settings,

@@ -4,12 +4,13 @@
 use std::time::Instant;
 
 use nalgebra::{Vector3, Vector6};
-use ocp_lq::{InputConstraint, Problem, Status as LqStatus};
+use ocp_lq::{InputConstraint, Problem};
 
 use super::ELASTIC_WEIGHT;
 use super::engine::Engine;
 use super::horizon::resample3;
 use crate::linearise::{self, Nu, Nx};
+use crate::lq_outcome::{self, Verdict};
 use crate::{ControlBound, TerminalVelocity};
 
 /// The affine policy of an LQ solution.
@@ -67,7 +68,11 @@ fn policy(sol: &ocp_lq::Solution<Nx, Nu>) -> LqPolicy {
 }
 
 impl Engine<'_, '_> {
-    /// Linearises along `xbar` and solves the LQ problem; `None` if the solver fails.
+    /// Linearises along `xbar` and solves the LQ problem, acting on its outcome as
+    /// [`lq_outcome::verdict`] says: the policy of a solution worth following, else the
+    /// policy of the elastic problem if that one is worth following, else `None` (a
+    /// broken-down, infeasible or refused solve has no policy to roll out). Every solve is
+    /// counted in [`crate::IterationStats::lq_outcomes`].
     pub(super) fn solve_lq(
         &mut self,
         xbar: &[Vector6<f64>],
@@ -117,17 +122,62 @@ impl Engine<'_, '_> {
                 self.solver.solve_warm(&problem, &start)
             }
             None => self.solver.solve(&problem),
-        }
-        .map(|s| (s.status, policy(s)));
-        if matches!(result, Ok((LqStatus::Infeasible, _)) | Err(_)) {
+        };
+        let outcome = result.as_ref().map(|s| s.status);
+        self.stats.lq_outcomes.count(outcome);
+        let mut verdict = lq_outcome::verdict(outcome, true);
+        if verdict == Verdict::Relax {
             problem.terminal = linearise::terminal_penalty(zero_v, ELASTIC_WEIGHT);
             self.stats.lq_solves += 1;
-            result = self.solver.solve(&problem).map(|s| (s.status, policy(s)));
+            result = self.solver.solve(&problem);
+            let outcome = result.as_ref().map(|s| s.status);
+            self.stats.lq_outcomes.count(outcome);
+            verdict = lq_outcome::verdict(outcome, false);
         }
+        let followed = match (verdict, result) {
+            (Verdict::Follow, Ok(solution)) => Some(policy(solution)),
+            _ => None,
+        };
         self.stats.lq_time_ms += t1.elapsed().as_secs_f64() * 1e3;
-        match result {
-            Ok((_, p)) => Some(p),
-            Err(_) => None,
-        }
+        followed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use apf_field::{Field, FieldParams};
+
+    use super::*;
+    use crate::Settings;
+    use crate::model::Model;
+
+    #[test]
+    fn a_refused_problem_is_relaxed_once_then_stops_and_both_solves_are_counted() {
+        let field = Field::new(
+            FieldParams::default(),
+            Vector3::new(100.0, 0.0, 0.0),
+            Vec::new(),
+            None,
+        )
+        .expect("valid field");
+        let settings = Settings::default();
+        let model = Model::new(&field, &settings).expect("valid settings");
+        let mut engine = Engine::new(&model, &settings, Vector3::zeros()).expect("valid");
+        let n = 10;
+        // A trajectory through NaN: the linearised stages are not finite, which `ocp-lq`
+        // refuses (`LqError::NonFinite`), on the exact problem and on the elastic one.
+        let mut xbar = vec![Vector6::zeros(); n + 1];
+        xbar[3] = Vector6::repeat(f64::NAN);
+        assert!(engine.solve_lq(&xbar, n, None).is_none());
+        let counted = engine.stats.lq_outcomes;
+        assert_eq!(counted.error, 2, "{counted:?}");
+        assert_eq!(counted.total(), 2);
+        assert_eq!(engine.stats.lq_solves, 2);
+        // A finite trajectory is solved and followed, and counted as such.
+        let xbar = vec![Vector6::zeros(); n + 1];
+        let followed = engine.solve_lq(&xbar, n, None).expect("a policy to follow");
+        assert_eq!(followed.gains.len(), n);
+        assert_eq!(engine.stats.lq_outcomes.total(), engine.stats.lq_solves);
+        assert_eq!(engine.stats.lq_outcomes.error, 2);
     }
 }

@@ -20,8 +20,11 @@
 //! Each LQ solve after the first of a run starts its interior point from the previous
 //! solution (`ocp_lq::Solver::solve_warm`): the same optimum in about half the iterations.
 //! When the bound and the terminal equality cannot hold together on the linear model
-//! (`ocp-lq` proves it with a certificate), that iteration uses an elastic terminal condition (a
-//! heavy terminal weight instead of the equality, method.md section 10.5); arrival is judged
+//! (`ocp-lq` proves it with a certificate), when the interior point breaks down on it (its
+//! policy is then not meaningful) or when the solver refuses it, that iteration uses an elastic
+//! terminal condition (a heavy terminal weight instead of the equality, method.md section
+//! 10.5); if the elastic problem ends so as well, the run of the iteration stops at the plan it
+//! has. Every outcome is counted in [`crate::IterationStats::lq_outcomes`]. Arrival is judged
 //! on the rollout in every case.
 //!
 //! # Initial trajectories (method.md section 10.2)
