@@ -39,13 +39,13 @@ impl std::fmt::Display for Run {
 
 /// The guide's settings for a scenario: the defaults, with the lattice over the scenario's
 /// `[space]`.
-pub fn guide_settings(sc: &Scenario) -> planner::GuideSettings {
-    planner::GuideSettings {
+pub fn guide_settings(sc: &Scenario) -> planner::guide::GuideSettings {
+    planner::guide::GuideSettings {
         bounds: Some(apf_field::Bounds {
             min: sc.space.min,
             max: sc.space.max,
         }),
-        ..planner::GuideSettings::default()
+        ..planner::guide::GuideSettings::default()
     }
 }
 

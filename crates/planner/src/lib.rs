@@ -19,6 +19,13 @@
 //! and [`guided`] plans along it: the attraction follows subgoals on the guide, the terminal
 //! condition is at the real target ([`guided::plan`]); [`guided::auto`] runs the improved
 //! method and falls back to guided planning when it does not arrive.
+//!
+//! # Paths
+//! Every public item has one path. The plan, its settings and its figures are at the root
+//! ([`Plan`], [`Settings`], [`Status`], ...); the planners are functions of their modules
+//! ([`traditional::plan`], [`improved::plan`], [`guided::plan`], [`receding::plan`]), and the
+//! types only one of them uses live beside it ([`guide::GuideSettings`], [`receding::Window`],
+//! [`theorem::TheoremReport`]).
 
 pub mod guide;
 pub mod guided;
@@ -28,14 +35,15 @@ mod lq_outcome;
 mod metrics;
 mod model;
 pub mod receding;
-pub mod result;
-pub mod settings;
+mod result;
+mod settings;
 pub mod theorem;
 pub mod traditional;
 
-pub use guide::GuideSettings;
-pub use result::{Cost, IterationStats, Method, Metrics, Plan, Sample, Status};
-pub use settings::{ControlBound, Horizon, Linearisation, Settings, TerminalVelocity};
+pub use result::{Cost, IterationStats, LqOutcomes, Method, Metrics, Plan, Sample, Status};
+pub use settings::{
+    ControlBound, Horizon, Linearisation, MAX_STEPS_LIMIT, Settings, TerminalVelocity,
+};
 
 /// Bad input to a planner (the plan cannot even start), or an internal failure.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

@@ -303,12 +303,12 @@ fn every_shipped_scenario_exports_waypoints_clear_of_every_obstacle_by_the_margi
 /// The guided plan's points, as the binary computes them (`engine::guide_settings`: the
 /// default guide over the scenario's space).
 fn guided_points(sc: &cli::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
-    let guide = planner::GuideSettings {
+    let guide = planner::guide::GuideSettings {
         bounds: Some(apf_field::Bounds {
             min: sc.space.min,
             max: sc.space.max,
         }),
-        ..planner::GuideSettings::default()
+        ..planner::guide::GuideSettings::default()
     };
     let plan = planner::guided::plan(sc.field(), sc.mission.start, &sc.settings(), &guide)
         .expect("the planner accepts a loaded scenario");

@@ -7,7 +7,7 @@
 //!    paper's SDC form as an option) and solve the LQ problem with `ocp-lq`: the exact terminal
 //!    condition `e(n) = 0` (and `v(n) = 0` if asked), the bound `|u(k)| <= u_m` solved to
 //!    optimality (ball or box), or the unconstrained optimum clipped per component (the paper's
-//!    eq. 49, [`ControlBound::PaperClip`]);
+//!    eq. 49, [`crate::ControlBound::PaperClip`]);
 //! 2. roll the LQ's affine feedback policy out on the TRUE nonlinear field, with every applied
 //!    `u(k)` projected on the bound, and a backtracking step `s` on the change of the
 //!    feed-forward (`u = ū + s (K x̄ + k - ū) + K (x - x̄)`) accepted when the merit
