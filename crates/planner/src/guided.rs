@@ -8,8 +8,10 @@
 //! and damping: the improved method ([`plan`]) or the traditional APF ([`traditional`]). An
 //! intermediate leg arrives when its plan passes within [`GuideSettings::switch_radius`] of
 //! `g_i` (velocity free); the plan then continues from the end of that step, so every step of
-//! the guided plan is a whole `dt` (if that full step would enter an obstacle, the leg ends at
-//! its closest approach instead and later times are shifted by the fraction). The last leg is
+//! the guided plan is a whole `dt` (if that full step would enter an obstacle, the step is
+//! dropped and the next leg starts where it began). Only the last step of the plan can be a
+//! fraction of `dt` (the arrival at the real target). A plan that runs away is cut and
+//! reported as [`Status::Diverged`] (see `runaway.rs`). The last leg is
 //! the planner's own problem: attraction, terminal condition `p(n) = p_t` (and `v(n) = 0` if
 //! asked) and arrival tolerance of the real target. Each leg's step budget is what the
 //! earlier legs left of `max_steps`; each leg chooses its own horizon (`Horizon::Auto`).
@@ -37,7 +39,7 @@ use crate::model::{Model, step};
 use crate::result::{IterationStats, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
 use crate::{
-    Horizon, PlanError, Settings, TerminalVelocity, improved, metrics, traditional as trad,
+    Horizon, PlanError, Settings, TerminalVelocity, improved, metrics, runaway, traditional as trad,
 };
 
 /// Plans with the improved method along the guide (see the module doc).
@@ -218,17 +220,21 @@ fn follow(
         samples.push(final_sample(0, 0.0, start, settings.start_velocity));
     }
     let metrics = metrics::compute(&samples, &model, settings, status);
-    stats.horizon = metrics.steps;
     stats.candidate = format!("guided: {flown} legs");
-    Ok(Plan {
+    let mut plan = Plan {
         method: leg.method(),
         status,
         reason: leg.label(reason),
         samples,
         metrics,
-        plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
-        iterations: (leg == Leg::Improved).then_some(stats),
-    })
+        plan_time_ms: 0.0,
+        iterations: None,
+    };
+    runaway::contain(&mut plan, &model, settings);
+    stats.horizon = plan.metrics.steps;
+    plan.iterations = (leg == Leg::Improved).then_some(stats);
+    plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
+    Ok(plan)
 }
 
 /// What flying the legs produced.
@@ -322,22 +328,23 @@ fn fly_legs(
             // Nothing was flown (the plan started at its subgoal).
             continue;
         }
-        // An intermediate leg arrived: keep its applied steps, continue from the end of the
-        // whole step (or from the closest approach when that step would collide).
-        samples.extend(leg_plan.samples[..n - 1].iter().map(shift));
+        // An intermediate leg arrived: keep its applied steps and continue from the end of the
+        // whole arriving step; when that step would collide, the arriving step is dropped and
+        // the next leg starts from its beginning. Legs join on whole steps either way.
         let last_applied = leg_plan.samples[n - 2];
-        let end = leg_plan.samples[n - 1];
         let (p1, v1) = step(last_applied.p, last_applied.v, last_applied.a, dt);
         if model.collision_on_segment(last_applied.p, p1).is_none() {
+            samples.extend(leg_plan.samples[..n - 1].iter().map(shift));
             p = p1;
             v = v1;
             k0 += n - 1;
             t0 += last_applied.t + dt;
         } else {
-            p = end.p;
-            v = end.v;
-            k0 += n - 1;
-            t0 += end.t;
+            samples.extend(leg_plan.samples[..n - 2].iter().map(shift));
+            p = last_applied.p;
+            v = last_applied.v;
+            k0 += n - 2;
+            t0 += last_applied.t;
         }
     }
     Ok(Legs {

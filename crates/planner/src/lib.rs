@@ -36,6 +36,7 @@ mod metrics;
 mod model;
 pub mod receding;
 mod result;
+mod runaway;
 mod settings;
 pub mod theorem;
 pub mod traditional;

@@ -128,6 +128,22 @@ impl<'a> Model<'a> {
         self.attraction_gain
     }
 
+    /// The sum of every obstacle's and the ground's largest repulsion `eps l`, N: at least the
+    /// magnitude of the total repulsion anywhere.
+    pub fn largest_repulsion(&self) -> f64 {
+        let obstacles: f64 = self
+            .field
+            .obstacles()
+            .iter()
+            .map(|o| o.repulsion().max_force())
+            .sum();
+        obstacles
+            + self
+                .field
+                .ground()
+                .map_or(0.0, |g| g.repulsion().max_force())
+    }
+
     /// The target `p_t`.
     pub fn target(&self) -> Vector3<f64> {
         self.target

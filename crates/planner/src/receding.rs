@@ -20,7 +20,7 @@ use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, step};
 use crate::result::{IterationStats, LqOutcomes, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
-use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics};
+use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics, runaway};
 
 /// The horizon of each step's LQ problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -211,17 +211,18 @@ pub fn plan(
         samples.push(final_sample(k, k as f64 * dt, p, v));
     }
     let metrics = metrics::compute(&samples, &model, settings, end.0);
-    Ok(Plan {
+    stats.lq_solves = ctl.outcomes.total();
+    stats.lq_outcomes = ctl.outcomes;
+    let mut plan = Plan {
         method: Method::Improved,
         status: end.0,
         reason: end.1,
         samples,
         metrics,
-        plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
-        iterations: Some(IterationStats {
-            lq_solves: ctl.outcomes.total(),
-            lq_outcomes: ctl.outcomes,
-            ..stats
-        }),
-    })
+        plan_time_ms: 0.0,
+        iterations: Some(stats),
+    };
+    runaway::contain(&mut plan, &model, settings);
+    plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
+    Ok(plan)
 }

@@ -17,16 +17,22 @@ pub enum Status {
     MaxSteps,
     /// A planned point or segment entered an obstacle or went below the ground.
     Collided,
+    /// The plan ran away: a sample was not finite or flew faster than the field allows (an
+    /// unstable time step for the vehicle, an overflow). The plan is cut at its last sane
+    /// sample and the `reason` gives the evidence.
+    Diverged,
 }
 
 impl Status {
-    /// The status as written in the summary JSON: `arrived`, `stuck`, `max_steps`, `collided`.
+    /// The status as written in the summary JSON: `arrived`, `stuck`, `max_steps`, `collided`,
+    /// `diverged`.
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Arrived => "arrived",
             Status::Stuck => "stuck",
             Status::MaxSteps => "max_steps",
             Status::Collided => "collided",
+            Status::Diverged => "diverged",
         }
     }
 }

@@ -26,7 +26,7 @@ use nalgebra::Vector3;
 
 use crate::model::{Model, StepCheck, step};
 use crate::result::{Method, Plan, Sample, Status};
-use crate::{PlanError, Settings, metrics};
+use crate::{PlanError, Settings, metrics, runaway};
 
 /// Plans with the traditional APF from `start` (velocity `settings.start_velocity`).
 ///
@@ -38,15 +38,18 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
     model.check_start(start)?;
     let (samples, status, reason) = rollout(&model, start, settings);
     let metrics = metrics::compute(&samples, &model, settings, status);
-    Ok(Plan {
+    let mut plan = Plan {
         method: Method::Traditional,
         status,
         reason,
         samples,
         metrics,
-        plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
+        plan_time_ms: 0.0,
         iterations: None,
-    })
+    };
+    runaway::contain(&mut plan, &model, settings);
+    plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
+    Ok(plan)
 }
 
 /// Window statistics for the dead-point rule.

@@ -92,7 +92,7 @@ use nalgebra::Vector3;
 use crate::model::Model;
 use crate::result::{Method, Plan, Status};
 use crate::traditional;
-use crate::{Horizon, PlanError, Settings};
+use crate::{Horizon, PlanError, Settings, runaway};
 
 use engine::Engine;
 use iterate::{Trial, better};
@@ -220,6 +220,16 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
                 .into();
             p
         }
+        // A traditional plan that runs away keeps its status: the model is what fails.
+        None if traditional.status == Status::Diverged => {
+            let mut p = traditional.clone();
+            p.reason = format!(
+                "no initial trajectory could be followed without collision, and the \
+                 traditional plan: {}",
+                p.reason
+            );
+            p
+        }
         None => {
             let mut p = traditional.clone();
             p.status = Status::Stuck;
@@ -228,6 +238,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
         }
     };
     plan.method = Method::Improved;
+    runaway::contain(&mut plan, &model, settings);
     plan.iterations = Some(engine.stats);
     plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
     Ok(plan)

@@ -108,9 +108,13 @@ fn with_mu_dt_above_m_the_speed_bound_fails() {
     assert!(!report.discrete_condition);
     assert!(report.speed_condition && report.accel_condition && report.initial_speed_ok);
     assert!(!report.guaranteed);
+    // The planner reports the growth as a plan that runs away, cut before it leaves the speed
+    // the field allows (ten times (C2 + m u_m)/mu, under 5 m/s here).
     let plan = traditional::plan(&field, v3(0.0, 0.0, 0.0), &settings).expect("valid");
+    assert_eq!(plan.status, Status::Diverged, "{}", plan.reason);
+    assert!(plan.reason.contains("unstable"), "{}", plan.reason);
     assert!(
-        plan.metrics.max_speed_mps > 100.0 * settings.v_max,
+        plan.metrics.max_speed_mps < 5.0,
         "{}",
         plan.metrics.max_speed_mps
     );
