@@ -39,14 +39,16 @@ use crate::model::{Model, step};
 use crate::result::{IterationStats, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
 use crate::{
-    Horizon, PlanError, Settings, TerminalVelocity, improved, metrics, runaway, traditional as trad,
+    Horizon, PlanError, Settings, TerminalVelocity, improved, memory, metrics, runaway,
+    traditional as trad,
 };
 
 /// Plans with the improved method along the guide (see the module doc).
 ///
 /// # Errors
-/// [`PlanError`] for invalid settings or guide settings, or a start that is not finite or
-/// lies inside an obstacle.
+/// [`PlanError`] for invalid settings or guide settings, a start that is not finite or lies
+/// inside an obstacle, or settings whose [`crate::memory::estimate`] exceeds the memory
+/// budget.
 pub fn plan(
     field: &Field,
     start: Vector3<f64>,
@@ -179,6 +181,7 @@ fn follow(
     let clock = Instant::now();
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
+    memory::check(settings, leg.method())?;
     let guide = match guide::build(field, start, guide_settings)? {
         Search::Found(g) => g,
         Search::NoPath(np) => {

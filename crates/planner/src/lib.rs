@@ -32,6 +32,7 @@ pub mod guided;
 pub mod improved;
 mod linearise;
 mod lq_outcome;
+pub mod memory;
 mod metrics;
 mod model;
 pub mod receding;
@@ -43,7 +44,8 @@ pub mod traditional;
 
 pub use result::{Cost, IterationStats, LqOutcomes, Method, Metrics, Plan, Sample, Status};
 pub use settings::{
-    ControlBound, Horizon, Linearisation, MAX_STEPS_LIMIT, Settings, TerminalVelocity,
+    ControlBound, DEFAULT_MEMORY_BUDGET, Horizon, Linearisation, MAX_STEPS_LIMIT, Settings,
+    TerminalVelocity,
 };
 
 /// Bad input to a planner (the plan cannot even start), or an internal failure.
@@ -64,6 +66,23 @@ pub enum PlanError {
     /// defect of the planner, not bad input.
     #[error("the LQ solver refused what the planner gave it")]
     Lq(#[source] ocp_lq::LqError),
+    /// The plan would need more memory than [`Settings::memory_budget`] allows
+    /// ([`memory::estimate`]); raise the budget or lower `max_steps`, the horizon or `dt`'s
+    /// step count.
+    #[error(
+        "the {method} plan would need about {} MiB ({estimate} bytes), more than the memory \
+         budget of {} MiB ({budget} bytes); lower max_steps or the horizon, or raise the budget",
+        estimate / (1 << 20),
+        budget / (1 << 20)
+    )]
+    MemoryBudget {
+        /// The method asked for.
+        method: Method,
+        /// [`memory::estimate`] for the settings and the method, bytes.
+        estimate: u64,
+        /// [`Settings::memory_budget`], bytes.
+        budget: u64,
+    },
 }
 
 /// `ceil(x)` as a step count in `1..=max`: non-finite or non-positive `x` gives 1.

@@ -20,7 +20,7 @@ use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, step};
 use crate::result::{IterationStats, LqOutcomes, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
-use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, metrics, runaway};
+use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, memory, metrics, runaway};
 
 /// The horizon of each step's LQ problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -117,8 +117,9 @@ impl<'f> Controller<'f> {
 /// Plans with the receding-horizon form from `start`.
 ///
 /// # Errors
-/// [`PlanError`] for invalid settings, a zero window, or a start that is not finite or lies
-/// inside an obstacle.
+/// [`PlanError`] for invalid settings, a zero window, a start that is not finite or lies
+/// inside an obstacle, or settings over the memory budget (by the improved method's estimate,
+/// which bounds this form's samples and its one LQ solver).
 pub fn plan(
     field: &Field,
     start: Vector3<f64>,
@@ -128,6 +129,7 @@ pub fn plan(
     let clock = Instant::now();
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
+    memory::check(settings, Method::Improved)?;
     if window == Window::Fixed(0) {
         return Err(PlanError::InvalidSetting {
             name: "window",
@@ -219,10 +221,9 @@ pub fn plan(
         reason: end.1,
         samples,
         metrics,
-        plan_time_ms: 0.0,
+        plan_time_ms: clock.elapsed().as_secs_f64() * 1e3,
         iterations: Some(stats),
     };
     runaway::contain(&mut plan, &model, settings);
-    plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
     Ok(plan)
 }

@@ -88,7 +88,14 @@ pub struct Settings {
     /// search (horizons of the search over `n`, initial trajectories). The plan is the same
     /// either way, bit for bit. Default `true`.
     pub parallel: bool,
+    /// The most memory a plan may need, bytes ([`crate::memory::estimate`] from the settings
+    /// and the method, checked before anything is allocated; a plan over it is refused with
+    /// [`PlanError::MemoryBudget`]). At least 1 MiB. Default [`DEFAULT_MEMORY_BUDGET`], 2 GiB.
+    pub memory_budget: u64,
 }
+
+/// The default [`Settings::memory_budget`]: 2 GiB.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 2 << 30;
 
 /// The largest step budget a plan may have: `10^6` steps (a fortnight of flight at 1 s); the
 /// plan's buffers grow with it.
@@ -114,6 +121,7 @@ impl Default for Settings {
             max_iterations: 12,
             convergence_tolerance: 0.01,
             parallel: true,
+            memory_budget: DEFAULT_MEMORY_BUDGET,
         }
     }
 }
@@ -169,6 +177,15 @@ impl Settings {
             return Err(PlanError::InvalidSetting {
                 name: "max_steps",
                 reason: format!("must be in 1..={MAX_STEPS_LIMIT}, got {}", self.max_steps),
+            });
+        }
+        if self.memory_budget < 1 << 20 {
+            return Err(PlanError::InvalidSetting {
+                name: "memory_budget",
+                reason: format!(
+                    "must be at least 1 MiB (1048576 bytes), got {}",
+                    self.memory_budget
+                ),
             });
         }
         if self.max_iterations == 0 {

@@ -26,16 +26,18 @@ use nalgebra::Vector3;
 
 use crate::model::{Model, StepCheck, step};
 use crate::result::{Method, Plan, Sample, Status};
-use crate::{PlanError, Settings, metrics, runaway};
+use crate::{PlanError, Settings, memory, metrics, runaway};
 
 /// Plans with the traditional APF from `start` (velocity `settings.start_velocity`).
 ///
 /// # Errors
-/// [`PlanError`] for invalid settings or a start that is not finite or lies inside an obstacle.
+/// [`PlanError`] for invalid settings, a start that is not finite or lies inside an obstacle,
+/// or settings whose [`crate::memory::estimate`] exceeds the memory budget.
 pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<Plan, PlanError> {
     let clock = Instant::now();
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
+    memory::check(settings, Method::Traditional)?;
     let (samples, status, reason) = rollout(&model, start, settings);
     let metrics = metrics::compute(&samples, &model, settings, status);
     let mut plan = Plan {

@@ -369,6 +369,8 @@ pub(crate) fn settings_of(
         convergence_tolerance: keys.convergence_tolerance,
         // Not a scenario key: the plan is the same on one thread or two.
         parallel: true,
+        // Not a scenario key: a command-line limit.
+        memory_budget: planner::DEFAULT_MEMORY_BUDGET,
     }
 }
 

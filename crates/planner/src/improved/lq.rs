@@ -145,21 +145,30 @@ impl Engine<'_, '_> {
 
 #[cfg(test)]
 mod tests {
+    use std::mem::size_of;
+
     use apf_field::{Field, FieldParams};
+    use nalgebra::Matrix3x6;
 
     use super::*;
-    use crate::Settings;
+    use crate::memory::{TRIALS_ALIVE, lq_bytes_per_stage, trial_bytes_per_stage};
     use crate::model::Model;
+    use crate::{Horizon, Settings};
 
-    #[test]
-    fn a_refused_problem_is_relaxed_once_then_stops_and_both_solves_are_counted() {
-        let field = Field::new(
+    /// A field without obstacles, the target 100 m ahead.
+    fn free_field() -> Field {
+        Field::new(
             FieldParams::default(),
             Vector3::new(100.0, 0.0, 0.0),
             Vec::new(),
             None,
         )
-        .expect("valid field");
+        .expect("valid field")
+    }
+
+    #[test]
+    fn a_refused_problem_is_relaxed_once_then_stops_and_both_solves_are_counted() {
+        let field = free_field();
         let settings = Settings::default();
         let model = Model::new(&field, &settings).expect("valid settings");
         let mut engine = Engine::new(&model, &settings, Vector3::zeros()).expect("valid");
@@ -179,5 +188,55 @@ mod tests {
         assert_eq!(followed.gains.len(), n);
         assert_eq!(engine.stats.lq_outcomes.total(), engine.stats.lq_solves);
         assert_eq!(engine.stats.lq_outcomes.error, 2);
+    }
+    /// Stated factor: the estimate per stage and thread is at most this many times the bytes
+    /// of the vectors one horizon's solve and rollout visibly allocate (the solver's internal
+    /// buffers and the other trials kept alive are the rest).
+    const FACTOR: u64 = 4;
+
+    #[test]
+    fn the_estimate_bounds_the_vectors_of_one_horizon_within_a_factor() {
+        let field = free_field();
+        for n in [50, 400] {
+            let settings = Settings {
+                horizon: Horizon::Fixed(n),
+                max_steps: n,
+                parallel: false,
+                ..Settings::default()
+            };
+            let model = Model::new(&field, &settings).expect("valid settings");
+            let mut engine = Engine::new(&model, &settings, Vector3::zeros()).expect("valid");
+            let xbar = vec![Vector6::zeros(); n + 1];
+            let ubar = vec![Vector3::zeros(); n];
+            let policy = engine.solve_lq(&xbar, n, None).expect("solved");
+            let trial = engine.rollout(&policy, &xbar, &ubar, 1.0);
+            let sol = engine.solver.solution();
+            let bytes = |len: usize, size: usize| (len * size) as u64;
+            let stages = bytes(n, size_of::<ocp_lq::Stage<Nx, Nu>>());
+            let solution = bytes(sol.x.len(), size_of::<Vector6<f64>>())
+                + bytes(sol.u.len() + sol.offsets.len(), size_of::<Vector3<f64>>())
+                + bytes(sol.gains.len(), size_of::<Matrix3x6<f64>>())
+                + bytes(sol.input_multipliers.len(), size_of::<f64>());
+            let followed = bytes(policy.gains.len(), size_of::<Matrix3x6<f64>>())
+                + bytes(
+                    policy.offsets.len() + policy.start.u.len(),
+                    size_of::<Vector3<f64>>(),
+                )
+                + bytes(policy.start.z.len(), size_of::<f64>());
+            let rolled = bytes(trial.x.len() + xbar.len(), size_of::<Vector6<f64>>())
+                + bytes(
+                    trial.u.len() + trial.a.len() + ubar.len(),
+                    size_of::<Vector3<f64>>(),
+                );
+            let measured = stages + solution + followed + rolled;
+            let estimate = (n as u64 + 1) * (lq_bytes_per_stage() + trial_bytes_per_stage());
+            let per_thread =
+                (n as u64 + 1) * (lq_bytes_per_stage() + TRIALS_ALIVE * trial_bytes_per_stage());
+            assert!(measured <= estimate, "n = {n}: {measured} > {estimate}");
+            assert!(
+                per_thread <= FACTOR * measured,
+                "n = {n}: {per_thread} vs {measured}"
+            );
+        }
     }
 }

@@ -92,7 +92,7 @@ use nalgebra::Vector3;
 use crate::model::Model;
 use crate::result::{Method, Plan, Status};
 use crate::traditional;
-use crate::{Horizon, PlanError, Settings, runaway};
+use crate::{Horizon, PlanError, Settings, memory, runaway};
 
 use engine::Engine;
 use iterate::{Trial, better};
@@ -140,11 +140,13 @@ const DETOUR_CLEARANCE: f64 = 15.0;
 /// Plans with the improved method from `start` (velocity `settings.start_velocity`).
 ///
 /// # Errors
-/// [`PlanError`] for invalid settings or a start that is not finite or lies inside an obstacle.
+/// [`PlanError`] for invalid settings, a start that is not finite or lies inside an obstacle,
+/// or settings whose [`crate::memory::estimate`] exceeds the memory budget.
 pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<Plan, PlanError> {
     let clock = Instant::now();
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
+    memory::check(settings, Method::Improved)?;
     let traditional = traditional::plan(field, start, settings)?;
     let mut engine = Engine::new(&model, settings, start)?;
     let seeds = engine.seeds(start, &traditional);
