@@ -19,22 +19,34 @@
 //! and [`guided`] plans along it: the attraction follows subgoals on the guide, the terminal
 //! condition is at the real target ([`guided::plan`]); [`guided::auto`] runs the improved
 //! method and falls back to guided planning when it does not arrive.
+//!
+//! # Paths
+//! Every public item has one path. The plan, its settings and its figures are at the root
+//! ([`Plan`], [`Settings`], [`Status`], ...); the planners are functions of their modules
+//! ([`traditional::plan`], [`improved::plan`], [`guided::plan`], [`receding::plan`]), and the
+//! types only one of them uses live beside it ([`guide::GuideSettings`], [`receding::Window`],
+//! [`theorem::TheoremReport`]).
 
 pub mod guide;
 pub mod guided;
 pub mod improved;
 mod linearise;
+mod lq_outcome;
+pub mod memory;
 mod metrics;
 mod model;
 pub mod receding;
-pub mod result;
-pub mod settings;
+mod result;
+mod runaway;
+mod settings;
 pub mod theorem;
 pub mod traditional;
 
-pub use guide::GuideSettings;
-pub use result::{Cost, IterationStats, Method, Metrics, Plan, Sample, Status};
-pub use settings::{ControlBound, Horizon, Linearisation, Settings, TerminalVelocity};
+pub use result::{Cost, IterationStats, LqOutcomes, Method, Metrics, Plan, Sample, Status};
+pub use settings::{
+    ControlBound, DEFAULT_MEMORY_BUDGET, Horizon, Linearisation, MAX_STEPS_LIMIT, Settings,
+    TerminalVelocity,
+};
 
 /// Bad input to a planner (the plan cannot even start), or an internal failure.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -50,9 +62,27 @@ pub enum PlanError {
     /// The start is not a valid place to plan from.
     #[error("invalid start: {0}")]
     InvalidStart(String),
-    /// A failure inside the planner that no input should cause (a defect, not bad input).
-    #[error("internal error: {0}")]
-    Internal(String),
+    /// The LQ solver refused the settings or a problem the planner built from valid input: a
+    /// defect of the planner, not bad input.
+    #[error("the LQ solver refused what the planner gave it")]
+    Lq(#[source] ocp_lq::LqError),
+    /// The plan would need more memory than [`Settings::memory_budget`] allows
+    /// ([`memory::estimate`]); raise the budget or lower `max_steps`, the horizon or `dt`'s
+    /// step count.
+    #[error(
+        "the {method} plan would need about {} MiB ({estimate} bytes), more than the memory \
+         budget of {} MiB ({budget} bytes); lower max_steps or the horizon, or raise the budget",
+        estimate / (1 << 20),
+        budget / (1 << 20)
+    )]
+    MemoryBudget {
+        /// The method asked for.
+        method: Method,
+        /// [`memory::estimate`] for the settings and the method, bytes.
+        estimate: u64,
+        /// [`Settings::memory_budget`], bytes.
+        budget: u64,
+    },
 }
 
 /// `ceil(x)` as a step count in `1..=max`: non-finite or non-positive `x` gives 1.

@@ -102,7 +102,7 @@ pub struct InputError(pub String);
 
 /// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
 /// an output folder holding files apfplan did not write, a [`planner::PlanError`] other than
-/// an internal one), 3 no mission to fly
+/// an LQ solver failure), 3 no mission to fly
 /// ([`crate::export::Unflyable`]), 1 anything else.
 pub fn exit_code(e: &anyhow::Error) -> ExitCode {
     if is_input_error(e) {
@@ -121,7 +121,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
             || c.downcast_ref::<crate::folder::OutputError>()
                 .is_some_and(crate::folder::OutputError::is_input)
             || c.downcast_ref::<planner::PlanError>()
-                .is_some_and(|p| !matches!(p, planner::PlanError::Internal(_)))
+                .is_some_and(|p| !matches!(p, planner::PlanError::Lq(_)))
     })
 }
 

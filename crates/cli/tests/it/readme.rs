@@ -15,8 +15,7 @@ fn readme_table_is_current() {
         .trim_start_matches(['\r', '\n'])
         .lines()
         .take_while(|l| l.starts_with('|'))
-        .map(|l| format!("{l}\n"))
-        .collect();
+        .fold(String::new(), |acc, l| acc + l + "\n");
     let names: Vec<String> = shipped()
         .iter()
         .map(|p| format!("scenarios/{}", p.file_name().unwrap().to_string_lossy()))
@@ -29,8 +28,7 @@ fn readme_table_is_current() {
         .stdout
         .lines()
         .filter(|l| l.starts_with('|'))
-        .map(|l| format!("{l}\n"))
-        .collect();
+        .fold(String::new(), |acc, l| acc + l + "\n");
     assert_eq!(
         shown, printed,
         "README.md's generated table is out of date: regenerate it with \
