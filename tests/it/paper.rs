@@ -2,17 +2,10 @@
 //! reports, what this project finds where the paper's claim does not hold, and the flight of
 //! the improved plans by the 6-DOF quadrotor.
 
-use std::path::PathBuf;
-
-use cli::scenario::{self, Scenario};
+use cli::scenario::Scenario;
 use planner::{Plan, Status, improved, traditional};
 
-fn load(name: &str) -> Scenario {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../scenarios")
-        .join(name);
-    scenario::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
+use crate::scenes::load;
 
 fn both(sc: &Scenario) -> (Plan, Plan) {
     let settings = sc.settings();

@@ -29,6 +29,9 @@ use planner::{Settings, guided, improved};
 #[path = "../tests/it/traps.rs"]
 mod traps;
 
+#[path = "../tests/it/paper_scenes.rs"]
+mod paper_scenes;
+
 /// The clearance of every point of the lattice the guide would use: the eager baseline.
 /// `h` and `margin` are the guide's lattice spacing and margin.
 fn classify_all(field: &Field, start: Vector3<f64>, h: f64, margin: f64) -> usize {
@@ -68,8 +71,8 @@ fn classify_all(field: &Field, start: Vector3<f64>, h: f64, margin: f64) -> usiz
 }
 
 fn benches(c: &mut Criterion) {
-    let (ex1, start1) = traps::paper_example1_b();
-    let (ex2, start2) = traps::paper_example2();
+    let (ex1, start1) = paper_scenes::paper_example1_b();
+    let (ex2, start2) = paper_scenes::paper_example2();
     let at_5m = GuideSettings {
         resolution: Some(5.0),
         ..GuideSettings::default()

@@ -6,7 +6,7 @@ use planner::receding::{self, Window};
 use planner::{ControlBound, Horizon, PlanError, Settings, Status, improved, traditional};
 use proptest::prelude::*;
 
-use crate::common::{ball_field, v3};
+use crate::common::{assert_threads_agree, ball_field, v3};
 
 const PAPER: FieldParams = FieldParams {
     attraction_gain: 1.0,
@@ -161,33 +161,17 @@ fn identical_input_gives_bit_identical_plans() {
     assert_eq!(a.status, b.status);
 }
 
-/// The improved method's two threads change nothing: on paper example 1 from start B (a
-/// plan from one steering rollout, horizons searched in pairs) and on a U-trap whose initial
+/// The improved method's two threads change nothing: on a U-trap the improved method leaves
+/// (a plan from one steering rollout, horizons searched in pairs) and on a U-trap whose initial
 /// trajectories do not arrive by themselves (every one iterated, in pairs), the plan on one
-/// thread equals the plan on two, bit for bit.
+/// thread equals the plan on two, bit for bit. (Paper example 1 from start B, loaded from its
+/// file, is checked likewise in the workspace `tests` crate.)
 #[test]
 fn one_thread_and_two_give_bit_identical_plans() {
-    let (paper_b, start_b) = crate::traps::paper_example1_b();
+    let leaves = Field::new(PAPER, v3(700.0, 0.0, 0.0), vec![u_trap(400.0)], None).expect("valid");
     let trap = Field::new(PAPER, v3(400.0, 0.0, 0.0), vec![u_trap(150.0)], None).expect("valid");
-    for (field, start) in [(&paper_b, start_b), (&trap, v3(0.0, 0.0, 0.0))] {
-        let two = Settings::default();
-        assert!(two.parallel, "two threads by default");
-        let one = Settings {
-            parallel: false,
-            ..Settings::default()
-        };
-        let a = improved::plan(field, start, &two).expect("valid");
-        let b = improved::plan(field, start, &one).expect("valid");
-        assert_eq!(a.samples, b.samples);
-        assert_eq!(a.metrics, b.metrics);
-        assert_eq!((a.status, &a.reason), (b.status, &b.reason));
-        // The statistics too, but for the times.
-        let untimed = |p: &planner::Plan| {
-            let mut it = p.iterations.clone().expect("stats");
-            (it.field_time_ms, it.lq_time_ms, it.rollout_time_ms) = (0.0, 0.0, 0.0);
-            it
-        };
-        assert_eq!(untimed(&a), untimed(&b));
+    for field in [&leaves, &trap] {
+        assert_threads_agree(field, v3(0.0, 0.0, 0.0));
     }
 }
 

@@ -1,33 +1,37 @@
-//! Guided planning on seeded trap scenes: U-buildings of random depth and orientation, walls
-//! with a gap at a random far end, bowls in terrain. Every scene has a path by construction
-//! (stated per kind below); guided planning must arrive in each, within the control bound and
-//! the appendix theorem's bounds, with a positive clearance on every segment.
+//! Seeded trap scenes (U-buildings of random depth and orientation, walls with a gap at a
+//! random far end, bowls in terrain) and the acceptance checks of a guided plan. Every scene
+//! has a path by construction (stated per kind below). The tests are in `guided.rs`; this file
+//! is also compiled into the guide bench, the `trap_table` example and the workspace `tests`
+//! crate (for the paper scenes), so it holds no test itself.
 
 use apf_field::{
     Bounds, Field, FieldParams, Ground, HeightGrid, Obstacle, Part, Repulsion,
     rotation_from_rpy_degrees,
 };
 use nalgebra::{Vector2, Vector3};
-use planner::guide::{self, GuideSettings, Search};
+use planner::guide::GuideSettings;
 use planner::theorem::theorem_for;
-use planner::{Method, Plan, Settings, Status, guided, improved, traditional};
+use planner::{Plan, Settings, Status};
 
-/// `Vector3::new` for short (this file is also compiled into the guide bench).
+/// `Vector3::new` for short (this file is also compiled where `common.rs` is not).
 fn v3(x: f64, y: f64, z: f64) -> Vector3<f64> {
     Vector3::new(x, y, z)
 }
 
-const PAPER: FieldParams = FieldParams {
+/// The field constants of the paper scenes: `k_a` = 1 N, `mu` = 0.2 N s/m, `m` = 1 kg.
+pub const PAPER: FieldParams = FieldParams {
     attraction_gain: 1.0,
     damping: 0.2,
     mass: 1.0,
 };
 
-fn repulsion() -> Repulsion {
+/// The buildings' repulsion of the paper scenes: `eps` 30, `l` 0.1 1/m, `d0` 30 m.
+pub fn repulsion() -> Repulsion {
     Repulsion::new(30.0, 0.1, 30.0).expect("valid repulsion")
 }
 
-fn plane_ground() -> Ground {
+/// The plane ground at 0 of paper example 1: `eps` 10, `l` 0.2 1/m, `d0` 15 m.
+pub fn plane_ground() -> Ground {
     Ground::plane(0.0)
         .expect("valid plane")
         .with_repulsion(Repulsion::new(10.0, 0.2, 15.0).expect("valid repulsion"))
@@ -77,7 +81,7 @@ pub struct Scene {
 }
 
 /// Coarse lattices keep the debug-build test quick.
-fn guide_settings(bounds: Option<Bounds>) -> GuideSettings {
+pub fn guide_settings(bounds: Option<Bounds>) -> GuideSettings {
     GuideSettings {
         resolution: Some(10.0),
         bounds,
@@ -253,107 +257,6 @@ pub fn trap_scenes(seed: u64) -> Vec<Scene> {
 /// The seed of the scenes of the tests, the table and the bench.
 pub const SEED: u64 = 0x5EED_0008;
 
-/// Paper example 1 as `scenarios/paper-example1-b.toml` builds it (600 x 600 x 100 m, the
-/// U-building open towards start B, eight obstacles, the plane ground at 0), and start B.
-pub fn paper_example1_b() -> (Field, Vector3<f64>) {
-    let yaw = |deg: f64| rotation_from_rpy_degrees(0.0, 0.0, deg).expect("valid angles");
-    let u = yaw(30.256);
-    let part = |c: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c, h, u).expect("valid cuboid");
-    let named = |o: Obstacle, name: &str| o.with_repulsion(repulsion()).with_name(name);
-    let obstacles = vec![
-        named(
-            Obstacle::compound(vec![
-                part(v3(359.32, 459.56, 50.0), v3(4.0, 20.0, 50.0)),
-                part(v3(333.98, 463.30, 50.0), v3(16.0, 4.0, 50.0)),
-                part(v3(350.11, 435.66, 50.0), v3(16.0, 4.0, 50.0)),
-            ])
-            .expect("valid compound"),
-            "u-building",
-        ),
-        named(
-            Obstacle::cuboid(v3(200.0, 220.0, 40.0), v3(20.0, 20.0, 40.0), yaw(0.0))
-                .expect("valid"),
-            "tower-west",
-        ),
-        named(
-            Obstacle::cylinder(v3(60.0, 215.0, 30.0), 10.0, 30.0).expect("valid"),
-            "mast",
-        ),
-        named(
-            Obstacle::cuboid(v3(420.0, 160.0, 30.0), v3(40.0, 30.0, 30.0), yaw(20.0))
-                .expect("valid"),
-            "block-south",
-        ),
-        named(
-            Obstacle::cuboid(v3(120.0, 520.0, 50.0), v3(30.0, 30.0, 50.0), yaw(0.0))
-                .expect("valid"),
-            "block-north",
-        ),
-        named(
-            Obstacle::cylinder(v3(280.0, 120.0, 35.0), 15.0, 35.0).expect("valid"),
-            "chimney",
-        ),
-        named(
-            Obstacle::ball(v3(470.0, 470.0, 35.0), 15.0).expect("valid"),
-            "threat-east",
-        ),
-        named(
-            Obstacle::ball(v3(250.0, 560.0, 60.0), 20.0).expect("valid"),
-            "threat-north",
-        ),
-    ];
-    let field = Field::new(
-        PAPER,
-        v3(600.0, 600.0, 40.0),
-        obstacles,
-        Some(plane_ground()),
-    )
-    .expect("valid field");
-    (field, v3(0.0, 250.0, 0.0))
-}
-
-/// The terrain of `scenarios/paper-example2.toml` (5000 x 6000 m of Gaussian peaks sampled at
-/// 25 m, repulsion eps 30, l 0.1, d0 30 m), its start and target.
-pub fn paper_example2() -> (Field, Vector3<f64>) {
-    let peaks = [
-        (5834.0, 6211.3, 700.0, 300.0, 300.0),
-        (5535.0, 6477.0, 700.0, 300.0, 300.0),
-        (5236.0, 6742.7, 700.0, 300.0, 300.0),
-        (2500.0, 5500.0, 450.0, 500.0, 500.0),
-        (4500.0, 2500.0, 350.0, 600.0, 600.0),
-        (3200.0, 4200.0, 250.0, 300.0, 300.0),
-    ];
-    let cell = 25.0;
-    let (cols, rows) = (201, 241);
-    let mut heights = Vec::with_capacity(rows * cols);
-    for row in 0..rows {
-        for col in 0..cols {
-            let (x, y) = (1000.0 + col as f64 * cell, 1000.0 + row as f64 * cell);
-            heights.push(
-                peaks
-                    .iter()
-                    .map(|&(cx, cy, h, sx, sy)| {
-                        h * (-((x - cx) / sx).powi(2) - ((y - cy) / sy).powi(2)).exp()
-                    })
-                    .sum(),
-            );
-        }
-    }
-    let grid = HeightGrid {
-        rows,
-        cols,
-        origin: Vector2::new(1000.0, 1000.0),
-        cell_size: cell,
-        heights,
-    };
-    let ground = Ground::height_field(&grid)
-        .expect("valid grid")
-        .with_repulsion(repulsion());
-    let field =
-        Field::new(PAPER, v3(6000.0, 7000.0, 50.0), vec![], Some(ground)).expect("valid field");
-    (field, v3(2000.0, 2500.0, 500.0))
-}
-
 /// The least clearance along the plan's segments, checked with the field's segment clearance
 /// (a proven lower bound to 1 mm). A take-off from the ground (clearance 0 at the start,
 /// method.md section 10.9) is checked from 1 % along its first segment.
@@ -379,7 +282,9 @@ fn min_segment_clearance(field: &Field, plan: &Plan) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-fn check_guided(scene: &Scene, plan: &Plan, settings: &Settings) {
+/// Asserts what a guided plan of a scene must meet: arrival within the tolerance, `|u| <= u_m`,
+/// the appendix theorem's bounds, a positive clearance on every segment, eq. 5-6 on every step.
+pub fn check_guided(scene: &Scene, plan: &Plan, settings: &Settings) {
     assert_eq!(
         plan.status,
         Status::Arrived,
@@ -452,394 +357,5 @@ fn check_guided(scene: &Scene, plan: &Plan, settings: &Settings) {
             "{}: step {i}",
             scene.name
         );
-    }
-}
-
-#[test]
-fn guided_arrives_in_every_trap_scene() {
-    let settings = Settings::default();
-    let scenes = trap_scenes(SEED);
-    assert!(scenes.len() >= 50);
-    for scene in &scenes {
-        let plan =
-            guided::plan(&scene.field, scene.start, &settings, &scene.guide).expect("valid input");
-        assert_eq!(plan.method, Method::Guided);
-        check_guided(scene, &plan, &settings);
-    }
-}
-
-#[test]
-fn guided_arrives_in_the_paper_examples() {
-    let settings = Settings::default();
-    let (field, start) = paper_example1_b();
-    let trad = traditional::plan(&field, start, &settings).expect("valid");
-    assert_eq!(trad.status, Status::Stuck, "{}", trad.reason);
-    let gs = GuideSettings {
-        resolution: Some(10.0),
-        ..GuideSettings::default()
-    };
-    let plan = guided::plan(&field, start, &settings, &gs).expect("valid");
-    let scene = Scene {
-        name: "paper example 1 B".into(),
-        kind: Kind::UBuilding,
-        field,
-        start,
-        guide: gs,
-    };
-    check_guided(&scene, &plan, &settings);
-    // Within the scenario's space (z <= 100 m, the buildings' height) the guide cannot pass
-    // over the U-building: it goes round, and the plan stays in the space.
-    let space = Bounds {
-        min: v3(0.0, 0.0, 0.0),
-        max: v3(600.0, 600.0, 100.0),
-    };
-    let gs = GuideSettings {
-        bounds: Some(space),
-        ..GuideSettings::default()
-    };
-    let plan = guided::plan(&scene.field, start, &settings, &gs).expect("valid");
-    check_guided(&scene, &plan, &settings);
-    assert!(
-        plan.samples.iter().all(|s| s.p.z <= 100.0),
-        "{}",
-        plan.samples.iter().map(|s| s.p.z).fold(0.0, f64::max)
-    );
-    // Example 2: the ridge before the target holds the traditional APF and the improved
-    // method with u_m = 0.1; the guide finds the way (automatic lattice spacing).
-    let (field, start) = paper_example2();
-    let plan =
-        guided::traditional(&field, start, &settings, &GuideSettings::default()).expect("valid");
-    let scene = Scene {
-        name: "paper example 2".into(),
-        kind: Kind::Bowl,
-        field,
-        start,
-        guide: GuideSettings::default(),
-    };
-    assert_eq!(plan.method, Method::Traditional);
-    assert!(
-        plan.reason.starts_with("guided traditional APF"),
-        "{}",
-        plan.reason
-    );
-    check_guided(&scene, &plan, &settings);
-}
-
-#[test]
-fn every_guide_segment_keeps_the_margin() {
-    for scene in trap_scenes(SEED).iter().step_by(3) {
-        let Search::Found(g) =
-            guide::build(&scene.field, scene.start, &scene.guide).expect("valid")
-        else {
-            panic!("{}: no guide", scene.name);
-        };
-        assert_eq!(g.points.first(), Some(&scene.start));
-        assert_eq!(g.points.last(), Some(&scene.field.target()));
-        // Each segment keeps what the guide records for it (to the sphere-tracing tolerance):
-        // the margin, min(margin, clearance of the end) for the joins, half of that at a
-        // merged kink.
-        let n = g.points.len();
-        assert_eq!(g.segment_margins.len(), n - 1);
-        let own = |p: &Vector3<f64>| {
-            scene
-                .field
-                .clearance(p)
-                .map_or(f64::INFINITY, |c| c.distance)
-        };
-        for (i, (w, &need)) in g.points.windows(2).zip(&g.segment_margins).enumerate() {
-            let mut floor = 0.5 * g.margin;
-            if i == 0 {
-                floor = floor.min(0.5 * own(&w[0]));
-            }
-            if i + 2 == n {
-                floor = floor.min(0.5 * own(&w[1]));
-            }
-            assert!(
-                need >= floor - 1e-12,
-                "{}: segment {i} keeps only {need}",
-                scene.name
-            );
-            let c = scene
-                .field
-                .segment_clearance(&w[0], &w[1], 1e-3, 4096)
-                .expect("finite")
-                .expect("ground");
-            assert!(
-                c.clearance.distance >= need - 0.25,
-                "{}: segment {i} clearance {} < {need}",
-                scene.name,
-                c.clearance.distance
-            );
-        }
-    }
-}
-
-/// The traditional APF is trapped in most of these scenes: the generator makes real traps.
-#[test]
-fn the_traps_hold_the_traditional_apf() {
-    let settings = Settings::default();
-    let scenes = trap_scenes(SEED);
-    let stuck = scenes
-        .iter()
-        .filter(|s| {
-            traditional::plan(&s.field, s.start, &settings)
-                .expect("valid")
-                .status
-                == Status::Stuck
-        })
-        .count();
-    assert!(
-        stuck * 2 > scenes.len(),
-        "only {stuck} of {} scenes trap it",
-        scenes.len()
-    );
-}
-
-/// A closed box of walls 10 m thick, 60 m across inside, centred on `c`: one obstacle.
-fn cage(c: Vector3<f64>) -> Obstacle {
-    let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
-    let part =
-        |o: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c + o, h, rot).expect("valid cuboid");
-    Obstacle::compound(vec![
-        part(v3(35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
-        part(v3(-35.0, 0.0, 0.0), v3(5.0, 40.0, 40.0)),
-        part(v3(0.0, 35.0, 0.0), v3(30.0, 5.0, 40.0)),
-        part(v3(0.0, -35.0, 0.0), v3(30.0, 5.0, 40.0)),
-        part(v3(0.0, 0.0, 35.0), v3(30.0, 30.0, 5.0)),
-        part(v3(0.0, 0.0, -35.0), v3(30.0, 30.0, 5.0)),
-    ])
-    .expect("valid compound")
-    .with_repulsion(repulsion())
-}
-
-#[test]
-fn an_enclosed_target_is_reported_with_the_margin() {
-    // The target inside a closed box of walls 10 m thick, 60 m across inside.
-    let c = v3(300.0, 0.0, 40.0);
-    let cage = cage(c);
-    let field = Field::new(PAPER, c, vec![cage], None).expect("valid field");
-    let gs = guide_settings(None);
-    let start = v3(0.0, 0.0, 40.0);
-    let plan = guided::plan(&field, start, &Settings::default(), &gs).expect("valid input");
-    assert_eq!(plan.status, Status::Stuck, "{}", plan.reason);
-    assert!(
-        plan.reason.contains("no path at margin 15 m")
-            && plan.reason.contains("target is enclosed"),
-        "{}",
-        plan.reason
-    );
-    assert_eq!(plan.samples.len(), 1);
-    // auto says the improved method ran first and did not arrive.
-    let auto = guided::auto(&field, start, &Settings::default(), &gs).expect("valid input");
-    assert_eq!(auto.status, Status::Stuck);
-    assert!(
-        auto.reason.starts_with("improved did not arrive"),
-        "{}",
-        auto.reason
-    );
-    assert!(
-        auto.reason.contains("target is enclosed"),
-        "{}",
-        auto.reason
-    );
-}
-
-#[test]
-fn a_guide_in_free_space_is_the_straight_line_and_an_enclosed_start_is_named() {
-    let field = Field::new(PAPER, v3(200.0, 80.0, 60.0), vec![], None).expect("valid");
-    let start = v3(0.0, 0.0, 20.0);
-    let Search::Found(g) = guide::build(&field, start, &guide_settings(None)).expect("valid")
-    else {
-        panic!("free space has a guide");
-    };
-    assert_eq!(g.points, vec![start, field.target()]);
-    assert!((g.length_m - (field.target() - start).norm()).abs() < 1e-9);
-    // The start inside a closed cage (walls 10 m thick, 60 m across inside), the target out.
-    let c = v3(0.0, 0.0, 40.0);
-    let cage = cage(c);
-    let field = Field::new(PAPER, v3(300.0, 0.0, 40.0), vec![cage], None).expect("valid field");
-    let Search::NoPath(np) = guide::build(&field, c, &guide_settings(None)).expect("valid") else {
-        panic!("the start is enclosed");
-    };
-    assert!(
-        np.reason.contains("no path at margin 15 m") && np.reason.contains("start is enclosed"),
-        "{}",
-        np.reason
-    );
-}
-
-#[test]
-fn auto_keeps_an_arriving_improved_plan_and_falls_back_otherwise() {
-    let settings = Settings::default();
-    // Free space: the improved method arrives and auto returns it.
-    let free =
-        Field::new(PAPER, v3(200.0, 50.0, 30.0), vec![], Some(plane_ground())).expect("valid");
-    let gs = guide_settings(None);
-    let p = guided::auto(&free, v3(0.0, 0.0, 30.0), &settings, &gs).expect("valid");
-    assert_eq!(p.method, Method::Improved);
-    assert!(p.reason.starts_with("improved arrived"), "{}", p.reason);
-    // A trap the improved method cannot leave: auto falls back to the guide and arrives.
-    let scene = trap_scenes(SEED)
-        .into_iter()
-        .find(|s| {
-            improved::plan(&s.field, s.start, &settings)
-                .expect("valid")
-                .status
-                != Status::Arrived
-        })
-        .expect("some trap holds the improved method");
-    let p = guided::auto(&scene.field, scene.start, &settings, &scene.guide).expect("valid");
-    assert_eq!(p.method, Method::Guided, "{}", scene.name);
-    assert_eq!(p.status, Status::Arrived, "{}: {}", scene.name, p.reason);
-    assert!(
-        p.reason.starts_with("improved did not arrive"),
-        "{}",
-        p.reason
-    );
-}
-
-#[test]
-fn bad_guide_settings_are_errors() {
-    let field = Field::new(PAPER, v3(100.0, 0.0, 30.0), vec![], None).expect("valid");
-    let start = v3(0.0, 0.0, 30.0);
-    let s = Settings::default();
-    for gs in [
-        GuideSettings {
-            margin: f64::NAN,
-            ..GuideSettings::default()
-        },
-        GuideSettings {
-            margin: 0.0,
-            ..GuideSettings::default()
-        },
-        GuideSettings {
-            resolution: Some(-1.0),
-            ..GuideSettings::default()
-        },
-        GuideSettings {
-            switch_radius: f64::INFINITY,
-            ..GuideSettings::default()
-        },
-        GuideSettings {
-            min_leg: -1.0,
-            ..GuideSettings::default()
-        },
-        GuideSettings {
-            max_cells: 2,
-            ..GuideSettings::default()
-        },
-        GuideSettings {
-            bounds: Some(Bounds {
-                min: v3(0.0, 0.0, 0.0),
-                max: v3(10.0, -1.0, 5.0),
-            }),
-            ..GuideSettings::default()
-        },
-        // A 0.01 m lattice over 100 m has far more points than max_cells.
-        GuideSettings {
-            resolution: Some(0.01),
-            ..GuideSettings::default()
-        },
-    ] {
-        assert!(guided::plan(&field, start, &s, &gs).is_err(), "{gs:?}");
-        assert!(guide::build(&field, start, &gs).is_err(), "{gs:?}");
-    }
-    let nan = v3(f64::NAN, 0.0, 0.0);
-    assert!(guided::plan(&field, nan, &s, &GuideSettings::default()).is_err());
-}
-
-/// Prints the comparison table of BENCHMARKS.md, "guided planning":
-/// `cargo test --release -p planner --test it -- --ignored --nocapture trap_table`.
-#[test]
-#[ignore = "prints the comparison table; run in release"]
-fn trap_table() {
-    type Run = fn(&Scene, &Settings) -> Plan;
-    let settings = Settings::default();
-    let scenes = trap_scenes(SEED);
-    let kinds = [
-        ("U-buildings", Some(Kind::UBuilding)),
-        ("walls with a far gap", Some(Kind::WallGap)),
-        ("terrain bowls", Some(Kind::Bowl)),
-        ("all", None),
-    ];
-    let methods: [(&str, Run); 4] = [
-        ("traditional", |s, st| {
-            traditional::plan(&s.field, s.start, st).expect("valid")
-        }),
-        ("improved", |s, st| {
-            improved::plan(&s.field, s.start, st).expect("valid")
-        }),
-        ("guided traditional", |s, st| {
-            guided::traditional(&s.field, s.start, st, &s.guide).expect("valid")
-        }),
-        ("guided", |s, st| {
-            guided::plan(&s.field, s.start, st, &s.guide).expect("valid")
-        }),
-    ];
-    let results: Vec<Vec<Plan>> = methods
-        .iter()
-        .map(|(_, run)| scenes.iter().map(|s| run(s, &settings)).collect())
-        .collect();
-    println!(
-        "| scenes | n | method | arrived | mean path length of its arrivals (m) | \
-         mean path length where all four arrive (m) | mean plan time (ms) |"
-    );
-    println!("|---|---:|---|---:|---:|---:|---:|");
-    let mean = |v: &[f64]| {
-        if v.is_empty() {
-            "–".to_string()
-        } else {
-            format!("{:.1}", v.iter().sum::<f64>() / v.len() as f64)
-        }
-    };
-    for (kname, kind) in kinds {
-        let idx: Vec<usize> = (0..scenes.len())
-            .filter(|&i| kind.is_none_or(|k| scenes[i].kind == k))
-            .collect();
-        let common: Vec<usize> = idx
-            .iter()
-            .copied()
-            .filter(|&i| results.iter().all(|r| r[i].status == Status::Arrived))
-            .collect();
-        for (m, (mname, _)) in methods.iter().enumerate() {
-            let arrived: Vec<f64> = idx
-                .iter()
-                .map(|&i| &results[m][i])
-                .filter(|p| p.status == Status::Arrived)
-                .map(|p| p.metrics.path_length_m)
-                .collect();
-            let mean_len = mean(&arrived);
-            let common_len = mean(
-                &common
-                    .iter()
-                    .map(|&i| results[m][i].metrics.path_length_m)
-                    .collect::<Vec<_>>(),
-            );
-            let time =
-                idx.iter().map(|&i| results[m][i].plan_time_ms).sum::<f64>() / idx.len() as f64;
-            println!(
-                "| {kname} | {} | {mname} | {} ({:.0} %) | {mean_len} | {common_len} ({} scenes) | \
-                 {time:.1} |",
-                idx.len(),
-                arrived.len(),
-                100.0 * arrived.len() as f64 / idx.len() as f64,
-                common.len()
-            );
-        }
-    }
-}
-
-/// Guided planning on 416 more scenes (8 further seeds), in release:
-/// `cargo test --release -p planner --test it -- --ignored trap_sweep`.
-#[test]
-#[ignore = "416 scenes; run in release"]
-fn trap_sweep() {
-    let settings = Settings::default();
-    for seed in 1..9u64 {
-        for scene in trap_scenes(seed * 7919) {
-            let plan = guided::plan(&scene.field, scene.start, &settings, &scene.guide)
-                .expect("valid input");
-            check_guided(&scene, &plan, &settings);
-        }
     }
 }
