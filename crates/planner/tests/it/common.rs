@@ -1,7 +1,7 @@
 //! Scenes built in code for the tests, and checks more than one file makes. (Also compiled
 //! into the workspace `tests` crate, for the same checks on the shipped scenarios.)
 
-use apf_field::{Field, FieldParams, Ground, Obstacle, Repulsion};
+use apf_field::{Field, FieldParams, Ground, Obstacle, Part, Repulsion, rotation_from_rpy_degrees};
 use nalgebra::Vector3;
 use planner::{Settings, improved};
 
@@ -32,6 +32,20 @@ pub fn ball_field(
             .with_repulsion(Repulsion::new(10.0, 0.2, 15.0).expect("valid repulsion"))
     });
     Field::new(params, target, obstacles, ground).expect("valid field")
+}
+
+/// A U-shaped compound opening towards -x, its cavity centred on the x axis at `x0`: walls 8 m
+/// thick and 120 m tall, a cavity 24 m wide, the paper's repulsion (`eps` 30, `l` 0.1, `d0` 30 m).
+pub fn u_trap(x0: f64) -> Obstacle {
+    let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
+    let part = |c: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c, h, rot).expect("valid cuboid");
+    Obstacle::compound(vec![
+        part(v3(x0 + 16.0, 0.0, 0.0), v3(4.0, 20.0, 60.0)),
+        part(v3(x0 - 4.0, 16.0, 0.0), v3(16.0, 4.0, 60.0)),
+        part(v3(x0 - 4.0, -16.0, 0.0), v3(16.0, 4.0, 60.0)),
+    ])
+    .expect("valid compound")
+    .with_repulsion(Repulsion::new(30.0, 0.1, 30.0).expect("valid repulsion"))
 }
 
 /// The improved plan on one thread equals the plan on two, bit for bit, statistics included

@@ -4,5 +4,6 @@ mod common;
 mod guided;
 mod lq_identity;
 mod methods;
+mod sdc;
 mod theorem;
 mod traps;

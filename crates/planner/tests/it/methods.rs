@@ -1,12 +1,12 @@
 //! Both methods on scenes built in code: statuses, bounds, determinism, bad input.
 
-use apf_field::{Field, FieldParams, Obstacle, Part, Repulsion, rotation_from_rpy_degrees};
+use apf_field::{Field, FieldParams, Repulsion};
 use nalgebra::Vector3;
 use planner::receding::{self, Window};
 use planner::{ControlBound, Horizon, PlanError, Settings, Status, improved, traditional};
 use proptest::prelude::*;
 
-use crate::common::{assert_threads_agree, ball_field, v3};
+use crate::common::{assert_threads_agree, ball_field, u_trap, v3};
 
 const PAPER: FieldParams = FieldParams {
     attraction_gain: 1.0,
@@ -16,19 +16,6 @@ const PAPER: FieldParams = FieldParams {
 
 fn paper_repulsion() -> Repulsion {
     Repulsion::new(30.0, 0.1, 30.0).expect("valid repulsion")
-}
-
-/// A U-shaped compound opening towards -x, its cavity centred on the x axis at `x0`.
-fn u_trap(x0: f64) -> Obstacle {
-    let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
-    let part = |c: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c, h, rot).expect("valid cuboid");
-    Obstacle::compound(vec![
-        part(v3(x0 + 16.0, 0.0, 0.0), v3(4.0, 20.0, 60.0)),
-        part(v3(x0 - 4.0, 16.0, 0.0), v3(16.0, 4.0, 60.0)),
-        part(v3(x0 - 4.0, -16.0, 0.0), v3(16.0, 4.0, 60.0)),
-    ])
-    .expect("valid compound")
-    .with_repulsion(paper_repulsion())
 }
 
 #[test]
