@@ -3,7 +3,7 @@
 
 use apf_field::{Field, FieldParams, Ground, Obstacle, Part, Repulsion, rotation_from_rpy_degrees};
 use nalgebra::Vector3;
-use planner::{Settings, improved};
+use planner::{Plan, Settings, improved};
 
 /// `Vector3::new` for short.
 pub fn v3(x: f64, y: f64, z: f64) -> Vector3<f64> {
@@ -69,4 +69,16 @@ pub fn assert_threads_agree(field: &Field, start: Vector3<f64>) {
         it
     };
     assert_eq!(untimed(&a), untimed(&b));
+}
+
+/// The cost `J = alpha/2 sum |p(k+1) - p(k)|^2 + beta/2 sum |a(k)|^2` of a plan, recomputed
+/// here from its samples (every sample but the last applies its `a`).
+pub fn cost_of(plan: &Plan, settings: &Settings) -> f64 {
+    plan.samples
+        .windows(2)
+        .map(|w| {
+            0.5 * settings.alpha * (w[1].p - w[0].p).norm_squared()
+                + 0.5 * settings.beta * w[0].a.norm_squared()
+        })
+        .sum()
 }

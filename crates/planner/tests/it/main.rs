@@ -1,6 +1,7 @@
 //! Acceptance tests of the planner: the identities it must meet, with stated tolerances.
 
 mod common;
+mod cost;
 mod guided;
 mod lq_identity;
 mod methods;
