@@ -2,6 +2,7 @@
 //! reports, what this project finds where the paper's claim does not hold, and the flight of
 //! the improved plans by the 6-DOF quadrotor.
 
+use approx::assert_abs_diff_eq;
 use cli::scenario::Scenario;
 use planner::{Plan, Status, improved, traditional};
 
@@ -99,9 +100,8 @@ fn example2_escape_the_smallest_change_lets_the_improved_method_arrive() {
     // One change: u_max.
     assert_eq!(sc.mission.start, base.mission.start);
     assert_eq!(sc.mission.target, base.mission.target);
-    assert!(
-        (sc.settings().u_max - 0.2).abs() < 1e-15 && (base.settings().u_max - 0.1).abs() < 1e-15
-    );
+    assert_abs_diff_eq!(sc.settings().u_max, 0.2, epsilon = 1e-15);
+    assert_abs_diff_eq!(base.settings().u_max, 0.1, epsilon = 1e-15);
     let (t, i) = both(&sc);
     assert_eq!(t.status, Status::Stuck, "{}", t.reason);
     check_arrived(&sc, &i);

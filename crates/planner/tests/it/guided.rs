@@ -4,6 +4,7 @@
 //! paper scenes, loaded from `scenarios/`, are tested in the workspace `tests` crate.)
 
 use apf_field::{Bounds, Field, Obstacle, Part, rotation_from_rpy_degrees};
+use approx::assert_relative_eq;
 use nalgebra::Vector3;
 use planner::guide::{self, GuideSettings, Search};
 use planner::{Method, Settings, Status, guided, improved, traditional};
@@ -157,7 +158,7 @@ fn a_guide_in_free_space_is_the_straight_line_and_an_enclosed_start_is_named() {
         panic!("free space has a guide");
     };
     assert_eq!(g.points, vec![start, field.target()]);
-    assert!((g.length_m - (field.target() - start).norm()).abs() < 1e-9);
+    assert_relative_eq!(g.length_m, (field.target() - start).norm(), epsilon = 1e-9);
     // The start inside a closed cage (walls 10 m thick, 60 m across inside), the target out.
     let c = v3(0.0, 0.0, 40.0);
     let cage = cage(c);

@@ -2,6 +2,7 @@
 //! plan must equal the direct solution of the same linear problem: a dense KKT solve here.
 
 use apf_field::{Field, FieldParams};
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3};
 use planner::{Horizon, Settings, Status, improved};
 
@@ -135,12 +136,12 @@ fn improved_plan_equals_the_dense_lq_solution_without_obstacles() {
         target,
     );
     // Every sample but the last (which ends at the arrival, tau ~ 1) lies on the dense
-    // optimum to 1e-6 m; the cost agrees to 1e-6 relative.
+    // optimum to 5e-7 m per coordinate (under 1e-6 m apart); the cost agrees to 1e-6 relative.
     assert_eq!(plan.samples.len(), n + 1);
     for (s, p) in plan.samples.iter().zip(&dense).take(n) {
-        assert!((s.p - p).norm() < 1e-6, "k = {}: {} vs {}", s.k, s.p, p);
+        assert_abs_diff_eq!(s.p, *p, epsilon = 5e-7);
     }
-    assert!((plan.samples[n].p - target).norm() < 1e-6);
+    assert_abs_diff_eq!(plan.samples[n].p, target, epsilon = 5e-7);
     let j = plan.metrics.cost.total();
-    assert!((j - cost).abs() <= 1e-6 * cost, "J = {j}, dense {cost}");
+    assert_relative_eq!(j, cost, max_relative = 1e-6);
 }

@@ -180,39 +180,44 @@ fn receding_horizon_keeps_the_bound_and_arrives_in_free_space() {
     }
 }
 
-/// A random scene: 1-3 balls near the line from the origin to a target 120-220 m away.
+/// A random scene: 1-3 balls (radius 4-12 m) near the line from the origin to a target
+/// 120-220 m away, centred 25-75 % of the way along it: 30 m or more from the start and the
+/// target horizontally, so both lie 12 m or more outside every ball by construction (no scene
+/// is rejected).
 fn scene() -> impl Strategy<Value = (Field, Vector3<f64>)> {
     (
         120.0..220.0f64,
         -0.6..0.6f64,
         prop::collection::vec(
-            (0.2..0.8f64, -20.0..20.0f64, -10.0..10.0f64, 4.0..12.0f64),
+            (0.25..0.75f64, -20.0..20.0f64, -10.0..10.0f64, 4.0..12.0f64),
             1..4,
         ),
     )
-        .prop_filter_map(
-            "start and target outside the balls",
-            |(dist, heading, balls)| {
-                let target = v3(dist * heading.cos(), dist * heading.sin(), 30.0);
-                let balls: Vec<_> = balls
-                    .into_iter()
-                    .map(|(s, lat, up, r)| {
-                        (
-                            target * s + v3(-heading.sin() * lat, heading.cos() * lat, up),
-                            r,
-                        )
-                    })
-                    .collect();
-                let start = v3(0.0, 0.0, 30.0);
-                let clear = |p: Vector3<f64>| balls.iter().all(|(c, r)| (p - c).norm() > r + 12.0);
-                (clear(start) && clear(target)).then(|| {
+        .prop_map(|(dist, heading, balls)| {
+            let target = v3(dist * heading.cos(), dist * heading.sin(), 30.0);
+            let balls: Vec<_> = balls
+                .into_iter()
+                .map(|(s, lat, up, r)| {
                     (
-                        ball_field(PAPER, target, &balls, paper_repulsion(), false),
-                        start,
+                        target * s + v3(-heading.sin() * lat, heading.cos() * lat, up),
+                        r,
                     )
                 })
-            },
-        )
+                .collect();
+            let start = v3(0.0, 0.0, 30.0);
+            for (c, r) in &balls {
+                for p in [start, target] {
+                    assert!(
+                        (p - c).norm() > r + 12.0,
+                        "the construction keeps {p} clear"
+                    );
+                }
+            }
+            (
+                ball_field(PAPER, target, &balls, paper_repulsion(), false),
+                start,
+            )
+        })
 }
 
 proptest! {

@@ -7,6 +7,7 @@
 use std::cell::Cell;
 
 use apf_field::{FieldParams, Repulsion};
+use approx::{assert_abs_diff_eq, assert_relative_eq, relative_eq};
 use nalgebra::Vector3;
 use planner::theorem::{repulsion_bound, theorem_for};
 use planner::{Horizon, Plan, Settings, Status, improved, traditional};
@@ -251,12 +252,12 @@ fn run_case(case: &Case, tally: &Tally) -> Result<(), TestCaseError> {
         && m * case.u_m <= m * a_max - c - mu * v_max;
     let report = theorem_for(&field, &settings);
     prop_assert_eq!(report.guaranteed, holds, "{:?}", report);
-    prop_assert!(approx::relative_eq!(
+    prop_assert!(relative_eq!(
         report.speed_bound,
         v_bound,
         max_relative = 1e-12
     ));
-    prop_assert!(approx::relative_eq!(
+    prop_assert!(relative_eq!(
         report.accel_bound,
         a_bound,
         max_relative = 1e-12
@@ -337,7 +338,7 @@ fn the_acceleration_bound_is_nearly_reached_in_a_repulsion_zone() {
     let start = v3(8.0, 0.0, 40.0);
     let field = ball_field(params, v3(100.0, 0.0, 40.0), &[(centre, 5.0)], rep, false);
     let (c1, u_m) = (rep.max_force(), 0.01);
-    approx::assert_relative_eq!(repulsion_bound(&field), c1, max_relative = 1e-12);
+    assert_relative_eq!(repulsion_bound(&field), c1, max_relative = 1e-12);
     let c = c1 + params.attraction_gain;
     let v_bound = (c + params.mass * u_m) / params.damping;
     let a_bound = (c + params.damping * v_bound) / params.mass + u_m;
@@ -442,12 +443,8 @@ fn c1_is_the_deepest_overlap_of_repulsion_zones() {
     };
     let field = Field::new(params, v3(200.0, 0.0, 50.0), obstacles, Some(ground)).expect("valid");
     // eps l: 1, 2, 5 and 0.5; the deepest point holds the far ball alone (5), not 1 + 2 = 3.
-    assert!(
-        (repulsion_bound(&field) - 5.0).abs() < 1e-12,
-        "{}",
-        repulsion_bound(&field)
-    );
-    assert!((field.repulsion_bound() - 8.5).abs() < 1e-12);
+    assert_abs_diff_eq!(repulsion_bound(&field), 5.0, epsilon = 1e-12);
+    assert_abs_diff_eq!(field.repulsion_bound(), 8.5, epsilon = 1e-12);
     // Lowered to the ground, the far ball's zone meets the ground's: 5 + 0.5.
     let obstacles = vec![
         ball(0.0, 10.0),
@@ -457,9 +454,5 @@ fn c1_is_the_deepest_overlap_of_repulsion_zones() {
     ];
     let ground = Ground::plane(0.0).expect("valid").with_repulsion(rep(5.0));
     let field = Field::new(params, v3(200.0, 0.0, 50.0), obstacles, Some(ground)).expect("valid");
-    assert!(
-        (repulsion_bound(&field) - 5.5).abs() < 1e-12,
-        "{}",
-        repulsion_bound(&field)
-    );
+    assert_abs_diff_eq!(repulsion_bound(&field), 5.5, epsilon = 1e-12);
 }

@@ -8,6 +8,7 @@ use apf_field::{
     Bounds, Field, FieldParams, Ground, HeightGrid, Obstacle, Part, Repulsion,
     rotation_from_rpy_degrees,
 };
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use nalgebra::{Vector2, Vector3};
 use planner::guide::GuideSettings;
 use planner::theorem::theorem_for;
@@ -330,7 +331,8 @@ pub fn check_guided(scene: &Scene, plan: &Plan, settings: &Settings) {
     );
     // Consecutive samples are one step apart, and every whole step (the legs are joined on
     // whole steps; only the arrival is a fraction) is eq. 5-6 with the sample's acceleration:
-    // p(k+1) = p + dt v + dt^2/2 a, v(k+1) = v + dt a, to 1e-9 relative.
+    // p(k+1) = p + dt v + dt^2/2 a, v(k+1) = v + dt a, per coordinate to 1e-9 relative (1e-9
+    // absolute near 0).
     let dt = settings.dt;
     let n = plan.samples.len();
     for (i, w) in plan.samples.windows(2).enumerate() {
@@ -338,24 +340,11 @@ pub fn check_guided(scene: &Scene, plan: &Plan, settings: &Settings) {
         assert!(w[1].t > w[0].t, "{}", scene.name);
         let h = w[1].t - w[0].t;
         if i + 2 < n {
-            assert!(
-                (h - dt).abs() < 1e-9,
-                "{}: step {i} lasts {h} s",
-                scene.name
-            );
+            assert_abs_diff_eq!(h, dt, epsilon = 1e-9);
         }
         let p1 = w[0].p + w[0].v * h + w[0].a * (0.5 * h * h);
         let v1 = w[0].v + w[0].a * h;
-        let scale = 1.0 + w[1].p.norm();
-        assert!(
-            (p1 - w[1].p).norm() <= 1e-9 * scale,
-            "{}: step {i}",
-            scene.name
-        );
-        assert!(
-            (v1 - w[1].v).norm() <= 1e-9 * (1.0 + w[1].v.norm()),
-            "{}: step {i}",
-            scene.name
-        );
+        assert_relative_eq!(p1, w[1].p, epsilon = 1e-9, max_relative = 1e-9);
+        assert_relative_eq!(v1, w[1].v, epsilon = 1e-9, max_relative = 1e-9);
     }
 }
