@@ -253,10 +253,11 @@ fn bad_guide_settings_are_errors() {
     assert!(guided::plan(&field, nan, &s, &GuideSettings::default()).is_err());
 }
 
-/// Guided planning on 416 more scenes (8 further seeds), in release:
-/// `cargo test --release -p planner --test it -- --ignored trap_sweep`.
+/// Guided planning on 416 more scenes (8 further seeds), every acceptance bound on each. Run
+/// in release by `.ci/run`:
+/// `cargo test --release -p planner --test it -- --ignored --exact guided::trap_sweep`.
 #[test]
-#[ignore = "416 scenes; run in release"]
+#[ignore = "416 scenes, run in release by .ci/run"]
 fn trap_sweep() {
     let settings = Settings::default();
     for seed in 1..9u64 {
