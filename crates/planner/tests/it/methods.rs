@@ -1,12 +1,12 @@
 //! Both methods on scenes built in code: statuses, bounds, determinism, bad input.
 
-use apf_field::{Field, FieldParams, Obstacle, Part, Repulsion, rotation_from_rpy_degrees};
+use apf_field::{Field, FieldParams, Repulsion};
 use nalgebra::Vector3;
 use planner::receding::{self, Window};
 use planner::{ControlBound, Horizon, PlanError, Settings, Status, improved, traditional};
 use proptest::prelude::*;
 
-use crate::common::{ball_field, v3};
+use crate::common::{assert_threads_agree, ball_field, u_trap, v3};
 
 const PAPER: FieldParams = FieldParams {
     attraction_gain: 1.0,
@@ -16,19 +16,6 @@ const PAPER: FieldParams = FieldParams {
 
 fn paper_repulsion() -> Repulsion {
     Repulsion::new(30.0, 0.1, 30.0).expect("valid repulsion")
-}
-
-/// A U-shaped compound opening towards -x, its cavity centred on the x axis at `x0`.
-fn u_trap(x0: f64) -> Obstacle {
-    let rot = rotation_from_rpy_degrees(0.0, 0.0, 0.0).expect("valid angles");
-    let part = |c: Vector3<f64>, h: Vector3<f64>| Part::cuboid(c, h, rot).expect("valid cuboid");
-    Obstacle::compound(vec![
-        part(v3(x0 + 16.0, 0.0, 0.0), v3(4.0, 20.0, 60.0)),
-        part(v3(x0 - 4.0, 16.0, 0.0), v3(16.0, 4.0, 60.0)),
-        part(v3(x0 - 4.0, -16.0, 0.0), v3(16.0, 4.0, 60.0)),
-    ])
-    .expect("valid compound")
-    .with_repulsion(paper_repulsion())
 }
 
 #[test]
@@ -161,33 +148,17 @@ fn identical_input_gives_bit_identical_plans() {
     assert_eq!(a.status, b.status);
 }
 
-/// The improved method's two threads change nothing: on paper example 1 from start B (a
-/// plan from one steering rollout, horizons searched in pairs) and on a U-trap whose initial
+/// The improved method's two threads change nothing: on a U-trap the improved method leaves
+/// (a plan from one steering rollout, horizons searched in pairs) and on a U-trap whose initial
 /// trajectories do not arrive by themselves (every one iterated, in pairs), the plan on one
-/// thread equals the plan on two, bit for bit.
+/// thread equals the plan on two, bit for bit. (Paper example 1 from start B, loaded from its
+/// file, is checked likewise in the workspace `tests` crate.)
 #[test]
 fn one_thread_and_two_give_bit_identical_plans() {
-    let (paper_b, start_b) = crate::traps::paper_example1_b();
+    let leaves = Field::new(PAPER, v3(700.0, 0.0, 0.0), vec![u_trap(400.0)], None).expect("valid");
     let trap = Field::new(PAPER, v3(400.0, 0.0, 0.0), vec![u_trap(150.0)], None).expect("valid");
-    for (field, start) in [(&paper_b, start_b), (&trap, v3(0.0, 0.0, 0.0))] {
-        let two = Settings::default();
-        assert!(two.parallel, "two threads by default");
-        let one = Settings {
-            parallel: false,
-            ..Settings::default()
-        };
-        let a = improved::plan(field, start, &two).expect("valid");
-        let b = improved::plan(field, start, &one).expect("valid");
-        assert_eq!(a.samples, b.samples);
-        assert_eq!(a.metrics, b.metrics);
-        assert_eq!((a.status, &a.reason), (b.status, &b.reason));
-        // The statistics too, but for the times.
-        let untimed = |p: &planner::Plan| {
-            let mut it = p.iterations.clone().expect("stats");
-            (it.field_time_ms, it.lq_time_ms, it.rollout_time_ms) = (0.0, 0.0, 0.0);
-            it
-        };
-        assert_eq!(untimed(&a), untimed(&b));
+    for field in [&leaves, &trap] {
+        assert_threads_agree(field, v3(0.0, 0.0, 0.0));
     }
 }
 
@@ -209,39 +180,44 @@ fn receding_horizon_keeps_the_bound_and_arrives_in_free_space() {
     }
 }
 
-/// A random scene: 1-3 balls near the line from the origin to a target 120-220 m away.
+/// A random scene: 1-3 balls (radius 4-12 m) near the line from the origin to a target
+/// 120-220 m away, centred 25-75 % of the way along it: 30 m or more from the start and the
+/// target horizontally, so both lie 12 m or more outside every ball by construction (no scene
+/// is rejected).
 fn scene() -> impl Strategy<Value = (Field, Vector3<f64>)> {
     (
         120.0..220.0f64,
         -0.6..0.6f64,
         prop::collection::vec(
-            (0.2..0.8f64, -20.0..20.0f64, -10.0..10.0f64, 4.0..12.0f64),
+            (0.25..0.75f64, -20.0..20.0f64, -10.0..10.0f64, 4.0..12.0f64),
             1..4,
         ),
     )
-        .prop_filter_map(
-            "start and target outside the balls",
-            |(dist, heading, balls)| {
-                let target = v3(dist * heading.cos(), dist * heading.sin(), 30.0);
-                let balls: Vec<_> = balls
-                    .into_iter()
-                    .map(|(s, lat, up, r)| {
-                        (
-                            target * s + v3(-heading.sin() * lat, heading.cos() * lat, up),
-                            r,
-                        )
-                    })
-                    .collect();
-                let start = v3(0.0, 0.0, 30.0);
-                let clear = |p: Vector3<f64>| balls.iter().all(|(c, r)| (p - c).norm() > r + 12.0);
-                (clear(start) && clear(target)).then(|| {
+        .prop_map(|(dist, heading, balls)| {
+            let target = v3(dist * heading.cos(), dist * heading.sin(), 30.0);
+            let balls: Vec<_> = balls
+                .into_iter()
+                .map(|(s, lat, up, r)| {
                     (
-                        ball_field(PAPER, target, &balls, paper_repulsion(), false),
-                        start,
+                        target * s + v3(-heading.sin() * lat, heading.cos() * lat, up),
+                        r,
                     )
                 })
-            },
-        )
+                .collect();
+            let start = v3(0.0, 0.0, 30.0);
+            for (c, r) in &balls {
+                for p in [start, target] {
+                    assert!(
+                        (p - c).norm() > r + 12.0,
+                        "the construction keeps {p} clear"
+                    );
+                }
+            }
+            (
+                ball_field(PAPER, target, &balls, paper_repulsion(), false),
+                start,
+            )
+        })
 }
 
 proptest! {
