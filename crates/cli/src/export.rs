@@ -10,14 +10,22 @@
 //!    clear of every obstacle and the ground by `margin`
 //!    ([`apf_field::Field::segment_is_clear`]), or else it is one of the plan's own segments,
 //!    kept point for point;
-//! 3. plan segments closer than `margin` are accepted only in the stretch that begins at the
-//!    start and in the stretch that ends at the target (a take-off from the ground has
-//!    clearance 0, a target beside a wall is the user's choice); anywhere else the plan itself
-//!    passes too close, and the export is refused ([`Unflyable::TooClose`]);
+//! 3. the take-off replaces the plan's lift-off: the waypoints of the run of segments below
+//!    `margin` that begins at the start (a take-off from the ground has clearance 0) are
+//!    dropped, and the mission climbs vertically above the start to the first waypoint that
+//!    keeps the margin (or to [`MissionOptions::takeoff_altitude`]), then flies to it;
 //! 4. the waypoints become a [`mission::Mission`] (home on the ground below the start when the
-//!    scenario has a ground there, take-off 22, waypoints 16, land 21 at the target, frame 3)
-//!    written as a QGroundControl `.plan`, a `QGC WPL 110` file, or GeoJSON (the waypoint path
-//!    as a `LineString` with altitudes and each obstacle's bounding footprint as a `Polygon`).
+//!    scenario has a ground there, take-off 22, waypoints 16, land 21 at the target, frame 3),
+//!    and its flown path is checked as flown: every leg from the top of the climb to the target
+//!    must be proven clear of every obstacle and the ground by `margin`; the vertical climb
+//!    above the start and the vertical descent at the target (down to the first surface below
+//!    it) must be clear by `margin` of everything but the pad or ground they start from or
+//!    land on. Otherwise the export is refused ([`Unflyable::TooClose`]) and no file is
+//!    written, whatever the margin: the exemptions are the two vertical legs, never a stretch
+//!    chosen by the margin;
+//! 5. the mission is written as a QGroundControl `.plan`, a `QGC WPL 110` file, or GeoJSON
+//!    (the waypoint path as a `LineString` with altitudes and each obstacle's footprint as a
+//!    `Polygon`).
 //!
 //! The geodetic frame, the simplification and the writers are the `mission` crate's; this
 //! module only chooses and checks.
@@ -25,7 +33,7 @@
 use std::fmt::{self, Write as _};
 
 use mission::simplify::{Simplified, SimplifySettings};
-use mission::{Mission, MissionError, MissionSettings};
+use mission::{Mission, MissionError, MissionSettings, Yaw};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -91,6 +99,17 @@ impl Default for ExportSettings {
     }
 }
 
+/// How the mission is flown, beyond [`ExportSettings`] (`apfplan export --takeoff-alt`,
+/// `--yaw`).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct MissionOptions {
+    /// Take-off climb (m above home) for a start on the ground, `>= 0.5`; default `None`:
+    /// the altitude of the first waypoint that keeps the margin.
+    pub takeoff_altitude: Option<f64>,
+    /// Param 4 of the items; default [`Yaw::Unset`] (NaN, the autopilot's own heading).
+    pub yaw: Yaw,
+}
+
 /// Why an arriving plan of a valid scenario cannot be exported (`apfplan export` exits 3).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Unflyable {
@@ -107,12 +126,13 @@ pub enum Unflyable {
         /// The planner's reason.
         reason: String,
     },
-    /// The plan itself comes closer than the margin to an obstacle or the ground away from
-    /// its start and target, so no waypoint path within the tolerance keeps the margin there.
+    /// A leg of the mission comes closer than the margin to an obstacle or the ground: the
+    /// plan itself passes too close, so no waypoint path within the tolerance keeps the
+    /// margin there, or a vertical take-off climb or landing descent does.
     #[error(
         "the plan passes {clearance:.3} m from {what} between ({ax:.1}, {ay:.1}, {az:.1}) and \
-         ({bx:.1}, {by:.1}, {bz:.1}), closer than the margin of {margin} m away from its start \
-         and target; no mission file was written (a smaller --margin accepts it)",
+         ({bx:.1}, {by:.1}, {bz:.1}), closer than the margin of {margin} m outside the vertical \
+         take-off and landing; no mission file was written (a smaller --margin accepts it)",
         ax = from.x, ay = from.y, az = from.z, bx = to.x, by = to.y, bz = to.z
     )]
     TooClose {
@@ -150,6 +170,9 @@ pub struct ExportReport {
     pub scenario: String,
     /// `qgc-plan`, `waypoints` or `geojson`.
     pub format: String,
+    /// The planner that produced the mission's plan (`improved`, `guided`, ...; with
+    /// `--method auto` the one whose plan was used).
+    pub method: String,
     /// Samples of the plan.
     pub plan_points: usize,
     /// Waypoints kept, start and target included.
@@ -160,12 +183,15 @@ pub struct ExportReport {
     pub margin_m: f64,
     /// Largest distance of a plan point from its waypoint segment, m.
     pub max_deviation_m: f64,
-    /// Smallest proven clearance (m) from obstacles and ground of the waypoint segments that
-    /// keep the margin (all but the `segments_below_margin`); `null` without obstacles and
-    /// ground, or when no segment keeps the margin.
+    /// Smallest proven clearance (m) from obstacles and ground of the legs from the top of
+    /// the take-off climb to the target, `>= margin_m`; `null` only without obstacles and
+    /// ground.
     pub min_clearance_m: Option<f64>,
-    /// Plan segments closer than the margin, kept point for point at the start or target.
+    /// Plan segments closer than the margin at the start, replaced by the vertical take-off
+    /// climb.
     pub segments_below_margin: usize,
+    /// Height (m) of the take-off climb above home.
+    pub takeoff_altitude_m: f64,
     /// The home position `[lat, lon, alt]` (degrees, degrees, m above mean sea level).
     pub home: [f64; 3],
 }
@@ -213,16 +239,136 @@ fn nearest_name(sc: &Scenario, p: &Vector3<f64>) -> String {
 }
 
 /// The mission of `plan` (a plan of `sc`) as one file, as the module documentation
-/// describes.
+/// describes, with the default [`MissionOptions`].
 ///
 /// # Errors
-/// [`ExportError::Scenario`] without `[geo]`, [`ExportError::Unflyable`] for a plan that did
-/// not arrive or passes closer than the margin away from its ends, [`ExportError::Mission`]
-/// for settings out of range (a tolerance that is not `> 0`, a negative margin).
+/// As [`export_with`].
 pub fn export(
     sc: &Scenario,
     plan: &planner::Plan,
     settings: &ExportSettings,
+) -> Result<Export, ExportError> {
+    export_with(sc, plan, settings, &MissionOptions::default())
+}
+
+/// The refusal of the leg `a`–`b`, which comes `clearance` m from its nearest obstacle.
+fn too_close(
+    sc: &Scenario,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    clearance: Option<f64>,
+    margin: f64,
+) -> ExportError {
+    Unflyable::TooClose {
+        from: a,
+        to: b,
+        clearance: clearance.unwrap_or(f64::INFINITY),
+        what: nearest_name(sc, &((a + b) / 2.0)),
+        margin,
+    }
+    .into()
+}
+
+/// The most steps of the sphere tracing that finds the surface below a vertical leg.
+const TRACE_STEPS: usize = 100_000;
+
+/// The vertical leg from `top` down to the first surface below it (an obstacle or the
+/// ground, found by sphere tracing: each step goes down by the clearance, so it never passes
+/// through a surface) or to `floor_z`, whichever comes first. Returns the foot.
+fn foot_below(
+    field: &apf_field::Field,
+    top: &Vector3<f64>,
+    floor_z: f64,
+    tol: f64,
+) -> Vector3<f64> {
+    let mut p = *top;
+    for _ in 0..TRACE_STEPS {
+        let d = field.clearance(&p).map_or(f64::INFINITY, |c| c.distance);
+        if d <= tol || p.z <= floor_z {
+            break;
+        }
+        p.z = (p.z - d.max(tol)).max(floor_z);
+    }
+    p
+}
+
+/// Checks the vertical leg from `foot` to `top` against every obstacle but the pad it stands
+/// on (an obstacle within `tol` of `foot` whose nearest point is not above it) and without
+/// the ground: the clearance bound of the leg when it keeps `margin`, else the refusal.
+fn vertical_leg(
+    sc: &Scenario,
+    foot: Vector3<f64>,
+    top: Vector3<f64>,
+    margin: f64,
+    tol: f64,
+) -> Result<(), ExportError> {
+    let field = sc.field();
+    let others: Vec<apf_field::Obstacle> = field
+        .obstacles()
+        .iter()
+        .filter(|o| {
+            let pr = o.proximity(&foot);
+            !(pr.signed_distance <= 2.0 * tol && pr.point.z <= foot.z + tol)
+        })
+        .cloned()
+        .collect();
+    if others.is_empty() {
+        return Ok(());
+    }
+    let without_pad = apf_field::Field::new(*field.params(), field.target(), others, None)
+        .map_err(MissionError::from)?;
+    let check = mission::simplify::check_segments(&[foot, top], &without_pad, margin, tol)?;
+    match check.first() {
+        Some(c) if !c.clears_margin => Err(too_close(sc, foot, top, c.min_clearance, margin)),
+        _ => Ok(()),
+    }
+}
+
+/// Checks the flown path (home, the top of the climb, the waypoints, the land point) as the
+/// module documentation describes: the legs from the top of the climb to the target against
+/// everything, the vertical climb and the descent at the target against everything but
+/// their pad and the ground. Returns the checks of the legs.
+fn check_flown(
+    sc: &Scenario,
+    flown: &[Vector3<f64>],
+    margin: f64,
+    tol: f64,
+) -> Result<Vec<mission::simplify::SegmentCheck>, ExportError> {
+    let n = flown.len();
+    let legs = mission::simplify::check_segments(&flown[1..n - 1], sc.field(), margin, tol)?;
+    if let Some((k, c)) = legs.iter().enumerate().find(|(_, c)| !c.clears_margin) {
+        return Err(too_close(
+            sc,
+            flown[1 + k],
+            flown[2 + k],
+            c.min_clearance,
+            margin,
+        ));
+    }
+    vertical_leg(sc, flown[0], flown[1], margin, tol)?;
+    let target = flown[n - 2];
+    let floor_z = sc
+        .field()
+        .ground_height(target.x, target.y)
+        .map_or(flown[n - 1].z, |h| h.min(flown[n - 1].z));
+    let foot = foot_below(sc.field(), &target, floor_z, tol);
+    vertical_leg(sc, foot, target, margin, tol)?;
+    Ok(legs)
+}
+
+/// The mission of `plan` (a plan of `sc`) as one file, as the module documentation
+/// describes; the report names the plan's method.
+///
+/// # Errors
+/// [`ExportError::Scenario`] without `[geo]`, [`ExportError::Unflyable`] for a plan that did
+/// not arrive or a mission leg closer than the margin (outside the pad and ground of the
+/// vertical take-off and landing), [`ExportError::Mission`] for settings out of range (a
+/// tolerance that is not `> 0`, a negative margin, a take-off altitude below 0.5 m).
+pub fn export_with(
+    sc: &Scenario,
+    plan: &planner::Plan,
+    settings: &ExportSettings,
+    options: &MissionOptions,
 ) -> Result<Export, ExportError> {
     let geo = require_geo(sc)?;
     if plan.status != planner::Status::Arrived {
@@ -239,30 +385,24 @@ pub fn export(
         margin: settings.margin,
         ..SimplifySettings::default()
     };
+    let tol = simplify_settings.clearance_tolerance;
     let simplified = mission::simplify::simplify(&points, sc.field(), &simplify_settings)?;
     let segs = &simplified.segments;
-    // The runs of segments below the margin that touch the start and the target.
+    // The run of segments below the margin that begins at the start: its waypoints give way
+    // to the vertical climb (checked below with everything else that is flown).
     let lead = segs.iter().take_while(|s| !s.clears_margin).count();
-    let trail = segs[lead..]
-        .iter()
-        .rev()
-        .take_while(|s| !s.clears_margin)
-        .count();
-    if let Some(s) = segs[lead..segs.len() - trail]
-        .iter()
-        .find(|s| !s.clears_margin)
-    {
-        let (a, b) = (points[s.from], points[s.to]);
-        let mid = (a + b) / 2.0;
-        return Err(Unflyable::TooClose {
-            from: a,
-            to: b,
-            clearance: s.min_clearance.unwrap_or(f64::INFINITY),
-            what: nearest_name(sc, &mid),
-            margin: settings.margin,
-        }
-        .into());
+    if lead == segs.len() {
+        let s = &segs[0];
+        return Err(too_close(
+            sc,
+            points[s.from],
+            points[s.to],
+            s.min_clearance,
+            settings.margin,
+        ));
     }
+    let mut waypoints = vec![simplified.points[0]];
+    waypoints.extend_from_slice(&simplified.points[lead..]);
     let start = points[0];
     // Home on the ground below the start (the start lies on or above it, up to the loader's
     // 1 micrometre); without a ground there, the start itself.
@@ -272,12 +412,18 @@ pub fn export(
         .map(|h| h.min(start.z));
     let mission = Mission::from_local(
         &geo.frame,
-        &simplified.points,
+        &waypoints,
         &MissionSettings {
             home_z,
+            takeoff_altitude: options.takeoff_altitude,
+            yaw: options.yaw,
             ..MissionSettings::default()
         },
     )?;
+    // The path as flown: home, the top of the climb, the waypoints, the land point.
+    let flown = mission.flown_path_local(&geo.frame)?;
+    let n = flown.len();
+    let legs = check_flown(sc, &flown, settings.margin, tol)?;
     let text = match settings.format {
         Format::QgcPlan => mission::qgc_plan::write_plan(&mission)?,
         Format::Waypoints => mission::wpl::write_wpl(&mission)?,
@@ -288,23 +434,21 @@ pub fn export(
                 .iter()
                 .map(mission::geojson::Footprint::from_obstacle)
                 .collect();
-            mission::geojson::write_geojson(&geo.frame, &simplified.points, &footprints)?
+            mission::geojson::write_geojson(&geo.frame, &flown[..n - 1], &footprints)?
         }
     };
     let report = ExportReport {
         scenario: sc.name.clone(),
         format: settings.format.as_str().into(),
+        method: plan.method.as_str().into(),
         plan_points: points.len(),
-        waypoints: simplified.points.len(),
+        waypoints: n - 2,
         tolerance_m: settings.tolerance,
         margin_m: settings.margin,
         max_deviation_m: segs.iter().map(|s| s.max_deviation).fold(0.0, f64::max),
-        min_clearance_m: segs
-            .iter()
-            .filter(|s| s.clears_margin)
-            .filter_map(|s| s.min_clearance)
-            .reduce(f64::min),
-        segments_below_margin: lead + trail,
+        min_clearance_m: legs.iter().filter_map(|s| s.min_clearance).reduce(f64::min),
+        segments_below_margin: lead,
+        takeoff_altitude_m: mission.items[0].rel_alt_m,
         home: [
             mission.home.lat_deg,
             mission.home.lon_deg,
@@ -332,26 +476,29 @@ impl ExportReport {
 
     /// The report for a person (stderr).
     pub fn to_text(&self) -> String {
-        let clearance = self
-            .min_clearance_m
-            .map_or_else(|| "unbounded".to_owned(), |c| format!("{c:.2} m"));
+        let clearance = self.min_clearance_m.map_or_else(
+            || "none (no obstacle, no ground)".to_owned(),
+            |c| format!("{c:.2} m"),
+        );
         let mut s = format!(
-            "scenario {}: {} plan samples -> {} waypoints (largest deviation {:.3} m, tolerance \
-             {} m); smallest clearance of the segments keeping the margin of {} m: {clearance}",
+            "scenario {}: the {} plan's {} samples -> {} waypoints (largest deviation {:.3} m, \
+             tolerance {} m); take-off climb {:.2} m; smallest clearance from the top of the \
+             climb to the target (margin {} m): {clearance}",
             self.scenario,
+            self.method,
             self.plan_points,
             self.waypoints,
             self.max_deviation_m,
             self.tolerance_m,
+            self.takeoff_altitude_m,
             self.margin_m
         );
         if self.segments_below_margin > 0 {
             // Writing into a String cannot fail.
             let _ = write!(
                 s,
-                "\nnote: {} plan segment(s) at the start or target come closer than the margin \
-                 (a take-off from the ground, a target beside an obstacle); the waypoints follow \
-                 the plan point for point there",
+                "\nnote: {} plan segment(s) at the start come closer than the margin (a \
+                 take-off from the ground); the vertical take-off climb replaces them",
                 self.segments_below_margin
             );
         }

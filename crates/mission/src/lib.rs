@@ -65,4 +65,4 @@ pub mod srtm;
 pub mod wpl;
 
 pub use error::MissionError;
-pub use mission::{Command, Mission, MissionItem, MissionSettings};
+pub use mission::{Command, Mission, MissionItem, MissionSettings, Yaw};

@@ -12,28 +12,42 @@
 //!   air;
 //! * `MAV_CMD_NAV_TAKEOFF` (22) at `w_0`'s latitude and longitude, a vertical climb. When
 //!   `w_0` lies at least [`MIN_TAKEOFF_ALTITUDE`] above home (a start in the air), it climbs
-//!   to `w_0`'s altitude. Otherwise the plan leaves the ground at `w_0` towards `w_1`, and
-//!   the climb goes to `t = clamp(alt(w_1), MIN_TAKEOFF_ALTITUDE, takeoff_altitude)` above
-//!   home ([`MissionSettings::takeoff_altitude`]); the vehicle then flies straight to `w_1`.
-//!   The top of the climb is `t` from `w_0`, so the flown path stays within `t` of the
-//!   waypoint path (the distance to a segment is convex). Autopilots may enforce a minimum
-//!   take-off altitude of their own;
-//! * `MAV_CMD_NAV_WAYPOINT` (16) at each of `w_1 .. w_m`;
+//!   to `w_0`'s altitude. Otherwise the plan leaves the ground at `w_0`, and the climb goes to
+//!   [`MissionSettings::takeoff_altitude`] above home, by default the altitude of `w_1` (at
+//!   least [`MIN_TAKEOFF_ALTITUDE`]); the vehicle then flies straight from the top of the
+//!   climb to `w_1`. Autopilots may enforce a minimum take-off altitude of their own;
+//! * `MAV_CMD_NAV_WAYPOINT` (16) at each of `w_1 .. w_m`, except that `w_1` is dropped when it
+//!   lies within [`MissionSettings::merge_distance`] of the top of the climb and is not the
+//!   last waypoint (the climb already reaches it);
 //! * `MAV_CMD_NAV_LAND` (21) at `w_m`'s latitude and longitude, altitude 0 above home
 //!   (PX4 and ArduPilot descend to the ground there; the altitude is not used).
 //!
 //! Every item uses frame 3, `MAV_FRAME_GLOBAL_RELATIVE_ALT`: latitude and longitude in
-//! degrees, altitude in metres above home. Params 1–4 are 0 (no hold time, the autopilot's
-//! default acceptance radius, no pass radius, yaw 0 = north; ArduPilot ignores the waypoint
-//! yaw, PX4 multicopters turn north); set [`MissionItem::params`] to change them.
+//! degrees, altitude in metres above home. Params 1–3 are 0 (no hold time, the autopilot's
+//! default acceptance radius, no pass radius). Param 4, the yaw, is unset by default (NaN,
+//! `null` in a `.plan` file: the autopilot's own heading, as QGroundControl writes it; a 0
+//! would turn a PX4 multicopter north); [`Yaw::FollowLeg`] sets it to the heading of the leg
+//! the item begins. Set [`MissionItem::params`] to change any of them.
 
 use nalgebra::Vector3;
 
-use crate::error::{MissionError, finite, finite_vec, positive};
+use crate::error::{MissionError, finite, finite_vec, non_negative, positive};
 use crate::geo::{Geodetic, LocalFrame};
 
 /// The smallest altitude (m above home) at which a start counts as "in the air".
 pub const MIN_TAKEOFF_ALTITUDE: f64 = 0.5;
+
+/// What param 4 (yaw) of the take-off and waypoint items says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Yaw {
+    /// Unset (NaN): the autopilot keeps its own heading policy.
+    #[default]
+    Unset,
+    /// The heading (degrees clockwise from north, in `[0, 360)`) of the horizontal leg from
+    /// the item to the next position; unset where that leg is vertical (shorter than 1 mm
+    /// horizontally). The land item keeps the yaw unset.
+    FollowLeg,
+}
 
 /// The MAVLink commands a mission of this crate uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -67,6 +81,18 @@ impl Command {
     }
 }
 
+/// The heading (degrees clockwise from north, in `[0, 360)`) of the horizontal leg from
+/// `from` to `to` (local ENU, m), or `None` for a leg shorter than 1 mm horizontally.
+pub fn heading_deg(from: &Vector3<f64>, to: &Vector3<f64>) -> Option<f64> {
+    let d = to - from;
+    if d.xy().norm() < 1e-3 {
+        return None;
+    }
+    // atan2(east, north): 0 north, 90 east.
+    let h = d.x.atan2(d.y).to_degrees();
+    Some(if h < 0.0 { h + 360.0 } else { h }.min(359.999_999_999))
+}
+
 /// `MAV_FRAME_GLOBAL` = 0: altitude above mean sea level (the WPL home row).
 pub const FRAME_GLOBAL: u8 = 0;
 /// `MAV_FRAME_GLOBAL_RELATIVE_ALT` = 3: altitude relative to home (every mission item).
@@ -91,11 +117,11 @@ pub struct MissionItem {
 }
 
 impl MissionItem {
-    /// An item with params 1–4 set to 0 and `auto_continue` on.
+    /// An item with params 1–3 set to 0, the yaw (param 4) unset and `auto_continue` on.
     pub fn new(command: Command, lat_deg: f64, lon_deg: f64, rel_alt_m: f64) -> Self {
         Self {
             command,
-            params: [Some(0.0); 4],
+            params: [Some(0.0), Some(0.0), Some(0.0), None],
             lat_deg,
             lon_deg,
             rel_alt_m,
@@ -134,9 +160,15 @@ pub struct MissionSettings {
     pub hover_speed: f64,
     /// Local z (m) of the launch point below the start; default `None`, the start's own z.
     pub home_z: Option<f64>,
-    /// Highest take-off climb (m above home) for a start on the ground, `>=`
-    /// [`MIN_TAKEOFF_ALTITUDE`]; default 2.5 m (PX4's default `MIS_TAKEOFF_ALT`).
-    pub takeoff_altitude: f64,
+    /// Take-off climb (m above home) for a start on the ground, `>=`
+    /// [`MIN_TAKEOFF_ALTITUDE`]; default `None`: the first waypoint's altitude above home
+    /// (at least [`MIN_TAKEOFF_ALTITUDE`]).
+    pub takeoff_altitude: Option<f64>,
+    /// A first waypoint within this distance (m, `>= 0`) of the top of the take-off climb is
+    /// dropped; default 1 m.
+    pub merge_distance: f64,
+    /// Param 4 of the take-off and waypoint items; default [`Yaw::Unset`].
+    pub yaw: Yaw,
 }
 
 impl Default for MissionSettings {
@@ -147,7 +179,9 @@ impl Default for MissionSettings {
             cruise_speed: 15.0,
             hover_speed: 5.0,
             home_z: None,
-            takeoff_altitude: 2.5,
+            takeoff_altitude: None,
+            merge_distance: 1.0,
+            yaw: Yaw::Unset,
         }
     }
 }
@@ -157,21 +191,24 @@ impl MissionSettings {
     ///
     /// # Errors
     /// [`MissionError`] for a non-finite or non-positive speed, a non-finite `home_z` or a
-    /// `takeoff_altitude` below [`MIN_TAKEOFF_ALTITUDE`].
+    /// `takeoff_altitude` below [`MIN_TAKEOFF_ALTITUDE`], a negative `merge_distance`.
     pub fn validate(&self) -> Result<(), MissionError> {
         positive("cruise_speed", self.cruise_speed)?;
         positive("hover_speed", self.hover_speed)?;
         if let Some(z) = self.home_z {
             finite("home_z", z)?;
         }
-        finite("takeoff_altitude", self.takeoff_altitude)?;
-        if self.takeoff_altitude < MIN_TAKEOFF_ALTITUDE {
-            return Err(MissionError::OutOfRange {
-                what: "takeoff_altitude",
-                value: self.takeoff_altitude,
-                range: ">= MIN_TAKEOFF_ALTITUDE (0.5 m)",
-            });
+        if let Some(t) = self.takeoff_altitude {
+            finite("takeoff_altitude", t)?;
+            if t < MIN_TAKEOFF_ALTITUDE {
+                return Err(MissionError::OutOfRange {
+                    what: "takeoff_altitude",
+                    value: t,
+                    range: ">= MIN_TAKEOFF_ALTITUDE (0.5 m)",
+                });
+            }
         }
+        non_negative("merge_distance", self.merge_distance)?;
         Ok(())
     }
 }
@@ -236,30 +273,46 @@ impl Mission {
         let takeoff_alt = if start_rel >= MIN_TAKEOFF_ALTITUDE {
             start_rel
         } else {
-            rel(&geo[1]).clamp(MIN_TAKEOFF_ALTITUDE, settings.takeoff_altitude)
+            settings
+                .takeoff_altitude
+                .unwrap_or_else(|| rel(&geo[1]).max(MIN_TAKEOFF_ALTITUDE))
         };
-        let mut items = Vec::with_capacity(waypoints.len() + 1);
-        items.push(MissionItem::new(
+        let top = frame.to_local(&Geodetic::new(
+            geo[0].lat_deg,
+            geo[0].lon_deg,
+            home.alt_m + takeoff_alt,
+        )?)?;
+        // The local positions flown after the climb, and their geodetic positions.
+        let mut rest: Vec<(Vector3<f64>, Geodetic)> = waypoints[1..]
+            .iter()
+            .copied()
+            .zip(geo[1..].iter().copied())
+            .collect();
+        if rest.len() > 1 && (rest[0].0 - top).norm() <= settings.merge_distance {
+            rest.remove(0);
+        }
+        let yaw = |from: &Vector3<f64>, to: Option<&Vector3<f64>>| match (settings.yaw, to) {
+            (Yaw::FollowLeg, Some(to)) => heading_deg(from, to),
+            _ => None,
+        };
+        let mut items = Vec::with_capacity(rest.len() + 2);
+        let mut takeoff = MissionItem::new(
             Command::Takeoff,
             geo[0].lat_deg,
             geo[0].lon_deg,
             takeoff_alt,
-        ));
-        for g in &geo[1..] {
-            items.push(MissionItem::new(
-                Command::Waypoint,
-                g.lat_deg,
-                g.lon_deg,
-                rel(g),
-            ));
+        );
+        takeoff.params[3] = yaw(&top, rest.first().map(|r| &r.0));
+        items.push(takeoff);
+        for (k, (w, g)) in rest.iter().enumerate() {
+            let mut item = MissionItem::new(Command::Waypoint, g.lat_deg, g.lon_deg, rel(g));
+            item.params[3] = yaw(w, rest.get(k + 1).map(|r| &r.0));
+            items.push(item);
         }
         let last = geo[geo.len() - 1];
-        items.push(MissionItem::new(
-            Command::Land,
-            last.lat_deg,
-            last.lon_deg,
-            0.0,
-        ));
+        let mut land = MissionItem::new(Command::Land, last.lat_deg, last.lon_deg, 0.0);
+        land.params[3] = None;
+        items.push(land);
         Ok(Self {
             home,
             items,
@@ -293,7 +346,8 @@ impl Mission {
     }
 
     /// The local positions (m) of the waypoint items (command 16) in order: for a mission
-    /// made by [`Mission::from_local`], `w_1 .. w_m`.
+    /// made by [`Mission::from_local`], `w_1 .. w_m` (without `w_1` when it was merged into
+    /// the take-off).
     ///
     /// # Errors
     /// As [`LocalFrame::to_local`].

@@ -123,7 +123,7 @@ fn mission_waypoints(
     w
 }
 
-/// The waypoints are plan points in plan order, and every plan point between two of them lies
+/// The waypoints are plan points in plan order (the last the plan's end), and every plan point between two of them lies
 /// within `tolerance + eps` of their segment. Returns the plan index of each waypoint.
 fn assert_within_tolerance(
     plan: &[Vector3<f64>],
@@ -140,7 +140,6 @@ fn assert_within_tolerance(
         indices.push(k);
         from = k + 1;
     }
-    assert_eq!(indices.first(), Some(&0), "the first waypoint is the start");
     assert_eq!(
         indices.last(),
         Some(&(plan.len() - 1)),
@@ -159,47 +158,24 @@ fn assert_within_tolerance(
     indices
 }
 
-/// Every waypoint segment keeps `margin` from every obstacle and the ground (proven by sphere
-/// tracing to within 1 mm, plus `eps` of file rounding), except plan segments kept point for
-/// point in the stretches that begin at the start or end at the target, where the plan itself
-/// is closer. Returns how many segments were below the margin.
-fn assert_clear(
-    sc: &cli::scenario::Scenario,
-    waypoints: &[Vector3<f64>],
-    indices: &[usize],
-    margin: f64,
-    eps: f64,
-) -> usize {
-    let field = sc.field();
-    let clear: Vec<bool> = waypoints
-        .windows(2)
-        .map(|w| {
-            field
-                .segment_is_clear(&w[0], &w[1], margin - 1e-3 - eps, 1e-3)
-                .expect("finite")
-        })
-        .collect();
-    let lead = clear.iter().take_while(|c| !**c).count();
-    let trail = clear[lead..].iter().rev().take_while(|c| !**c).count();
-    for (s, ok) in clear.iter().enumerate() {
-        if *ok {
-            continue;
-        }
+/// Every leg of a mission's flown path (home, top of the take-off climb, waypoints, land
+/// point) but the vertical take-off climb and the final descent keeps `margin` from every
+/// obstacle and the ground (proven by sphere tracing to within 1 mm, plus `eps` of file
+/// rounding).
+fn assert_flown_clear(sc: &cli::scenario::Scenario, flown: &[Vector3<f64>], margin: f64, eps: f64) {
+    let n = flown.len();
+    assert!(n >= 4, "home, take-off, a waypoint, land");
+    for (s, w) in flown[1..n - 1].windows(2).enumerate() {
         assert!(
-            s < lead || s >= clear.len() - trail,
-            "{}: segment {s} ({} -> {}) comes closer than {margin} m in the middle of the path",
+            sc.field()
+                .segment_is_clear(&w[0], &w[1], (margin - 1e-3 - eps).max(0.0), 1e-3)
+                .expect("finite"),
+            "{}: leg {s} ({} -> {}) comes closer than {margin} m",
             sc.name,
-            waypoints[s],
-            waypoints[s + 1]
-        );
-        assert_eq!(
-            indices[s + 1],
-            indices[s] + 1,
-            "{}: a segment below the margin is one of the plan's own segments",
-            sc.name
+            w[0],
+            w[1]
         );
     }
-    lead + trail
 }
 
 #[test]
@@ -215,6 +191,7 @@ fn every_format_parses_back_to_the_plan_within_the_tolerance() {
         assert_eq!(status, planner::Status::Arrived, "{}", sc.name);
         let tol = tolerance.to_string();
         let mut waypoint_lists = Vec::new();
+        let mut flown = Vec::new();
         for format in ["qgc-plan", "waypoints", "geojson"] {
             let (r, text) = export(&file, format, &["--tolerance", &tol, "--quiet"]);
             assert_eq!(r.code, 0, "{} {format}: {}", sc.name, r.stderr);
@@ -222,18 +199,37 @@ fn every_format_parses_back_to_the_plan_within_the_tolerance() {
             let (waypoints, eps) = match format {
                 "qgc-plan" => {
                     let m = mission::qgc_plan::parse_plan(&text).expect("parses");
+                    flown = m.flown_path_local(&fr).expect("flown");
+                    assert_flown_clear(&sc, &flown, 2.0, EXACT);
                     (mission_waypoints(&m, &fr, &plan[0], EXACT), EXACT)
                 }
                 "waypoints" => {
                     let m = mission::wpl::parse_wpl(&text).expect("parses");
+                    assert_flown_clear(
+                        &sc,
+                        &m.flown_path_local(&fr).expect("flown"),
+                        2.0,
+                        WPL_ROUNDING,
+                    );
                     (
                         mission_waypoints(&m, &fr, &plan[0], WPL_ROUNDING),
                         WPL_ROUNDING,
                     )
                 }
-                _ => (geojson_path(&text, &fr), EXACT),
+                _ => {
+                    // The GeoJSON line is the flown path up to the target.
+                    let line = geojson_path(&text, &fr);
+                    assert_eq!(line.len(), flown.len() - 1);
+                    for (a, b) in line.iter().zip(&flown) {
+                        assert!((a - b).norm() <= EXACT, "{a} vs {b}");
+                    }
+                    let mut w = vec![line[0]];
+                    w.extend_from_slice(&line[2..]);
+                    (w, EXACT)
+                }
             };
-            let indices = assert_within_tolerance(&plan, &waypoints, tolerance, eps);
+            // The waypoints after the take-off climb are plan points within the tolerance.
+            let indices = assert_within_tolerance(&plan, &waypoints[1..], tolerance, eps);
             assert!(
                 waypoints.len() < plan.len(),
                 "{}: the plan is simplified ({} of {} points)",
@@ -241,7 +237,6 @@ fn every_format_parses_back_to_the_plan_within_the_tolerance() {
                 waypoints.len(),
                 plan.len()
             );
-            assert_clear(&sc, &waypoints, &indices, 2.0, eps);
             waypoint_lists.push(indices);
         }
         assert!(
@@ -348,16 +343,15 @@ fn shipped_export(file: &Path, method: &str) -> bool {
     let m = mission::qgc_plan::parse_plan(&text.expect("written")).expect("parses");
     let fr = frame(&sc);
     let w = mission_waypoints(&m, &fr, &plan[0], EXACT);
-    let indices = assert_within_tolerance(&plan, &w, 1.0, EXACT);
-    let below = assert_clear(&sc, &w, &indices, margin, EXACT);
+    assert_within_tolerance(&plan, &w[1..], 1.0, EXACT);
+    assert_flown_clear(&sc, &m.flown_path_local(&fr).expect("flown"), margin, EXACT);
     // The report says the same.
     let report: Value = serde_json::from_str(&r.stdout).expect("--json prints the report");
     assert_eq!(report["waypoints"].as_u64(), Some(w.len() as u64));
     assert_eq!(report["plan_points"].as_u64(), Some(plan.len() as u64));
-    assert_eq!(report["segments_below_margin"].as_u64(), Some(below as u64));
-    if let Some(c) = report["min_clearance_m"].as_f64() {
-        assert!(c >= margin, "{}: {c}", sc.name);
-    }
+    assert_eq!(report["method"].as_str(), Some(method));
+    let c = report["min_clearance_m"].as_f64().expect("a clearance");
+    assert!(c >= margin, "{}: {c}", sc.name);
     true
 }
 
@@ -571,11 +565,16 @@ fn an_srtm_ground_is_placed_through_the_origin() {
     let (status, plan) = improved_points(&sc);
     assert_eq!(status, planner::Status::Arrived);
     let w = mission_waypoints(&m, &fr, &plan[0], WPL_ROUNDING);
-    let indices = assert_within_tolerance(&plan, &w, 1.0, WPL_ROUNDING);
     assert_eq!(
-        assert_clear(&sc, &w, &indices, 2.0, WPL_ROUNDING),
+        assert_within_tolerance(&plan, &w, 1.0, WPL_ROUNDING)[0],
         0,
-        "a start in the air keeps the margin from the first segment on"
+        "a start in the air keeps the margin from the start on: no plan point is dropped"
+    );
+    assert_flown_clear(
+        &sc,
+        &m.flown_path_local(&fr).expect("flown"),
+        2.0,
+        WPL_ROUNDING,
     );
     // Home is on the terrain below the start: the tile's height there.
     let ground = sc.field().ground_height(20.0, 20.0).expect("ground");
@@ -704,7 +703,8 @@ fn a_plan_closer_than_the_margin_away_from_its_ends_is_refused_with_exit_3() {
     assert!(text.is_none());
     assert!(
         r.stderr.starts_with("error: the plan passes ")
-            && r.stderr.contains("closer than the margin of 20 m"),
+            && r.stderr
+                .contains("closer than the margin of 20 m outside the vertical"),
         "{}",
         r.stderr
     );
@@ -729,4 +729,70 @@ fn the_default_output_file_is_out_name_mission_ext() {
             "{format}"
         );
     }
+}
+
+/// The scenario of `file` with a `[geo]` origin added by text when it has none.
+fn with_geo(file: &Path) -> cli::scenario::Scenario {
+    let text = std::fs::read_to_string(file).expect("reads");
+    if text.contains("\n[geo]") {
+        return cli::scenario::load(file).expect("loads");
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let copy = dir.path().join(file.file_name().expect("a file"));
+    let geo = "\n[geo]\norigin = { lat = 47.397742, lon = 8.545594, alt = 488.0 }\n";
+    // Tables after the top-level keys: append the table at the end.
+    std::fs::write(&copy, format!("{text}{geo}")).expect("writes");
+    cli::scenario::load(&copy).expect("loads")
+}
+
+/// Whatever the margin, an export is refused or every flown leg outside the vertical take-off
+/// climb and the final descent keeps it, and the report's clearance is a number at least the
+/// margin (a margin above the cruise height once made the whole path count as take-off).
+fn margins_hold(file: &Path) {
+    let sc = with_geo(file);
+    let mut plan =
+        planner::improved::plan(sc.field(), sc.mission.start, &sc.settings()).expect("plans");
+    if plan.status != planner::Status::Arrived {
+        let guide = planner::GuideSettings {
+            bounds: Some(apf_field::Bounds {
+                min: sc.space.min,
+                max: sc.space.max,
+            }),
+            ..planner::GuideSettings::default()
+        };
+        plan = planner::guided::plan(sc.field(), sc.mission.start, &sc.settings(), &guide)
+            .expect("plans");
+    }
+    assert_eq!(plan.status, planner::Status::Arrived, "{}", sc.name);
+    let fr = frame(&sc);
+    for margin in [0.0, 1.0, 5.0, 20.0, 35.0, 100.0, 1000.0] {
+        let settings = cli::export::ExportSettings {
+            margin,
+            ..Default::default()
+        };
+        match cli::export::export(&sc, &plan, &settings) {
+            Err(cli::export::ExportError::Unflyable(cli::export::Unflyable::TooClose {
+                clearance,
+                ..
+            })) => assert!(clearance < margin, "{} {margin}: {clearance}", sc.name),
+            Err(e) => panic!("{} {margin}: {e}", sc.name),
+            Ok(ex) => {
+                let m = mission::qgc_plan::parse_plan(&ex.text).expect("parses");
+                assert_flown_clear(&sc, &m.flown_path_local(&fr).expect("flown"), margin, EXACT);
+                let c = ex.report.min_clearance_m.expect("a real clearance");
+                assert!(c.is_finite() && c >= margin, "{} {margin}: {c}", sc.name);
+            }
+        }
+    }
+}
+
+#[test]
+fn no_margin_from_0_to_1000_m_lets_a_mission_pass_closer_anywhere_but_take_off_and_landing() {
+    let mut files = shipped();
+    files.push(data().join("small.toml"));
+    std::thread::scope(|s| {
+        for file in &files {
+            s.spawn(move || margins_hold(file));
+        }
+    });
 }

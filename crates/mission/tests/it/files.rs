@@ -57,7 +57,7 @@ const GOLDEN_PLAN: &str = r#"{
                     0,
                     0,
                     0,
-                    0,
+                    null,
                     47.3977419,
                     8.5455938,
                     10
@@ -76,7 +76,7 @@ const GOLDEN_PLAN: &str = r#"{
                     2,
                     0,
                     0,
-                    0,
+                    null,
                     47.3986,
                     8.5462,
                     15.5
@@ -95,7 +95,7 @@ const GOLDEN_PLAN: &str = r#"{
                     0,
                     0,
                     0,
-                    0,
+                    null,
                     47.39912345678,
                     8.54755,
                     20.25
@@ -114,7 +114,7 @@ const GOLDEN_PLAN: &str = r#"{
                     0,
                     0,
                     0,
-                    0,
+                    null,
                     47.39912345678,
                     8.54755,
                     0
@@ -141,10 +141,10 @@ const GOLDEN_PLAN: &str = r#"{
 /// The documented column order, spelled out with explicit tabs.
 const GOLDEN_WPL: &str = "QGC WPL 110\n\
 0\t1\t0\t16\t0.000000\t0.000000\t0.000000\t0.000000\t47.397741900\t8.545593800\t488.000\t1\n\
-1\t0\t3\t22\t0.000000\t0.000000\t0.000000\t0.000000\t47.397741900\t8.545593800\t10.000\t1\n\
-2\t0\t3\t16\t2.000000\t0.000000\t0.000000\t0.000000\t47.398600000\t8.546200000\t15.500\t1\n\
-3\t0\t3\t16\t0.000000\t0.000000\t0.000000\t0.000000\t47.399123457\t8.547550000\t20.250\t1\n\
-4\t0\t3\t21\t0.000000\t0.000000\t0.000000\t0.000000\t47.399123457\t8.547550000\t0.000\t1\n";
+1\t0\t3\t22\t0.000000\t0.000000\t0.000000\tnan\t47.397741900\t8.545593800\t10.000\t1\n\
+2\t0\t3\t16\t2.000000\t0.000000\t0.000000\tnan\t47.398600000\t8.546200000\t15.500\t1\n\
+3\t0\t3\t16\t0.000000\t0.000000\t0.000000\tnan\t47.399123457\t8.547550000\t20.250\t1\n\
+4\t0\t3\t21\t0.000000\t0.000000\t0.000000\tnan\t47.399123457\t8.547550000\t0.000\t1\n";
 
 #[test]
 fn plan_file_golden() {
@@ -456,27 +456,29 @@ fn mission_from_local_rules() {
     ];
     let m =
         Mission::from_local(&frame, &ground_start, &mission::MissionSettings::default()).unwrap();
-    // A start on the ground climbs to the take-off altitude (2.5 m), below the first
-    // waypoint (8 m), or to the first waypoint when that is lower.
-    assert_eq!(m.items[0].rel_alt_m, 2.5);
-    let high = mission::MissionSettings {
-        takeoff_altitude: 20.0,
+    // A start on the ground climbs to the first waypoint's altitude (8 m) by default, or to
+    // the take-off altitude asked for.
+    assert!((m.items[0].rel_alt_m - 8.0).abs() < 1e-3);
+    let asked = mission::MissionSettings {
+        takeoff_altitude: Some(2.5),
         ..Default::default()
     };
-    let m_high = Mission::from_local(&frame, &ground_start, &high).unwrap();
-    assert!((m_high.items[0].rel_alt_m - 8.0).abs() < 1e-3);
+    let m_asked = Mission::from_local(&frame, &ground_start, &asked).unwrap();
+    assert_eq!(m_asked.items[0].rel_alt_m, 2.5);
+    // Yaw unset by default (NaN, not 0 = north).
+    assert!(m.items.iter().all(|i| i.params[3].is_none()));
     let low = mission::MissionSettings {
-        takeoff_altitude: 0.1,
+        takeoff_altitude: Some(0.1),
         ..Default::default()
     };
     assert!(Mission::from_local(&frame, &ground_start, &low).is_err());
     // The flown path stays within the take-off altitude of the waypoint path.
-    let flown = m.flown_path_local(&frame).unwrap();
+    let flown = m_asked.flown_path_local(&frame).unwrap();
     let top = flown[1];
     assert!((top - Vector3::new(0.0, 0.0, 2.5)).norm() < 1e-3);
     assert!(crate::common::dist_to_polyline(&top, &ground_start) <= 2.5 + 1e-6);
-    assert_eq!(m.items.len(), 4);
-    let codes: Vec<u16> = m.items.iter().map(|i| i.command.code()).collect();
+    assert_eq!(m_asked.items.len(), 4);
+    let codes: Vec<u16> = m_asked.items.iter().map(|i| i.command.code()).collect();
     assert_eq!(codes, vec![22, 16, 16, 21]);
     // A plan along the ground still climbs to the smallest take-off altitude.
     let flat = [Vector3::zeros(), Vector3::new(10.0, 0.0, 0.0)];
