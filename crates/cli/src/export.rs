@@ -24,8 +24,8 @@
 //!    written, whatever the margin: the exemptions are the two vertical legs, never a stretch
 //!    chosen by the margin;
 //! 5. the mission is written as a QGroundControl `.plan`, a `QGC WPL 110` file, or GeoJSON
-//!    (the waypoint path as a `LineString` with altitudes and each obstacle's footprint as a
-//!    `Polygon`).
+//!    (the flown path from home to the target as a `LineString` with altitudes, and each
+//!    obstacle's true top view as `Polygon`s, [`footprints_of`]).
 //!
 //! The geodetic frame, the simplification and the writers are the `mission` crate's; this
 //! module only chooses and checks.
@@ -37,7 +37,9 @@ use mission::{Mission, MissionError, MissionSettings, Yaw};
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::scenario::{ErrorKind, Geo, Scenario, ScenarioError};
+use mission::geojson::{CIRCLE_SIDES, Footprint};
+
+use crate::scenario::{ErrorKind, Geo, Scenario, ScenarioError, Shape};
 
 /// The file formats of `apfplan export --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -251,6 +253,65 @@ pub fn export(
     export_with(sc, plan, settings, &MissionOptions::default())
 }
 
+/// The true top views of a scenario shape, named `name`, appended to `out`: a cuboid's
+/// rotated outline and a convex hull's or a mesh's hull outline ([`Footprint::hull`]), a
+/// ball's or a vertical cylinder's circle as the polygon of [`CIRCLE_SIDES`] sides around it
+/// ([`Footprint::circle`]), a compound's parts one by one.
+///
+/// # Errors
+/// [`MissionError`] for a shape without area seen from above (the loader does not make one).
+pub fn footprints_of(
+    name: &str,
+    shape: &Shape,
+    out: &mut Vec<Footprint>,
+) -> Result<(), MissionError> {
+    let named = || Some(name.to_owned());
+    match shape {
+        Shape::Cuboid {
+            center,
+            half_extents: h,
+            rotation_deg: r,
+        } => {
+            let rot = apf_field::rotation_from_rpy_degrees(r.x, r.y, r.z)?;
+            let corners: Vec<Vector3<f64>> = (0..8)
+                .map(|i| {
+                    let s = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+                    center + rot * Vector3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)
+                })
+                .collect();
+            out.push(Footprint::hull(named(), &corners)?);
+        }
+        Shape::Ball { center, radius } => out.push(Footprint::circle(
+            named(),
+            center.xy(),
+            *radius,
+            CIRCLE_SIDES,
+            center.z - radius,
+            center.z + radius,
+        )?),
+        Shape::Cylinder {
+            center,
+            radius,
+            half_height,
+        } => out.push(Footprint::circle(
+            named(),
+            center.xy(),
+            *radius,
+            CIRCLE_SIDES,
+            center.z - half_height,
+            center.z + half_height,
+        )?),
+        Shape::Convex { points } => out.push(Footprint::hull(named(), points)?),
+        Shape::Mesh { vertices, .. } => out.push(Footprint::hull(named(), vertices)?),
+        Shape::Compound { parts } => {
+            for part in parts {
+                footprints_of(name, part, out)?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The refusal of the leg `a`–`b`, which comes `clearance` m from its nearest obstacle.
 fn too_close(
     sc: &Scenario,
@@ -428,12 +489,10 @@ pub fn export_with(
         Format::QgcPlan => mission::qgc_plan::write_plan(&mission)?,
         Format::Waypoints => mission::wpl::write_wpl(&mission)?,
         Format::GeoJson => {
-            let footprints: Vec<mission::geojson::Footprint> = sc
-                .field()
-                .obstacles()
-                .iter()
-                .map(mission::geojson::Footprint::from_obstacle)
-                .collect();
+            let mut footprints = Vec::new();
+            for o in &sc.obstacles {
+                footprints_of(&o.name, &o.shape, &mut footprints)?;
+            }
             mission::geojson::write_geojson(&geo.frame, &flown[..n - 1], &footprints)?
         }
     };

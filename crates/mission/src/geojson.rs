@@ -12,6 +12,16 @@
 //!   position repeated last). The altitudes are those of the footprint's bottom and top
 //!   above mean sea level at its centroid.
 //!
+//! # Footprints
+//! A [`Footprint`] is the true top view of a convex solid where one is known:
+//! [`Footprint::hull`] is the convex hull of the solid's vertices projected on the ground
+//! (a rotated building is its rotated rectangle, a convex hull or a mesh its hull outline),
+//! [`Footprint::circle`] a regular polygon of [`CIRCLE_SIDES`] sides circumscribing a ball's or
+//! a vertical cylinder's circle (its vertices at `r / cos(pi / n)`, so the drawn area contains
+//! the obstacle). A compound obstacle is one footprint per part.
+//! [`Footprint::from_bounds`] is the axis-aligned bounding rectangle, for when nothing better
+//! is known.
+//!
 //! Numbers are the shortest decimals that read back to the same `f64`; keys are in byte
 //! order; the text is compact with a final newline.
 
@@ -36,7 +46,113 @@ pub struct Footprint {
     pub top_z: f64,
 }
 
+/// The number of sides of the polygon [`Footprint::circle`] draws around a circle: the
+/// polygon's area exceeds the circle's by `n tan(pi/n) / pi - 1`, 0.3 % for 32 sides.
+pub const CIRCLE_SIDES: usize = 32;
+
+/// The convex hull of points of the plane, counter-clockwise, without repeated or collinear
+/// vertices (Andrew's monotone chain).
+fn convex_hull_2d(points: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+    let mut p: Vec<Vector2<f64>> = points.to_vec();
+    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>| (a - o).perp(&(b - o));
+    let mut hull: Vec<Vector2<f64>> = Vec::with_capacity(2 * p.len());
+    // The lower chain left to right, then the upper chain right to left.
+    for pass in [p.clone(), p.iter().rev().copied().collect()] {
+        let base = hull.len();
+        for q in pass {
+            while hull.len() >= base + 2
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], &q) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        // The last point of a chain is the first of the next.
+        hull.pop();
+    }
+    hull
+}
+
 impl Footprint {
+    /// The top view of the convex hull of `points` (local, m): the convex hull of their
+    /// horizontal projections, from the lowest to the highest point.
+    ///
+    /// # Errors
+    /// [`MissionError::NonFinite`] for a non-finite point, [`MissionError::TooFewPoints`]
+    /// when the projections span no area (fewer than 3 hull vertices).
+    pub fn hull(name: Option<String>, points: &[Vector3<f64>]) -> Result<Self, MissionError> {
+        for p in points {
+            finite_vec("footprint point", p)?;
+        }
+        let ring = convex_hull_2d(&points.iter().map(Vector3::xy).collect::<Vec<_>>());
+        if ring.len() < 3 {
+            return Err(MissionError::TooFewPoints {
+                what: "a footprint hull",
+                needed: 3,
+                got: ring.len(),
+            });
+        }
+        let (bottom_z, top_z) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.z), hi.max(p.z))
+            });
+        Ok(Self {
+            name,
+            ring,
+            bottom_z,
+            top_z,
+        })
+    }
+
+    /// The regular polygon of `sides` sides (`>= 3`) circumscribing the circle of `radius`
+    /// (m, `> 0`) about `center`: its vertices at `radius / cos(pi / sides)`, one of them due
+    /// east of the centre, so every point of the circle lies inside it.
+    ///
+    /// # Errors
+    /// [`MissionError::NonFinite`] for a non-finite value, [`MissionError::OutOfRange`] for a
+    /// radius that is not `> 0`, [`MissionError::TooFewPoints`] for fewer than 3 sides.
+    pub fn circle(
+        name: Option<String>,
+        center: Vector2<f64>,
+        radius: f64,
+        sides: usize,
+        bottom_z: f64,
+        top_z: f64,
+    ) -> Result<Self, MissionError> {
+        finite("footprint centre", center.x)?;
+        finite("footprint centre", center.y)?;
+        crate::error::positive("footprint radius", radius)?;
+        if sides < 3 {
+            return Err(MissionError::TooFewPoints {
+                what: "a footprint circle's sides",
+                needed: 3,
+                got: sides,
+            });
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let n = sides as f64;
+        let r = radius / (std::f64::consts::PI / n).cos();
+        let ring = (0..sides)
+            .map(|k| {
+                #[allow(clippy::cast_precision_loss)]
+                let a = std::f64::consts::TAU * k as f64 / n;
+                center + Vector2::new(a.cos(), a.sin()) * r
+            })
+            .collect();
+        Ok(Self {
+            name,
+            ring,
+            bottom_z,
+            top_z,
+        })
+    }
+
     /// The footprint of an axis-aligned box (for instance [`apf_field::Obstacle::bounds`]):
     /// its rectangle from `min` to `max`. For a rotated or round obstacle this is the
     /// bounding rectangle, larger than the obstacle.
@@ -54,7 +170,9 @@ impl Footprint {
         }
     }
 
-    /// The footprint of an obstacle's bounding box, named after the obstacle.
+    /// The footprint of an obstacle's axis-aligned bounding box, named after the obstacle
+    /// (larger than a rotated or round obstacle; see [`Footprint::hull`] and
+    /// [`Footprint::circle`] for true outlines).
     pub fn from_obstacle(obstacle: &Obstacle) -> Self {
         Self::from_bounds(obstacle.name().map(str::to_owned), &obstacle.bounds())
     }

@@ -50,9 +50,12 @@
 //!   geodetic ⇄ ECEF, exact forward formulas and an iterative inverse;
 //! * [`simplify`]: 3-D Douglas–Peucker where every segment is within a tolerance of the plan
 //!   points it replaces and clear of obstacles by a margin;
-//! * [`mission`]: the mission model (home, take-off 22, waypoints 16, land 21,
-//!   frame 3) shared by the writers;
+//! * [`mission`]: the mission model (home, a vertical take-off 22 to the first waypoint's
+//!   altitude, waypoints 16, land 21, frame 3, the yaw unset unless [`Yaw::FollowLeg`])
+//!   shared by the writers;
 //! * [`qgc_plan`], [`wpl`], [`geojson`]: writers, and readers for the two mission formats;
+//!   GeoJSON footprints are true top views ([`geojson::Footprint::hull`],
+//!   [`geojson::Footprint::circle`] around a circle);
 //! * [`srtm`]: `.hgt` tiles and their heights on a local [`apf_field::HeightGrid`].
 
 pub mod error;

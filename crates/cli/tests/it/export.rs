@@ -263,6 +263,18 @@ fn geojson_path(text: &str, frame: &LocalFrame) -> Vec<Vector3<f64>> {
             ring.len() >= 4 && ring.first() == ring.last(),
             "closed ring"
         );
+        // Counter-clockwise (RFC 7946 section 3.1.6): a positive shoelace area in lon/lat.
+        let xy: Vec<(f64, f64)> = ring
+            .iter()
+            .map(|c| (c[0].as_f64().expect("lon"), c[1].as_f64().expect("lat")))
+            .collect();
+        let area2: f64 = xy
+            .windows(2)
+            .map(|w| {
+                (w[0].0 - xy[0].0) * (w[1].1 - xy[0].1) - (w[1].0 - xy[0].0) * (w[0].1 - xy[0].1)
+            })
+            .sum();
+        assert!(area2 > 0.0, "counter-clockwise ring");
     }
     features[0]["geometry"]["coordinates"]
         .as_array()
@@ -795,4 +807,56 @@ fn no_margin_from_0_to_1000_m_lets_a_mission_pass_closer_anywhere_but_take_off_a
             s.spawn(move || margins_hold(file));
         }
     });
+}
+
+#[test]
+fn geojson_footprints_are_the_true_outlines_of_rotated_and_round_obstacles() {
+    let sc = cli::scenario::load(&data().join("small.toml")).expect("loads");
+    let mut out = Vec::new();
+    for o in &sc.obstacles {
+        cli::export::footprints_of(&o.name, &o.shape, &mut out).expect("footprint");
+    }
+    // The ball of radius 15 m: a polygon of CIRCLE_SIDES sides whose edges all lie at least
+    // 15 m from the centre (it contains the ball's disc) and at most 15 m / cos(pi/n).
+    assert_eq!(out.len(), 1);
+    let ring = &out[0].ring;
+    assert_eq!(ring.len(), mission::geojson::CIRCLE_SIDES);
+    let c = nalgebra::Vector2::new(100.0, 75.0);
+    for k in 0..ring.len() {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        let d = (b - a).perp(&(c - a)).abs() / (b - a).norm();
+        assert!(
+            (d - 15.0).abs() <= 1e-9,
+            "edge {k} at {d} m from the centre"
+        );
+    }
+    assert_eq!((out[0].bottom_z, out[0].top_z), (5.0, 35.0));
+    // A building rotated by 30 degrees about z: its footprint is the rotated rectangle.
+    let building = cli::scenario::Shape::Cuboid {
+        center: Vector3::new(0.0, 0.0, 10.0),
+        half_extents: Vector3::new(20.0, 5.0, 10.0),
+        rotation_deg: Vector3::new(0.0, 0.0, 30.0),
+    };
+    let mut out = Vec::new();
+    cli::export::footprints_of("b", &building, &mut out).expect("footprint");
+    let ring = &out[0].ring;
+    assert_eq!(ring.len(), 4, "a rectangle: {ring:?}");
+    let (s30, c30) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
+    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
+        let corner = nalgebra::Vector2::new(
+            20.0 * sx * c30 - 5.0 * sy * s30,
+            20.0 * sx * s30 + 5.0 * sy * c30,
+        );
+        assert!(
+            ring.iter().any(|v| (v - corner).norm() <= 1e-9),
+            "corner {corner} in {ring:?}"
+        );
+    }
+    // A compound is one footprint per part.
+    let compound = cli::scenario::Shape::Compound {
+        parts: vec![building.clone(), building],
+    };
+    let mut out = Vec::new();
+    cli::export::footprints_of("u", &compound, &mut out).expect("footprint");
+    assert_eq!(out.len(), 2);
 }

@@ -647,3 +647,49 @@ fn wpl_reader_names_the_line() {
     let crlf = good.replace('\n', "\r\n").replace('\t', " ");
     assert_eq!(parse_wpl(&crlf).unwrap(), parse_wpl(&good).unwrap());
 }
+
+#[test]
+fn footprint_hulls_and_circles_are_true_outlines() {
+    use mission::geojson::Footprint;
+    use nalgebra::Vector2;
+    // A square turned by 45 degrees with interior and repeated points: its four corners,
+    // counter-clockwise, bottom and top from the points.
+    let d = 10.0_f64.sqrt();
+    let pts = [
+        Vector3::new(d, 0.0, 0.0),
+        Vector3::new(0.0, d, 5.0),
+        Vector3::new(-d, 0.0, 1.0),
+        Vector3::new(0.0, -d, 2.0),
+        Vector3::new(0.0, 0.0, 3.0),
+        Vector3::new(d, 0.0, 4.0),
+    ];
+    let f = Footprint::hull(Some("sq".into()), &pts).unwrap();
+    assert_eq!(f.ring.len(), 4, "{:?}", f.ring);
+    let area2: f64 = (0..4).map(|k| f.ring[k].perp(&f.ring[(k + 1) % 4])).sum();
+    assert!(
+        (area2 - 4.0 * d * d).abs() < 1e-9,
+        "counter-clockwise, area 2 d^2"
+    );
+    assert_eq!((f.bottom_z, f.top_z), (0.0, 5.0));
+    // Collinear points have no area.
+    let line = [
+        Vector3::zeros(),
+        Vector3::new(1.0, 1.0, 0.0),
+        Vector3::new(2.0, 2.0, 1.0),
+    ];
+    assert!(Footprint::hull(None, &line).is_err());
+    // A circle of radius 3: every edge of the polygon is tangent to it (3 m from the centre).
+    let c = Vector2::new(5.0, -2.0);
+    let f = Footprint::circle(None, c, 3.0, 12, 0.0, 1.0).unwrap();
+    assert_eq!(f.ring.len(), 12);
+    for k in 0..12 {
+        let (a, b) = (f.ring[k], f.ring[(k + 1) % 12]);
+        let dist = (b - a).perp(&(c - a)) / (b - a).norm();
+        assert!(
+            (dist - 3.0).abs() < 1e-12,
+            "edge {k}: {dist} (positive: centre on the left)"
+        );
+    }
+    assert!(Footprint::circle(None, c, 0.0, 12, 0.0, 1.0).is_err());
+    assert!(Footprint::circle(None, c, 1.0, 2, 0.0, 1.0).is_err());
+}
