@@ -89,8 +89,9 @@ pub fn heading_deg(from: &Vector3<f64>, to: &Vector3<f64>) -> Option<f64> {
         return None;
     }
     // atan2(east, north): 0 north, 90 east.
-    let h = d.x.atan2(d.y).to_degrees();
-    Some(if h < 0.0 { h + 360.0 } else { h }.min(359.999_999_999))
+    let h = d.x.atan2(d.y).to_degrees().rem_euclid(360.0);
+    // rem_euclid of a tiny negative angle rounds to 360: that is north.
+    Some(if h >= 360.0 { 0.0 } else { h })
 }
 
 /// `MAV_FRAME_GLOBAL` = 0: altitude above mean sea level (the WPL home row).

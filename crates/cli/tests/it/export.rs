@@ -860,3 +860,44 @@ fn geojson_footprints_are_the_true_outlines_of_rotated_and_round_obstacles() {
     cli::export::footprints_of("u", &compound, &mut out).expect("footprint");
     assert_eq!(out.len(), 2);
 }
+
+/// The small scene with one more obstacle (TOML text), planned by the improved method and
+/// exported with the default settings.
+fn export_small_with(obstacle: &str) -> Result<cli::export::Export, cli::export::ExportError> {
+    let text = std::fs::read_to_string(data().join("small.toml")).expect("reads");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("small.toml");
+    std::fs::write(&file, format!("{text}\n{obstacle}")).expect("writes");
+    let sc = cli::scenario::load(&file).expect("loads");
+    let plan =
+        planner::improved::plan(sc.field(), sc.mission.start, &sc.settings()).expect("plans");
+    assert_eq!(plan.status, planner::Status::Arrived, "{}", plan.reason);
+    cli::export::export(&sc, &plan, &cli::export::ExportSettings::default())
+}
+
+#[test]
+fn the_descent_at_the_target_may_land_on_a_roof_but_not_pass_beside_a_wall() {
+    // The target (180, 150, 30) above a roof at 10 m: the descent lands on it.
+    let roof = "[[obstacle]]\nname = \"roof\"\nkind = \"cuboid\"\ncenter = [180.0, 150.0, 5.0]\nhalf_extents = [6.0, 6.0, 5.0]\n";
+    let ex = export_small_with(roof).expect("a descent onto a roof is flown");
+    assert!(ex.report.min_clearance_m.expect("a clearance") >= 2.0);
+    // A pillar up to 10 m whose side is 1 m from the target's vertical: the descent passes
+    // 1 m from it, closer than the 2 m margin.
+    let pillar = "[[obstacle]]\nname = \"pillar\"\nkind = \"cuboid\"\ncenter = [183.0, 150.0, 5.0]\nhalf_extents = [2.0, 2.0, 5.0]\n";
+    match export_small_with(pillar) {
+        Err(cli::export::ExportError::Unflyable(cli::export::Unflyable::TooClose {
+            clearance,
+            what,
+            ..
+        })) => {
+            assert!(
+                clearance < 2.0 && what.contains("pillar"),
+                "{clearance} {what}"
+            );
+        }
+        other => panic!(
+            "a descent beside a wall is refused: {:?}",
+            other.map(|e| e.report)
+        ),
+    }
+}

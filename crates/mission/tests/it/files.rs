@@ -693,3 +693,53 @@ fn footprint_hulls_and_circles_are_true_outlines() {
     assert!(Footprint::circle(None, c, 0.0, 12, 0.0, 1.0).is_err());
     assert!(Footprint::circle(None, c, 1.0, 2, 0.0, 1.0).is_err());
 }
+
+#[test]
+fn yaw_follows_the_next_leg_when_asked_and_a_waypoint_at_the_take_off_top_is_merged() {
+    let frame = LocalFrame::new(Geodetic::new(10.0, 20.0, 0.0).unwrap()).unwrap();
+    // Lift-off straight up to 10 m, a waypoint 0.3 m from the top of the climb, then east,
+    // then north.
+    let w = [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.0, 0.3, 10.0),
+        Vector3::new(100.0, 0.3, 10.0),
+        Vector3::new(100.0, 100.3, 10.0),
+    ];
+    let follow = mission::MissionSettings {
+        yaw: mission::Yaw::FollowLeg,
+        ..Default::default()
+    };
+    let m = Mission::from_local(&frame, &w, &follow).unwrap();
+    let codes: Vec<u16> = m.items.iter().map(|i| i.command.code()).collect();
+    assert_eq!(
+        codes,
+        vec![22, 16, 16, 21],
+        "the waypoint 0.3 m from the top is merged"
+    );
+    assert!((m.items[0].rel_alt_m - 10.0).abs() < 1e-6);
+    // Take-off faces the leg to (100, 0.3): east, within the 0.3 m offset's angle.
+    let yaws: Vec<Option<f64>> = m.items.iter().map(|i| i.params[3]).collect();
+    let east = yaws[0].unwrap();
+    assert!((east - 90.0).abs() < 0.2, "{east}");
+    let north = yaws[1].unwrap();
+    assert!(north.abs() < 1e-6, "{north}");
+    assert_eq!(yaws[2], None, "the last waypoint has no next leg");
+    assert_eq!(yaws[3], None, "land keeps the yaw unset");
+    // Without merging, the waypoint stays.
+    let keep = mission::MissionSettings {
+        merge_distance: 0.1,
+        ..Default::default()
+    };
+    assert_eq!(
+        Mission::from_local(&frame, &w, &keep).unwrap().items.len(),
+        5
+    );
+    assert_eq!(
+        mission::mission::heading_deg(&Vector3::zeros(), &Vector3::new(0.0, -1.0, 0.0)),
+        Some(180.0)
+    );
+    assert_eq!(
+        mission::mission::heading_deg(&Vector3::zeros(), &Vector3::new(0.0, 0.0, 5.0)),
+        None
+    );
+}
