@@ -355,7 +355,11 @@ fn foot_below(
 
 /// Checks the vertical leg from `foot` to `top` against every obstacle but the pad it stands
 /// on (an obstacle within `tol` of `foot` whose nearest point is not above it) and without
-/// the ground: the clearance bound of the leg when it keeps `margin`, else the refusal.
+/// the ground.
+///
+/// # Errors
+/// [`Unflyable::TooClose`] when the leg comes closer than `margin` to another obstacle, and
+/// the field's errors for non-finite input.
 fn vertical_leg(
     sc: &Scenario,
     foot: Vector3<f64>,
