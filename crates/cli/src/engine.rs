@@ -51,9 +51,13 @@ pub fn guide_settings(sc: &Scenario) -> planner::guide::GuideSettings {
     }
 }
 
-/// Plans `sc` with `run` from its start, on its field, with its settings.
-pub fn plan(sc: &Scenario, run: Run) -> Result<planner::Plan> {
-    let settings = sc.settings();
+/// Plans `sc` with `run` from its start, on its field, with its settings and a memory budget
+/// of `memory_budget` bytes.
+pub fn plan(sc: &Scenario, run: Run, memory_budget: u64) -> Result<planner::Plan> {
+    let settings = planner::Settings {
+        memory_budget,
+        ..sc.settings()
+    };
     let (field, start) = (sc.field(), sc.mission.start);
     let plan = match run {
         Run::Traditional => planner::traditional::plan(field, start, &settings),

@@ -10,6 +10,7 @@
 //! The subcommands, their reports, `summary.json`, the mission export and the writing of the
 //! output folder are the `apfplan` binary's own modules.
 
+pub mod export;
 pub mod flight;
 pub mod output;
 pub mod plot;

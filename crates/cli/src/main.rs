@@ -13,7 +13,6 @@
 
 mod commands;
 mod engine;
-mod export;
 mod folder;
 mod report;
 mod summary;

@@ -10,8 +10,8 @@ use cli::scenario;
 use super::console::{emit_json, say, spinner, warn};
 use super::{Common, InputError};
 use crate::engine::{self, Run};
-use crate::export::{ExportError, ExportSettings, Format};
 use crate::folder;
+use cli::export::{ExportError, ExportSettings, Format, MissionOptions};
 
 /// The flags of `apfplan export`.
 #[derive(Debug, Args)]
@@ -36,6 +36,14 @@ pub struct ExportArgs {
     /// improved method cannot).
     #[arg(long, value_enum, default_value_t = ExportMethodArg::Improved)]
     method: ExportMethodArg,
+    /// Height of the take-off climb above home, m (>= 0.5) [default: the altitude of the
+    /// first waypoint that keeps the margin].
+    #[arg(long, value_name = "M", value_parser = parse_takeoff)]
+    takeoff_alt: Option<f64>,
+    /// The items' yaw (param 4): none leaves it unset (NaN: the autopilot's own heading),
+    /// follow faces along each leg.
+    #[arg(long, value_enum, default_value_t = YawArg::None)]
+    yaw: YawArg,
     #[command(flatten)]
     common: Common,
 }
@@ -59,6 +67,15 @@ impl ExportMethodArg {
             ExportMethodArg::Auto => Run::Auto,
         }
     }
+}
+
+/// `--yaw` of `export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum YawArg {
+    /// Unset: the autopilot keeps its own heading policy.
+    None,
+    /// The heading of the leg from each item to the next.
+    Follow,
 }
 
 /// `--format` of `export`.
@@ -104,6 +121,18 @@ fn parse_positive(s: &str) -> Result<f64, String> {
     }
 }
 
+fn parse_takeoff(s: &str) -> Result<f64, String> {
+    let x = parse_finite(s)?;
+    if x >= mission::MIN_TAKEOFF_ALTITUDE {
+        Ok(x)
+    } else {
+        Err(format!(
+            "must be >= {} m, got {x}",
+            mission::MIN_TAKEOFF_ALTITUDE
+        ))
+    }
+}
+
 fn parse_non_negative(s: &str) -> Result<f64, String> {
     let x = parse_finite(s)?;
     if x >= 0.0 {
@@ -123,7 +152,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let (run, common) = (args.method.run(), args.common);
     let sc = scenario::load(&args.scenario)?;
     // Without [geo] there is nothing to export: fail before planning.
-    crate::export::require_geo(&sc)?;
+    cli::export::require_geo(&sc)?;
     let file = args.out.unwrap_or_else(|| {
         Path::new("out")
             .join(&sc.name)
@@ -133,16 +162,25 @@ pub fn run(args: ExportArgs) -> Result<()> {
         return Err(InputError(format!("--out `{}` names no file", file.display())).into());
     }
     let pb = spinner(common, &format!("planning ({run})"));
-    let plan = engine::plan(&sc, run);
+    let plan = engine::plan(&sc, run, common.memory_budget_bytes());
     pb.finish_and_clear();
     let plan = plan.with_context(|| format!("the {run} planner failed"))?;
     // The two classes the exit status tells apart are kept as the error itself, so that
     // `exit_code` finds them in the chain.
-    let exported = crate::export::export(&sc, &plan, &settings).map_err(|e| match e {
-        ExportError::Scenario(s) => anyhow::Error::new(s),
-        ExportError::Unflyable(u) => anyhow::Error::new(u),
-        other @ ExportError::Mission(_) => anyhow::Error::new(other),
-    })?;
+    let options = MissionOptions {
+        takeoff_altitude: args.takeoff_alt,
+        yaw: match args.yaw {
+            YawArg::None => mission::Yaw::Unset,
+            YawArg::Follow => mission::Yaw::FollowLeg,
+        },
+    };
+    let mut exported =
+        cli::export::export_with(&sc, &plan, &settings, &options).map_err(|e| match e {
+            ExportError::Scenario(s) => anyhow::Error::new(s),
+            ExportError::Unflyable(u) => anyhow::Error::new(u),
+            other @ ExportError::Mission(_) => anyhow::Error::new(other),
+        })?;
+    exported.report.warnings = crate::report::warnings(&sc);
     folder::write_file(&file, exported.text.as_bytes())?;
     warn(common, &exported.report.warnings);
     say(common, &exported.report.to_text());

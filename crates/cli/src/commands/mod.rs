@@ -38,6 +38,36 @@ pub struct Common {
     /// No tables and no progress on stderr (errors are still printed).
     #[arg(long, short)]
     pub quiet: bool,
+    /// The memory a plan may need, GiB: a scene whose estimate is larger is refused before
+    /// anything is allocated (exit 2, the estimate in the message).
+    #[arg(long, value_name = "GIB", default_value_t = 2.0, value_parser = parse_budget)]
+    pub memory_budget: f64,
+}
+
+impl Common {
+    /// `--memory-budget` in bytes.
+    pub fn memory_budget_bytes(self) -> u64 {
+        // Within [1/1024, 2^20] GiB by the parser, so the product is a whole number of bytes
+        // far below 2^63.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let bytes = (self.memory_budget * f64::from(1u32 << 30)).round() as u64;
+        bytes
+    }
+}
+
+/// `--memory-budget`: a finite number of GiB in [1/1024, 2^20] (1 MiB to 1 PiB).
+fn parse_budget(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() && (1.0 / 1024.0..=f64::from(1u32 << 20)).contains(&x) {
+        Ok(x)
+    } else {
+        Err(format!(
+            "must be a number of GiB from 1/1024 (1 MiB) to 1048576, got `{s}`"
+        ))
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -103,7 +133,7 @@ pub struct InputError(pub String);
 /// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
 /// an output folder holding files apfplan did not write, a [`planner::PlanError`] other than
 /// an LQ solver failure), 3 no mission to fly
-/// ([`crate::export::Unflyable`]), 1 anything else.
+/// ([`cli::export::Unflyable`]), 1 anything else.
 pub fn exit_code(e: &anyhow::Error) -> ExitCode {
     if is_input_error(e) {
         ExitCode::from(2)
@@ -128,7 +158,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
 /// `export` found no mission to fly (exit 3).
 fn is_unflyable(e: &anyhow::Error) -> bool {
     e.chain()
-        .any(<dyn std::error::Error>::is::<crate::export::Unflyable>)
+        .any(<dyn std::error::Error>::is::<cli::export::Unflyable>)
 }
 
 /// The scenario file, or the built-in default without one.

@@ -71,7 +71,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let mut plans = Vec::new();
     for m in method.methods() {
         let pb = spinner(common, &format!("planning ({m})"));
-        let plan = engine::plan(&sc, m);
+        let plan = engine::plan(&sc, m, common.memory_budget_bytes());
         pb.finish_and_clear();
         plans.push(plan.with_context(|| format!("the {m} planner failed"))?);
     }

@@ -32,7 +32,7 @@ pub fn run(args: &TableArgs) -> Result<()> {
         let mut runs = Vec::new();
         for m in MethodArg::Both.methods() {
             let pb = spinner(common, &format!("planning {} ({m})", sc.name));
-            let plan = engine::plan(&sc, m);
+            let plan = engine::plan(&sc, m, common.memory_budget_bytes());
             pb.finish_and_clear();
             let plan = plan.with_context(|| format!("{}: the {m} planner failed", sc.name))?;
             runs.push(RunSummary::of(&plan));

@@ -36,7 +36,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let sc = load(scenario.as_deref())?;
     let dir = out_dir(out, &sc);
     let pb = spinner(common, "planning (improved)");
-    let plan = engine::plan(&sc, Run::Improved);
+    let plan = engine::plan(&sc, Run::Improved, common.memory_budget_bytes());
     pb.finish_and_clear();
     let plan = plan.context("the improved planner failed")?;
     let pb = bar(common, "flying the quadrotor");

@@ -57,7 +57,7 @@ const GOLDEN_PLAN: &str = r#"{
                     0,
                     0,
                     0,
-                    0,
+                    null,
                     47.3977419,
                     8.5455938,
                     10
@@ -76,7 +76,7 @@ const GOLDEN_PLAN: &str = r#"{
                     2,
                     0,
                     0,
-                    0,
+                    null,
                     47.3986,
                     8.5462,
                     15.5
@@ -95,7 +95,7 @@ const GOLDEN_PLAN: &str = r#"{
                     0,
                     0,
                     0,
-                    0,
+                    null,
                     47.39912345678,
                     8.54755,
                     20.25
@@ -114,7 +114,7 @@ const GOLDEN_PLAN: &str = r#"{
                     0,
                     0,
                     0,
-                    0,
+                    null,
                     47.39912345678,
                     8.54755,
                     0
@@ -141,10 +141,10 @@ const GOLDEN_PLAN: &str = r#"{
 /// The documented column order, spelled out with explicit tabs.
 const GOLDEN_WPL: &str = "QGC WPL 110\n\
 0\t1\t0\t16\t0.000000\t0.000000\t0.000000\t0.000000\t47.397741900\t8.545593800\t488.000\t1\n\
-1\t0\t3\t22\t0.000000\t0.000000\t0.000000\t0.000000\t47.397741900\t8.545593800\t10.000\t1\n\
-2\t0\t3\t16\t2.000000\t0.000000\t0.000000\t0.000000\t47.398600000\t8.546200000\t15.500\t1\n\
-3\t0\t3\t16\t0.000000\t0.000000\t0.000000\t0.000000\t47.399123457\t8.547550000\t20.250\t1\n\
-4\t0\t3\t21\t0.000000\t0.000000\t0.000000\t0.000000\t47.399123457\t8.547550000\t0.000\t1\n";
+1\t0\t3\t22\t0.000000\t0.000000\t0.000000\tnan\t47.397741900\t8.545593800\t10.000\t1\n\
+2\t0\t3\t16\t2.000000\t0.000000\t0.000000\tnan\t47.398600000\t8.546200000\t15.500\t1\n\
+3\t0\t3\t16\t0.000000\t0.000000\t0.000000\tnan\t47.399123457\t8.547550000\t20.250\t1\n\
+4\t0\t3\t21\t0.000000\t0.000000\t0.000000\tnan\t47.399123457\t8.547550000\t0.000\t1\n";
 
 #[test]
 fn plan_file_golden() {
@@ -456,35 +456,34 @@ fn mission_from_local_rules() {
     ];
     let m =
         Mission::from_local(&frame, &ground_start, &mission::MissionSettings::default()).unwrap();
-    // A start on the ground climbs to the take-off altitude (2.5 m), below the first
-    // waypoint (8 m), or to the first waypoint when that is lower.
-    assert_eq!(m.items[0].rel_alt_m, 2.5);
-    let high = mission::MissionSettings {
-        takeoff_altitude: 20.0,
+    // A start on the ground climbs to the first waypoint's altitude (8 m) by default, or to
+    // the take-off altitude asked for.
+    assert!((m.items[0].rel_alt_m - 8.0).abs() < 1e-3);
+    let asked = mission::MissionSettings {
+        takeoff_altitude: Some(2.5),
         ..Default::default()
     };
-    let m_high = Mission::from_local(&frame, &ground_start, &high).unwrap();
-    assert!((m_high.items[0].rel_alt_m - 8.0).abs() < 1e-3);
+    let m_asked = Mission::from_local(&frame, &ground_start, &asked).unwrap();
+    assert_eq!(m_asked.items[0].rel_alt_m, 2.5);
+    // Yaw unset by default (NaN, not 0 = north).
+    assert!(m.items.iter().all(|i| i.params[3].is_none()));
     let low = mission::MissionSettings {
-        takeoff_altitude: 0.1,
+        takeoff_altitude: Some(0.1),
         ..Default::default()
     };
     assert!(Mission::from_local(&frame, &ground_start, &low).is_err());
     // The flown path stays within the take-off altitude of the waypoint path.
-    let flown = m.flown_path_local(&frame).unwrap();
+    let flown = m_asked.flown_path_local(&frame).unwrap();
     let top = flown[1];
     assert!((top - Vector3::new(0.0, 0.0, 2.5)).norm() < 1e-3);
     assert!(crate::common::dist_to_polyline(&top, &ground_start) <= 2.5 + 1e-6);
-    assert_eq!(m.items.len(), 4);
-    let codes: Vec<u16> = m.items.iter().map(|i| i.command.code()).collect();
+    assert_eq!(m_asked.items.len(), 4);
+    let codes: Vec<u16> = m_asked.items.iter().map(|i| i.command.code()).collect();
     assert_eq!(codes, vec![22, 16, 16, 21]);
     // A plan along the ground still climbs to the smallest take-off altitude.
     let flat = [Vector3::zeros(), Vector3::new(10.0, 0.0, 0.0)];
     let m_flat = Mission::from_local(&frame, &flat, &mission::MissionSettings::default()).unwrap();
-    assert_eq!(
-        m_flat.items[0].rel_alt_m,
-        mission::mission::MIN_TAKEOFF_ALTITUDE
-    );
+    assert_eq!(m_flat.items[0].rel_alt_m, mission::MIN_TAKEOFF_ALTITUDE);
     // A start in the air (above home_z) takes off to the start's own altitude.
     let air = mission::MissionSettings {
         home_z: Some(-25.0),
@@ -644,4 +643,100 @@ fn wpl_reader_names_the_line() {
     // CRLF line ends and spaces between fields are read.
     let crlf = good.replace('\n', "\r\n").replace('\t', " ");
     assert_eq!(parse_wpl(&crlf).unwrap(), parse_wpl(&good).unwrap());
+}
+
+#[test]
+fn footprint_hulls_and_circles_are_true_outlines() {
+    use mission::geojson::Footprint;
+    use nalgebra::Vector2;
+    // A square turned by 45 degrees with interior and repeated points: its four corners,
+    // counter-clockwise, bottom and top from the points.
+    let d = 10.0_f64.sqrt();
+    let pts = [
+        Vector3::new(d, 0.0, 0.0),
+        Vector3::new(0.0, d, 5.0),
+        Vector3::new(-d, 0.0, 1.0),
+        Vector3::new(0.0, -d, 2.0),
+        Vector3::new(0.0, 0.0, 3.0),
+        Vector3::new(d, 0.0, 4.0),
+    ];
+    let f = Footprint::hull(Some("sq".into()), &pts).unwrap();
+    assert_eq!(f.ring.len(), 4, "{:?}", f.ring);
+    let area2: f64 = (0..4).map(|k| f.ring[k].perp(&f.ring[(k + 1) % 4])).sum();
+    assert!(
+        (area2 - 4.0 * d * d).abs() < 1e-9,
+        "counter-clockwise, area 2 d^2"
+    );
+    assert_eq!((f.bottom_z, f.top_z), (0.0, 5.0));
+    // Collinear points have no area.
+    let line = [
+        Vector3::zeros(),
+        Vector3::new(1.0, 1.0, 0.0),
+        Vector3::new(2.0, 2.0, 1.0),
+    ];
+    assert!(Footprint::hull(None, &line).is_err());
+    // A circle of radius 3: every edge of the polygon is tangent to it (3 m from the centre).
+    let c = Vector2::new(5.0, -2.0);
+    let f = Footprint::circle(None, c, 3.0, 12, 0.0, 1.0).unwrap();
+    assert_eq!(f.ring.len(), 12);
+    for k in 0..12 {
+        let (a, b) = (f.ring[k], f.ring[(k + 1) % 12]);
+        let dist = (b - a).perp(&(c - a)) / (b - a).norm();
+        assert!(
+            (dist - 3.0).abs() < 1e-12,
+            "edge {k}: {dist} (positive: centre on the left)"
+        );
+    }
+    assert!(Footprint::circle(None, c, 0.0, 12, 0.0, 1.0).is_err());
+    assert!(Footprint::circle(None, c, 1.0, 2, 0.0, 1.0).is_err());
+}
+
+#[test]
+fn yaw_follows_the_next_leg_when_asked_and_a_waypoint_at_the_take_off_top_is_merged() {
+    let frame = LocalFrame::new(Geodetic::new(10.0, 20.0, 0.0).unwrap()).unwrap();
+    // Lift-off straight up to 10 m, a waypoint 0.3 m from the top of the climb, then east,
+    // then north.
+    let w = [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.0, 0.3, 10.0),
+        Vector3::new(100.0, 0.3, 10.0),
+        Vector3::new(100.0, 100.3, 10.0),
+    ];
+    let follow = mission::MissionSettings {
+        yaw: mission::Yaw::FollowLeg,
+        ..Default::default()
+    };
+    let m = Mission::from_local(&frame, &w, &follow).unwrap();
+    let codes: Vec<u16> = m.items.iter().map(|i| i.command.code()).collect();
+    assert_eq!(
+        codes,
+        vec![22, 16, 16, 21],
+        "the waypoint 0.3 m from the top is merged"
+    );
+    assert!((m.items[0].rel_alt_m - 10.0).abs() < 1e-6);
+    // Take-off faces the leg to (100, 0.3): east, within the 0.3 m offset's angle.
+    let yaws: Vec<Option<f64>> = m.items.iter().map(|i| i.params[3]).collect();
+    let east = yaws[0].unwrap();
+    assert!((east - 90.0).abs() < 0.2, "{east}");
+    let north = yaws[1].unwrap();
+    assert!(north.abs() < 1e-6, "{north}");
+    assert_eq!(yaws[2], None, "the last waypoint has no next leg");
+    assert_eq!(yaws[3], None, "land keeps the yaw unset");
+    // Without merging, the waypoint stays.
+    let keep = mission::MissionSettings {
+        merge_distance: 0.1,
+        ..Default::default()
+    };
+    assert_eq!(
+        Mission::from_local(&frame, &w, &keep).unwrap().items.len(),
+        5
+    );
+    assert_eq!(
+        mission::heading_deg(&Vector3::zeros(), &Vector3::new(0.0, -1.0, 0.0)),
+        Some(180.0)
+    );
+    assert_eq!(
+        mission::heading_deg(&Vector3::zeros(), &Vector3::new(0.0, 0.0, 5.0)),
+        None
+    );
 }
