@@ -1,0 +1,141 @@
+//! `plan-3d.svg`: the plans among the obstacles' wireframes in 3-D.
+
+use plotters::prelude::*;
+
+use super::common::{BUILDING, FONT, Res, THREAT, method_color, method_label};
+use super::geometry::{self, wireframe};
+use crate::scenario::{GroundShape, Scenario, Shape};
+
+/// `plan-3d.svg`.
+#[allow(clippy::too_many_lines, reason = "one chart, drawn layer by layer")]
+pub(super) fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
+    let (mut lo, mut hi) = (sc.space.min, sc.space.max);
+    for p in plans.iter().flat_map(|p| p.samples.iter()) {
+        lo = lo.inf(&p.p);
+        hi = hi.sup(&p.p);
+    }
+    let horizontal = (hi.x - lo.x).max(hi.y - lo.y);
+    // Horizontal axes to scale; the height drawn up to 3 times taller than true scale.
+    let exaggeration = (horizontal / (hi.z - lo.z)).min(3.0);
+    let side = 520.0;
+    #[allow(
+        clippy::cast_possible_truncation,
+        reason = "pixel sizes of a few hundred"
+    )]
+    let pixels = (
+        (side * (hi.x - lo.x) / horizontal).max(60.0) as i32,
+        (side * exaggeration * (hi.z - lo.z) / horizontal).max(60.0) as i32,
+        (side * (hi.y - lo.y) / horizontal).max(60.0) as i32,
+    );
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (900, 680)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let caption = if exaggeration > 1.05 {
+            format!(
+                "{}: plans in 3-D (height drawn x{exaggeration:.1})",
+                sc.name
+            )
+        } else {
+            format!("{}: plans in 3-D", sc.name)
+        };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, (FONT, 22))
+            .margin(20)
+            .build_cartesian_3d(lo.x..hi.x, lo.z..hi.z, -hi.y..-lo.y)?;
+        chart.set_3d_pixel_range(pixels);
+        chart.with_projection(|mut pb| {
+            pb.yaw = 0.65;
+            pb.pitch = 0.3;
+            pb.scale = 0.85;
+            pb.into_matrix()
+        });
+        let fx = |v: &f64| format!("x {v:.0} m");
+        let fz = |v: &f64| format!("z {v:.0} m");
+        // The first y label would sit on the last x label at the near corner: leave it out.
+        let y_first = lo.y;
+        let fy = move |v: &f64| {
+            if (-v - y_first).abs() <= 1e-9 * (1.0 + y_first.abs()) {
+                String::new()
+            } else {
+                format!("y {:.0} m", -v)
+            }
+        };
+        chart
+            .configure_axes()
+            .light_grid_style(RGBColor(235, 235, 235))
+            .label_style((FONT, 12))
+            .x_formatter(&fx)
+            .y_formatter(&fz)
+            .z_formatter(&fy)
+            .x_labels(5)
+            .y_labels(4)
+            .z_labels(5)
+            .draw()?;
+        // plotters' third axis points towards the viewer when its second is up: world y is its
+        // negative, so that x, y, z stay a right-handed frame on the page.
+        let to3 = |p: &nalgebra::Vector3<f64>| (p.x, p.z, -p.y);
+        let mut groups: Vec<(&str, RGBAColor, Vec<geometry::Polyline3>)> = Vec::new();
+        if let Some(g) = &sc.ground
+            && let GroundShape::Terrain { grid, .. } = &g.shape
+        {
+            let lines = geometry::terrain_wireframe(grid, 24);
+            groups.push(("terrain", RGBColor(150, 120, 80).mix(0.5), lines));
+        }
+        let mut buildings = Vec::new();
+        let mut threats = Vec::new();
+        for o in &sc.obstacles {
+            let w = wireframe(&o.shape);
+            match o.shape {
+                Shape::Ball { .. } => threats.extend(w),
+                _ => buildings.extend(w),
+            }
+        }
+        groups.push(("obstacles", BUILDING.mix(0.8), buildings));
+        groups.push(("floating balls", THREAT.mix(0.8), threats));
+        for (label, color, lines) in groups.into_iter().filter(|g| !g.2.is_empty()) {
+            let style = color.stroke_width(1);
+            chart
+                .draw_series(
+                    lines
+                        .iter()
+                        .map(|l| PathElement::new(l.iter().map(to3).collect::<Vec<_>>(), style)),
+                )?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+        for plan in plans {
+            let c = method_color(plan.method);
+            chart
+                .draw_series(LineSeries::new(
+                    plan.samples.iter().map(|s| to3(&s.p)),
+                    c.stroke_width(2),
+                ))?
+                .label(method_label(plan))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+        }
+        chart
+            .draw_series([Circle::new(to3(&sc.mission.start), 6, GREEN.filled())])?
+            .label("start")
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, GREEN.filled()));
+        chart
+            .draw_series([Cross::new(
+                to3(&sc.mission.target),
+                8,
+                BLACK.stroke_width(3),
+            )])?
+            .label("target")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .draw()?;
+        root.present()?;
+    }
+    Ok(buf)
+}
