@@ -85,6 +85,63 @@ pub(super) fn equal_aspect(x0: f64, x1: f64, y0: f64, y1: f64, width: u32) -> (u
     (width, h)
 }
 
+/// A tick label: an integer where the tick is integral (`600`, not `600.0`), plotters' own
+/// label otherwise.
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "plotters' label formatter signature"
+)]
+pub(super) fn tick(v: &f64) -> String {
+    if (v - v.round()).abs() <= 1e-9 * (1.0 + v.abs()) {
+        format!("{v:.0}")
+    } else {
+        <RangedCoordf64 as plotters::coord::ranged1d::ValueFormatter<f64>>::format(v)
+    }
+}
+
+/// Margin around a top view, px.
+const TOP_MARGIN: u32 = 15;
+/// Width of a top view's y labels, px.
+const TOP_Y_LABELS: u32 = 75;
+/// Height of a top view's x labels, px.
+const TOP_X_LABELS: u32 = 45;
+
+/// A top view filling `area` but for `right` px kept free on its right (for a legend), its
+/// mesh drawn, with equal scales on x and y: `extent` grows on its short side to the plotting
+/// area's aspect, about its centre.
+pub(super) fn top_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    right: u32,
+    label_size: u32,
+) -> Res<Chart2<'a, 'b>> {
+    let (w, h) = area.dim_in_pixel();
+    let pw = f64::from(
+        w.saturating_sub(2 * TOP_MARGIN + right + TOP_Y_LABELS)
+            .max(1),
+    );
+    let ph = f64::from(h.saturating_sub(2 * TOP_MARGIN + TOP_X_LABELS).max(1));
+    let scale = ((x1 - x0) / pw).max((y1 - y0) / ph);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hx, hy) = (0.5 * scale * pw, 0.5 * scale * ph);
+    let mut chart = ChartBuilder::on(area)
+        .margin(TOP_MARGIN)
+        .margin_right(TOP_MARGIN + right)
+        .x_label_area_size(TOP_X_LABELS)
+        .y_label_area_size(TOP_Y_LABELS)
+        .build_cartesian_2d(cx - hx..cx + hx, cy - hy..cy + hy)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .light_line_style(RGBColor(238, 238, 238))
+        .label_style((FONT, label_size))
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()?;
+    Ok(chart)
+}
+
 /// The x-y points of a plan.
 pub(super) fn xy(plan: &planner::Plan) -> Vec<(f64, f64)> {
     plan.samples.iter().map(|s| (s.p.x, s.p.y)).collect()
@@ -113,6 +170,8 @@ pub(super) fn time_panel(
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 18))
         .margin(12)
+        // Room for the right-most time tick label.
+        .margin_right(28)
         .x_label_area_size(40)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..t_end.max(1e-9), 0.0..y_top)?;
@@ -122,6 +181,8 @@ pub(super) fn time_panel(
         .y_desc(y_desc)
         .light_line_style(RGBColor(238, 238, 238))
         .label_style((FONT, 13))
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .draw()?;
     for (label, c, dashed, pts) in series {
         let c = *c;

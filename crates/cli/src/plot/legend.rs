@@ -1,5 +1,4 @@
-//! Legends: plotters' series labels, a legend box drawn beside a chart, and the emptiest corner
-//! of a map for a legend drawn inside it.
+//! Legends: plotters' series labels, and a legend box drawn beside a chart.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -92,67 +91,15 @@ pub(super) fn draw_legend(
     Ok(())
 }
 
-/// True if `p` is inside the polygon (even-odd rule).
-pub(super) fn in_polygon(poly: &[(f64, f64)], p: (f64, f64)) -> bool {
-    let mut inside = false;
-    let mut j = poly.len().wrapping_sub(1);
-    for i in 0..poly.len() {
-        let (a, b) = (poly[i], poly[j]);
-        if (a.1 > p.1) != (b.1 > p.1) && p.0 < (b.0 - a.0) * (p.1 - a.1) / (b.1 - a.1) + a.0 {
-            inside = !inside;
-        }
-        j = i;
-    }
-    inside
-}
-
-/// The corner of the plot area (45% wide, 35% high) that the paths and obstacle footprints
-/// cover least (cells holding a path point or a polygon vertex, or whose centre lies in a
-/// footprint), measured on a 12 x 12 grid of cells per corner; the upper left on ties.
-pub(super) fn emptiest_corner(
-    paths: &[&[(f64, f64)]],
-    polygons: &[Vec<(f64, f64)>],
-    (x0, x1, y0, y1): (f64, f64, f64, f64),
-) -> SeriesLabelPosition {
-    const N: usize = 12;
-    let (w, h) = (0.45 * (x1 - x0), 0.35 * (y1 - y0));
-    let corners = [
-        (SeriesLabelPosition::UpperLeft, x0, y1 - h),
-        (SeriesLabelPosition::UpperRight, x1 - w, y1 - h),
-        (SeriesLabelPosition::LowerLeft, x0, y0),
-        (SeriesLabelPosition::LowerRight, x1 - w, y0),
-    ];
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperLeft);
-    for (pos, cx, cy) in corners {
-        let mut busy = [[false; N]; N];
-        let vertices = polygons.iter().flat_map(|p| p.iter());
-        for &(x, y) in paths.iter().flat_map(|p| p.iter()).chain(vertices) {
-            let (u, v) = ((x - cx) / w, (y - cy) / h);
-            if (0.0..1.0).contains(&u) && (0.0..1.0).contains(&v) {
-                #[allow(
-                    clippy::cast_possible_truncation,
-                    clippy::cast_sign_loss,
-                    reason = "in 0..N"
-                )]
-                let (i, j) = ((u * N as f64) as usize, (v * N as f64) as usize);
-                busy[i][j] = true;
-            }
-        }
-        let mut n = 0;
-        for (i, col) in busy.iter().enumerate() {
-            for (j, &b) in col.iter().enumerate() {
-                let c = (
-                    cx + (i as f64 + 0.5) * w / N as f64,
-                    cy + (j as f64 + 0.5) * h / N as f64,
-                );
-                if b || polygons.iter().any(|p| in_polygon(p, c)) {
-                    n += 1;
-                }
-            }
-        }
-        if n < best.0 {
-            best = (n, pos);
-        }
-    }
-    best.1
+/// Draws a legend box on `root` (the whole figure) in the margin right of `chart`'s plotting
+/// area, near its top.
+pub(super) fn draw_legend_right(
+    root: &DrawingArea<SVGBackend<'_>, Shift>,
+    chart: &Chart2<'_, '_>,
+    entries: &[Entry],
+) -> Res<()> {
+    let (w, _) = chart.plotting_area().dim_in_pixel();
+    let (x_off, y_off) = chart.plotting_area().get_base_pixel();
+    let x = x_off + i32::try_from(w).unwrap_or(0) + 15;
+    draw_legend(root, (x, y_off), entries)
 }

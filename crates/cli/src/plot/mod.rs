@@ -4,14 +4,20 @@
 //! so no font file or system library is needed; the viewer renders the text.
 //!
 //! Files (interfaces.md section 4):
-//! * `plan-top.svg`: the plans over the obstacles seen from above (footprints of cuboids with
-//!   their rotation, balls, cylinders, compound parts, hulls, meshes; terrain shaded by height),
-//!   start and target marked, a stuck plan's dead point marked;
-//! * `plan-3d.svg`: the same in 3-D (wireframes);
-//! * `profiles.svg`: speed `|v|`, acceleration `|a|` and control `|u|` against time, with the
-//!   bound `u_max`;
-//! * after `track`, `track.svg`: the flown path against the plan from above, the altitude
-//!   against time, and the tracking error against time.
+//! * `plan-top.svg`: the plans over the obstacles seen from above, x and y to one scale
+//!   (footprints of cuboids with their rotation, balls, cylinders, compound parts, hulls,
+//!   meshes; terrain shaded by height inside the planning space), start and target marked, a
+//!   stuck plan's dead point marked over every path, a plan on an identical one dashed;
+//! * `plan-3d.svg`: the same in 3-D (wireframes, names, stuck markers), with each path's ground
+//!   shadow and drop lines to it as depth cues;
+//! * `profiles.svg`: speed `|v|`, acceleration `|a| = |r + u|` (`r` the field's acceleration)
+//!   and control `|u|` against time, with the bound `u_max`;
+//! * after `track`, `track.svg`: the flown path (a thin line) on the plan (a pale band) from
+//!   above to scale with the legend beside the map, the altitude against time, and the tracking
+//!   error against time.
+//!
+//! One file per figure; `scene` draws the obstacles and terrain of a top view, `legend`
+//! the legends, and `common` the pieces the figures share.
 
 mod common;
 mod geometry;

@@ -1,6 +1,7 @@
 //! `plan-3d.svg`: the plans among the obstacles' wireframes in 3-D.
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{BUILDING, FONT, Res, THREAT, method_color, method_label};
 use super::geometry::{self, wireframe};
@@ -84,8 +85,17 @@ pub(super) fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         }
         let mut buildings = Vec::new();
         let mut threats = Vec::new();
-        for o in &sc.obstacles {
+        let mut names = Vec::new();
+        for (i, o) in sc.obstacles.iter().enumerate() {
             let w = wireframe(&o.shape);
+            // A named obstacle's name stands over the centre of its top.
+            let pts = w.iter().flatten();
+            let top = pts.clone().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+            let n = pts.clone().count();
+            if o.name != format!("obstacle[{i}]") && n > 0 && top.is_finite() {
+                let c = pts.fold(nalgebra::Vector3::zeros(), |a, p| a + p) / n as f64;
+                names.push((o.name.clone(), nalgebra::Vector3::new(c.x, c.y, top)));
+            }
             match o.shape {
                 Shape::Ball { .. } => threats.extend(w),
                 _ => buildings.extend(w),
@@ -104,6 +114,37 @@ pub(super) fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
                 .label(label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
+        // Depth cues: each path's shadow on the ground and drop lines to it, about 16 a path.
+        let field = sc.field();
+        let below = |p: &nalgebra::Vector3<f64>| {
+            let g = field.ground_height(p.x, p.y).unwrap_or(lo.z).max(lo.z);
+            nalgebra::Vector3::new(p.x, p.y, g)
+        };
+        let shade = RGBColor(120, 120, 120);
+        for plan in plans {
+            let c = method_color(plan.method).mix(0.35);
+            chart.draw_series(LineSeries::new(
+                plan.samples.iter().map(|s| to3(&below(&s.p))),
+                shade.mix(0.5).stroke_width(2),
+            ))?;
+            let every = plan.samples.len().div_ceil(16).max(1);
+            chart.draw_series(plan.samples.iter().step_by(every).map(|s| {
+                PathElement::new(vec![to3(&s.p), to3(&below(&s.p))], c.stroke_width(1))
+            }))?;
+        }
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64, f64), i32>>())?
+            .label("ground shadow of a plan, drop lines to it")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], shade.mix(0.5).stroke_width(2))
+            });
+        chart.draw_series(names.into_iter().map(|(n, at)| {
+            let style = (FONT, 12)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Bottom));
+            Text::new(n, to3(&at), style)
+        }))?;
         for plan in plans {
             let c = method_color(plan.method);
             chart
@@ -128,6 +169,21 @@ pub(super) fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             )])?
             .label("target")
             .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+        for plan in plans
+            .iter()
+            .filter(|p| p.status != planner::Status::Arrived)
+        {
+            if let Some(end) = plan.samples.last() {
+                let c = method_color(plan.method);
+                chart
+                    .draw_series([
+                        TriangleMarker::new(to3(&end.p), 11, WHITE.filled()),
+                        TriangleMarker::new(to3(&end.p), 8, c.filled()),
+                    ])?
+                    .label(format!("{} stops here ({})", plan.method, plan.status))
+                    .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, c.filled()));
+            }
+        }
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperLeft)

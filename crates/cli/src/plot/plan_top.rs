@@ -2,47 +2,75 @@
 
 use plotters::prelude::*;
 
-use super::common::{FONT, Res, equal_aspect, method_color, method_label, xy, xy_extent};
-use super::legend::{LEGEND_WIDTH, Swatch, draw_legend};
+use super::common::{
+    FONT, Res, equal_aspect, method_color, method_label, top_chart, xy, xy_extent,
+};
+use super::legend::{LEGEND_WIDTH, Swatch, draw_legend_right};
 use super::scene::{draw_scene_top, draw_start_target};
 use crate::scenario::Scenario;
 
-/// `plan-top.svg`.
+/// True if at least half of `path`'s points lie within `tol` (or one step of `other`) of a
+/// point of `other`, an earlier drawn path: `path` would vanish under it.
+fn coincides(path: &[(f64, f64)], other: &[(f64, f64)], tol: f64) -> bool {
+    let step = other
+        .windows(2)
+        .map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1))
+        .fold(0.0, f64::max);
+    let cell = tol.max(step);
+    if path.is_empty() || !(cell > 0.0 && cell.is_finite()) {
+        return false;
+    }
+    #[allow(clippy::cast_possible_truncation, reason = "cells of a bounded plot")]
+    let key = |p: &(f64, f64)| ((p.0 / cell).floor() as i64, (p.1 / cell).floor() as i64);
+    let cells: std::collections::HashSet<(i64, i64)> = other.iter().map(key).collect();
+    let on = path
+        .iter()
+        .filter(|p| {
+            let (i, j) = key(p);
+            (-1..=1).any(|di| (-1..=1).any(|dj| cells.contains(&(i + di, j + dj))))
+        })
+        .count();
+    2 * on >= path.len()
+}
+
+/// `plan-top.svg`: a plan drawn on an identical earlier one is dashed, so that both show; the
+/// markers of plans that stop short are drawn last, over every path.
 pub(super) fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
     let paths: Vec<Vec<(f64, f64)>> = plans.iter().map(xy).collect();
     let refs: Vec<&[(f64, f64)]> = paths.iter().map(Vec::as_slice).collect();
-    let (x0, x1, y0, y1) = xy_extent(sc, &refs);
+    let extent = xy_extent(sc, &refs);
+    let (x0, x1, y0, y1) = extent;
     let (pw, ph) = equal_aspect(x0, x1, y0, y1, 760);
     let mut buf = String::new();
     {
         // The legend stands right of the map, so that it hides nothing.
-        let root = SVGBackend::with_string(&mut buf, (pw + 105 + LEGEND_WIDTH, ph + 115))
+        let root = SVGBackend::with_string(&mut buf, (pw + 105 + LEGEND_WIDTH, ph + 140))
             .into_drawing_area();
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(format!("{}: plans seen from above", sc.name), (FONT, 22))
-            .margin(15)
-            .margin_right(15 + LEGEND_WIDTH)
-            .x_label_area_size(45)
-            .y_label_area_size(75)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .light_line_style(RGBColor(238, 238, 238))
-            .label_style((FONT, 14))
-            .draw()?;
+        let map = root.titled(&format!("{}: plans seen from above", sc.name), (FONT, 22))?;
+        let mut chart = top_chart(&map, extent, LEGEND_WIDTH, 14)?;
         let mut entries = Vec::new();
-        draw_scene_top(&mut chart, sc, &mut entries)?;
-        for (plan, path) in plans.iter().zip(&paths) {
+        draw_scene_top(&mut chart, sc, &refs, &mut entries)?;
+        let tol = 3e-3 * (x1 - x0).max(y1 - y0);
+        let mut stops = Vec::new();
+        for (i, (plan, path)) in plans.iter().zip(&paths).enumerate() {
             let c = method_color(plan.method);
-            chart.draw_series(LineSeries::new(path.iter().copied(), c.stroke_width(2)))?;
-            entries.push((method_label(plan), Swatch::Line(c.to_rgba(), 2, false)));
+            let dashed = paths[..i].iter().any(|o| coincides(path, o, tol));
+            if dashed {
+                chart.draw_series(DashedLineSeries::new(
+                    path.iter().copied(),
+                    8,
+                    6,
+                    c.stroke_width(2),
+                ))?;
+            } else {
+                chart.draw_series(LineSeries::new(path.iter().copied(), c.stroke_width(2)))?;
+            }
+            entries.push((method_label(plan), Swatch::Line(c.to_rgba(), 2, dashed)));
             if plan.status != planner::Status::Arrived
                 && let Some(&end) = path.last()
             {
-                chart.draw_series([TriangleMarker::new(end, 8, c.filled())])?;
+                stops.push((end, c));
                 entries.push((
                     format!("{} stops here ({})", plan.method, plan.status),
                     Swatch::Triangle(c),
@@ -50,11 +78,18 @@ pub(super) fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
             }
         }
         draw_start_target(&mut chart, sc, &mut entries)?;
+        // Earlier markers larger, so that markers on one point nest.
+        for (k, (end, c)) in stops.into_iter().enumerate() {
+            let size = 13_i32
+                .saturating_sub(4 * i32::try_from(k).unwrap_or(2))
+                .max(5);
+            chart.draw_series([
+                TriangleMarker::new(end, size + 3, WHITE.filled()),
+                TriangleMarker::new(end, size, c.filled()),
+            ])?;
+        }
         // The legend stands in the margin right of the plotting area.
-        let (w, _) = chart.plotting_area().dim_in_pixel();
-        let (x_off, _) = chart.plotting_area().get_base_pixel();
-        let x = x_off + i32::try_from(w).unwrap_or(0) + 15;
-        draw_legend(&root, (x, 60), &entries)?;
+        draw_legend_right(&root, &chart, &entries)?;
         root.present()?;
     }
     Ok(buf)

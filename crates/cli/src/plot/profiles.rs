@@ -63,7 +63,7 @@ pub(super) fn profiles(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         time_panel(&panels[0], "speed |v|", "|v| (m/s)", &speed, t_end, 1.45)?;
         time_panel(
             &panels[1],
-            "total acceleration |a| = |r + u|",
+            "total acceleration |a| = |r + u| (r: field acceleration)",
             "|a| (m/s²)",
             &accel,
             t_end,

@@ -24,7 +24,9 @@ pub(super) fn terrain_color(t: f64) -> RGBColor {
     RGBColor(lerp(222, 150), lerp(240, 110), lerp(206, 70))
 }
 
-/// Draws the terrain shading and the obstacle footprints on a top-view chart.
+/// Draws the terrain shading (inside the planning space) and the obstacle footprints on a
+/// top-view chart; each obstacle's name goes above its footprint, or below where fewer points
+/// of the `avoid` paths would run through it.
 #[allow(
     clippy::too_many_lines,
     reason = "one layer after another: terrain, space, obstacles, names"
@@ -32,8 +34,10 @@ pub(super) fn terrain_color(t: f64) -> RGBColor {
 pub(super) fn draw_scene_top(
     chart: &mut Chart2<'_, '_>,
     sc: &Scenario,
+    avoid: &[&[(f64, f64)]],
     entries: &mut Vec<Entry>,
 ) -> Res<()> {
+    let (a, b) = (sc.space.min, sc.space.max);
     if let Some(g) = &sc.ground
         && let GroundShape::Terrain { grid, .. } = &g.shape
         && let Some((lo, hi)) = geometry::terrain_range(&g.shape)
@@ -48,8 +52,13 @@ pub(super) fn draw_scene_top(
                 let y = grid.y0 + (r as f64 - 0.5) * grid.cell;
                 let w = step_c as f64 * grid.cell;
                 let h = step_r as f64 * grid.cell;
-                let col = terrain_color((grid.at(r, c) - lo) / span);
-                cells.push(Rectangle::new([(x, y), (x + w, y + h)], col.filled()));
+                // The cell cut to the planning space.
+                let (xa, xb) = (x.max(a.x), (x + w).min(b.x));
+                let (ya, yb) = (y.max(a.y), (y + h).min(b.y));
+                if xa < xb && ya < yb {
+                    let col = terrain_color((grid.at(r, c) - lo) / span);
+                    cells.push(Rectangle::new([(xa, ya), (xb, yb)], col.filled()));
+                }
             }
         }
         chart
@@ -79,7 +88,9 @@ pub(super) fn draw_scene_top(
             Vec::new()
         };
         if !levels.is_empty() {
-            let segs = geometry::contours(grid, &levels, 200);
+            let inside = |p: &(f64, f64)| (a.x..=b.x).contains(&p.0) && (a.y..=b.y).contains(&p.1);
+            let mut segs = geometry::contours(grid, &levels, 200);
+            segs.retain(|s| s.iter().all(inside));
             let style = RGBColor(120, 85, 50).mix(0.6).stroke_width(1);
             chart
                 .draw_series(segs.iter().map(|s| PathElement::new(s.to_vec(), style)))?
@@ -91,7 +102,6 @@ pub(super) fn draw_scene_top(
             ));
         }
     }
-    let (a, b) = (sc.space.min, sc.space.max);
     chart
         .draw_series(DashedLineSeries::new(
             [(a.x, a.y), (b.x, a.y), (b.x, b.y), (a.x, b.y), (a.x, a.y)],
@@ -112,19 +122,21 @@ pub(super) fn draw_scene_top(
     ));
     let mut buildings: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut threats: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut names: Vec<(String, (f64, f64))> = Vec::new();
+    // (name, centre x, top y, bottom y) of each named obstacle.
+    let mut names: Vec<(String, f64, f64, f64)> = Vec::new();
     for (i, o) in sc.obstacles.iter().enumerate() {
         let polys = footprint(&o.shape);
         if o.name != format!("obstacle[{i}]") {
-            // The name sits centred just above the footprint's top.
-            let (mut lo, mut hi, mut top) = (f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            let (mut bottom, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
             for p in polys.iter().flatten() {
                 lo = lo.min(p.0);
                 hi = hi.max(p.0);
+                bottom = bottom.min(p.1);
                 top = top.max(p.1);
             }
             if top.is_finite() {
-                names.push((o.name.clone(), (0.5 * (lo + hi), top)));
+                names.push((o.name.clone(), 0.5 * (lo + hi), top, bottom));
             }
         }
         match o.shape {
@@ -164,13 +176,38 @@ pub(super) fn draw_scene_top(
             PathElement::new(q, THREAT.stroke_width(1))
         }))?;
     }
-    chart.draw_series(names.into_iter().map(|(n, at)| {
-        let style = (FONT, 12)
-            .into_font()
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Center, VPos::Bottom));
-        Text::new(n, at, style)
-    }))?;
+    // Path points inside a label's box (pixels: about 7 px a character, 15 px high) standing
+    // above (`up`) or below the anchor.
+    let hits = |n: &str, anchor: (f64, f64), up: bool| {
+        let half = 3.6 * n.chars().count() as f64 + 3.0;
+        let (px, py) = chart.backend_coord(&anchor);
+        let (y_lo, y_hi) = if up { (py - 16, py) } else { (py, py + 16) };
+        avoid
+            .iter()
+            .flat_map(|p| p.iter())
+            .filter(|q| {
+                let (qx, qy) = chart.backend_coord(q);
+                f64::from((qx - px).abs()) <= half && (y_lo..=y_hi).contains(&qy)
+            })
+            .count()
+    };
+    let labels: Vec<Text<'_, (f64, f64), String>> = names
+        .into_iter()
+        .map(|(n, x, top, bottom)| {
+            let up = hits(&n, (x, top), true) <= hits(&n, (x, bottom), false);
+            let (at, v) = if up {
+                ((x, top), VPos::Bottom)
+            } else {
+                ((x, bottom), VPos::Top)
+            };
+            let style = (FONT, 12)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, v));
+            Text::new(n, at, style)
+        })
+        .collect();
+    chart.draw_series(labels)?;
     Ok(())
 }
 
@@ -201,12 +238,4 @@ pub(super) fn draw_start_target(
         .label(target_label)
         .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
     Ok(())
-}
-
-/// The obstacle footprints of the scene.
-pub(super) fn scene_polygons(sc: &Scenario) -> Vec<Vec<(f64, f64)>> {
-    sc.obstacles
-        .iter()
-        .flat_map(|o| footprint(&o.shape))
-        .collect()
 }

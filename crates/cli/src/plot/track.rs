@@ -2,9 +2,11 @@
 
 use plotters::prelude::*;
 
-use super::common::{FLOWN, FONT, IMPROVED, Res, equal_aspect, time_panel, xy, xy_extent};
-use super::legend::{emptiest_corner, legend};
-use super::scene::{draw_scene_top, draw_start_target, scene_polygons};
+use super::common::{
+    FLOWN, FONT, IMPROVED, Res, equal_aspect, time_panel, top_chart, xy, xy_extent,
+};
+use super::legend::{LEGEND_WIDTH, Swatch, draw_legend_right};
+use super::scene::{draw_scene_top, draw_start_target};
 use crate::output::TrackRow;
 use crate::scenario::Scenario;
 
@@ -16,7 +18,8 @@ pub(super) fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow])
         .iter()
         .map(|r| (r.position[0], r.position[1]))
         .collect();
-    let (x0, x1, y0, y1) = xy_extent(sc, &[&plan_xy, &flown_xy]);
+    let extent = xy_extent(sc, &[&plan_xy, &flown_xy]);
+    let (x0, x1, y0, y1) = extent;
     let (pw, ph) = equal_aspect(x0, x1, y0, y1, 560);
     let t_end = rows
         .last()
@@ -25,57 +28,43 @@ pub(super) fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow])
     let max_err = rows.iter().map(|r| r.error).fold(0.0, f64::max);
     let mut buf = String::new();
     {
-        let width = pw + 105 + 560;
-        let height = (ph + 115).max(700);
-        let root = SVGBackend::with_string(&mut buf, (width, height)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let root = root.titled(
+        // The top view to scale with its legend beside it, the time panels right of both.
+        let left_width = pw + 105 + LEGEND_WIDTH;
+        let width = left_width + 560;
+        let height = (ph + 165).max(700);
+        let figure = SVGBackend::with_string(&mut buf, (width, height)).into_drawing_area();
+        figure.fill(&WHITE)?;
+        let root = figure.titled(
             &format!("{}: quadrotor flight along the improved plan", sc.name),
             (FONT, 22),
         )?;
-        let (left, right) = root.split_horizontally(pw + 105);
+        let (left, right) = root.split_horizontally(left_width);
         {
-            let mut chart = ChartBuilder::on(&left)
-                .caption("seen from above", (FONT, 18))
-                .margin(12)
-                .x_label_area_size(45)
-                .y_label_area_size(75)
-                .build_cartesian_2d(x0..x1, y0..y1)?;
-            chart
-                .configure_mesh()
-                .x_desc("x (m)")
-                .y_desc("y (m)")
-                .light_line_style(RGBColor(238, 238, 238))
-                .label_style((FONT, 13))
-                .draw()?;
+            let map = left.titled("seen from above", (FONT, 18))?;
+            let mut chart = top_chart(&map, extent, LEGEND_WIDTH, 13)?;
             let mut entries = Vec::new();
-            draw_scene_top(&mut chart, sc, &mut entries)?;
-            chart
-                .draw_series(LineSeries::new(
-                    plan_xy.iter().copied(),
-                    IMPROVED.stroke_width(3),
-                ))?
-                .label("plan (improved method)")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], IMPROVED.stroke_width(3))
-                });
-            chart
-                .draw_series(DashedLineSeries::new(
-                    flown_xy.iter().copied(),
-                    6,
-                    4,
-                    FLOWN.stroke_width(2),
-                ))?
-                .label("flown by the quadrotor")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], FLOWN.stroke_width(2)));
+            draw_scene_top(&mut chart, sc, &[&plan_xy, &flown_xy], &mut entries)?;
+            // The plan a wide pale band, the flight a thin line on it: both show where they
+            // coincide.
+            let band = IMPROVED.mix(0.35);
+            chart.draw_series(LineSeries::new(
+                plan_xy.iter().copied(),
+                band.stroke_width(7),
+            ))?;
+            entries.push((
+                "plan (improved method)".into(),
+                Swatch::Line(band, 7, false),
+            ));
+            chart.draw_series(LineSeries::new(
+                flown_xy.iter().copied(),
+                FLOWN.stroke_width(2),
+            ))?;
+            entries.push((
+                "flown by the quadrotor".into(),
+                Swatch::Line(FLOWN.to_rgba(), 2, false),
+            ));
             draw_start_target(&mut chart, sc, &mut entries)?;
-            let markers = [
-                (sc.mission.start.x, sc.mission.start.y),
-                (sc.mission.target.x, sc.mission.target.y),
-            ];
-            let crowd: [&[(f64, f64)]; 3] = [&plan_xy, &flown_xy, &markers];
-            let corner = emptiest_corner(&crowd, &scene_polygons(sc), (x0, x1, y0, y1));
-            legend(&mut chart, corner)?;
+            draw_legend_right(&figure, &chart, &entries)?;
         }
         let panels = right.split_evenly((2, 1));
         let mut alt = vec![
@@ -113,7 +102,7 @@ pub(super) fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow])
             rows.iter().map(|r| (r.t, r.error)).collect(),
         )];
         time_panel(&panels[1], "tracking error", "error (m)", &err, t_end, 1.45)?;
-        root.present()?;
+        figure.present()?;
     }
     Ok(buf)
 }

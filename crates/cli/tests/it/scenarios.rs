@@ -142,6 +142,95 @@ fn check_svg(path: &Path, needles: &[&str], series: &[&str]) {
     }
 }
 
+/// The colour of the first plan of a summary that stops short, if any.
+fn stuck_colour(summary: &Value) -> Option<&'static str> {
+    summary["runs"]
+        .as_array()
+        .expect("runs")
+        .iter()
+        .find(|r| r["status"] != "arrived")
+        .map(|r| {
+            if r["method"] == "traditional" {
+                TRADITIONAL
+            } else {
+                IMPROVED
+            }
+        })
+}
+
+/// Properties of a drawn top view read from the SVG, and the number of circles checked:
+/// * every text's anchor inside the view box, grown by half its estimated width (0.4 em a
+///   character) where it is centred and not rotated;
+/// * every circular footprint (a polygon of 64 vertices) as wide as high to 3% and 1.5 px of
+///   rounding (equal scales on x and y);
+/// * a stuck plan's marker (a filled polygon in its colour) drawn after its path.
+fn check_top_view(path: &Path, stuck_colour: Option<&str>) -> usize {
+    let text = std::fs::read_to_string(path).expect("svg");
+    let doc = roxmltree::Document::parse(&text).expect("well-formed SVG");
+    let svg = doc.root_element();
+    let dim = |k: &str| -> f64 { svg.attribute(k).expect(k).parse().expect("number") };
+    let (w, h) = (dim("width"), dim("height"));
+    let attr = |n: roxmltree::Node, k: &str| -> f64 {
+        n.attribute(k).and_then(|v| v.parse().ok()).unwrap_or(0.0)
+    };
+    for t in doc.descendants().filter(|n| n.has_tag_name("text")) {
+        let (x, y) = (attr(t, "x"), attr(t, "y"));
+        let chars = t.text().map_or(0, |s| s.trim().chars().count()) as f64;
+        // A rotated text runs up the page: only its anchor is checked.
+        let rotated = t.attribute("transform").is_some();
+        let half = if t.attribute("text-anchor") == Some("middle") && !rotated {
+            0.2 * attr(t, "font-size") * chars
+        } else {
+            0.0
+        };
+        assert!(
+            x - half >= 0.0 && x + half <= w && (0.0..=h).contains(&y),
+            "{}: text {:?} at ({x}, {y}) outside {w} x {h}",
+            path.display(),
+            t.text()
+        );
+    }
+    let mut circles = 0;
+    for poly in doc.descendants().filter(|n| n.has_tag_name("polygon")) {
+        let pts: Vec<(f64, f64)> = poly
+            .attribute("points")
+            .unwrap_or("")
+            .split_whitespace()
+            .filter_map(|p| p.split_once(','))
+            .filter_map(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
+            .collect();
+        if pts.len() == 64 {
+            let span = |f: fn(&(f64, f64)) -> f64| {
+                let v = pts.iter().map(f);
+                v.clone().fold(f64::MIN, f64::max) - v.fold(f64::MAX, f64::min)
+            };
+            let (dx, dy) = (span(|p| p.0), span(|p| p.1));
+            if dx >= 10.0 {
+                circles += 1;
+                assert!(
+                    (dx - dy).abs() <= 1.5 + 0.03 * dx.max(dy),
+                    "{}: a circle drawn {dx} x {dy} px",
+                    path.display()
+                );
+            }
+        }
+    }
+    if let Some(c) = stuck_colour {
+        let nodes: Vec<roxmltree::Node> = doc.descendants().collect();
+        let is = |n: &roxmltree::Node, tag: &str, k: &str| {
+            n.has_tag_name(tag) && n.attribute(k).is_some_and(|v| v.eq_ignore_ascii_case(c))
+        };
+        let last_line = nodes.iter().rposition(|n| is(n, "polyline", "stroke"));
+        let last_marker = nodes.iter().rposition(|n| is(n, "polygon", "fill"));
+        assert!(
+            last_line.is_some() && last_marker > last_line,
+            "{}: the stuck marker in {c} is not drawn after its path",
+            path.display()
+        );
+    }
+    circles
+}
+
 /// J of method.md section 3 from the CSV rows: `alpha/2 sum |dp|^2` and `beta/2 sum |a|^2`
 /// over the applied steps (every row but the last) equal the summary's `cost` parts.
 fn check_cost(run: &Value, rows: &[Vec<f64>], alpha: f64, beta: f64, m: &str) {
@@ -250,6 +339,7 @@ fn plan_on_every_shipped_scenario() {
             ],
             &[TRADITIONAL, IMPROVED],
         );
+        check_top_view(&dir.join("plan-top.svg"), stuck_colour(&stdout));
         check_svg(
             &dir.join("plan-3d.svg"),
             &["traditional APF", "improved method", "start", "target"],
@@ -444,9 +534,43 @@ fn track_flies_the_improved_plan() {
         ],
         &[IMPROVED, FLOWN],
     );
+    assert!(
+        check_top_view(&dir.join("track.svg"), None) > 0,
+        "the trees of example 1 are drawn as circles"
+    );
     check_plan_csv(
         &dir.join("improved.csv"),
         j["runs"][0]["steps"].as_u64().expect("steps"),
         1.0,
     );
+}
+
+/// On a space wider than deep (800 m by 600 m), `track.svg`'s top view keeps equal scales: the
+/// trees stay circles.
+#[test]
+fn track_draws_a_wide_space_to_scale() {
+    let text =
+        std::fs::read_to_string(root().join("scenarios/paper-example1-a.toml")).expect("scenario");
+    let wide = text.replacen(
+        "max = [600.0, 600.0, 100.0]",
+        "max = [800.0, 600.0, 100.0]",
+        1,
+    );
+    assert_ne!(wide, text, "the space of example 1 is 600 m by 600 m");
+    let out = tempfile::tempdir().expect("tempdir");
+    let file = out.path().join("wide.toml");
+    std::fs::write(&file, wide).expect("write");
+    let dir = out.path().join("t");
+    let r = run(
+        &root(),
+        &[
+            "track",
+            file.to_str().expect("utf-8"),
+            "--out",
+            dir.to_str().expect("utf-8"),
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(check_top_view(&dir.join("track.svg"), None) > 0);
+    check_top_view(&dir.join("plan-top.svg"), None);
 }
