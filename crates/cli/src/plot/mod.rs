@@ -8,8 +8,8 @@
 //!   (footprints of cuboids with their rotation, balls, cylinders, compound parts, hulls,
 //!   meshes; terrain shaded by height inside the planning space), start and target marked, a
 //!   stuck plan's dead point marked over every path, a plan on an identical one dashed;
-//! * `plan-3d.svg`: the same in 3-D (wireframes, names, stuck markers), with each path's ground
-//!   shadow and drop lines to it as depth cues;
+//! * `plan-3d.svg`: the same in 3-D (wireframes, cuboids as shaded faces drawn far to near,
+//!   names, stuck markers), with each path's ground shadow and drop lines to it as depth cues;
 //! * `profiles.svg`: speed `|v|`, acceleration `|a| = |r + u|` (`r` the field's acceleration)
 //!   and control `|u|` against time, with the bound `u_max`;
 //! * after `track`, `track.svg`: the flown path (a thin line) on the plan (a pale band) from

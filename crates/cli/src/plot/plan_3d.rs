@@ -7,6 +7,9 @@ use super::common::{BUILDING, FONT, Res, THREAT, method_color, method_label};
 use super::geometry::{self, wireframe};
 use crate::scenario::{GroundShape, Scenario, Shape};
 
+/// A face to fill: its depth from the screen (px), its corners in chart coordinates, its colour.
+type Face = (i32, Vec<(f64, f64, f64)>, RGBAColor);
+
 /// `plan-3d.svg`.
 #[allow(clippy::too_many_lines, reason = "one chart, drawn layer by layer")]
 pub(super) fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
@@ -114,6 +117,40 @@ pub(super) fn plan_3d(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
                 .label(label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
+        // Solid faces of the cuboids, shaded by the way they face (tops lightest) and drawn
+        // farthest first (painter's order), under the wireframes' edges and the paths.
+        let mut faces: Vec<Face> = Vec::new();
+        for o in &sc.obstacles {
+            if let Shape::Cuboid {
+                center,
+                half_extents,
+                rotation_deg,
+            } = &o.shape
+            {
+                let c = geometry::cuboid_corners(center, half_extents, rotation_deg);
+                let quads: [([usize; 4], u8); 6] = [
+                    ([0, 2, 6, 4], 150),
+                    ([1, 3, 7, 5], 150),
+                    ([0, 1, 5, 4], 175),
+                    ([2, 3, 7, 6], 175),
+                    ([0, 1, 3, 2], 120),
+                    ([4, 5, 7, 6], 215),
+                ];
+                for (q, grey) in quads {
+                    let mid = q.iter().map(|&i| c[i]).sum::<nalgebra::Vector3<f64>>() / 4.0;
+                    let (x, y, z) = to3(&mid);
+                    let depth = chart.as_coord_spec().projected_depth(&x, &y, &z);
+                    let pts = q.iter().map(|&i| to3(&c[i])).collect();
+                    faces.push((depth, pts, RGBColor(grey, grey, grey).mix(0.55)));
+                }
+            }
+        }
+        faces.sort_by_key(|f| std::cmp::Reverse(f.0));
+        chart.draw_series(
+            faces
+                .into_iter()
+                .map(|(_, pts, col)| Polygon::new(pts, col.filled())),
+        )?;
         // Depth cues: each path's shadow on the ground and drop lines to it, about 16 a path.
         let field = sc.field();
         let below = |p: &nalgebra::Vector3<f64>| {
