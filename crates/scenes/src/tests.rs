@@ -1,0 +1,104 @@
+//! Determinism and the construction's invariants, over many scenes of every family.
+
+use crate::{CONSTRUCTION_CLEARANCE, Family, generate, model};
+
+/// The `[x, y, z]` after `key = ` on the first line that starts so.
+fn vec3_after(text: &str, key: &str) -> [f64; 3] {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(key))
+        .unwrap_or_else(|| panic!("no {key}"));
+    parse3(&line[key.len()..])
+}
+
+fn parse3(s: &str) -> [f64; 3] {
+    let v: Vec<f64> = s
+        .trim()
+        .trim_start_matches('[')
+        .trim_end_matches(']')
+        .split(',')
+        .map(|x| x.trim().parse().expect("a number"))
+        .collect();
+    [v[0], v[1], v[2]]
+}
+
+#[test]
+fn the_same_family_seed_and_index_give_the_same_bytes_and_others_differ() {
+    for f in Family::ALL {
+        let a = generate(f, 7, 3);
+        assert_eq!(a, generate(f, 7, 3));
+        assert_ne!(a.toml, generate(f, 8, 3).toml);
+        assert_ne!(a.toml, generate(f, 7, 4).toml);
+        assert_eq!(a.name, format!("{}-s7-i3", f.name()));
+    }
+}
+
+#[test]
+// Exact equality: the text states the very numbers the generator checked.
+#[allow(clippy::float_cmp)]
+fn every_certificate_runs_from_the_start_to_the_target_as_written_and_keeps_its_clearance() {
+    for f in Family::ALL {
+        for index in 0..12 {
+            let g = generate(f, 1, index);
+            let text = &g.toml;
+            let pts = &g.certificate.points;
+            assert_eq!(pts[0], vec3_after(text, "start = "), "{}", g.name);
+            assert_eq!(
+                pts[pts.len() - 1],
+                vec3_after(text, "target = "),
+                "{}",
+                g.name
+            );
+            let written: Vec<[f64; 3]> = text
+                .lines()
+                .filter_map(|l| l.strip_prefix("# certificate = "))
+                .map(parse3)
+                .collect();
+            assert_eq!(&written, pts, "{}", g.name);
+            let (min, max) = (vec3_after(text, "min = "), vec3_after(text, "max = "));
+            for p in pts {
+                assert!(
+                    (0..3).all(|k| min[k] <= p[k] && p[k] <= max[k]),
+                    "{}: {p:?}",
+                    g.name
+                );
+            }
+            assert!(g.certificate.length() > 0.0);
+            assert!(text.contains(&g.name) && text.contains("Certificate free by construction"));
+        }
+    }
+}
+
+#[test]
+fn the_families_have_their_stated_sizes() {
+    for index in 0..10 {
+        let count = |f: Family| generate(f, 2, index).toml.matches("[[obstacle]]").count();
+        assert!(count(Family::City) <= crate::city::MAX_BUILDINGS);
+        assert!(
+            (50..=500).contains(&count(Family::Forest)),
+            "forest {index}"
+        );
+        assert_eq!(count(Family::Terrain), 0);
+        assert!(
+            generate(Family::Terrain, 2, index)
+                .toml
+                .contains("kind = \"peaks\"")
+        );
+        let trap = generate(Family::Trap, 2, index).toml;
+        assert!(trap.contains("name = \"trap\"\nkind = \"compound\""));
+        let mixed = generate(Family::Mixed, 2, index).toml;
+        assert!(mixed.contains("kind = \"peaks\"") && mixed.contains("threat-0"));
+    }
+}
+
+#[test]
+fn an_obstacle_on_the_certificate_is_caught_by_the_bound() {
+    // The invariant's own check is not vacuous: a ball on a certificate vertex fails it.
+    let g = generate(Family::City, 3, 0);
+    let p = g.certificate.points[1];
+    let ball = model::Shape::Ball {
+        center: p,
+        radius: 1.0,
+    };
+    assert!(model::polyline_distance(&g.certificate.points, &ball) < CONSTRUCTION_CLEARANCE);
+}
