@@ -4,4 +4,5 @@
 
 mod loader;
 mod paper;
+mod scenes;
 mod tidy;

@@ -13,29 +13,30 @@ fn vec3(v: [f64; 3]) -> String {
     format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
 }
 
-fn shape_keys(s: &Shape) -> String {
+/// The `key = value` pairs of a shape.
+fn shape_keys(s: &Shape) -> Vec<(&'static str, String)> {
     match s {
-        Shape::Cuboid { center, half, yaw } => format!(
-            "kind = \"cuboid\", center = {}, half_extents = {}, rotation = [0.0, 0.0, {}]",
-            vec3(*center),
-            vec3(*half),
-            num(*yaw)
-        ),
-        Shape::Ball { center, radius } => format!(
-            "kind = \"ball\", center = {}, radius = {}",
-            vec3(*center),
-            num(*radius)
-        ),
+        Shape::Cuboid { center, half, yaw } => vec![
+            ("kind", "\"cuboid\"".into()),
+            ("center", vec3(*center)),
+            ("half_extents", vec3(*half)),
+            ("rotation", format!("[0.0, 0.0, {}]", num(*yaw))),
+        ],
+        Shape::Ball { center, radius } => vec![
+            ("kind", "\"ball\"".into()),
+            ("center", vec3(*center)),
+            ("radius", num(*radius)),
+        ],
         Shape::Cylinder {
             center,
             radius,
             half_height,
-        } => format!(
-            "kind = \"cylinder\", center = {}, radius = {}, half_height = {}",
-            vec3(*center),
-            num(*radius),
-            num(*half_height)
-        ),
+        } => vec![
+            ("kind", "\"cylinder\"".into()),
+            ("center", vec3(*center)),
+            ("radius", num(*radius)),
+            ("half_height", num(*half_height)),
+        ],
     }
 }
 
@@ -46,13 +47,17 @@ fn obstacle(out: &mut String, o: &Obstacle) {
     }
     if let [one] = o.parts.as_slice() {
         // The keys of a single shape, one per line.
-        for kv in shape_keys(one).split(", ").map(str::to_owned) {
-            let _ = writeln!(out, "{kv}");
+        for (k, v) in shape_keys(one) {
+            let _ = writeln!(out, "{k} = {v}");
         }
     } else {
         out.push_str("kind = \"compound\"\nparts = [\n");
         for p in &o.parts {
-            let _ = writeln!(out, "  {{ {} }},", shape_keys(p));
+            let keys: Vec<String> = shape_keys(p)
+                .into_iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect();
+            let _ = writeln!(out, "  {{ {} }},", keys.join(", "));
         }
         out.push_str("]\n");
     }
