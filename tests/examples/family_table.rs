@@ -1,0 +1,186 @@
+//! Every planner on scenes nobody tuned it on: the generated families of `scenes` (city,
+//! forest, terrain, trap, mixed), planned with the traditional APF (the baseline), the
+//! improved method, the guided one and `auto`, in the same run.
+//!
+//! ```text
+//! cargo run --release -p tests --example family_table -- [--count N] [--seed S]
+//! ```
+//!
+//! Per method: the arrival rate, the median, p90 and largest plan time (ms; the median also
+//! relative to the traditional APF's), and, over the plans that arrived, the median and p90
+//! of the path length over the certificate's length. The certificate is a path proven free,
+//! not the shortest path: a ratio below 1 is possible and means only a shorter way than the
+//! certificate's. Then the arrival rate per family and method.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use cli::scenario::{self, Scenario, Source};
+use planner::{Plan, Status};
+use scenes::{Family, generate};
+
+const METHODS: [&str; 4] = ["traditional", "improved", "guided", "auto"];
+
+/// The guide's lattice over the scenario's `[space]`, the rest at its defaults (as `apfplan`).
+fn guide(sc: &Scenario) -> planner::GuideSettings {
+    planner::GuideSettings {
+        bounds: Some(apf_field::Bounds {
+            min: sc.space.min,
+            max: sc.space.max,
+        }),
+        ..planner::GuideSettings::default()
+    }
+}
+
+fn plan(sc: &Scenario, method: &str) -> Result<Plan, planner::PlanError> {
+    let (field, start, settings) = (sc.field(), sc.mission.start, sc.settings());
+    match method {
+        "traditional" => planner::traditional::plan(field, start, &settings),
+        "improved" => planner::improved::plan(field, start, &settings),
+        "guided" => planner::guided::plan(field, start, &settings, &guide(sc)),
+        _ => planner::guided::auto(field, start, &settings, &guide(sc)),
+    }
+}
+
+/// The `q`-quantile (nearest rank) of a sorted, non-empty slice.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let rank = (q * sorted.len() as f64).ceil().max(1.0);
+    // rank is in 1..=len.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    sorted[(rank as usize).min(sorted.len()) - 1]
+}
+
+/// What one method did over every scene.
+#[derive(Default)]
+struct Tally {
+    times: Vec<f64>,
+    ratios: Vec<f64>,
+    statuses: [usize; 5],
+    per_family: [(usize, usize); 5],
+}
+
+fn args() -> Result<(u64, u64), String> {
+    let (mut count, mut seed) = (8, 2026);
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        let value = it.next().ok_or_else(|| format!("{a} needs a value"))?;
+        let n = value.parse().map_err(|e| format!("{a} {value}: {e}"))?;
+        match a.as_str() {
+            "--count" => count = n,
+            "--seed" => seed = n,
+            _ => return Err(format!("unknown argument {a}: --count N, --seed S")),
+        }
+    }
+    Ok((count, seed))
+}
+
+fn main() -> ExitCode {
+    let (count, seed) = match args() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut tallies: Vec<Tally> = METHODS.iter().map(|_| Tally::default()).collect();
+    for (fi, family) in Family::ALL.into_iter().enumerate() {
+        for index in 0..count {
+            let g = generate(family, seed, index);
+            let sc = match scenario::from_source(Source {
+                file: format!("{}.toml", g.name),
+                dir: PathBuf::from("."),
+                text: g.toml.clone(),
+            }) {
+                Ok(sc) => sc,
+                Err(e) => {
+                    eprintln!("error: a generated scene does not load: {e}");
+                    return ExitCode::FAILURE;
+                }
+            };
+            let reference = g.certificate.length();
+            for (m, method) in METHODS.iter().enumerate() {
+                let t = &mut tallies[m];
+                t.per_family[fi].1 += 1;
+                match plan(&sc, method) {
+                    Ok(p) => {
+                        t.times.push(p.plan_time_ms);
+                        let s = match p.status {
+                            Status::Arrived => 0,
+                            Status::Stuck => 1,
+                            Status::MaxSteps => 2,
+                            Status::Collided => 3,
+                        };
+                        t.statuses[s] += 1;
+                        if p.status == Status::Arrived {
+                            t.per_family[fi].0 += 1;
+                            t.ratios.push(p.metrics.path_length_m / reference);
+                        }
+                        eprintln!(
+                            "{:<18} {method:<11} {:?} {:.0} ms",
+                            g.name, p.status, p.plan_time_ms
+                        );
+                    }
+                    Err(e) => {
+                        t.statuses[4] += 1;
+                        eprintln!("{:<18} {method:<11} error: {e}", g.name);
+                    }
+                }
+            }
+        }
+    }
+    print(&tallies, count, seed);
+    ExitCode::SUCCESS
+}
+
+fn print(tallies: &[Tally], count: u64, seed: u64) {
+    let scenes = count * Family::ALL.len() as u64;
+    println!(
+        "{scenes} generated scenes ({count} per family, seed {seed}); baseline: traditional APF"
+    );
+    println!(
+        "path ratio = plan length / certificate length, over arrived plans (the certificate is"
+    );
+    println!("a path proven free, not the shortest: a ratio below 1 means a shorter way)\n");
+    println!(
+        "| method | arrived | stuck | max steps | collided | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio p90 |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut base = f64::NAN;
+    for (method, t) in METHODS.iter().zip(tallies) {
+        let mut times = t.times.clone();
+        times.sort_by(f64::total_cmp);
+        let mut ratios = t.ratios.clone();
+        ratios.sort_by(f64::total_cmp);
+        let q = |v: &[f64], p: f64| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                quantile(v, p)
+            }
+        };
+        let median = q(&times, 0.5);
+        if *method == "traditional" {
+            base = median;
+        }
+        let [a, s, ms, c, e] = t.statuses;
+        println!(
+            "| {method} | {a}/{scenes} ({:.0} %) | {s} | {ms} | {c} | {e} | {median:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
+            100.0 * a as f64 / scenes as f64,
+            median / base,
+            q(&times, 0.9),
+            q(&times, 1.0),
+            q(&ratios, 0.5),
+            q(&ratios, 0.9),
+        );
+    }
+    println!("\narrived per family\n");
+    println!("| family | {} |", METHODS.join(" | "));
+    println!("|---|{}", "---|".repeat(METHODS.len()));
+    for (fi, family) in Family::ALL.into_iter().enumerate() {
+        let cells: Vec<String> = tallies
+            .iter()
+            .map(|t| format!("{}/{}", t.per_family[fi].0, t.per_family[fi].1))
+            .collect();
+        println!("| {} | {} |", family.name(), cells.join(" | "));
+    }
+}
