@@ -3,8 +3,11 @@
 //! improved method, the guided one and `auto`, in the same run.
 //!
 //! ```text
-//! cargo run --release -p tests --example family_table -- [--count N] [--seed S]
+//! cargo run --release -p tests --example family_table -- [--count N] [--seed S] [--write DIR]
 //! ```
+//!
+//! `--count` scenes per family (8), `--seed` (2026); `--write DIR` also writes every scene's
+//! TOML there, to plan one again with `apfplan`. One line per plan goes to stderr.
 //!
 //! Per method: the arrival rate, the median, p90 and largest plan time (ms; the median also
 //! relative to the traditional APF's), and, over the plans that arrived, the median and p90
@@ -59,23 +62,39 @@ struct Tally {
     per_family: [(usize, usize); 5],
 }
 
-fn args() -> Result<(u64, u64), String> {
-    let (mut count, mut seed) = (8, 2026);
+/// `--count`, `--seed`, `--write`.
+struct Args {
+    count: u64,
+    seed: u64,
+    write: Option<PathBuf>,
+}
+
+fn args() -> Result<Args, String> {
+    let mut out = Args {
+        count: 8,
+        seed: 2026,
+        write: None,
+    };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         let value = it.next().ok_or_else(|| format!("{a} needs a value"))?;
-        let n = value.parse().map_err(|e| format!("{a} {value}: {e}"))?;
+        let number = || value.parse().map_err(|e| format!("{a} {value}: {e}"));
         match a.as_str() {
-            "--count" => count = n,
-            "--seed" => seed = n,
-            _ => return Err(format!("unknown argument {a}: --count N, --seed S")),
+            "--count" => out.count = number()?,
+            "--seed" => out.seed = number()?,
+            "--write" => out.write = Some(PathBuf::from(&value)),
+            _ => {
+                return Err(format!(
+                    "unknown argument {a}: --count N, --seed S, --write DIR"
+                ));
+            }
         }
     }
-    Ok((count, seed))
+    Ok(out)
 }
 
 fn main() -> ExitCode {
-    let (count, seed) = match args() {
+    let Args { count, seed, write } = match args() {
         Ok(a) => a,
         Err(e) => {
             eprintln!("error: {e}");
@@ -97,6 +116,15 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             };
+            if let Some(dir) = &write {
+                let path = dir.join(format!("{}.toml", g.name));
+                if let Err(e) =
+                    std::fs::create_dir_all(dir).and_then(|()| std::fs::write(&path, &g.toml))
+                {
+                    eprintln!("error: cannot write {}: {e}", path.display());
+                    return ExitCode::FAILURE;
+                }
+            }
             let reference = g.certificate.length();
             for (m, method) in METHODS.iter().enumerate() {
                 let t = &mut tallies[m];
