@@ -69,6 +69,43 @@ struct Args {
     write: Option<PathBuf>,
 }
 
+impl Tally {
+    /// Counts one plan of a scene of family `fi` whose certificate is `reference` m long; a
+    /// line for a person.
+    fn record(
+        &mut self,
+        fi: usize,
+        plan: Result<Plan, planner::PlanError>,
+        reference: f64,
+    ) -> String {
+        self.per_family[fi].1 += 1;
+        match plan {
+            Ok(p) => {
+                self.times.push(p.plan_time_ms);
+                let s = match p.status {
+                    Status::Arrived => 0,
+                    Status::Stuck => 1,
+                    Status::MaxSteps => 2,
+                    Status::Collided => 3,
+                };
+                self.statuses[s] += 1;
+                let why = if p.status == Status::Arrived {
+                    self.per_family[fi].0 += 1;
+                    self.ratios.push(p.metrics.path_length_m / reference);
+                    String::new()
+                } else {
+                    p.reason
+                };
+                format!("{:?} {:.0} ms {why}", p.status, p.plan_time_ms)
+            }
+            Err(e) => {
+                self.statuses[4] += 1;
+                format!("error: {e}")
+            }
+        }
+    }
+}
+
 fn args() -> Result<Args, String> {
     let mut out = Args {
         count: 8,
@@ -127,32 +164,8 @@ fn main() -> ExitCode {
             }
             let reference = g.certificate.length();
             for (m, method) in METHODS.iter().enumerate() {
-                let t = &mut tallies[m];
-                t.per_family[fi].1 += 1;
-                match plan(&sc, method) {
-                    Ok(p) => {
-                        t.times.push(p.plan_time_ms);
-                        let s = match p.status {
-                            Status::Arrived => 0,
-                            Status::Stuck => 1,
-                            Status::MaxSteps => 2,
-                            Status::Collided => 3,
-                        };
-                        t.statuses[s] += 1;
-                        if p.status == Status::Arrived {
-                            t.per_family[fi].0 += 1;
-                            t.ratios.push(p.metrics.path_length_m / reference);
-                        }
-                        eprintln!(
-                            "{:<18} {method:<11} {:?} {:.0} ms",
-                            g.name, p.status, p.plan_time_ms
-                        );
-                    }
-                    Err(e) => {
-                        t.statuses[4] += 1;
-                        eprintln!("{:<18} {method:<11} error: {e}", g.name);
-                    }
-                }
+                let line = tallies[m].record(fi, plan(&sc, method), reference);
+                eprintln!("{:<18} {method:<11} {line}", g.name);
             }
         }
     }
