@@ -102,3 +102,18 @@ fn an_obstacle_on_the_certificate_is_caught_by_the_bound() {
     };
     assert!(model::polyline_distance(&g.certificate.points, &ball) < CONSTRUCTION_CLEARANCE);
 }
+
+#[test]
+fn every_single_shape_key_is_one_whole_line() {
+    // A vector's commas stay inside its line: each `center = [x, y, z]` line parses whole.
+    for f in Family::ALL {
+        let text = generate(f, 4, 1).toml;
+        for line in text.lines().filter(|l| l.starts_with("center = ")) {
+            let v = parse3(&line["center = ".len()..]);
+            assert!(v.iter().all(|x| x.is_finite()), "{line}");
+        }
+        let brackets = |c| text.matches(c).count();
+        assert_eq!(brackets('['), brackets(']'));
+        assert_eq!(brackets('{'), brackets('}'));
+    }
+}
