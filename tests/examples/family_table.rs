@@ -25,13 +25,13 @@ use scenes::{Family, generate};
 const METHODS: [&str; 4] = ["traditional", "improved", "guided", "auto"];
 
 /// The guide's lattice over the scenario's `[space]`, the rest at its defaults (as `apfplan`).
-fn guide(sc: &Scenario) -> planner::GuideSettings {
-    planner::GuideSettings {
+fn guide(sc: &Scenario) -> planner::guide::GuideSettings {
+    planner::guide::GuideSettings {
         bounds: Some(apf_field::Bounds {
             min: sc.space.min,
             max: sc.space.max,
         }),
-        ..planner::GuideSettings::default()
+        ..planner::guide::GuideSettings::default()
     }
 }
 
@@ -58,7 +58,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 struct Tally {
     times: Vec<f64>,
     ratios: Vec<f64>,
-    statuses: [usize; 5],
+    statuses: [usize; 6],
     per_family: [(usize, usize); 5],
 }
 
@@ -87,6 +87,7 @@ impl Tally {
                     Status::Stuck => 1,
                     Status::MaxSteps => 2,
                     Status::Collided => 3,
+                    Status::Diverged => 4,
                 };
                 self.statuses[s] += 1;
                 let why = if p.status == Status::Arrived {
@@ -99,7 +100,7 @@ impl Tally {
                 format!("{:?} {:.0} ms {why}", p.status, p.plan_time_ms)
             }
             Err(e) => {
-                self.statuses[4] += 1;
+                self.statuses[5] += 1;
                 format!("error: {e}")
             }
         }
@@ -183,9 +184,9 @@ fn print(tallies: &[Tally], count: u64, seed: u64) {
     );
     println!("a path proven free, not the shortest: a ratio below 1 means a shorter way)\n");
     println!(
-        "| method | arrived | stuck | max steps | collided | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio p90 |"
+        "| method | arrived | stuck | max steps | collided | diverged | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio p90 |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut base = f64::NAN;
     for (method, t) in METHODS.iter().zip(tallies) {
         let mut times = t.times.clone();
@@ -203,9 +204,9 @@ fn print(tallies: &[Tally], count: u64, seed: u64) {
         if *method == "traditional" {
             base = median;
         }
-        let [a, s, ms, c, e] = t.statuses;
+        let [a, s, ms, c, d, e] = t.statuses;
         println!(
-            "| {method} | {a}/{scenes} ({:.0} %) | {s} | {ms} | {c} | {e} | {median:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
+            "| {method} | {a}/{scenes} ({:.0} %) | {s} | {ms} | {c} | {d} | {e} | {median:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
             100.0 * a as f64 / scenes as f64,
             median / base,
             q(&times, 0.9),
