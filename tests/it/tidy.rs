@@ -179,7 +179,9 @@ fn anyhow_stays_in_the_binary() {
             .and_then(|l| l.strip_suffix(';'))
         {
             binary.insert(src.join(format!("{name}.rs")));
-            binary.insert(src.join(name).join("mod.rs"));
+            let mut inner = Vec::new();
+            files(&src.join(name), "rs", &mut inner);
+            binary.extend(inner);
         }
     }
     let mut rs = Vec::new();

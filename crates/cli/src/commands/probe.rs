@@ -46,17 +46,30 @@ fn parse_vec3(s: &str) -> Result<Vec3Arg, String> {
     Ok(Vec3Arg(v))
 }
 
+/// The largest magnitude of a probed coordinate (m) or velocity component (m/s): the
+/// scenario loader's bound on coordinates, far inside the range where distances overflow.
+const MAX_COORDINATE: f64 = 1e7;
+
 /// Loads the scenario and reports the field at `--at` with `--velocity`.
 pub fn run(args: &ProbeArgs) -> Result<()> {
     let sc = scenario::load(&args.scenario)?;
     let (p, s) = (args.at.0, sc.space);
-    if !s.contains(&p) {
+    if p.iter()
+        .chain(args.velocity.0.iter())
+        .any(|x| x.abs() > MAX_COORDINATE)
+    {
         return Err(InputError(format!(
-            "--at ({}, {}, {}) lies outside [space] ({}, {}, {}) .. ({}, {}, {}): the field is \
-             probed only inside the planning volume",
-            p.x, p.y, p.z, s.min.x, s.min.y, s.min.z, s.max.x, s.max.y, s.max.z
+            "--at/--velocity: every component must lie within +-{MAX_COORDINATE:e} (m, m/s), \
+             the bound the scenario's own coordinates keep"
         ))
         .into());
+    }
+    if !s.contains(&p) && !args.common.quiet {
+        eprintln!(
+            "warning: --at ({}, {}, {}) lies outside [space] ({}, {}, {}) .. ({}, {}, {}), where \
+             no plan goes",
+            p.x, p.y, p.z, s.min.x, s.min.y, s.min.z, s.max.x, s.max.y, s.max.z
+        );
     }
     let report = crate::report::probe_report(&sc, args.at.0, args.velocity.0)
         .map_err(|e| InputError(format!("--at/--velocity: {e}")))?;

@@ -84,23 +84,22 @@ fn probe_reports_the_fields_breakdown() {
     }
 }
 
-/// A point outside `[space]` is refused with a message naming the space (exit 2), never
-/// answered with distances that overflow.
+/// A point outside `[space]` is answered with a warning naming the space; a point beyond the
+/// coordinates' bound is refused (exit 2), never answered with distances that overflow.
 #[test]
-fn probe_outside_the_space_is_refused() {
+fn probe_outside_the_space_warns_and_beyond_the_bound_is_refused() {
     let root = crate::common::root();
-    for at in ["1e308,0,0", "330,440,-1", "-0.5,440,40"] {
-        let r = crate::common::run(
-            &root,
-            &[
-                "probe",
-                "scenarios/paper-example1-b.toml",
-                "--at",
-                at,
-                "--json",
-            ],
-        );
-        assert_eq!(r.code, 2, "{at}: {}", r.stderr);
+    let f = "scenarios/paper-example1-b.toml";
+    for at in ["330,440,-1", "-0.5,440,40"] {
+        let r = crate::common::run(&root, &["probe", f, "--at", at, "--json"]);
+        assert_eq!(r.code, 0, "{at}: {}", r.stderr);
         assert!(r.stderr.contains("outside [space]"), "{at}: {}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+        assert!(v["total_force_n"][0].is_f64(), "{at}: {}", r.stdout);
+    }
+    for at in ["1e308,0,0", "0,-2e7,0"] {
+        let r = crate::common::run(&root, &["probe", f, "--at", at, "--json"]);
+        assert_eq!(r.code, 2, "{at}: {}", r.stderr);
+        assert!(r.stderr.contains("within +-1e7"), "{at}: {}", r.stderr);
     }
 }
