@@ -4,7 +4,7 @@
 
 use apf_field::Bounds;
 use planner::guide::GuideSettings;
-use planner::{Method, Status, guided, traditional};
+use planner::{Method, Settings, Status, guided, traditional};
 
 use crate::scenes::load;
 use crate::traps::{Kind, Scene, check_guided};
@@ -49,10 +49,8 @@ fn guided_arrives_in_the_paper_examples() {
     // Example 2: the ridge before the target holds the traditional APF and the improved
     // method with u_m = 0.1; the guide finds the way (automatic lattice spacing).
     let sc = load("paper-example2.toml");
-    let settings = sc.settings();
+    let in_space = sc.settings();
     let (field, start) = (sc.field().clone(), sc.mission.start);
-    let plan =
-        guided::traditional(&field, start, &settings, &GuideSettings::default()).expect("valid");
     let scene = Scene {
         name: "paper example 2".into(),
         kind: Kind::Bowl,
@@ -60,11 +58,32 @@ fn guided_arrives_in_the_paper_examples() {
         start,
         guide: GuideSettings::default(),
     };
+    // The target lies in a corner of the space (x and y at their maxima). With the space
+    // unbounded the guided traditional APF arrives; within it the paper's dynamics overshoot
+    // the corner on the approach, and the plan is reported as leaving the space, not arrived.
+    let unbounded = Settings {
+        space: None,
+        ..in_space.clone()
+    };
+    let plan = guided::traditional(&scene.field, start, &unbounded, &GuideSettings::default())
+        .expect("valid");
     assert_eq!(plan.method, Method::Traditional);
     assert!(
         plan.reason.starts_with("guided traditional APF"),
         "{}",
         plan.reason
     );
-    check_guided(&scene, &plan, &settings);
+    check_guided(&scene, &plan, &unbounded);
+    let plan = guided::traditional(&scene.field, start, &in_space, &GuideSettings::default())
+        .expect("valid");
+    assert_eq!(plan.status, Status::Collided, "{}", plan.reason);
+    assert!(plan.reason.contains("left the space"), "{}", plan.reason);
+    let (last, flown) = plan.samples.split_last().expect("samples");
+    assert!(!sc.space.contains(&last.p), "{:?}", last.p);
+    assert!(flown.iter().all(|s| sc.space.contains(&s.p)));
+    // The guided improved method stays in the space and arrives.
+    let plan =
+        guided::plan(&scene.field, start, &in_space, &GuideSettings::default()).expect("valid");
+    check_guided(&scene, &plan, &in_space);
+    assert!(plan.samples.iter().all(|s| sc.space.contains(&s.p)));
 }

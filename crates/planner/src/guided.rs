@@ -16,6 +16,13 @@
 //! asked) and arrival tolerance of the real target. Each leg's step budget is what the
 //! earlier legs left of `max_steps`; each leg chooses its own horizon (`Horizon::Auto`).
 //!
+//! # The space
+//! With [`Settings::space`] every leg plans in it (a leg's settings are the plan's), the step
+//! that joins two legs is dropped like a colliding one when its end leaves it, and when
+//! [`GuideSettings::bounds`] is `None` the guide's lattice covers the space shrunk by the
+//! guide's margin on every side (at most a quarter of its smallest extent): a follower reaches
+//! a subgoal with its velocity still across the way and needs room to turn.
+//!
 //! # What a guided plan's samples mean
 //! `a(k) = r_i(p(k), v(k)) + u(k)` where `r_i` is the field of the leg's subgoal and `u(k)`
 //! the additional control, `|u(k)| <= u_m` exactly as in the improved method. Every field
@@ -31,7 +38,7 @@
 
 use std::time::Instant;
 
-use apf_field::Field;
+use apf_field::{Bounds, Field};
 use nalgebra::Vector3;
 
 use crate::guide::{self, Guide, GuideSettings, Search};
@@ -137,6 +144,14 @@ impl Leg {
     }
 }
 
+/// The guide's lattice box in the space: the space shrunk by the guide's margin on every side
+/// (by at most a quarter of its smallest extent), so that a follower that reaches a subgoal
+/// with its velocity still across the way has room to turn before the space's boundary.
+fn lattice_in_space(space: &Bounds, margin: f64) -> Bounds {
+    let extent = space.max - space.min;
+    space.inflated(-margin.min(0.25 * extent.min()))
+}
+
 /// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`.
 fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
     Field::new(
@@ -182,6 +197,17 @@ fn follow(
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
     memory::check(settings, leg.method())?;
+    let in_space;
+    let guide_settings = match (&guide_settings.bounds, settings.space) {
+        (None, Some(space)) => {
+            in_space = GuideSettings {
+                bounds: Some(lattice_in_space(&space, guide_settings.margin)),
+                ..guide_settings.clone()
+            };
+            &in_space
+        }
+        _ => guide_settings,
+    };
     let guide = match guide::build(field, start, guide_settings)? {
         Search::Found(g) => g,
         Search::NoPath(np) => {

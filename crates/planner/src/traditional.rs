@@ -3,7 +3,11 @@
 //! The run ends with the first of:
 //! * **arrived**: the step's segment passes within `arrive_tolerance` of the target (the
 //!   plan then ends at the closest approach on that segment, a fractional last step);
-//! * **collided**: a step's segment enters an obstacle or the ground (clearance below zero);
+//! * **collided**: a step's segment enters an obstacle or the ground (clearance below zero),
+//!   or leaves the space ([`Settings::space`]): the dynamics are the paper's, unbounded, and
+//!   the run ends at the first step whose end lies outside the space (on the arrival step, at
+//!   an arrival point outside it), with status `collided` and a reason "left the space: ..."
+//!   naming the point and the axis. A plan that left the space is never reported arrived;
 //! * **stuck**: a dead point, by window means over the last `W = stuck_window_s / dt` steps
 //!   (method.md section 10.6), in one of two forms, both only while the repulsion acting on the
 //!   particle is at least half the attraction on average over the window (so a UAV
@@ -101,13 +105,10 @@ fn rollout(
         if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
             let (pe, ve) = step(p, v, a, tau * dt);
             samples.push(final_sample(k + 1, (k as f64 + tau) * dt, pe, ve));
-            return (
-                samples,
-                Status::Arrived,
-                format!("reached the target within {} m", settings.arrive_tolerance),
-            );
+            let (status, reason) = arrival_end(model, pe, settings);
+            return (samples, status, reason);
         }
-        if let Some(hit) = steps.check(model, p, p1) {
+        if let Some(hit) = model.left_space(p1).or_else(|| steps.check(model, p, p1)) {
             samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p1, v1));
             return (samples, Status::Collided, hit);
         }
@@ -166,6 +167,18 @@ fn rollout(
         Status::MaxSteps,
         format!("the step budget of {} steps ran out", settings.max_steps),
     )
+}
+
+/// How a run that reached the target at `pe` ends: arrived, or collided when `pe` lies outside
+/// the space.
+fn arrival_end(model: &Model<'_>, pe: Vector3<f64>, settings: &Settings) -> (Status, String) {
+    match model.left_space(pe) {
+        Some(left) => (Status::Collided, left),
+        None => (
+            Status::Arrived,
+            format!("reached the target within {} m", settings.arrive_tolerance),
+        ),
+    }
 }
 
 /// The last sample of a plan: nothing is applied after it.

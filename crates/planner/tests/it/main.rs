@@ -6,5 +6,6 @@ mod guided;
 mod lq_identity;
 mod methods;
 mod sdc;
+mod space;
 mod theorem;
 mod traps;
