@@ -18,10 +18,10 @@
 //!
 //! # The space
 //! With [`Settings::space`] every leg plans in it (a leg's settings are the plan's), the step
-//! that joins two legs is dropped like a colliding one when its end leaves it, and when
-//! [`GuideSettings::bounds`] is `None` the guide's lattice covers the space shrunk by the
-//! guide's margin on every side (at most a quarter of its smallest extent): a follower reaches
-//! a subgoal with its velocity still across the way and needs room to turn.
+//! that joins two legs is dropped like a colliding one when its end leaves it, and the guide's
+//! lattice covers the space shrunk by the guide's margin on every side (at most a quarter of
+//! its smallest extent; within [`GuideSettings::bounds`] too when they are given): a follower
+//! reaches a subgoal with its velocity still across the way and needs room to turn.
 //!
 //! # What a guided plan's samples mean
 //! `a(k) = r_i(p(k), v(k)) + u(k)` where `r_i` is the field of the leg's subgoal and `u(k)`
@@ -146,10 +146,23 @@ impl Leg {
 
 /// The guide's lattice box in the space: the space shrunk by the guide's margin on every side
 /// (by at most a quarter of its smallest extent), so that a follower that reaches a subgoal
-/// with its velocity still across the way has room to turn before the space's boundary.
-fn lattice_in_space(space: &Bounds, margin: f64) -> Bounds {
+/// with its velocity still across the way has room to turn before the space's boundary; with
+/// [`GuideSettings::bounds`] their intersection (those bounds alone if it is empty).
+fn lattice_in_space(space: &Bounds, guide: &GuideSettings) -> Bounds {
     let extent = space.max - space.min;
-    space.inflated(-margin.min(0.25 * extent.min()))
+    let inner = space.inflated(-guide.margin.min(0.25 * extent.min()));
+    let Some(b) = guide.bounds else {
+        return inner;
+    };
+    let both = Bounds {
+        min: b.min.sup(&inner.min),
+        max: b.max.inf(&inner.max),
+    };
+    if (0..3).all(|i| both.min[i] < both.max[i]) {
+        both
+    } else {
+        b
+    }
 }
 
 /// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`.
@@ -198,15 +211,15 @@ fn follow(
     model.check_start(start)?;
     memory::check(settings, leg.method())?;
     let in_space;
-    let guide_settings = match (&guide_settings.bounds, settings.space) {
-        (None, Some(space)) => {
+    let guide_settings = match settings.space {
+        Some(space) => {
             in_space = GuideSettings {
-                bounds: Some(lattice_in_space(&space, guide_settings.margin)),
+                bounds: Some(lattice_in_space(&space, guide_settings)),
                 ..guide_settings.clone()
             };
             &in_space
         }
-        _ => guide_settings,
+        None => guide_settings,
     };
     let guide = match guide::build(field, start, guide_settings)? {
         Search::Found(g) => g,
