@@ -97,8 +97,9 @@ pub struct Settings {
     /// No plan that leaves it is returned as arrived: a step whose end (or, on the arrival
     /// step, the arrival point) lies outside ends the traditional APF as
     /// [`crate::Status::Collided`] with a reason saying where it left, rejects a rollout of the
-    /// improved method like a collision, and bounds the guide's lattice (see the crate docs,
-    /// "The space"). A start outside it is refused. `None`: no bound. Default `None`.
+    /// improved method like a collision, and bounds the guide's lattice (module docs of
+    /// [`crate::traditional`], [`crate::improved`] and [`crate::guided`]). A start outside it
+    /// is refused. `None`: no bound. Default `None`.
     pub space: Option<Bounds>,
 }
 
