@@ -15,7 +15,8 @@ pub enum Status {
     Stuck,
     /// The step budget `max_steps` ran out before arrival or a dead point.
     MaxSteps,
-    /// A planned point or segment entered an obstacle or went below the ground.
+    /// A planned point or segment entered an obstacle or went below the ground, or left the
+    /// space ([`crate::Settings::space`]; the `reason` then begins "left the space").
     Collided,
     /// The plan ran away: a sample was not finite or flew faster than the field allows (an
     /// unstable time step for the vehicle, an overflow). The plan is cut at its last sane
