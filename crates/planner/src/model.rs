@@ -113,6 +113,11 @@ impl<'a> Model<'a> {
         }
     }
 
+    /// The field.
+    pub fn field(&self) -> &'a Field {
+        self.field
+    }
+
     /// `m`, kg.
     pub fn mass(&self) -> f64 {
         self.mass

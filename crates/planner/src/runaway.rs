@@ -8,6 +8,22 @@
 //! that bound is no flight of the model but an unstable discretisation (`mu dt > 2 m`: the
 //! velocity is multiplied by `|1 - mu dt/m| > 1` every step) or an overflow, and is reported
 //! as [`Status::Diverged`] up to its last sane sample, never as a plan.
+//!
+//! # Flying out of the scene
+//! The speed bound is loose for a stiff repulsion (a large `eps l`): an explicit step that
+//! lands deep in such a zone throws the particle out at a speed below the bound but far beyond
+//! anything the field could do in continuous time. So a plan also runs away when it flies
+//! farther than [`REACH_FACTOR`] times the scene's size from the scene ([`Reach`]): the
+//! smallest box around the start, the target, every obstacle and a terrain, grown by the
+//! longest range of repulsion. Outside that box no repulsion acts and the attraction pulls
+//! back, so a flight of the model overshoots it by no more than its stopping distance
+//! `m v/mu`; the cap is [`REACH_FACTOR`] times the box's diagonal plus that distance at the
+//! speed `(k_a + m u_m sqrt 3)/mu + |v(0)|`. Without damping there is no such cap. The rollouts
+//! stop at the first step beyond it, so a runaway plan costs a few steps, never a flight across
+//! astronomical distances (where each query of a terrain costs more).
+
+use apf_field::Bounds;
+use nalgebra::Vector3;
 
 use crate::Settings;
 use crate::metrics;
@@ -20,6 +36,68 @@ use crate::traditional::final_sample;
 /// oscillates about it with amplitude up to `mu dt / (2 m - mu dt)` times it (9 at
 /// `mu dt = 1.8 m`).
 pub(crate) const SPEED_FACTOR: f64 = 10.0;
+
+/// How many times the scene's size a plan may fly beyond the scene before it counts as running
+/// away (see the module doc).
+pub(crate) const REACH_FACTOR: f64 = 10.0;
+
+/// The region no sane plan leaves: a box around the scene and the distance allowed beyond it.
+#[derive(Clone, Copy)]
+pub(crate) struct Reach {
+    /// The scene: the start, the target, the obstacles and a terrain, grown by the longest
+    /// range of repulsion.
+    scene: Bounds,
+    /// How far beyond `scene` a sane plan can fly, m (infinite without damping).
+    beyond: f64,
+}
+
+impl Reach {
+    /// The reach of plans of `model` from `start` (see the module doc).
+    pub(crate) fn new(model: &Model<'_>, settings: &Settings, start: Vector3<f64>) -> Reach {
+        let field = model.field();
+        let point = |p: Vector3<f64>| Bounds { min: p, max: p };
+        let mut scene = point(start).union(&point(model.target()));
+        let mut range: f64 = 0.0;
+        for o in field.obstacles() {
+            scene = scene.union(&o.bounds());
+            range = range.max(o.repulsion().safety_distance);
+        }
+        if let Some(g) = field.ground() {
+            if let Some(b) = g.bounds() {
+                scene = scene.union(&b);
+            }
+            range = range.max(g.repulsion().safety_distance);
+        }
+        let scene = scene.inflated(range);
+        let (m, mu) = (model.mass(), model.damping());
+        let beyond = if mu > 0.0 {
+            let speed = (model.attraction_gain() + m * settings.u_max * 3f64.sqrt()) / mu
+                + settings.start_velocity.norm();
+            REACH_FACTOR * ((scene.max - scene.min).norm() + m * speed / mu)
+        } else {
+            f64::INFINITY
+        };
+        Reach { scene, beyond }
+    }
+
+    /// How far `p` lies beyond the allowed region, if it does (m).
+    pub(crate) fn exceeded(&self, p: &Vector3<f64>) -> Option<f64> {
+        let outside = (self.scene.min - p)
+            .sup(&(p - self.scene.max))
+            .sup(&Vector3::zeros());
+        let d = outside.norm();
+        (d > self.beyond).then_some(d)
+    }
+
+    /// A sentence saying that `p` flew `d` m from the scene.
+    pub(crate) fn describe(&self, d: f64) -> String {
+        format!(
+            "it flies {d:.3e} m from the scene, beyond the {:.3e} m any flight of the model \
+             could reach ({REACH_FACTOR} times the scene's size)",
+            self.beyond
+        )
+    }
+}
 
 /// The speed no sane plan of `model` exceeds, m/s: [`SPEED_FACTOR`] times the bound of the
 /// module doc over the whole step budget.
@@ -37,8 +115,9 @@ pub(crate) fn speed_limit(model: &Model<'_>, settings: &Settings) -> f64 {
     SPEED_FACTOR * (v0 + drift)
 }
 
-/// The first sample of `plan` that is not finite or faster than `limit`, and why.
-fn first_runaway(plan: &Plan, limit: f64) -> Option<(usize, String)> {
+/// The first sample of `plan` that is not finite, faster than `limit` or beyond `reach`, and
+/// why.
+fn first_runaway(plan: &Plan, limit: f64, reach: &Reach) -> Option<(usize, String)> {
     plan.samples.iter().enumerate().find_map(|(i, s)| {
         let finite =
             s.p.iter()
@@ -59,7 +138,12 @@ fn first_runaway(plan: &Plan, limit: f64) -> Option<(usize, String)> {
                 ),
             ))
         } else {
-            None
+            reach.exceeded(&s.p).map(|d| {
+                (
+                    i,
+                    format!("at step {} (t = {} s) {}", s.k, s.t, reach.describe(d)),
+                )
+            })
         }
     })
 }
@@ -68,7 +152,11 @@ fn first_runaway(plan: &Plan, limit: f64) -> Option<(usize, String)> {
 /// the evidence in its reason; leaves any other plan as it is.
 pub(crate) fn contain(plan: &mut Plan, model: &Model<'_>, settings: &Settings) {
     let limit = speed_limit(model, settings);
-    let Some((bad, why)) = first_runaway(plan, limit) else {
+    let Some(start) = plan.samples.first().map(|s| s.p) else {
+        return;
+    };
+    let reach = Reach::new(model, settings, start);
+    let Some((bad, why)) = first_runaway(plan, limit, &reach) else {
         return;
     };
     // The start is finite and no faster than the limit (a validated start velocity is

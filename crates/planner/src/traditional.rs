@@ -15,7 +15,9 @@
 //!     `10 W` steps. The explicit step (eq. 5-6) pumps energy into the stiff repulsion near
 //!     walls, so inside a concave obstacle the particle may circle for ever instead of coming
 //!     to rest; a slide along a wall that leads somewhere improves the distance in time;
-//! * **max_steps**: the step budget ran out.
+//! * **max_steps**: the step budget ran out;
+//! * **diverged**: a step flies out of the scene by far more than any flight of the model
+//!   could (`runaway.rs`); the plan is then cut as every runaway plan is.
 //!
 //! It never hangs: every path through the loop advances `k` towards `max_steps`.
 
@@ -61,6 +63,43 @@ struct WindowTerms {
     net: f64,
 }
 
+/// How step `k` from the state `(p, v)` with acceleration `a` ends the rollout, if it does: in
+/// an arrival (whose part of the step must be clear too: a long step can cross an obstacle on
+/// its way to the target), out of the scene's reach or in a collision. The last sample, the
+/// status and the reason.
+fn step_end(
+    model: &Model<'_>,
+    steps: &mut StepCheck,
+    reach: &runaway::Reach,
+    settings: &Settings,
+    k: usize,
+    (p, v, a): (Vector3<f64>, Vector3<f64>, Vector3<f64>),
+) -> Option<(Sample, Status, String)> {
+    let dt = settings.dt;
+    let (p1, v1) = step(p, v, a, dt);
+    if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
+        let (pe, ve) = step(p, v, a, tau * dt);
+        let end = final_sample(k + 1, (k as f64 + tau) * dt, pe, ve);
+        let (status, why) = match steps.check(model, p, pe) {
+            Some(hit) => (Status::Collided, hit),
+            None => (
+                Status::Arrived,
+                format!("reached the target within {} m", settings.arrive_tolerance),
+            ),
+        };
+        return Some((end, status, why));
+    }
+    let end = final_sample(k + 1, (k + 1) as f64 * dt, p1, v1);
+    if reach.exceeded(&p1).is_some() {
+        // Cut by `runaway::contain` at this sample, with the evidence.
+        let why = format!("the rollout stopped at step {}, out of reach", k + 1);
+        return Some((end, Status::Diverged, why));
+    }
+    steps
+        .check(model, p, p1)
+        .map(|hit| (end, Status::Collided, hit))
+}
+
 /// Integrates `u = 0` from `start` until an end condition; returns the samples, the status and
 /// a reason.
 fn rollout(
@@ -77,6 +116,7 @@ fn rollout(
         .max(0.01 * window as f64 * dt * cruise);
     let mut samples: Vec<Sample> = Vec::with_capacity(settings.max_steps.min(1 << 16) + 1);
     let mut steps = StepCheck::default();
+    let reach = runaway::Reach::new(model, settings, start);
     let mut terms: Vec<WindowTerms> = Vec::with_capacity(samples.capacity());
     let mut p = start;
     let mut v = settings.start_velocity;
@@ -98,18 +138,11 @@ fn rollout(
             net: (parts.attraction + parts.repulsion).norm(),
         });
         let (p1, v1) = step(p, v, a, dt);
-        if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
-            let (pe, ve) = step(p, v, a, tau * dt);
-            samples.push(final_sample(k + 1, (k as f64 + tau) * dt, pe, ve));
-            return (
-                samples,
-                Status::Arrived,
-                format!("reached the target within {} m", settings.arrive_tolerance),
-            );
-        }
-        if let Some(hit) = steps.check(model, p, p1) {
-            samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p1, v1));
-            return (samples, Status::Collided, hit);
+        if let Some((last, status, why)) =
+            step_end(model, &mut steps, &reach, settings, k, (p, v, a))
+        {
+            samples.push(last);
+            return (samples, status, why);
         }
         let dist = (p1 - model.target()).norm();
         if dist < closest - settings.arrive_tolerance {

@@ -8,6 +8,7 @@ use super::{LQ_MAX_ITERATIONS, SEARCH_LQ_TOLERANCE};
 use crate::linearise::{Nu, Nx, state};
 use crate::model::Model;
 use crate::result::IterationStats;
+use crate::runaway::Reach;
 use crate::{ControlBound, PlanError, Settings};
 
 /// The state every part of an improved plan shares; each thread has its own (see
@@ -23,6 +24,8 @@ pub(super) struct Engine<'m, 'f> {
     pub(super) x0: Vector6<f64>,
     /// What this engine did.
     pub(super) stats: IterationStats,
+    /// Where a rollout runs away (`runaway.rs`).
+    pub(super) reach: Reach,
 }
 
 impl<'m, 'f> Engine<'m, 'f> {
@@ -46,6 +49,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             solver,
             x0: state(start, settings.start_velocity, model.target()),
             stats: IterationStats::default(),
+            reach: Reach::new(model, settings, start),
         })
     }
 
@@ -69,6 +73,7 @@ impl<'m, 'f> Engine<'m, 'f> {
             solver: self.solver.clone(),
             x0: self.x0,
             stats: IterationStats::default(),
+            reach: self.reach,
         }
     }
 

@@ -196,6 +196,19 @@ impl Engine<'_, '_> {
             if collision.is_none() {
                 collision = steps.check(model, p, p1);
             }
+            if let Some(d) = self.reach.exceeded(&p1) {
+                // A rollout that runs away is no plan: it stops here (the rest of the
+                // trajectory holds this state) and its merit is infinite, like a collision's.
+                collision = Some(format!("the rollout runs away: {}", self.reach.describe(d)));
+                us.push(u);
+                acc.push(a);
+                p = p1;
+                x.push(state(p, v1, target));
+                x.resize(n + 1, state(p, v1, target));
+                us.resize(n, u);
+                acc.resize(n, a);
+                break;
+            }
             us.push(u);
             acc.push(a);
             p = p1;

@@ -70,6 +70,8 @@
 //! thread or two.
 //!
 //! # What is returned
+//! When the traditional plan runs away ([`Status::Diverged`], `runaway.rs`), it is returned
+//! as it is and nothing is iterated: the model itself fails.
 //! The arriving plan of least `J`. If the traditional APF arrives and no plan of the iteration
 //! has a lower `J`, the traditional plan itself is returned (it is feasible: `u = 0`), so the
 //! improved method is never worse than the traditional one by its own measure. If no plan
@@ -149,7 +151,13 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
     memory::check(settings, Method::Improved)?;
     let traditional = traditional::plan(field, start, settings)?;
     let mut engine = Engine::new(&model, settings, start)?;
-    let seeds = engine.seeds(start, &traditional);
+    // A traditional plan that runs away says the model itself fails (an unstable step, or a
+    // repulsion too stiff for it): no trajectory is iterated, each rollout would run away too.
+    let seeds = if traditional.status == Status::Diverged {
+        Vec::new()
+    } else {
+        engine.seeds(start, &traditional)
+    };
     engine.stats.candidates_tried = seeds.len();
 
     // The trajectories of controls are rollouts on the true field already: when one arrives,
@@ -226,8 +234,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
         None if traditional.status == Status::Diverged => {
             let mut p = traditional.clone();
             p.reason = format!(
-                "no initial trajectory could be followed without collision, and the \
-                 traditional plan: {}",
+                "the traditional plan runs away, so no trajectory is iterated: {}",
                 p.reason
             );
             p

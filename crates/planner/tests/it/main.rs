@@ -3,6 +3,7 @@
 mod common;
 mod cost;
 mod guided;
+mod hostile;
 mod lq_identity;
 mod methods;
 mod sdc;
