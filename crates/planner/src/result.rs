@@ -17,9 +17,10 @@ pub enum Status {
     MaxSteps,
     /// A planned point or segment entered an obstacle or went below the ground.
     Collided,
-    /// The plan ran away: a sample was not finite or flew faster than the field allows (an
-    /// unstable time step for the vehicle, an overflow). The plan is cut at its last sane
-    /// sample and the `reason` gives the evidence.
+    /// The plan ran away: a sample was not finite, flew faster than the field allows or
+    /// farther from the scene than 10 times its size (an unstable time step for the vehicle, a
+    /// repulsion too stiff for it, an overflow). The plan is cut at its last sane sample and
+    /// the `reason` gives the evidence.
     Diverged,
 }
 

@@ -18,6 +18,14 @@
 //!     cargo test --release -p cli --test it fuzz -- --nocapture
 //! ```
 //!
+//! `APFPLAN_FUZZ_COMMANDS` focuses a run on some commands, a comma-separated list of `check`,
+//! `probe`, `plan` and `export` (default: all four); a focused run also plans with every method
+//! on every seed, the slow ones included. A run on planning alone:
+//!
+//! ```sh
+//! APFPLAN_FUZZ_COMMANDS=plan,export APFPLAN_FUZZ_CASES=300 cargo test -p cli --test it fuzz
+//! ```
+//!
 //! A failing case is kept under the target directory's `fuzz-failures/` with the command
 //! that failed, so it can be rerun by hand and turned into a corpus file.
 
@@ -120,8 +128,60 @@ fn seeds() -> Vec<Seed> {
     v
 }
 
+/// The commands a case may run: all of them, or those `APFPLAN_FUZZ_COMMANDS` names.
+struct Focus {
+    /// The commands, a subset of [`COMMANDS`].
+    commands: Vec<&'static str>,
+    /// Whether every method runs on every seed (a focused run).
+    every_method: bool,
+}
+
+/// The commands the fuzzer runs.
+const COMMANDS: [&str; 4] = ["check", "probe", "plan", "export"];
+
+impl Focus {
+    fn from_env() -> Focus {
+        let Ok(list) = std::env::var("APFPLAN_FUZZ_COMMANDS") else {
+            return Focus {
+                commands: COMMANDS.to_vec(),
+                every_method: false,
+            };
+        };
+        let commands: Vec<&'static str> = list
+            .split(',')
+            .map(|c| {
+                let c = c.trim();
+                *COMMANDS
+                    .iter()
+                    .find(|k| **k == c)
+                    .unwrap_or_else(|| panic!("APFPLAN_FUZZ_COMMANDS: unknown command {c:?}"))
+            })
+            .collect();
+        Focus {
+            commands,
+            every_method: true,
+        }
+    }
+
+    /// A command drawn as the unfocused run draws it (9 in 20 `check`, 3 `probe`, 5 `plan`,
+    /// 3 `export`), drawn again until it is one of the focus.
+    fn draw(&self, rng: &mut Rng) -> &'static str {
+        loop {
+            let command = match rng.below(20) {
+                0..=8 => "check",
+                9..=11 => "probe",
+                12..=16 => "plan",
+                _ => "export",
+            };
+            if self.commands.contains(&command) {
+                return command;
+            }
+        }
+    }
+}
+
 /// One case: writes the mutated inputs into `dir` and returns the arguments to run.
-fn build_case(seed: &Seed, rng: &mut Rng, dir: &Path) -> Vec<String> {
+fn build_case(seed: &Seed, focus: &Focus, rng: &mut Rng, dir: &Path) -> Vec<String> {
     let mut scenario = seed.text.clone();
     let mut data = seed.data.clone();
     for _ in 0..=rng.below(2) {
@@ -150,12 +210,12 @@ fn build_case(seed: &Seed, rng: &mut Rng, dir: &Path) -> Vec<String> {
     }
     let s = seed.scenario.to_owned();
     let mut methods = vec!["traditional"];
-    if seed.plans_fast {
+    if seed.plans_fast || focus.every_method {
         methods.extend(["improved", "both", "guided", "auto"]);
     }
-    let args: Vec<&str> = match rng.below(20) {
-        0..=8 => vec!["check", &s, "--json"],
-        9..=11 => {
+    let args: Vec<&str> = match focus.draw(rng) {
+        "check" => vec!["check", &s, "--json"],
+        "probe" => {
             let at = *rng.pick(&[
                 "100,100,30",
                 "330,440,40",
@@ -165,7 +225,7 @@ fn build_case(seed: &Seed, rng: &mut Rng, dir: &Path) -> Vec<String> {
             ]);
             vec!["probe", &s, "--at", at, "--json"]
         }
-        12..=16 => vec![
+        "plan" => vec![
             "plan",
             &s,
             "--method",
@@ -205,6 +265,7 @@ fn fuzz_the_binary_with_mutated_inputs() {
     let cases = env_u64("APFPLAN_FUZZ_CASES", QUICK_CASES);
     let seed = env_u64("APFPLAN_FUZZ_SEED", 1);
     let seeds = seeds();
+    let focus = Focus::from_env();
     let base = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{seed}"));
     let failures = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("fuzz-failures");
     let _ = std::fs::remove_dir_all(&base);
@@ -213,7 +274,7 @@ fn fuzz_the_binary_with_mutated_inputs() {
     let verdicts: Vec<(u64, Vec<String>, Verdict)> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|t| {
-                let (seeds, base, limits) = (&seeds, &base, &limits);
+                let (seeds, base, limits, focus) = (&seeds, &base, &limits, &focus);
                 scope.spawn(move || {
                     let mut out = Vec::new();
                     for case in (t as u64..cases).step_by(threads) {
@@ -221,7 +282,7 @@ fn fuzz_the_binary_with_mutated_inputs() {
                         let s = rng.pick(seeds);
                         let dir = base.join(case.to_string());
                         std::fs::create_dir_all(&dir).expect("case folder");
-                        let args = build_case(s, &mut rng, &dir);
+                        let args = build_case(s, focus, &mut rng, &dir);
                         let verdict = run_case(&dir, &args, limits);
                         if verdict.is_ok() {
                             let _ = std::fs::remove_dir_all(&dir);
