@@ -124,8 +124,8 @@ fn pretty<T: Serialize>(value: &T) -> String {
     s
 }
 
-/// The appendix theorem's figures (method.md section 7) for one scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// The appendix theorem's figures (docs/method.md section 7) for one scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[allow(
     clippy::struct_excessive_bools,
     reason = "each flag is one hypothesis of the theorem"
@@ -163,8 +163,66 @@ pub struct TheoremFigures {
     pub accel_condition: bool,
     /// Every hypothesis holds: `|v(k)| <= v_m` and `|a(k)| <= a_m` for every `k`.
     pub bounds_guaranteed: bool,
-    /// The largest `u_m` meeting both inequalities, m/s^2 (negative when none does).
-    pub largest_u_max_mps2: f64,
+    /// The largest `u_max` for which every hypothesis holds, in the units of `[planner]
+    /// u_max` (per component for the box readings), m/s^2; `null` when there is none
+    /// ([`largest_u_max`]).
+    pub largest_u_max_mps2: Option<f64>,
+    /// Why no `u_max` is admissible; `null` when one is.
+    pub largest_u_max_reason: Option<String>,
+}
+
+/// The largest admissible `u_max` of a theorem report: `r.largest_u_max`, the largest value
+/// meeting both inequalities (`m u_m <= mu v_m - C1 - C2` and `m u_m <= m a_m - C1 - C2 - mu
+/// v_m`), when every hypothesis can hold at it.
+///
+/// # Errors
+/// Why none is admissible, for a person (each reason that holds, joined by `; `): the
+/// discrete condition `mu dt <= m` fails (no `u_max` repairs it), one of the inequalities
+/// fails already at `u_max = 0`, or `|v(0)|` exceeds `V = (C1 + C2 + m u_m)/mu` even at the
+/// largest `u_m` the inequalities allow (`V` grows with `u_m`).
+pub fn largest_u_max(r: &planner::theorem::TheoremReport) -> Result<f64, String> {
+    let i = &r.input;
+    let c = i.c1 + i.c2;
+    let speed_margin = i.damping * i.v_max - c;
+    let accel_margin = i.mass * i.a_max - c - i.damping * i.v_max;
+    if !r.largest_u_max.is_finite() {
+        return Err("the theorem's figures are not finite".to_owned());
+    }
+    let mut why = Vec::new();
+    if !r.discrete_condition {
+        why.push(format!(
+            "mu dt = {:.4} > m = {:.4}: the discrete condition fails whatever u_max is",
+            i.damping * i.dt,
+            i.mass
+        ));
+    }
+    if speed_margin < 0.0 {
+        why.push(format!(
+            "C1 + C2 = {c:.4} N exceeds mu v_m = {:.4} N, so the speed condition fails even \
+             with u_max = 0",
+            i.damping * i.v_max
+        ));
+    }
+    if accel_margin < 0.0 {
+        why.push(format!(
+            "C1 + C2 + mu v_m = {:.4} N exceeds m a_m = {:.4} N, so the acceleration condition \
+             fails even with u_max = 0",
+            c + i.damping * i.v_max,
+            i.mass * i.a_max
+        ));
+    }
+    let v_bound = (c + speed_margin.min(accel_margin)) / i.damping;
+    if why.is_empty() && i.initial_speed > v_bound {
+        why.push(format!(
+            "|v(0)| = {} m/s exceeds V = {v_bound:.4} m/s even at the largest u_max both \
+             conditions allow",
+            i.initial_speed
+        ));
+    }
+    if !why.is_empty() {
+        return Err(why.join("; "));
+    }
+    Ok(r.largest_u_max)
 }
 
 /// The result of `apfplan check` (its JSON on stdout with `--json`).
@@ -193,7 +251,7 @@ impl CheckReport {
             "{}: valid ({} obstacles, ground: {})",
             self.scenario, self.obstacles, self.ground
         );
-        let _ = writeln!(s, "appendix theorem (method.md section 7):");
+        let _ = writeln!(s, "appendix theorem (docs/method.md section 7):");
         let rows = [
             (
                 "C1, bound of |sum F_c|",
@@ -245,7 +303,10 @@ impl CheckReport {
             ),
             (
                 "largest admissible u_max",
-                format!("{:.4} m/s^2", t.largest_u_max_mps2),
+                match (t.largest_u_max_mps2, &t.largest_u_max_reason) {
+                    (Some(u), _) => format!("{u:.4} m/s^2"),
+                    (None, reason) => format!("none: {}", reason.as_deref().unwrap_or("")),
+                },
                 String::new(),
             ),
         ];
@@ -274,6 +335,7 @@ pub fn theorem(sc: &Scenario) -> planner::theorem::TheoremReport {
 pub fn check_report(sc: &Scenario) -> CheckReport {
     let r = theorem(sc);
     let i = r.input;
+    let largest = largest_u_max(&r);
     CheckReport {
         scenario: sc.name.clone(),
         valid: true,
@@ -301,7 +363,8 @@ pub fn check_report(sc: &Scenario) -> CheckReport {
             speed_condition: r.speed_condition,
             accel_condition: r.accel_condition,
             bounds_guaranteed: r.guaranteed,
-            largest_u_max_mps2: r.largest_u_max,
+            largest_u_max_mps2: largest.as_ref().ok().copied(),
+            largest_u_max_reason: largest.err(),
         },
     }
 }
@@ -487,4 +550,91 @@ pub fn probe_report(
         acceleration_mps2: arr(&b.acceleration),
         clearance_m: field.clearance(&at).map(|c| c.distance),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use planner::theorem::{TheoremInput, appendix_theorem};
+
+    /// The planner's worked example: V = 20.5 m/s, both margins 2 N, so u_max <= 2 m/s^2.
+    fn input() -> TheoremInput {
+        TheoremInput {
+            mass: 1.0,
+            damping: 0.2,
+            c1: 3.0,
+            c2: 1.0,
+            u_max: 0.1,
+            v_max: 30.0,
+            a_max: 12.0,
+            dt: 1.0,
+            initial_speed: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_largest_u_max_is_the_smaller_margin_over_m_when_one_exists() {
+        let u = largest_u_max(&appendix_theorem(input())).expect("admissible");
+        assert!((u - 2.0).abs() < 1e-12, "{u}");
+        // At that u_max every hypothesis holds.
+        let r = appendix_theorem(TheoremInput {
+            u_max: u,
+            ..input()
+        });
+        assert!(r.guaranteed);
+    }
+
+    #[test]
+    fn none_is_admissible_when_a_margin_is_negative_and_the_reason_says_which() {
+        // Acceleration margin 9 - 4 - 6 = -1 N: the formula gives -1, no u_max >= 0 exists.
+        let r = appendix_theorem(TheoremInput {
+            a_max: 9.0,
+            ..input()
+        });
+        assert!(r.largest_u_max < 0.0);
+        let why = largest_u_max(&r).expect_err("none");
+        assert!(
+            why.contains("acceleration condition fails even with u_max = 0")
+                && why.contains("C1 + C2 + mu v_m = 10.0000 N exceeds m a_m = 9.0000 N")
+                && !why.contains("speed condition"),
+            "{why}"
+        );
+        // Both margins negative: both reasons.
+        let r = appendix_theorem(TheoremInput {
+            v_max: 10.0,
+            a_max: 1.0,
+            ..input()
+        });
+        let why = largest_u_max(&r).expect_err("none");
+        assert!(
+            why.contains("C1 + C2 = 4.0000 N exceeds mu v_m = 2.0000 N")
+                && why.contains("; C1 + C2 + mu v_m"),
+            "{why}"
+        );
+    }
+
+    #[test]
+    fn none_is_admissible_when_the_discrete_condition_or_the_initial_speed_fails() {
+        // mu dt = 1.2 > m = 1, although both margins are 2 N.
+        let r = appendix_theorem(TheoremInput { dt: 6.0, ..input() });
+        assert!(r.largest_u_max > 0.0);
+        let why = largest_u_max(&r).expect_err("none");
+        assert!(why.contains("mu dt = 1.2000 > m = 1.0000"), "{why}");
+        // V at u_max = 2 is (4 + 2)/0.2 = 30 m/s; a start at 31 m/s is above it, one at
+        // 29 m/s is not.
+        let r = appendix_theorem(TheoremInput {
+            initial_speed: 31.0,
+            ..input()
+        });
+        let why = largest_u_max(&r).expect_err("none");
+        assert!(
+            why.contains("|v(0)| = 31 m/s exceeds V = 30.0000 m/s"),
+            "{why}"
+        );
+        let r = appendix_theorem(TheoremInput {
+            initial_speed: 29.0,
+            ..input()
+        });
+        assert!(largest_u_max(&r).is_ok());
+    }
 }

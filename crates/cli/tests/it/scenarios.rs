@@ -407,10 +407,32 @@ fn check_reports_the_theorem_for_every_shipped_scenario() {
             num(t, "a_max_mps2"),
         );
         assert!(close(num(t, "speed_bound_mps"), (c + m * u) / mu));
-        assert!(close(
-            num(t, "largest_u_max_mps2"),
-            (mu * vm - c).min(m * am - c - mu * vm) / m
-        ));
+        // The largest admissible u_max: the formula's value when every hypothesis can hold
+        // at it, otherwise null with the reason, which the text prints after "none: ".
+        let formula = (mu * vm - c).min(m * am - c - mu * vm) / m;
+        if let Some(u) = t["largest_u_max_mps2"].as_f64() {
+            assert!(close(u, formula));
+            assert!(u >= 0.0, "{}: {u}", sc.name);
+            assert!(t["largest_u_max_reason"].is_null(), "{}", sc.name);
+        } else {
+            assert!(t["largest_u_max_mps2"].is_null(), "{}", sc.name);
+            let why = t["largest_u_max_reason"].as_str().expect("a reason");
+            assert!(
+                r.stderr
+                    .contains(&format!("largest admissible u_max             none: {why}")),
+                "{}",
+                r.stderr
+            );
+            // The reason names the hypothesis that fails.
+            let expected = if formula < 0.0 {
+                "fails even with u_max = 0"
+            } else if mu * num(t, "dt_s") > m {
+                "the discrete condition fails whatever u_max is"
+            } else {
+                "|v(0)| = "
+            };
+            assert!(why.contains(expected), "{}: {why}", sc.name);
+        }
         assert_eq!(
             t["discrete_condition"].as_bool(),
             Some(mu * num(t, "dt_s") <= m)
