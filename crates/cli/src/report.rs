@@ -9,6 +9,11 @@ use cli::scenario::{GroundShape, Scenario};
 
 use crate::summary::Summary;
 
+/// `n` and its noun in agreement: `1 obstacle`, `0 obstacles`, `6 obstacles`.
+pub fn count(n: usize, singular: &str, plural: &str) -> String {
+    format!("{n} {}", if n == 1 { singular } else { plural })
+}
+
 /// The table of runs printed on stderr after `plan` and `track`.
 pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
     let mut s = String::new();
@@ -248,8 +253,10 @@ impl CheckReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "{}: valid ({} obstacles, ground: {})",
-            self.scenario, self.obstacles, self.ground
+            "{}: valid ({}, ground: {})",
+            self.scenario,
+            count(self.obstacles, "obstacle", "obstacles"),
+            self.ground
         );
         let _ = writeln!(s, "appendix theorem (docs/method.md section 7):");
         let rows = [
@@ -570,6 +577,13 @@ mod tests {
             dt: 1.0,
             initial_speed: 0.0,
         }
+    }
+
+    #[test]
+    fn counts_agree_with_their_nouns() {
+        assert_eq!(count(0, "obstacle", "obstacles"), "0 obstacles");
+        assert_eq!(count(1, "obstacle", "obstacles"), "1 obstacle");
+        assert_eq!(count(2, "file", "files"), "2 files");
     }
 
     #[test]

@@ -68,7 +68,14 @@ pub fn emit_json(json: &str) -> Result<()> {
 /// The end of a run that wrote `files` files into `dir`: says so, and prints its summary
 /// `json` with `--json`.
 pub fn wrote(common: Common, files: usize, dir: &Path, json: &str) -> Result<()> {
-    say(common, &format!("wrote {files} files to {}", dir.display()));
+    say(
+        common,
+        &format!(
+            "wrote {} to {}",
+            crate::report::count(files, "file", "files"),
+            dir.display()
+        ),
+    );
     if common.json {
         emit_json(json)?;
     }

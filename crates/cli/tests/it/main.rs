@@ -19,3 +19,4 @@ mod readme;
 mod scenarios;
 mod warnings;
 mod whole;
+mod wording;
