@@ -27,10 +27,10 @@ pub struct ExportArgs {
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
     /// Largest distance of a plan point from its waypoint segment, m (> 0).
-    #[arg(long, value_name = "M", default_value_t = 1.0, value_parser = parse_positive)]
+    #[arg(long, value_name = "M", default_value_t = 1.0, value_parser = parse_positive, allow_negative_numbers = true)]
     tolerance: f64,
     /// Clearance every waypoint segment keeps from every obstacle and the ground, m (>= 0).
-    #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative)]
+    #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative, allow_negative_numbers = true)]
     margin: f64,
     /// Which planner makes the plan (an addition: guided and auto leave dead points the
     /// improved method cannot).
@@ -38,7 +38,7 @@ pub struct ExportArgs {
     method: ExportMethodArg,
     /// Height of the take-off climb above home, m (>= 0.5) [default: the altitude of the
     /// first waypoint that keeps the margin].
-    #[arg(long, value_name = "M", value_parser = parse_takeoff)]
+    #[arg(long, value_name = "M", value_parser = parse_takeoff, allow_negative_numbers = true)]
     takeoff_alt: Option<f64>,
     /// The items' yaw (param 4): none leaves it unset (NaN: the autopilot's own heading),
     /// follow faces along each leg.

@@ -40,7 +40,13 @@ pub struct Common {
     pub quiet: bool,
     /// The memory a plan may need, GiB: a scene whose estimate is larger is refused before
     /// anything is allocated (exit 2, the estimate in the message).
-    #[arg(long, value_name = "GIB", default_value_t = 2.0, value_parser = parse_budget)]
+    #[arg(
+        long,
+        value_name = "GIB",
+        default_value_t = 2.0,
+        value_parser = parse_budget,
+        allow_negative_numbers = true
+    )]
     pub memory_budget: f64,
 }
 
