@@ -16,7 +16,7 @@ pub struct CheckArgs {
     /// Scenario file (TOML).
     scenario: PathBuf,
     #[command(flatten)]
-    common: Common,
+    pub(super) common: Common,
 }
 
 /// Loads the scenario and reports the theorem.

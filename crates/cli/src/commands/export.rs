@@ -45,7 +45,7 @@ pub struct ExportArgs {
     #[arg(long, value_enum, default_value_t = YawArg::None)]
     yaw: YawArg,
     #[command(flatten)]
-    common: Common,
+    pub(super) common: Common,
 }
 
 /// `--method` of `export`: the planners whose plan can be flown.
@@ -166,7 +166,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
     pb.finish_and_clear();
     let plan = plan.with_context(|| format!("the {run} planner failed"))?;
     // The two classes the exit status tells apart are kept as the error itself, so that
-    // `exit_code` finds them in the chain.
+    // `ErrorClass::of` finds them in the chain.
     let options = MissionOptions {
         takeoff_altitude: args.takeoff_alt,
         yaw: match args.yaw {

@@ -1,5 +1,5 @@
 //! The subcommands of `apfplan`, one module each, the flags they share ([`Common`]) and the
-//! exit status of each class of error ([`exit_code`]).
+//! exit status of each class of error ([`ErrorClass`]).
 
 mod check;
 mod console;
@@ -10,7 +10,6 @@ mod table;
 mod track;
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -119,7 +118,7 @@ enum Command {
 /// Runs the subcommand the command line names.
 ///
 /// # Errors
-/// The subcommand's error; [`exit_code`] tells its class.
+/// The subcommand's error; [`ErrorClass::of`] tells its class.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Plan(args) => plan::run(args),
@@ -136,17 +135,89 @@ pub fn run(cli: Cli) -> Result<()> {
 #[error("{0}")]
 pub struct InputError(pub String);
 
-/// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
-/// an output folder holding files apfplan did not write, a [`planner::PlanError`] other than
-/// an LQ solver failure), 3 no mission to fly
-/// ([`cli::export::Unflyable`]), 1 anything else.
-pub fn exit_code(e: &anyhow::Error) -> ExitCode {
-    if is_input_error(e) {
-        ExitCode::from(2)
-    } else if is_unflyable(e) {
-        ExitCode::from(3)
-    } else {
-        ExitCode::from(1)
+/// The class of a failed run, which sets its exit status and its `kind` in the JSON error
+/// object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// Anything else (exit 1): the system failed, not the input.
+    Internal,
+    /// Invalid input (exit 2): a [`ScenarioError`], an [`InputError`], bad flags, an output
+    /// folder holding files apfplan did not write, a [`planner::PlanError`] other than an LQ
+    /// solver failure.
+    InvalidInput,
+    /// `export` found no mission to fly (exit 3, [`cli::export::Unflyable`]).
+    Unflyable,
+}
+
+impl ErrorClass {
+    /// The class of an error found after parsing the flags.
+    pub fn of(e: &anyhow::Error) -> Self {
+        if is_input_error(e) {
+            ErrorClass::InvalidInput
+        } else if is_unflyable(e) {
+            ErrorClass::Unflyable
+        } else {
+            ErrorClass::Internal
+        }
+    }
+
+    /// The exit status: 1, 2 or 3.
+    pub fn code(self) -> u8 {
+        match self {
+            ErrorClass::Internal => 1,
+            ErrorClass::InvalidInput => 2,
+            ErrorClass::Unflyable => 3,
+        }
+    }
+
+    /// `internal`, `invalid_input` or `unflyable`.
+    pub fn kind(self) -> &'static str {
+        match self {
+            ErrorClass::Internal => "internal",
+            ErrorClass::InvalidInput => "invalid_input",
+            ErrorClass::Unflyable => "unflyable",
+        }
+    }
+
+    /// The error object printed on stdout with `--json`:
+    /// `{"error": {"kind", "exit_code", "message", "causes": [...]}}`, with a final newline.
+    pub fn to_json(self, message: &str, causes: &[String]) -> String {
+        #[derive(serde::Serialize)]
+        struct Object<'a> {
+            error: Body<'a>,
+        }
+        #[derive(serde::Serialize)]
+        struct Body<'a> {
+            kind: &'static str,
+            exit_code: u8,
+            message: &'a str,
+            causes: &'a [String],
+        }
+        let value = Object {
+            error: Body {
+                kind: self.kind(),
+                exit_code: self.code(),
+                message,
+                causes,
+            },
+        };
+        let mut s = serde_json::to_string_pretty(&value).unwrap_or_default();
+        s.push('\n');
+        s
+    }
+}
+
+impl Cli {
+    /// `--json` was given.
+    pub fn json(&self) -> bool {
+        match &self.command {
+            Command::Plan(a) => a.common.json,
+            Command::Track(a) => a.common.json,
+            Command::Check(a) => a.common.json,
+            Command::Table(a) => a.common.json,
+            Command::Probe(a) => a.common.json,
+            Command::Export(a) => a.common.json,
+        }
     }
 }
 

@@ -23,7 +23,7 @@ pub struct ProbeArgs {
     #[arg(long, value_name = "VX,VY,VZ", value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,0,0")]
     velocity: Vec3Arg,
     #[command(flatten)]
-    common: Common,
+    pub(super) common: Common,
 }
 
 /// Three finite numbers from the command line.

@@ -20,7 +20,7 @@ pub struct TableArgs {
     #[arg(required = true)]
     scenarios: Vec<PathBuf>,
     #[command(flatten)]
-    common: Common,
+    pub(super) common: Common,
 }
 
 /// Plans every scenario with both methods; prints the table (or the summaries as JSON).

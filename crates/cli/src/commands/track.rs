@@ -22,7 +22,7 @@ pub struct TrackArgs {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     #[command(flatten)]
-    common: Common,
+    pub(super) common: Common,
 }
 
 /// Plans with the improved method, flies it, then writes `improved.csv`, `track.csv`,

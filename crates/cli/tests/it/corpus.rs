@@ -1,4 +1,5 @@
-//! The bad-input corpus: every file exits 2 with its golden message, no panic, no output.
+//! The bad-input corpus: every file exits 2 with its golden message, no panic, no output
+//! files (with `--json`, the error object on stdout).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -6,7 +7,7 @@ use std::path::Path;
 use crate::common::{golden, root, run, toml_names};
 
 /// The checks every rejected input must pass: exit 2, a message naming the file and a line
-/// or a key, no panic, nothing on stdout, no output folder.
+/// or a key, no panic, nothing on stdout (the error object with `--json`), no output folder.
 fn assert_rejected(dir: &Path, name: &str, expect_line: bool) -> String {
     let out = tempfile::tempdir().expect("tempdir");
     let target = out.path().join("out");
@@ -18,10 +19,14 @@ fn assert_rejected(dir: &Path, name: &str, expect_line: bool) -> String {
     assert!(!target.exists(), "{name}: an output folder was left behind");
     let check = run(dir, &["check", name, "--json"]);
     assert_eq!(check.code, 2, "{name}: check exit code");
-    assert!(
-        check.stdout.is_empty(),
-        "{name}: stdout must be empty with --json on error"
+    let error: serde_json::Value = serde_json::from_str(&check.stdout)
+        .unwrap_or_else(|e| panic!("{name}: with --json stdout holds the error object: {e}"));
+    assert_eq!(
+        error["error"]["kind"].as_str(),
+        Some("invalid_input"),
+        "{name}"
     );
+    assert_eq!(error["error"]["exit_code"].as_i64(), Some(2), "{name}");
     assert_eq!(
         check.stderr, plan.stderr,
         "{name}: plan and check report alike"

@@ -336,7 +336,8 @@ fn shipped_export(file: &Path, method: &str) -> bool {
             "{}: no file for a plan that did not arrive",
             sc.name
         );
-        assert!(r.stdout.is_empty());
+        let error: serde_json::Value = serde_json::from_str(&r.stdout).expect("error object");
+        assert_eq!(error["error"]["kind"].as_str(), Some("unflyable"));
         assert!(
             r.stderr.starts_with(&format!(
                 "error: the {method} plan did not reach the target ("

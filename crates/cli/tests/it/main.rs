@@ -14,6 +14,7 @@ mod corpus;
 mod export;
 mod fuzz;
 mod guided;
+mod json_errors;
 mod numbers;
 mod probe;
 mod readme;

@@ -9,7 +9,14 @@ use crate::common::bin;
 
 /// Keys whose value may be JSON `null` by the output formats' own definition (never a NaN in
 /// disguise): a clearance with nothing to clear, an absent reason, unset mission params.
-const NULLABLE: &[&str] = &["min_clearance_m", "reason", "params", "AMSLAltAboveTerrain"];
+const NULLABLE: &[&str] = &[
+    "min_clearance_m",
+    "reason",
+    "params",
+    "AMSLAltAboveTerrain",
+    "largest_u_max_mps2",
+    "largest_u_max_reason",
+];
 
 /// The limits of one run.
 #[derive(Debug, Clone, Copy)]
@@ -110,6 +117,15 @@ fn judge_outputs(dir: &Path, args: &[String], code: i32, stdout: &str) -> Result
     let out = dir.join("out");
     let mission = dir.join("mission.out");
     if code != 0 {
+        if args.iter().any(|a| a == "--json") {
+            let v: serde_json::Value = serde_json::from_str(stdout)
+                .map_err(|e| format!("exit {code} with --json: stdout is not JSON: {e}"))?;
+            if v["error"]["exit_code"].as_i64() != Some(i64::from(code)) {
+                return Err(format!(
+                    "exit {code} with --json: stdout is not its error: {v}"
+                ));
+            }
+        }
         let left = std::fs::read_dir(&out).map_or(0, Iterator::count);
         if left > 0 {
             return Err(format!("exit {code} but {left} files written to out/"));
