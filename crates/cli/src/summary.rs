@@ -1,10 +1,10 @@
-//! `summary.json` (interfaces.md section 3): the figures of each run of `plan` and `track`,
+//! `summary.json` (docs/formats.md section 3.1): the figures of each run of `plan` and `track`,
 //! and the flight's after `track`; also what `table --json` prints.
 
 use serde::Serialize;
 
-/// `summary.json` (interfaces.md section 3) with this project's additions: `description`,
-/// per run `reason` and `iterations`, and the tracking figures beyond the two required.
+/// `summary.json` (docs/formats.md section 3.1): the runs, the tracking figures after `track`
+/// and the scene's warnings.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     /// The scenario's name.
@@ -14,7 +14,7 @@ pub struct Summary {
     /// Present after `track`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tracking: Option<TrackingSummary>,
-    /// Addition: what the run found doubtful about the scene ([`crate::report::warnings`]);
+    /// What the run found doubtful about the scene ([`crate::report::warnings`]);
     /// absent when there is nothing.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
@@ -47,9 +47,9 @@ pub struct RunSummary {
     pub cost: CostSummary,
     /// Wall-clock planning time, ms.
     pub plan_time_ms: f64,
-    /// Addition: why the run ended so, for a person.
+    /// Why the run ended so, for a person.
     pub reason: String,
-    /// Addition: the improved method's iteration statistics.
+    /// The improved method's iteration statistics.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub iterations: Option<IterationSummary>,
 }
@@ -65,7 +65,7 @@ pub struct CostSummary {
     pub accel: f64,
 }
 
-/// Addition: what the improved method's iteration did.
+/// What the improved method's iteration did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct IterationSummary {
     /// The horizon `n` of the plan.
@@ -116,9 +116,9 @@ pub struct TrackingSummary {
     pub max_error_m: f64,
     /// Root mean square of the error, m.
     pub rms_error_m: f64,
-    /// Addition: largest tilt from the vertical, degrees.
+    /// Largest tilt from the vertical, degrees.
     pub max_tilt_deg: f64,
-    /// Addition: time with at least one rotor at its speed limit, s.
+    /// Time with at least one rotor at its speed limit, s.
     pub saturated_time_s: f64,
 }
 

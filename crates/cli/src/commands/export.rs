@@ -32,8 +32,8 @@ pub struct ExportArgs {
     /// Clearance every waypoint segment keeps from every obstacle and the ground, m (>= 0).
     #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative, allow_negative_numbers = true)]
     margin: f64,
-    /// Which planner makes the plan (an addition: guided and auto leave dead points the
-    /// improved method cannot).
+    /// Which planner makes the plan (guided and auto also leave dead points the improved
+    /// method cannot).
     #[arg(long, value_enum, default_value_t = ExportMethodArg::Improved)]
     method: ExportMethodArg,
     /// Height of the take-off climb above home, m (>= 0.5) [default: the altitude of the

@@ -19,7 +19,7 @@ use cli::scenario::{self, Scenario, ScenarioError};
 /// Plan UAV paths with the artificial potential field method improved by optimal control
 /// (Chen, Luo, Mei, Yu & Su 2016).
 #[derive(Debug, Parser)]
-#[command(name = "apfplan", version, about, long_about = None, propagate_version = true)]
+#[command(name = "apfplan", version, propagate_version = true)]
 #[command(
     after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan"
 )]
@@ -31,7 +31,8 @@ pub struct Cli {
 /// Flags every subcommand has.
 #[derive(Debug, Args, Clone, Copy)]
 pub struct Common {
-    /// Print the summary JSON on stdout and nothing else there (tables still go to stderr).
+    /// Print the result as JSON alone on stdout (the report for a person still goes to
+    /// stderr); a failed run prints an error object there instead.
     #[arg(long)]
     pub json: bool,
     /// No tables and no progress on stderr (errors are still printed).
@@ -87,28 +88,43 @@ enum Command {
         after_help = "Examples:\n  apfplan track\n  apfplan track scenarios/paper-example2.toml --out out/ex2"
     )]
     Track(track::TrackArgs),
-    /// Plan several scenarios with both methods and print a Markdown table of the results on
-    /// stdout (no files are written). An addition to the four commands of the contract.
+    /// Plan several scenarios with both methods and print one Markdown table of the results.
+    ///
+    /// The table goes to stdout and no file is written.
     #[command(
+        mut_arg("json", |a| a.help(
+            "Print the runs' summaries as one JSON list on stdout instead of the table (nothing \
+             else is printed there; a failed run prints an error object instead)"
+        )),
+        mut_arg("quiet", |a| a.help(
+            "No progress on stderr (the table or JSON on stdout and errors are still printed)"
+        )),
         after_help = "Examples:\n  apfplan table scenarios/*.toml\n  apfplan table scenarios/paper-example1-a.toml scenarios/paper-example1-b.toml --json"
     )]
     Table(table::TableArgs),
-    /// Validate a scenario and report the appendix theorem (bounded speed and acceleration).
+    /// Validate a scenario and report whether its speed and acceleration are guaranteed bounded.
+    ///
+    /// The appendix theorem of the paper (docs/method.md section 7): its constants, each
+    /// hypothesis, and the largest admissible u_max (or why there is none).
     #[command(
         after_help = "Examples:\n  apfplan check scenarios/paper-example1-b.toml\n  apfplan check my-scene.toml --json"
     )]
     Check(check::CheckArgs),
-    /// Plan (improved method by default) and write the mission for the aircraft: waypoints within
-    /// --tolerance of the plan and clear of every obstacle by --margin, as a QGroundControl
-    /// .plan, a QGC WPL 110 waypoint file or GeoJSON. Needs the scenario's [geo] origin. Exit
-    /// status 3 (nothing written) when the plan does not arrive or passes closer than the
-    /// margin away from its start and target.
+    /// Plan, then write the mission file for the aircraft (QGroundControl .plan, waypoints or
+    /// GeoJSON).
+    ///
+    /// The plan (improved method by default) becomes waypoints within --tolerance of it and
+    /// clear of every obstacle and the ground by --margin. Needs the scenario's [geo] origin.
+    /// Exit status 3, and nothing written, when the plan does not arrive or passes closer than
+    /// the margin away from its start and target.
     #[command(
         after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3\n  apfplan export scenarios/paper-example2.toml --format qgc-plan --method auto"
     )]
     Export(export::ExportArgs),
-    /// The field at one point: attraction, each obstacle's nearest point, distance, inside
-    /// flag and repulsion, damping, total.
+    /// Show the field at one point: attraction, each obstacle's repulsion, damping and total.
+    ///
+    /// Per obstacle (and the ground): its nearest point, the signed distance, whether the point
+    /// is inside and whether the repulsion acts.
     #[command(
         after_help = "Examples:\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40 --velocity 2,1,0 --json"
     )]
