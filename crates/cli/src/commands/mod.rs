@@ -1,5 +1,5 @@
 //! The subcommands of `apfplan`, one module each, the flags they share ([`Common`]) and the
-//! exit status of each class of error ([`exit_code`]).
+//! exit status of each class of error ([`ErrorClass`]).
 
 mod check;
 mod console;
@@ -10,7 +10,6 @@ mod table;
 mod track;
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -20,7 +19,7 @@ use cli::scenario::{self, Scenario, ScenarioError};
 /// Plan UAV paths with the artificial potential field method improved by optimal control
 /// (Chen, Luo, Mei, Yu & Su 2016).
 #[derive(Debug, Parser)]
-#[command(name = "apfplan", version, about, long_about = None, propagate_version = true)]
+#[command(name = "apfplan", version, propagate_version = true)]
 #[command(
     after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan"
 )]
@@ -32,7 +31,8 @@ pub struct Cli {
 /// Flags every subcommand has.
 #[derive(Debug, Args, Clone, Copy)]
 pub struct Common {
-    /// Print the summary JSON on stdout and nothing else there (tables still go to stderr).
+    /// Print the result as JSON alone on stdout (the report for a person still goes to
+    /// stderr); a failed run prints an error object there instead.
     #[arg(long)]
     pub json: bool,
     /// No tables and no progress on stderr (errors are still printed).
@@ -40,7 +40,13 @@ pub struct Common {
     pub quiet: bool,
     /// The memory a plan may need, GiB: a scene whose estimate is larger is refused before
     /// anything is allocated (exit 2, the estimate in the message).
-    #[arg(long, value_name = "GIB", default_value_t = 2.0, value_parser = parse_budget)]
+    #[arg(
+        long,
+        value_name = "GIB",
+        default_value_t = 2.0,
+        value_parser = parse_budget,
+        allow_negative_numbers = true
+    )]
     pub memory_budget: f64,
 }
 
@@ -82,28 +88,43 @@ enum Command {
         after_help = "Examples:\n  apfplan track\n  apfplan track scenarios/paper-example2.toml --out out/ex2"
     )]
     Track(track::TrackArgs),
-    /// Plan several scenarios with both methods and print a Markdown table of the results on
-    /// stdout (no files are written). An addition to the four commands of the contract.
+    /// Plan several scenarios with both methods and print one Markdown table of the results.
+    ///
+    /// The table goes to stdout and no file is written.
     #[command(
+        mut_arg("json", |a| a.help(
+            "Print the runs' summaries as one JSON list on stdout instead of the table (nothing \
+             else is printed there; a failed run prints an error object instead)"
+        )),
+        mut_arg("quiet", |a| a.help(
+            "No progress on stderr (the table or JSON on stdout and errors are still printed)"
+        )),
         after_help = "Examples:\n  apfplan table scenarios/*.toml\n  apfplan table scenarios/paper-example1-a.toml scenarios/paper-example1-b.toml --json"
     )]
     Table(table::TableArgs),
-    /// Validate a scenario and report the appendix theorem (bounded speed and acceleration).
+    /// Validate a scenario and report whether its speed and acceleration are guaranteed bounded.
+    ///
+    /// The appendix theorem of the paper (docs/method.md section 7): its constants, each
+    /// hypothesis, and the largest admissible u_max (or why there is none).
     #[command(
         after_help = "Examples:\n  apfplan check scenarios/paper-example1-b.toml\n  apfplan check my-scene.toml --json"
     )]
     Check(check::CheckArgs),
-    /// Plan (improved method by default) and write the mission for the aircraft: waypoints within
-    /// --tolerance of the plan and clear of every obstacle by --margin, as a QGroundControl
-    /// .plan, a QGC WPL 110 waypoint file or GeoJSON. Needs the scenario's [geo] origin. Exit
-    /// status 3 (nothing written) when the plan does not arrive or passes closer than the
-    /// margin away from its start and target.
+    /// Plan, then write the mission file for the aircraft (QGroundControl .plan, waypoints or
+    /// GeoJSON).
+    ///
+    /// The plan (improved method by default) becomes waypoints within --tolerance of it and
+    /// clear of every obstacle and the ground by --margin. Needs the scenario's [geo] origin.
+    /// Exit status 3, and nothing written, when the plan does not arrive or passes closer than
+    /// the margin away from its start and target.
     #[command(
         after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3\n  apfplan export scenarios/paper-example2.toml --format qgc-plan --method auto"
     )]
     Export(export::ExportArgs),
-    /// The field at one point: attraction, each obstacle's nearest point, distance, inside
-    /// flag and repulsion, damping, total.
+    /// Show the field at one point: attraction, each obstacle's repulsion, damping and total.
+    ///
+    /// Per obstacle (and the ground): its nearest point, the signed distance, whether the point
+    /// is inside and whether the repulsion acts.
     #[command(
         after_help = "Examples:\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40 --velocity 2,1,0 --json"
     )]
@@ -113,7 +134,7 @@ enum Command {
 /// Runs the subcommand the command line names.
 ///
 /// # Errors
-/// The subcommand's error; [`exit_code`] tells its class.
+/// The subcommand's error; [`ErrorClass::of`] tells its class.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Plan(args) => plan::run(args),
@@ -130,17 +151,89 @@ pub fn run(cli: Cli) -> Result<()> {
 #[error("{0}")]
 pub struct InputError(pub String);
 
-/// The exit status of a failed run: 2 invalid input (a [`ScenarioError`], an [`InputError`],
-/// an output folder holding files apfplan did not write, a [`planner::PlanError`] other than
-/// an LQ solver failure), 3 no mission to fly
-/// ([`cli::export::Unflyable`]), 1 anything else.
-pub fn exit_code(e: &anyhow::Error) -> ExitCode {
-    if is_input_error(e) {
-        ExitCode::from(2)
-    } else if is_unflyable(e) {
-        ExitCode::from(3)
-    } else {
-        ExitCode::from(1)
+/// The class of a failed run, which sets its exit status and its `kind` in the JSON error
+/// object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// Anything else (exit 1): the system failed, not the input.
+    Internal,
+    /// Invalid input (exit 2): a [`ScenarioError`], an [`InputError`], bad flags, an output
+    /// folder holding files apfplan did not write, a [`planner::PlanError`] other than an LQ
+    /// solver failure.
+    InvalidInput,
+    /// `export` found no mission to fly (exit 3, [`cli::export::Unflyable`]).
+    Unflyable,
+}
+
+impl ErrorClass {
+    /// The class of an error found after parsing the flags.
+    pub fn of(e: &anyhow::Error) -> Self {
+        if is_input_error(e) {
+            ErrorClass::InvalidInput
+        } else if is_unflyable(e) {
+            ErrorClass::Unflyable
+        } else {
+            ErrorClass::Internal
+        }
+    }
+
+    /// The exit status: 1, 2 or 3.
+    pub fn code(self) -> u8 {
+        match self {
+            ErrorClass::Internal => 1,
+            ErrorClass::InvalidInput => 2,
+            ErrorClass::Unflyable => 3,
+        }
+    }
+
+    /// `internal`, `invalid_input` or `unflyable`.
+    pub fn kind(self) -> &'static str {
+        match self {
+            ErrorClass::Internal => "internal",
+            ErrorClass::InvalidInput => "invalid_input",
+            ErrorClass::Unflyable => "unflyable",
+        }
+    }
+
+    /// The error object printed on stdout with `--json`:
+    /// `{"error": {"kind", "exit_code", "message", "causes": [...]}}`, with a final newline.
+    pub fn to_json(self, message: &str, causes: &[String]) -> String {
+        #[derive(serde::Serialize)]
+        struct Object<'a> {
+            error: Body<'a>,
+        }
+        #[derive(serde::Serialize)]
+        struct Body<'a> {
+            kind: &'static str,
+            exit_code: u8,
+            message: &'a str,
+            causes: &'a [String],
+        }
+        let value = Object {
+            error: Body {
+                kind: self.kind(),
+                exit_code: self.code(),
+                message,
+                causes,
+            },
+        };
+        let mut s = serde_json::to_string_pretty(&value).unwrap_or_default();
+        s.push('\n');
+        s
+    }
+}
+
+impl Cli {
+    /// `--json` was given.
+    pub fn json(&self) -> bool {
+        match &self.command {
+            Command::Plan(a) => a.common.json,
+            Command::Track(a) => a.common.json,
+            Command::Check(a) => a.common.json,
+            Command::Table(a) => a.common.json,
+            Command::Probe(a) => a.common.json,
+            Command::Export(a) => a.common.json,
+        }
     }
 }
 
