@@ -209,12 +209,11 @@ struct Lattice<'f> {
     edge_cost: [u64; 4],
 }
 
-/// Number of lattice points along an extent: every point lies in the box (the last within
-/// `h` of its far side), so a lattice over the space never leaves it.
+/// Number of lattice points along an extent.
 fn points_along(extent: f64, h: f64) -> usize {
     // Finite and positive after validation; the cap keeps the cast exact.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = (extent / h * (1.0 + 1e-12)).floor().clamp(0.0, 1e9) as usize;
+    let n = (extent / h).ceil().clamp(0.0, 1e9) as usize;
     n + 1
 }
 

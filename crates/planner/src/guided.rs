@@ -16,13 +16,6 @@
 //! asked) and arrival tolerance of the real target. Each leg's step budget is what the
 //! earlier legs left of `max_steps`; each leg chooses its own horizon (`Horizon::Auto`).
 //!
-//! # The space
-//! With [`Settings::space`] every leg plans in it (a leg's settings are the plan's), the step
-//! that joins two legs is dropped like a colliding one when its end leaves it, and the guide's
-//! lattice covers the space shrunk by the guide's margin on every side (at most a quarter of
-//! its smallest extent; within [`GuideSettings::bounds`] too when they are given): a follower
-//! reaches a subgoal with its velocity still across the way and needs room to turn.
-//!
 //! # What a guided plan's samples mean
 //! `a(k) = r_i(p(k), v(k)) + u(k)` where `r_i` is the field of the leg's subgoal and `u(k)`
 //! the additional control, `|u(k)| <= u_m` exactly as in the improved method. Every field
@@ -38,7 +31,7 @@
 
 use std::time::Instant;
 
-use apf_field::{Bounds, Field};
+use apf_field::Field;
 use nalgebra::Vector3;
 
 use crate::guide::{self, Guide, GuideSettings, Search};
@@ -144,27 +137,6 @@ impl Leg {
     }
 }
 
-/// The guide's lattice box in the space: the space shrunk by the guide's margin on every side
-/// (by at most a quarter of its smallest extent), so that a follower that reaches a subgoal
-/// with its velocity still across the way has room to turn before the space's boundary; with
-/// [`GuideSettings::bounds`] their intersection (those bounds alone if it is empty).
-fn lattice_in_space(space: &Bounds, guide: &GuideSettings) -> Bounds {
-    let extent = space.max - space.min;
-    let inner = space.inflated(-guide.margin.min(0.25 * extent.min()));
-    let Some(b) = guide.bounds else {
-        return inner;
-    };
-    let both = Bounds {
-        min: b.min.sup(&inner.min),
-        max: b.max.inf(&inner.max),
-    };
-    if (0..3).all(|i| both.min[i] < both.max[i]) {
-        both
-    } else {
-        b
-    }
-}
-
 /// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`.
 fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
     Field::new(
@@ -210,17 +182,6 @@ fn follow(
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
     memory::check(settings, leg.method())?;
-    let in_space;
-    let guide_settings = match settings.space {
-        Some(space) => {
-            in_space = GuideSettings {
-                bounds: Some(lattice_in_space(&space, guide_settings)),
-                ..guide_settings.clone()
-            };
-            &in_space
-        }
-        None => guide_settings,
-    };
     let guide = match guide::build(field, start, guide_settings)? {
         Search::Found(g) => g,
         Search::NoPath(np) => {

@@ -1,6 +1,6 @@
 //! The particle model over the field: the one place where the planner calls `apf-field`.
 
-use apf_field::{Bounds, Field, Source};
+use apf_field::{Field, Source};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::{PlanError, Settings};
@@ -26,8 +26,8 @@ pub(crate) struct ForceParts {
 /// clearance query a step where it can: the clearance is 1-Lipschitz, so when the clearances
 /// `c(a)`, `c(b) >= 0` of the ends satisfy `c(a) + c(b) >= |b - a|`, every point of the segment
 /// lies in a ball free of obstacles and the segment is clear; `c(a)` is the previous step's
-/// `c(b)`. Otherwise [`Model::obstacle_on_segment`] decides, so the answer is that of
-/// [`Model::obstacle_on_segment`] wherever the clearance is 1-Lipschitz (everywhere but
+/// `c(b)`. Otherwise [`Model::collision_on_segment`] decides, so the answer is that of
+/// [`Model::collision_on_segment`] wherever the clearance is 1-Lipschitz (everywhere but
 /// beside the border wall of a terrain grid, where `Field::segment_is_clear`, which that
 /// check uses, relies on the same bound).
 #[derive(Default)]
@@ -37,9 +37,7 @@ pub(crate) struct StepCheck {
 }
 
 impl StepCheck {
-    /// [`Model::obstacle_on_segment`]`(a, b)`: obstacles and the ground; the space is the
-    /// caller's ([`Model::left_space`] of each step's end, since a plan ends at its arrival and
-    /// what the rollout does after it is no part of the plan).
+    /// [`Model::collision_on_segment`]`(a, b)`.
     pub fn check(&mut self, model: &Model<'_>, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
         let clearance = |p: &Vector3<f64>| model.field.clearance(p).map(|c| c.distance);
         let ca = match self.last {
@@ -57,7 +55,7 @@ impl StepCheck {
         if finite && covered {
             None
         } else {
-            model.obstacle_on_segment(a, b)
+            model.collision_on_segment(a, b)
         }
     }
 }
@@ -70,7 +68,6 @@ pub(crate) struct Model<'a> {
     attraction_gain: f64,
     target: Vector3<f64>,
     tolerance: f64,
-    space: Option<Bounds>,
 }
 
 impl<'a> Model<'a> {
@@ -85,18 +82,13 @@ impl<'a> Model<'a> {
             attraction_gain: params.attraction_gain,
             target: field.target(),
             tolerance: settings.arrive_tolerance,
-            space: settings.space,
         })
     }
 
-    /// A start must be finite, in the space and not inside an obstacle (touching, as on the
-    /// ground, is fine).
+    /// A start must be finite and not inside an obstacle (touching, as on the ground, is fine).
     pub fn check_start(&self, start: Vector3<f64>) -> Result<(), PlanError> {
         if start.iter().any(|c| !c.is_finite()) {
             return Err(PlanError::InvalidStart("the start is not finite".into()));
-        }
-        if let Some(outside) = self.outside_space(start) {
-            return Err(PlanError::InvalidStart(format!("the start {outside}")));
         }
         if let Some(c) = self.field.clearance(&start)
             && c.distance < 0.0
@@ -253,36 +245,6 @@ impl<'a> Model<'a> {
         (tau > 0.0 && dist(tau) <= self.tolerance).then_some(tau)
     }
 
-    /// If `p` lies outside the space ([`Settings::space`], a closed box), a sentence saying
-    /// where: "(x, y, z) lies outside the space: z = .. not in [min, max] m", naming the first
-    /// axis it exceeds.
-    pub fn outside_space(&self, p: Vector3<f64>) -> Option<String> {
-        let b = self.space.as_ref()?;
-        if b.contains(&p) {
-            return None;
-        }
-        let axis = (0..3)
-            .find(|&i| !(p[i] >= b.min[i] && p[i] <= b.max[i]))
-            .unwrap_or(0);
-        Some(format!(
-            "({:.3}, {:.3}, {:.3}) lies outside the space: {} = {:.3} not in [{}, {}] m",
-            p.x,
-            p.y,
-            p.z,
-            ["x", "y", "z"][axis],
-            p[axis],
-            b.min[axis],
-            b.max[axis]
-        ))
-    }
-
-    /// If a plan that reaches `p` leaves the space, the reason it ends so: "left the space: "
-    /// and [`Model::outside_space`].
-    pub fn left_space(&self, p: Vector3<f64>) -> Option<String> {
-        self.outside_space(p)
-            .map(|d| format!("left the space: {d}"))
-    }
-
     /// Whether the straight segment `a -> b` keeps a clearance of at least `margin`.
     pub fn segment_clear(&self, a: Vector3<f64>, b: Vector3<f64>, margin: f64) -> bool {
         self.field
@@ -290,18 +252,9 @@ impl<'a> Model<'a> {
             .unwrap_or(false)
     }
 
-    /// If the straight segment `a -> b` leaves the space (an end outside it: the space is a
-    /// box) or enters an obstacle or the ground (clearance below `-COLLISION_TOLERANCE`
-    /// somewhere), a sentence naming it.
-    pub fn collision_on_segment(&self, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
-        self.left_space(a)
-            .or_else(|| self.left_space(b))
-            .or_else(|| self.obstacle_on_segment(a, b))
-    }
-
     /// If the straight segment `a -> b` enters an obstacle or the ground (clearance below
     /// `-COLLISION_TOLERANCE` somewhere), a sentence naming it.
-    pub fn obstacle_on_segment(&self, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
+    pub fn collision_on_segment(&self, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
         let clear = self
             .field
             .segment_is_clear(&a, &b, -COLLISION_TOLERANCE, COLLISION_TOLERANCE)

@@ -15,8 +15,7 @@ pub enum Status {
     Stuck,
     /// The step budget `max_steps` ran out before arrival or a dead point.
     MaxSteps,
-    /// A planned point or segment entered an obstacle or went below the ground, or left the
-    /// space ([`crate::Settings::space`]; the `reason` then begins "left the space").
+    /// A planned point or segment entered an obstacle or went below the ground.
     Collided,
     /// The plan ran away: a sample was not finite, flew faster than the field allows or
     /// farther from the scene than 10 times its size (an unstable time step for the vehicle, a

@@ -1,6 +1,5 @@
 //! Planner settings: every field with its unit and default, validated before use.
 
-use apf_field::Bounds;
 use nalgebra::Vector3;
 
 use crate::PlanError;
@@ -93,14 +92,6 @@ pub struct Settings {
     /// and the method, checked before anything is allocated; a plan over it is refused with
     /// [`PlanError::MemoryBudget`]). At least 1 MiB. Default [`DEFAULT_MEMORY_BUDGET`], 2 GiB.
     pub memory_budget: u64,
-    /// The operating volume the plan must stay in, m (a closed box; a scenario's `[space]`).
-    /// No plan that leaves it is returned as arrived: a step whose end (or, on the arrival
-    /// step, the arrival point) lies outside ends the traditional APF as
-    /// [`crate::Status::Collided`] with a reason saying where it left, rejects a rollout of the
-    /// improved method like a collision, and bounds the guide's lattice (module docs of
-    /// [`crate::traditional`], [`crate::improved`] and [`crate::guided`]). A start outside it
-    /// is refused. `None`: no bound. Default `None`.
-    pub space: Option<Bounds>,
 }
 
 /// The default [`Settings::memory_budget`]: 2 GiB.
@@ -131,14 +122,12 @@ impl Default for Settings {
             convergence_tolerance: 0.01,
             parallel: true,
             memory_budget: DEFAULT_MEMORY_BUDGET,
-            space: None,
         }
     }
 }
 
 impl Settings {
-    /// Checks every field: finite, positive where a size or a step, `max_steps >= 1`, a space
-    /// with `min < max` on every axis.
+    /// Checks every field: finite, positive where a size or a step, `max_steps >= 1`.
     ///
     /// # Errors
     /// [`PlanError::InvalidSetting`] naming the first offending field.
@@ -204,19 +193,6 @@ impl Settings {
                 name: "max_iterations",
                 reason: "must be at least 1".into(),
             });
-        }
-        if let Some(b) = &self.space {
-            let finite = b.min.iter().chain(b.max.iter()).all(|c| c.is_finite());
-            if !finite || (0..3).any(|i| b.min[i] >= b.max[i]) {
-                return Err(PlanError::InvalidSetting {
-                    name: "space",
-                    reason: format!(
-                        "must be finite with min < max on every axis, got min {:?} max {:?}",
-                        b.min.as_slice(),
-                        b.max.as_slice()
-                    ),
-                });
-            }
         }
         if let Horizon::Fixed(n) = self.horizon
             && (n == 0 || n > self.max_steps)

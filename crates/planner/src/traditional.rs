@@ -3,11 +3,7 @@
 //! The run ends with the first of:
 //! * **arrived**: the step's segment passes within `arrive_tolerance` of the target (the
 //!   plan then ends at the closest approach on that segment, a fractional last step);
-//! * **collided**: a step's segment enters an obstacle or the ground (clearance below zero),
-//!   or leaves the space ([`Settings::space`]): the dynamics are the paper's, unbounded, and
-//!   the run ends at the first step whose end lies outside the space (on the arrival step, at
-//!   an arrival point outside it), with status `collided` and a reason "left the space: ..."
-//!   naming the point and the axis. A plan that left the space is never reported arrived;
+//! * **collided**: a step's segment enters an obstacle or the ground (clearance below zero);
 //! * **stuck**: a dead point, by window means over the last `W = stuck_window_s / dt` steps
 //!   (method.md section 10.6), in one of two forms, both only while the repulsion acting on the
 //!   particle is at least half the attraction on average over the window (so a UAV
@@ -86,14 +82,14 @@ fn step_end(
         let end = final_sample(k + 1, (k as f64 + tau) * dt, pe, ve);
         let (status, why) = match steps.check(model, p, pe) {
             Some(hit) => (Status::Collided, hit),
-            None => arrival_end(model, pe, settings),
+            None => (
+                Status::Arrived,
+                format!("reached the target within {} m", settings.arrive_tolerance),
+            ),
         };
         return Some((end, status, why));
     }
     let end = final_sample(k + 1, (k + 1) as f64 * dt, p1, v1);
-    if let Some(left) = model.left_space(p1) {
-        return Some((end, Status::Collided, left));
-    }
     if reach.exceeded(&p1).is_some() {
         // Cut by `runaway::contain` at this sample, with the evidence.
         let why = format!("the rollout stopped at step {}, out of reach", k + 1);
@@ -203,18 +199,6 @@ fn rollout(
         Status::MaxSteps,
         format!("the step budget of {} steps ran out", settings.max_steps),
     )
-}
-
-/// How a run that reached the target at `pe` ends: arrived, or collided when `pe` lies outside
-/// the space.
-fn arrival_end(model: &Model<'_>, pe: Vector3<f64>, settings: &Settings) -> (Status, String) {
-    match model.left_space(pe) {
-        Some(left) => (Status::Collided, left),
-        None => (
-            Status::Arrived,
-            format!("reached the target within {} m", settings.arrive_tolerance),
-        ),
-    }
 }
 
 /// The last sample of a plan: nothing is applied after it.

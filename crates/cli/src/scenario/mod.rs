@@ -352,16 +352,9 @@ pub struct Scenario {
 
 impl Scenario {
     /// The planner's settings: `[vehicle]`, `[mission]` and `[planner]` mapped onto
-    /// [`planner::Settings`], and `[space]` as [`planner::Settings::space`] (the rest at its
-    /// defaults).
+    /// [`planner::Settings`] (the rest at its defaults).
     pub fn settings(&self) -> planner::Settings {
-        planner::Settings {
-            space: Some(apf_field::Bounds {
-                min: self.space.min,
-                max: self.space.max,
-            }),
-            ..settings_of(&self.vehicle, &self.mission, &self.planner)
-        }
+        settings_of(&self.vehicle, &self.mission, &self.planner)
     }
 }
 
@@ -392,8 +385,6 @@ pub(crate) fn settings_of(
         parallel: true,
         // Not a scenario key: a command-line limit.
         memory_budget: planner::DEFAULT_MEMORY_BUDGET,
-        // Mapped by [`Scenario::settings`] from `[space]`.
-        space: None,
     }
 }
 

@@ -14,7 +14,6 @@
 )]
 
 mod common;
-mod fence;
 mod files;
 mod fuzz;
 mod geo;

@@ -27,10 +27,9 @@ pub(super) struct Trial {
     pub(super) terminal_error: f64,
     /// The first step whose arc passes within the tolerance, and the fraction of it.
     pub(super) arrival: Option<(usize, f64)>,
-    /// `J + rho max(0, |e(n)| - DEAD_ZONE tol)`, infinite for a rollout that collides or leaves
-    /// the space (so the line search never takes such a step).
+    /// `J + rho max(0, |e(n)| - DEAD_ZONE tol)`, infinite for a colliding rollout.
     pub(super) merit: f64,
-    /// A sentence naming the obstacle hit, or where the rollout left the space, if any.
+    /// A sentence naming the obstacle hit, if any.
     pub(super) collision: Option<String>,
     /// The LQ solution the rollout followed (none for an open-loop rollout).
     pub(super) lq: Option<LqStart>,
@@ -186,10 +185,6 @@ impl Engine<'_, '_> {
             {
                 // The plan ends at the closest approach: the cost of the partial step.
                 let (pe, _) = step(p, v, a, tau * dt);
-                // The arc of the arrival step can bulge out of the space between its ends.
-                if collision.is_none() {
-                    collision = model.left_space(pe);
-                }
                 arrival = Some((k, tau));
                 arrival_cost = cost
                     + 0.5 * settings.alpha * (pe - p).norm_squared()
@@ -199,11 +194,7 @@ impl Engine<'_, '_> {
             cost += 0.5 * settings.alpha * (p1 - p).norm_squared()
                 + 0.5 * settings.beta * a.norm_squared();
             if collision.is_none() {
-                // The plan ends at its arrival: the space bounds the steps before it.
                 collision = steps.check(model, p, p1);
-                if arrival.is_none() {
-                    collision = collision.or_else(|| model.left_space(p1));
-                }
             }
             if let Some(d) = self.reach.exceeded(&p1) {
                 // A rollout that runs away is no plan: it stops here (the rest of the

@@ -27,15 +27,6 @@
 //! has. Every outcome is counted in [`crate::IterationStats::lq_outcomes`]. Arrival is judged
 //! on the rollout in every case.
 //!
-//! # The space
-//! With [`Settings::space`] a rollout whose step ends outside the space before its arrival,
-//! or whose arrival point (the closest approach on the arc of the arrival step) lies outside
-//! it, counts as a collision: its merit is infinite, so the line search never takes it, and it
-//! never arrives. The LQ problem itself knows nothing of the space (no state constraint): the
-//! rollout on the true field decides. Steps after the arrival are no part of the plan and are
-//! not bounded by the space. Steering rollouts that leave it and detour waypoints outside it
-//! are dropped.
-//!
 //! # Initial trajectories (method.md section 10.2)
 //! A symmetric dead point cannot be left from the traditional rollout: every linearised problem
 //! is symmetric, so its unique optimum has no lateral control. The iteration therefore starts

@@ -321,8 +321,7 @@ impl Engine<'_, '_> {
             controls.push(u);
             let arrived = model.arrival_on_step(p, v, a, settings.dt).is_some();
             let (p1, v1) = step(p, v, a, settings.dt);
-            let left = !arrived && model.left_space(p1).is_some();
-            if left || steps.check(model, p, p1).is_some() || self.reach.exceeded(&p1).is_some() {
+            if steps.check(model, p, p1).is_some() || self.reach.exceeded(&p1).is_some() {
                 return Err(Ended::Collided);
             }
             if arrived {

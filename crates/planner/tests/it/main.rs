@@ -7,6 +7,5 @@ mod hostile;
 mod lq_identity;
 mod methods;
 mod sdc;
-mod space;
 mod theorem;
 mod traps;
