@@ -39,10 +39,13 @@ impl std::fmt::Display for Run {
     }
 }
 
-/// The guide's settings for a scenario: the defaults, with the lattice over the scenario's
-/// `[space]`.
+/// The guide's settings for a scenario: its `[guide]` margins and resolution (the floor the
+/// vehicle's radius by default), the lattice over its `[space]`, the rest at the defaults.
 pub fn guide_settings(sc: &Scenario) -> planner::guide::GuideSettings {
     planner::guide::GuideSettings {
+        margin: sc.guide.margin,
+        min_margin: sc.guide.min_margin,
+        resolution: sc.guide.resolution,
         bounds: Some(apf_field::Bounds {
             min: sc.space.min,
             max: sc.space.max,

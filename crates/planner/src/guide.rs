@@ -33,10 +33,23 @@
 //! is dropped when the segment joining its neighbours keeps half the margin (checked).
 //! [`Guide::segment_margins`] records what each segment keeps.
 //!
+//! # The margin schedule
+//! A wide margin keeps the guide where the repulsion cannot hold a follower, but a gap
+//! narrower than twice the margin is then closed. The search therefore runs at
+//! [`GuideSettings::margin`] (default 15 m) first, then at half of it, halving again while
+//! above [`GuideSettings::min_margin`] (default 0.5 m, the vehicle's radius), and last at that
+//! floor itself: 15, 7.5, 3.75, 1.875, 0.9375, 0.5 m by default. The first margin that
+//! connects gives the guide ([`Guide::margin`], the margins that did not connect in
+//! [`Guide::failed_margins`]). With the automatic resolution the spacing follows the margin:
+//! at margin `m` the first margin's spacing is halved until it is at most `2 m`, as far as
+//! `max_cells` allows; a free lattice point then needs at most `m + 0.87 h <= 2.7 m`, so a gap
+//! whose clearance along its middle exceeds about `m + 1.7 h` is found.
+//!
 //! # No path
-//! When no lattice path joins the start to the target at this margin, the answer is
-//! [`Search::NoPath`] with a sentence naming the margin and the end that is enclosed (the one
-//! whose free region is the smaller), never a loop.
+//! When no lattice path joins the start to the target at any margin of the schedule, the
+//! answer is [`Search::NoPath`] with a sentence naming the margins and lattices tried and the
+//! end that is enclosed at the floor (the one whose free region is the smaller), never a
+//! loop.
 
 use apf_field::{Bounds, Field};
 use nalgebra::Vector3;
@@ -55,9 +68,14 @@ pub struct GuideSettings {
     /// `3 e^-1.5 = 0.67 N`, two thirds of the attraction `k_a = 1 N`, so a particle on the
     /// guide is never held by one obstacle.
     pub margin: f64,
-    /// The lattice spacing `h`, m; `None` (the default) chooses the finest of `5 m * 2^j` that
-    /// keeps the lattice within `max_cells` points. The spacing used is reported in
-    /// [`Guide::resolution`].
+    /// The smallest clearance the guide may keep, m: the floor of the margin schedule (see the
+    /// module doc), typically the vehicle's own radius. Default 0.5; at most `margin`.
+    pub min_margin: f64,
+    /// The lattice spacing `h`, m; `None` (the default) chooses, at the first margin, the
+    /// finest of `5 m * 2^j` that keeps the lattice within `max_cells` points, and at each
+    /// smaller margin `m` the coarser of that divided by powers of two down to `2 m` and the
+    /// finest that still fits `max_cells`. An explicit spacing is used at every margin. The
+    /// spacing used is reported in [`Guide::resolution`].
     pub resolution: Option<f64>,
     /// The most lattice points the guide may use. Default 1 000 000 (about 1 MB of state).
     pub max_cells: usize,
@@ -81,6 +99,7 @@ impl Default for GuideSettings {
     fn default() -> Self {
         GuideSettings {
             margin: 15.0,
+            min_margin: 0.5,
             resolution: None,
             max_cells: 1_000_000,
             bounds: None,
@@ -91,8 +110,8 @@ impl Default for GuideSettings {
 }
 
 impl GuideSettings {
-    /// Checks every field: `margin`, `resolution` and `switch_radius` finite and `> 0`,
-    /// `min_leg` finite and `>= 0`,
+    /// Checks every field: `margin`, `min_margin`, `resolution` and `switch_radius` finite
+    /// and `> 0`, `min_margin <= margin`, `min_leg` finite and `>= 0`,
     /// `max_cells >= 8`, `bounds` finite with `min < max` on every axis.
     ///
     /// # Errors
@@ -111,6 +130,16 @@ impl GuideSettings {
             }
         };
         positive("guide.margin", self.margin)?;
+        positive("guide.min_margin", self.min_margin)?;
+        if self.min_margin > self.margin {
+            return Err(invalid(
+                "guide.min_margin",
+                format!(
+                    "must be at most guide.margin = {}, got {}",
+                    self.margin, self.min_margin
+                ),
+            ));
+        }
         positive("guide.switch_radius", self.switch_radius)?;
         if !(self.min_leg.is_finite() && self.min_leg >= 0.0) {
             return Err(invalid(
@@ -158,8 +187,10 @@ pub struct Guide {
     pub lattice_points: usize,
     /// The lattice spacing used, m.
     pub resolution: f64,
-    /// The clearance margin, m.
+    /// The clearance margin the guide connected at, m (the first of the schedule that did).
     pub margin: f64,
+    /// The margins tried before it, m, largest first (empty when the first one connected).
+    pub failed_margins: Vec<f64>,
     /// The number of points of the lattice.
     pub cells: usize,
     /// The number of lattice points whose clearance the search evaluated.
@@ -171,7 +202,7 @@ pub struct Guide {
 /// Why no guide was found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NoPath {
-    /// A sentence for a person: the margin and which end is enclosed.
+    /// A sentence for a person: the margins tried and which end is enclosed at the floor.
     pub reason: String,
     /// The lattice spacing used, m.
     pub resolution: f64,
@@ -184,7 +215,7 @@ pub struct NoPath {
 pub enum Search {
     /// A guide joins the start to the target.
     Found(Guide),
-    /// No path at the margin (the target or the start is enclosed).
+    /// No path at any margin down to the floor (the target or the start is enclosed).
     NoPath(NoPath),
 }
 
@@ -424,7 +455,8 @@ pub fn polyline_length(points: &[Vector3<f64>]) -> f64 {
     points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
-/// Searches the guide from `start` to the field's target (see the module doc).
+/// Searches the guide from `start` to the field's target (see the module doc): at each margin
+/// of the schedule in turn, stopping at the first that connects.
 ///
 /// # Errors
 /// [`PlanError`] for invalid settings, a non-finite start, or a lattice that would exceed
@@ -438,28 +470,115 @@ pub fn build(
     if start.iter().any(|c| !c.is_finite()) {
         return Err(PlanError::InvalidStart("the start is not finite".into()));
     }
+    let (bounds, h0) = choose_lattice(field, &start, settings)?;
+    let mut tried: Vec<(f64, f64)> = Vec::new();
+    let mut evaluated = 0;
+    let mut last_reason = String::new();
+    for margin in margin_schedule(settings.margin, settings.min_margin) {
+        let h = if settings.resolution.is_some() {
+            h0
+        } else {
+            resolution_at(&bounds, h0, margin, settings.max_cells)
+        };
+        match search_at(field, start, &bounds, h, margin, settings.min_leg) {
+            Attempt::Found(mut g) => {
+                g.failed_margins = tried.iter().map(|t| t.0).collect();
+                g.evaluated += evaluated;
+                return Ok(Search::Found(g));
+            }
+            Attempt::NoPath { what, evaluated: e } => {
+                evaluated += e;
+                tried.push((margin, h));
+                last_reason = what;
+            }
+        }
+    }
+    let (m0, h_first) = tried[0];
+    let rest = if tried.len() > 1 {
+        let list = |f: fn(&(f64, f64)) -> f64| {
+            tried[1..]
+                .iter()
+                .map(|t| format!("{}", f(t)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!(" nor at {} m (lattices {} m)", list(|t| t.0), list(|t| t.1))
+    } else {
+        String::new()
+    };
+    let h_last = tried[tried.len() - 1].1;
+    Ok(Search::NoPath(NoPath {
+        reason: format!("no path at margin {m0} m (lattice {h_first} m){rest}: {last_reason}"),
+        resolution: h_last,
+        evaluated,
+    }))
+}
+
+/// The margins searched, m: `margin`, halved while above `floor`, then `floor` itself.
+pub fn margin_schedule(margin: f64, floor: f64) -> Vec<f64> {
+    let mut out = vec![margin];
+    let mut m = margin;
+    while m > floor && out.len() < 64 {
+        m = (0.5 * m).max(floor);
+        out.push(m);
+    }
+    out
+}
+
+/// The automatic lattice spacing at `margin`: `h0` halved until it is at most `2 margin`,
+/// but no finer than fits `max_cells` over `bounds` (and never coarser than `h0`).
+fn resolution_at(bounds: &Bounds, h0: f64, margin: f64, max_cells: usize) -> f64 {
+    let mut h = h0;
+    while h > 2.0 * margin && lattice_size(bounds, 0.5 * h) <= max_cells {
+        h *= 0.5;
+    }
+    h
+}
+
+/// The number of points of a lattice of spacing `h` over `b`.
+fn lattice_size(b: &Bounds, h: f64) -> usize {
+    let e = b.max - b.min;
+    points_along(e.x, h)
+        .saturating_mul(points_along(e.y, h))
+        .saturating_mul(points_along(e.z, h))
+}
+
+/// The outcome of the search at one margin.
+enum Attempt {
+    Found(Guide),
+    /// Which end is enclosed, and the points evaluated.
+    NoPath {
+        what: String,
+        evaluated: usize,
+    },
+}
+
+/// The search at one margin and lattice spacing (see the module doc).
+fn search_at(
+    field: &Field,
+    start: Vector3<f64>,
+    bounds: &Bounds,
+    h: f64,
+    margin: f64,
+    min_leg: f64,
+) -> Attempt {
     let target = field.target();
-    let margin = settings.margin;
-    let (bounds, h) = choose_lattice(field, &start, settings)?;
-    let mut lattice = Lattice::new(field, &bounds, h, margin);
-    let no_path = |lattice: &Lattice<'_>, what: String| {
-        Search::NoPath(NoPath {
-            reason: format!("no path at margin {margin} m (lattice {h} m): {what}"),
-            resolution: h,
-            evaluated: lattice.evaluated,
-        })
+    let mut lattice = Lattice::new(field, bounds, h, margin);
+    let no_path = |lattice: &Lattice<'_>, what: String| Attempt::NoPath {
+        what,
+        evaluated: lattice.evaluated,
     };
     let Some(goal_node) = lattice.join(&target, margin) else {
-        return Ok(no_path(
+        return no_path(
             &lattice,
             "the target is enclosed: no free lattice point can be reached from it".into(),
-        ));
+        );
     };
     let Some(start_node) = lattice.join(&start, margin) else {
-        return Ok(no_path(
+        return no_path(
             &lattice,
             "the start is enclosed: no free lattice point can be reached from it".into(),
-        ));
+        );
     };
     let mut expanded = 0usize;
     let found = {
@@ -501,7 +620,7 @@ pub fn build(
                  and does not reach the target)"
             )
         };
-        return Ok(no_path(&lattice, what));
+        return no_path(&lattice, what);
     };
     // The search ran from the target: reverse, then add the exact ends.
     let mut raw: Vec<Vector3<f64>> = Vec::with_capacity(nodes.len() + 2);
@@ -509,17 +628,18 @@ pub fn build(
     raw.extend(nodes.iter().rev().map(|&n| lattice.point(n)));
     raw.push(target);
     raw.dedup_by(|a, b| (*a - *b).norm() < 1e-9);
-    let (points, segment_margins) = shortcut(field, &raw, margin, h, settings.min_leg);
-    Ok(Search::Found(Guide {
+    let (points, segment_margins) = shortcut(field, &raw, margin, h, min_leg);
+    Attempt::Found(Guide {
         length_m: polyline_length(&points),
         lattice_points: raw.len(),
         points,
         segment_margins,
         resolution: h,
         margin,
+        failed_margins: Vec::new(),
         cells: lattice.cells(),
         evaluated: lattice.evaluated,
-    }))
+    })
 }
 
 /// The lattice box and spacing: explicit, or the finest `5 m * 2^j` within `max_cells`.
@@ -528,12 +648,7 @@ fn choose_lattice(
     start: &Vector3<f64>,
     settings: &GuideSettings,
 ) -> Result<(Bounds, f64), PlanError> {
-    let cells = |b: &Bounds, h: f64| {
-        let e = b.max - b.min;
-        points_along(e.x, h)
-            .saturating_mul(points_along(e.y, h))
-            .saturating_mul(points_along(e.z, h))
-    };
+    let cells = lattice_size;
     let bounds_for = |h: f64| {
         settings
             .bounds

@@ -24,9 +24,10 @@
 //! and the acceleration of a guided plan too.
 //!
 //! # No path
-//! When the guide finds no path at its margin, the plan is the start alone with status
-//! [`Status::Stuck`] and the guide's reason ("no path at margin 15 m (lattice 5 m): the target
-//! is enclosed ..."). A leg that does not arrive ends the plan with that leg's status and
+//! When the guide finds no path at any margin of its schedule ([`crate::guide`]), the plan is
+//! the start alone with status [`Status::Stuck`] and the guide's reason ("no path at margin
+//! 15 m (lattice 5 m) nor at 7.5, ... m (lattices ...): the target is enclosed ..."). The
+//! reason of a plan along a guide names the margin the guide kept. A leg that does not arrive ends the plan with that leg's status and
 //! reason.
 
 use std::time::Instant;
@@ -152,8 +153,15 @@ fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
 }
 
 fn describe_guide(g: &Guide) -> String {
+    let narrowed = if g.failed_margins.is_empty() {
+        String::new()
+    } else {
+        let tried: Vec<String> = g.failed_margins.iter().map(|m| format!("{m}")).collect();
+        format!(", no path at margin {} m", tried.join(", "))
+    };
     format!(
-        "a guide of {} legs, {:.1} m (margin {} m, lattice {} m, {} of {} lattice points evaluated)",
+        "a guide of {} legs, {:.1} m (margin {} m{narrowed}, lattice {} m, {} of {} lattice \
+         points evaluated)",
         g.points.len() - 1,
         g.length_m,
         g.margin,

@@ -6,7 +6,8 @@
 //! patched silently: every value out of range is an error.
 //!
 //! Defaults for absent keys (interfaces.md section 2 shows them): `[vehicle]` mass 1 kg,
-//! `v_max` 30 m/s, `a_max` 10 m/s^2, `u_max` 0.1 m/s^2, `control_bound = "ball"`;
+//! `v_max` 30 m/s, `a_max` 10 m/s^2, `u_max` 0.1 m/s^2, `control_bound = "ball"`,
+//! `radius` 0.5 m;
 //! `[mission]` `start_velocity` 0, `arrive_tolerance` 1 m, `terminal_velocity = "free"`;
 //! `[field]` `attraction_gain` 1 N, `damping` 0.2 N s/m, `epsilon` 30, `decay` 0.1 1/m,
 //! `safety_distance` 30 m; `[planner]` the defaults of [`planner::Settings`].
@@ -16,7 +17,11 @@
 //! `linearisation = "jacobian" | "sdc"`, `stuck_window_s`, `max_iterations`,
 //! `convergence_tolerance` (the planner's settings of the same names); `[geo] origin = { lat,
 //! lon, alt }` (the WGS-84 position of the local origin, used by `apfplan export` and by an
-//! SRTM ground); `[ground] kind = "srtm"` (`tiles`, `resolution`, `voids`).
+//! SRTM ground); `[ground] kind = "srtm"` (`tiles`, `resolution`, `voids`); `[vehicle]
+//! radius` (m, default 0.5) and `[guide]` `margin` (m, default 15), `min_margin` (m, default
+//! the vehicle's radius, at most `margin`) and `resolution` (m, default automatic): the
+//! guide of `guided` and `auto` planning searches margins from `margin` halving down to
+//! `min_margin` ([`planner::guide`]).
 //!
 //! Limits, checked before any geometry is built so that a huge file is rejected fast:
 //! the file size (`MAX_FILE_BYTES`, 128 MiB), the obstacle count (`MAX_OBSTACLES`, 10 000), the
@@ -103,6 +108,20 @@ pub struct Vehicle {
     pub u_max: f64,
     /// How the bound is read.
     pub control_bound: planner::ControlBound,
+    /// The vehicle's radius, m: the floor of the guide's margins unless `[guide] min_margin`
+    /// says otherwise.
+    pub radius: f64,
+}
+
+/// `[guide]`: the global guide of `guided` and `auto` planning ([`planner::guide`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GuideKeys {
+    /// The first, widest clearance margin searched, m.
+    pub margin: f64,
+    /// The floor of the margin schedule, m (`<= margin`).
+    pub min_margin: f64,
+    /// The lattice spacing, m; `None` for the automatic choice.
+    pub resolution: Option<f64>,
 }
 
 /// `[mission]`.
@@ -339,6 +358,8 @@ pub struct Scenario {
     pub field: FieldDefaults,
     /// `[planner]`.
     pub planner: PlannerKeys,
+    /// `[guide]` (an addition).
+    pub guide: GuideKeys,
     /// `[geo]` (an addition): where the local frame lies on the Earth; `None` without it.
     pub geo: Option<Geo>,
     /// `[ground]`.
@@ -439,6 +460,7 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         mission,
         field,
         planner,
+        guide,
         geo,
         ground,
         obstacles,
@@ -452,6 +474,7 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         mission,
         field,
         planner,
+        guide,
         geo,
         ground,
         obstacles,

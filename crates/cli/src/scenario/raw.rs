@@ -24,6 +24,8 @@ pub(crate) struct RawScenario {
     #[serde(default)]
     pub planner: RawPlanner,
     #[serde(default)]
+    pub guide: RawGuide,
+    #[serde(default)]
     pub geo: Option<RawGeo>,
     #[serde(default)]
     pub ground: Option<RawGround>,
@@ -64,6 +66,7 @@ pub(crate) struct RawVehicle {
     pub a_max: f64,
     pub u_max: f64,
     pub control_bound: ControlBoundName,
+    pub radius: Option<f64>,
 }
 
 impl Default for RawVehicle {
@@ -74,6 +77,26 @@ impl Default for RawVehicle {
             a_max: 10.0,
             u_max: 0.1,
             control_bound: ControlBoundName::Ball,
+            radius: None,
+        }
+    }
+}
+
+/// `[guide]`: the global guide's margin schedule and lattice.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawGuide {
+    pub margin: f64,
+    pub min_margin: Option<f64>,
+    pub resolution: Option<f64>,
+}
+
+impl Default for RawGuide {
+    fn default() -> Self {
+        RawGuide {
+            margin: 15.0,
+            min_margin: None,
+            resolution: None,
         }
     }
 }

@@ -7,14 +7,14 @@
 use super::context::{AXES, Ctx};
 use super::obstacle::check_obstacle;
 use super::raw::{
-    ControlBoundName, GroundKind, LinearisationName, RawGeo, RawGround, RawHorizon, RawScenario,
-    RawVoids, TerminalVelocityName,
+    ControlBoundName, GroundKind, LinearisationName, RawGeo, RawGround, RawGuide, RawHorizon,
+    RawScenario, RawVoids, TerminalVelocityName,
 };
 use super::spans::{KeyPath, Position};
 use super::{
-    ErrorKind, FieldDefaults, Geo, GroundShape, GroundSpec, HeightGrid, MAX_COORDINATE, MAX_HEIGHT,
-    MAX_OBSTACLES, Mission, ObstacleSpec, PlannerKeys, Repulsion, ScenarioError, Source, Space,
-    TerrainSource, Vehicle, files, keys, terrain,
+    ErrorKind, FieldDefaults, Geo, GroundShape, GroundSpec, GuideKeys, HeightGrid, MAX_COORDINATE,
+    MAX_HEIGHT, MAX_OBSTACLES, Mission, ObstacleSpec, PlannerKeys, Repulsion, ScenarioError,
+    Source, Space, TerrainSource, Vehicle, files, keys, terrain,
 };
 
 /// Rejects a file with more than [`MAX_OBSTACLES`] `[[obstacle]]` tables by a line scan,
@@ -54,6 +54,7 @@ pub(crate) struct Checked {
     pub mission: Mission,
     pub field: FieldDefaults,
     pub planner: PlannerKeys,
+    pub guide: GuideKeys,
     pub geo: Option<Geo>,
     pub ground: Option<GroundSpec>,
     pub obstacles: Vec<ObstacleSpec>,
@@ -111,7 +112,9 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
             ControlBoundName::Box => planner::ControlBound::Box,
             ControlBoundName::PaperClip => planner::ControlBound::PaperClip,
         },
+        radius: ctx.positive(&vp.key("radius"), rv.radius.unwrap_or(DEFAULT_RADIUS))?,
     };
+    let guide = check_guide(ctx, &raw.guide, vehicle.radius, rv.radius.is_some())?;
 
     let mp = root.key("mission");
     let rm = &raw.mission;
@@ -226,9 +229,54 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         mission,
         field,
         planner: planner_keys,
+        guide,
         geo,
         ground,
         obstacles,
+    })
+}
+
+/// The default `[vehicle] radius`, m.
+const DEFAULT_RADIUS: f64 = 0.5;
+
+/// `[guide]`: `margin`, `min_margin` (default `radius`) and `resolution` finite and `> 0`,
+/// `min_margin <= margin`.
+fn check_guide(
+    ctx: &Ctx<'_>,
+    g: &RawGuide,
+    radius: f64,
+    radius_written: bool,
+) -> Result<GuideKeys, ScenarioError> {
+    let gp = KeyPath::root().key("guide");
+    let margin = ctx.positive(&gp.key("margin"), g.margin)?;
+    let min_margin = match g.min_margin {
+        Some(m) => ctx.positive(&gp.key("min_margin"), m)?,
+        None => radius,
+    };
+    if min_margin > margin {
+        // Point at the floor when it is written, else at the radius it defaults to when that
+        // was changed, else at the margin set below the default radius.
+        let default_floor = "the vehicle's radius (the default guide.min_margin)";
+        let (path, what) = if g.min_margin.is_some() {
+            (gp.key("min_margin"), "guide.min_margin")
+        } else if radius_written {
+            (KeyPath::root().key("vehicle").key("radius"), default_floor)
+        } else {
+            (gp.key("margin"), default_floor)
+        };
+        return Err(ctx.invalid(
+            &path,
+            format!("guide.margin = {margin} must be at least {what} = {min_margin}"),
+        ));
+    }
+    let resolution = match g.resolution {
+        Some(h) => Some(ctx.positive(&gp.key("resolution"), h)?),
+        None => None,
+    };
+    Ok(GuideKeys {
+        margin,
+        min_margin,
+        resolution,
     })
 }
 

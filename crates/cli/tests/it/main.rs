@@ -13,6 +13,7 @@ mod common;
 mod corpus;
 mod export;
 mod fuzz;
+mod guide_keys;
 mod guided;
 mod probe;
 mod readme;

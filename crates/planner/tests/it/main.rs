@@ -5,6 +5,7 @@ mod cost;
 mod guided;
 mod lq_identity;
 mod methods;
+mod narrow;
 mod sdc;
 mod theorem;
 mod traps;
