@@ -281,6 +281,7 @@ convergence_tolerance = 0.02
         start_velocity: nalgebra::Vector3::new(0.5, -0.25, 0.125),
         arrive_tolerance: 2.5,
         terminal_velocity: planner::TerminalVelocity::Zero,
+        stop_tolerance: planner::Settings::default().stop_tolerance,
         linearisation: planner::Linearisation::Sdc,
         stuck_window_s: 45.0,
         max_iterations: 7,

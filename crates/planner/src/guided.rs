@@ -257,6 +257,23 @@ struct Legs {
     outcome: Option<(Status, String)>,
 }
 
+/// A last leg that passes the target at speed does not meet `v(n) = 0` (the improved leg
+/// brakes to a stop itself; a traditional one does not): it has not arrived.
+fn require_stop(settings: &Settings, plan: &mut Plan) {
+    if plan.status == Status::Arrived
+        && let Some(end) = plan.samples.last()
+        && !settings.stops_at(&end.v)
+    {
+        plan.status = Status::Stuck;
+        plan.reason = format!(
+            "it reached the target at {:.2} m/s, above the stop tolerance {} m/s of \
+             terminal_velocity = zero",
+            end.v.norm(),
+            settings.stop_tolerance
+        );
+    }
+}
+
 /// Flies the legs of the guide in turn (see the module doc).
 fn fly_legs(
     field: &Field,
@@ -316,6 +333,10 @@ fn fly_legs(
             ..*s
         };
         let n = leg_plan.samples.len();
+        let mut leg_plan = leg_plan;
+        if last {
+            require_stop(settings, &mut leg_plan);
+        }
         if leg_plan.status != Status::Arrived || last {
             samples.extend(leg_plan.samples.iter().map(shift));
             if leg_plan.status != Status::Arrived {

@@ -114,6 +114,27 @@ impl<'f> Controller<'f> {
     }
 }
 
+/// The steps of the run: the step budget for a fixed window, else the horizon (see
+/// [`Window::Shrinking`]).
+fn total_steps(
+    model: &Model<'_>,
+    settings: &Settings,
+    start: Vector3<f64>,
+    window: Window,
+) -> usize {
+    match (window, settings.horizon) {
+        (Window::Fixed(_), _) => settings.max_steps,
+        (Window::Shrinking, Horizon::Fixed(n)) => n,
+        (Window::Shrinking, Horizon::Auto) => {
+            let n0 = ceil_steps(
+                (model.target() - start).norm() / (settings.dt * model.cruise_speed()),
+                settings.max_steps,
+            );
+            (n0 + n0 / 4).clamp(1, settings.max_steps)
+        }
+    }
+}
+
 /// Plans with the receding-horizon form from `start`.
 ///
 /// # Errors
@@ -139,17 +160,7 @@ pub fn plan(
     let mut ctl = Controller::new(field, settings)?;
     let dt = settings.dt;
     let target = model.target();
-    let n_total = match (window, settings.horizon) {
-        (Window::Fixed(_), _) => settings.max_steps,
-        (Window::Shrinking, Horizon::Fixed(n)) => n,
-        (Window::Shrinking, Horizon::Auto) => {
-            let n0 = ceil_steps(
-                (target - start).norm() / (dt * model.cruise_speed()),
-                settings.max_steps,
-            );
-            (n0 + n0 / 4).clamp(1, settings.max_steps)
-        }
-    };
+    let n_total = total_steps(&model, settings, start, window);
     let mut stats = IterationStats {
         horizon: n_total,
         ..IterationStats::default()
@@ -188,9 +199,14 @@ pub fn plan(
         });
         let (p1, v1) = step(p, v, a, dt);
         if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
-            let (pe, ve) = step(p, v, a, tau * dt);
-            p = pe;
-            v = ve;
+            // Arrived at speed with `v(n) = 0` asked: the braking tail (`improved/settle.rs`).
+            if let Some(t) = crate::improved::settle::after(&model, settings, k, (p, v, a), tau) {
+                samples.extend(t.samples);
+                closed = true;
+                end = (t.status, t.reason);
+                break;
+            }
+            (p, v) = step(p, v, a, tau * dt);
             samples.push(final_sample(k + 1, (k as f64 + tau) * dt, p, v));
             closed = true;
             end = (
@@ -211,6 +227,9 @@ pub fn plan(
     if !closed {
         let k = samples.len();
         samples.push(final_sample(k, k as f64 * dt, p, v));
+        if let Some(note) = crate::improved::settle::unstopped(settings, target, p, v) {
+            end.1 = format!("{}; {note}", end.1);
+        }
     }
     let metrics = metrics::compute(&samples, &model, settings, end.0);
     stats.lq_solves = ctl.outcomes.total();

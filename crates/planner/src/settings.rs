@@ -76,6 +76,10 @@ pub struct Settings {
     pub arrive_tolerance: f64,
     /// The terminal condition on the velocity. Default [`TerminalVelocity::Free`].
     pub terminal_velocity: TerminalVelocity,
+    /// With [`TerminalVelocity::Zero`], a plan arrives only where it is within the arrival
+    /// tolerance of the target at a speed of at most this, m/s (see
+    /// [`Settings::stops_at`]). Default 0.1.
+    pub stop_tolerance: f64,
     /// Linearisation of the improved method. Default [`Linearisation::Jacobian`].
     pub linearisation: Linearisation,
     /// Dead-point detection window, s. Default 30.0.
@@ -116,6 +120,7 @@ impl Default for Settings {
             start_velocity: Vector3::zeros(),
             arrive_tolerance: 1.0,
             terminal_velocity: TerminalVelocity::Free,
+            stop_tolerance: 0.1,
             linearisation: Linearisation::Jacobian,
             stuck_window_s: 30.0,
             max_iterations: 12,
@@ -135,6 +140,7 @@ impl Settings {
         let positive = [
             ("dt", self.dt),
             ("arrive_tolerance", self.arrive_tolerance),
+            ("stop_tolerance", self.stop_tolerance),
             ("stuck_window_s", self.stuck_window_s),
             ("convergence_tolerance", self.convergence_tolerance),
             ("v_max", self.v_max),
@@ -216,6 +222,13 @@ impl Settings {
             }
             ControlBound::Box | ControlBound::PaperClip => u.map(|c| c.clamp(-um, um)),
         }
+    }
+
+    /// Whether a plan at the arrival with velocity `v` meets the terminal condition on the
+    /// velocity: always for [`TerminalVelocity::Free`], `|v| <= stop_tolerance` for
+    /// [`TerminalVelocity::Zero`].
+    pub fn stops_at(&self, v: &Vector3<f64>) -> bool {
+        self.terminal_velocity == TerminalVelocity::Free || v.norm() <= self.stop_tolerance
     }
 
     /// The dead-point window in steps, `max(2, ceil(stuck_window_s / dt))`.

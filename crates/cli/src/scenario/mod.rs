@@ -398,6 +398,7 @@ pub(crate) fn settings_of(
         start_velocity: mission.start_velocity,
         arrive_tolerance: mission.arrive_tolerance,
         terminal_velocity: mission.terminal_velocity,
+        stop_tolerance: planner::Settings::default().stop_tolerance,
         linearisation: keys.linearisation,
         stuck_window_s: keys.stuck_window_s,
         max_iterations: keys.max_iterations,

@@ -18,5 +18,6 @@ mod guided;
 mod probe;
 mod readme;
 mod scenarios;
+mod terminal_zero;
 mod warnings;
 mod whole;

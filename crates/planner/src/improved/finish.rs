@@ -37,14 +37,34 @@ impl Engine<'_, '_> {
         // Applied steps 0..last, then the final state: at the arrival's closest approach, or
         // at the end of the horizon.
         let arrival = trial.arrival.filter(|_| status == Status::Arrived);
-        let (last, end) = if let Some((k, tau)) = arrival {
+        let mut status = status;
+        let mut tail_reason = None;
+        let stop = arrival.filter(|&(k, tau)| {
+            let (p, v) = split(&trial.x[k]);
+            !self.settings.stops_at(&step(p, v, trial.a[k], tau * dt).1)
+        });
+        let (last, end, tail) = if let Some((k, _)) = stop {
+            // Arrived at speed with `v(n) = 0` asked: the whole arriving step (clear, as the
+            // rollout checked every step), then the braking tail (`settle.rs`).
+            let (p, v) = split(&trial.x[k + 1]);
+            let t = super::settle::brake(self.model, settings, k + 1, p, v);
+            status = t.status;
+            tail_reason = Some(t.reason);
+            let mut samples = t.samples;
+            let end = samples.pop().expect("a tail ends in a final sample");
+            (k + 1, end, samples)
+        } else if let Some((k, tau)) = arrival {
             let (p, v) = split(&trial.x[k]);
             let (pe, ve) = step(p, v, trial.a[k], tau * dt);
-            (k + 1, final_sample(k + 1, (k as f64 + tau) * dt, pe, ve))
+            (
+                k + 1,
+                final_sample(k + 1, (k as f64 + tau) * dt, pe, ve),
+                Vec::new(),
+            )
         } else {
             let n = trial.u.len();
             let (p, v) = split(&trial.x[n]);
-            (n, final_sample(n, n as f64 * dt, p, v))
+            (n, final_sample(n, n as f64 * dt, p, v), Vec::new())
         };
         let mut samples: Vec<Sample> = (0..last)
             .map(|k| {
@@ -59,8 +79,11 @@ impl Engine<'_, '_> {
                 }
             })
             .collect();
+        samples.extend(tail);
         samples.push(end);
-        let reason = if status == Status::Arrived {
+        let reason = if let Some(r) = tail_reason {
+            r
+        } else if status == Status::Arrived {
             format!("reached the target within {} m", settings.arrive_tolerance)
         } else {
             reason
@@ -93,9 +116,21 @@ impl Engine<'_, '_> {
             .collision
             .as_ref()
             .map_or(String::new(), |c| format!(" (it {c})"));
+        let n = trial.u.len();
+        let stop = if self.settings.terminal_velocity == crate::TerminalVelocity::Zero {
+            format!(
+                " and stops there (terminal_velocity = zero: |v| <= {} m/s within {} m; the \
+                 best ends at {:.2} m/s)",
+                self.settings.stop_tolerance,
+                self.settings.arrive_tolerance,
+                trial.x[n].fixed_rows::<3>(3).norm()
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "no plan found with |u| <= {um} m/s^2 that reaches the target: the best ends {:.1} m \
-             away{hit}; outside the repulsion zones the heading can turn from the target bearing \
+            "no plan found with |u| <= {um} m/s^2 that reaches the target{stop}: the best ends \
+             {:.1} m away{hit}; outside the repulsion zones the heading can turn from the target bearing \
              by at most asin(m u_m / k_a) = {turn:.1} deg, which bounds how wide a detour any plan \
              can make",
             trial.terminal_error

@@ -76,6 +76,11 @@
 //! arrives, the plan that ends closest to the target is returned with status `stuck` and the
 //! evidence in its reason: outside the repulsion zones the heading can turn away from the
 //! target by at most `asin(m u_m / k_a)` (method.md section 10.3).
+//!
+//! With [`crate::TerminalVelocity::Zero`] a plan that reaches the arrival sphere at speed is
+//! continued with the braking control until it stops there (`settle.rs`); it is `arrived` only
+//! at a speed within [`Settings::stop_tolerance`], else its status and reason say it did not
+//! stop. A traditional plan is returned in its place only if it stops too.
 
 mod engine;
 mod finish;
@@ -83,6 +88,7 @@ mod horizon;
 mod iterate;
 mod lq;
 mod seeds;
+pub(crate) mod settle;
 
 use std::time::Instant;
 
@@ -192,8 +198,13 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
         best = Some((engine.polish(trial), name));
     }
 
-    let trad_cost =
-        (traditional.status == Status::Arrived).then(|| traditional.metrics.cost.total());
+    // With `v(n) = 0` asked, the traditional plan counts only if it stops at its arrival.
+    let trad_stops = traditional
+        .samples
+        .last()
+        .is_some_and(|s| settings.stops_at(&s.v));
+    let trad_cost = (traditional.status == Status::Arrived && trad_stops)
+        .then(|| traditional.metrics.cost.total());
     let mut plan = match best {
         Some((trial, name)) if trial.arrived() || trad_cost.is_some() => {
             if !trial.arrived() || trad_cost.is_some_and(|tc| tc <= trial.cost) {

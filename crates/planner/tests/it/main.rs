@@ -7,5 +7,6 @@ mod lq_identity;
 mod methods;
 mod narrow;
 mod sdc;
+mod terminal;
 mod theorem;
 mod traps;
