@@ -6,6 +6,8 @@ mod guided;
 mod hostile;
 mod lq_identity;
 mod methods;
+mod narrow;
 mod sdc;
+mod terminal;
 mod theorem;
 mod traps;
