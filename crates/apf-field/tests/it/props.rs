@@ -59,7 +59,14 @@ fn field_with(o: Obstacle, rep: Repulsion, k_a: f64, target: V) -> Field {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // The identity holds only away from d0 and from non-smooth points; the draws near them
+    // are rejected, and the rejections are bounded: at most one per accepted case (proptest
+    // fails the test beyond `max_global_rejects`), so the identity is checked on 64 cases
+    // and most draws.
+    #![proptest_config(ProptestConfig {
+        max_global_rejects: 64,
+        ..ProptestConfig::with_cases(64)
+    })]
 
     /// Away from d0 and from non-smooth points, F = -grad U by central differences.
     #[test]
@@ -80,6 +87,10 @@ proptest! {
         prop_assume!(smooth);
         prop_assert!((f + grad).norm() < 1e-5 * (1.0 + f.norm()), "F {:?} vs -grad {:?}", f, -grad);
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
 
     /// The repulsion points away from its obstacle, is bounded by eps l and is zero beyond d0.
     #[test]

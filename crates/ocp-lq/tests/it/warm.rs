@@ -70,31 +70,35 @@ proptest! {
 /// the cold start, in total over 12 problems and for most of them.
 #[test]
 fn warm_start_from_a_nearby_solution_saves_iterations() {
-    let (mut cold_total, mut warm_total, mut fewer, mut cases) = (0, 0, 0, 0);
-    for seed in 0..6 {
-        for ball in [false, true] {
-            let p = planner_sized(seed, ball);
-            let q = nearby(&p);
-            let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
-            let first = solver.solve(&p).unwrap().clone();
-            assert_eq!(first.status, Status::Solved);
-            let cold = solver.solve(&q).unwrap().iterations;
-            let warm = solver
-                .solve_warm(&q, &WarmStart::from_solution(&first))
-                .unwrap();
-            assert_eq!(warm.status, Status::Solved);
-            cold_total += cold;
-            warm_total += warm.iterations;
-            fewer += usize::from(warm.iterations < cold);
-            cases += 1;
-        }
+    let problems: Vec<(u64, bool)> = (0..6)
+        .flat_map(|seed| [(seed, false), (seed, true)])
+        .collect();
+    let (mut cold_total, mut warm_total, mut fewer) = (0, 0, 0);
+    for &(seed, ball) in &problems {
+        let p = planner_sized(seed, ball);
+        let q = nearby(&p);
+        let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
+        let first = solver.solve(&p).unwrap().clone();
+        assert_eq!(first.status, Status::Solved);
+        let cold = solver.solve(&q).unwrap().iterations;
+        let warm = solver
+            .solve_warm(&q, &WarmStart::from_solution(&first))
+            .unwrap();
+        assert_eq!(warm.status, Status::Solved);
+        cold_total += cold;
+        warm_total += warm.iterations;
+        fewer += usize::from(warm.iterations < cold);
     }
-    assert_eq!(cases, 12);
     assert!(
         warm_total * 10 <= cold_total * 7,
         "warm {warm_total} vs cold {cold_total} iterations"
     );
-    assert!(fewer >= 9, "fewer iterations in only {fewer} of 12");
+    // Most: at least three in four.
+    assert!(
+        fewer * 4 >= problems.len() * 3,
+        "fewer iterations in only {fewer} of {}",
+        problems.len()
+    );
 }
 
 /// Guesses of absurd magnitude (finite, so valid) never change the reported outcome: the
