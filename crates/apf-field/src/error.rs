@@ -42,6 +42,16 @@ pub enum FieldError {
         /// The offending value.
         value: f64,
     },
+    /// A number below the smallest value it may take.
+    #[error("{what} must be >= {minimum}, got {value}")]
+    BelowMinimum {
+        /// Which quantity.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The smallest value accepted.
+        minimum: f64,
+    },
     /// The points of a convex hull do not span a solid (fewer than four points, or all on one
     /// plane, line or point).
     #[error("degenerate convex hull: {reason}")]

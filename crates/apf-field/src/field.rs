@@ -11,6 +11,7 @@ use parry3d_f64::query::PointQuery;
 use crate::bounds::Bounds;
 use crate::convert::to_parry;
 use crate::error::{FieldError, finite, finite_vec};
+use crate::goal::{RepulsionLaw, repulsion_potential, repulsion_term};
 use crate::grid::{Grid, Zone};
 use crate::ground::Ground;
 use crate::obstacle::Obstacle;
@@ -114,6 +115,7 @@ pub struct Field {
     grid: Grid,
     tight_bvh: Bvh,
     broad_phase: BroadPhase,
+    law: RepulsionLaw,
 }
 
 fn aabb(b: &Bounds) -> Aabb {
@@ -185,6 +187,7 @@ impl Field {
             obstacles,
             ground,
             broad_phase: BroadPhase::Grid,
+            law: RepulsionLaw::Paper,
         })
     }
 
@@ -194,6 +197,21 @@ impl Field {
     pub fn with_broad_phase(mut self, broad_phase: BroadPhase) -> Self {
         self.broad_phase = broad_phase;
         self
+    }
+
+    /// The same field under another repulsion law (the paper's by default).
+    ///
+    /// # Errors
+    /// [`FieldError`] for an invalid goal-aware power (see [`RepulsionLaw::goal_aware`]).
+    pub fn with_repulsion_law(mut self, law: RepulsionLaw) -> Result<Self, FieldError> {
+        law.validate()?;
+        self.law = law;
+        Ok(self)
+    }
+
+    /// The repulsion law.
+    pub fn repulsion_law(&self) -> RepulsionLaw {
+        self.law
     }
 
     /// The field parameters.
@@ -296,7 +314,9 @@ impl Field {
     /// `F_y + sum_i F_c,i` (N): the field force without damping.
     pub fn field_force(&self, p: &Vector3<f64>) -> Vector3<f64> {
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, false, |_, rep, prox| f += rep.force(prox));
+        self.for_each_active(p, false, |_, rep, prox| {
+            f += repulsion_term(self.law, &self.target, p, rep, prox, false).0;
+        });
         f
     }
 
@@ -316,8 +336,9 @@ impl Field {
     pub fn field_and_jacobian(&self, p: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
         let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
         self.for_each_active(p, true, |_, rep, prox| {
-            f += rep.force(prox);
-            jac += rep.force_jacobian(prox);
+            let (fi, ji) = repulsion_term(self.law, &self.target, p, rep, prox, true);
+            f += fi;
+            jac += ji;
         });
         (f / self.params.mass, jac / self.params.mass)
     }
@@ -336,7 +357,9 @@ impl Field {
     /// `field_force = -grad potential` wherever the field is smooth.
     pub fn potential(&self, p: &Vector3<f64>) -> f64 {
         let mut u = self.params.attraction_gain * (self.target - p).norm();
-        self.for_each_active(p, false, |_, rep, prox| u += rep.potential(prox));
+        self.for_each_active(p, false, |_, rep, prox| {
+            u += repulsion_potential(self.law, &self.target, p, rep, prox);
+        });
         u
     }
 
@@ -354,7 +377,7 @@ impl Field {
         let mut total = attraction;
         for (i, o) in self.obstacles.iter().enumerate() {
             let prox = o.proximity(p);
-            let force = o.repulsion().force(&prox);
+            let force = repulsion_term(self.law, &self.target, p, o.repulsion(), &prox, false).0;
             total += force;
             terms.push(Term {
                 source: Source::Obstacle(i),
@@ -365,7 +388,7 @@ impl Field {
         }
         if let Some(g) = &self.ground {
             let prox = g.proximity(p);
-            let force = g.repulsion().force(&prox);
+            let force = repulsion_term(self.law, &self.target, p, g.repulsion(), &prox, false).0;
             total += force;
             terms.push(Term {
                 source: Source::Ground,

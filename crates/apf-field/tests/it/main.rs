@@ -8,6 +8,7 @@
 mod common;
 mod errors;
 mod field;
+mod goal;
 mod hostile;
 mod props;
 mod shapes;
