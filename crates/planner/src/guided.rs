@@ -137,7 +137,9 @@ impl Leg {
     }
 }
 
-/// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`.
+/// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`,
+/// under the goal-aware repulsion about `goal` (method.md 1.1), so that a goal beside an
+/// obstacle is still the leg's equilibrium.
 fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
     Field::new(
         *field.params(),
@@ -145,6 +147,7 @@ fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
         field.obstacles().to_vec(),
         field.ground().cloned(),
     )
+    .and_then(|f| f.with_repulsion_law(field.repulsion_law().to_goal_aware()))
     .map_err(|e| PlanError::InvalidSetting {
         name: "guide",
         reason: format!("the field of a subgoal could not be built: {e}"),
@@ -227,7 +230,10 @@ fn follow(
     let mut plan = Plan {
         method: leg.method(),
         status,
-        reason: leg.label(reason),
+        reason: leg.label(format!(
+            "{reason}; legs on the {} repulsion",
+            field.repulsion_law().to_goal_aware().describe()
+        )),
         samples,
         metrics,
         plan_time_ms: 0.0,
@@ -285,12 +291,14 @@ fn fly_legs(
             break;
         }
         let sub_field;
-        let leg_field_ref = if last {
-            field
-        } else {
-            sub_field = leg_field(field, goal)?;
-            &sub_field
-        };
+        // The last leg attracts to the target: the given field serves if it is goal-aware.
+        let leg_field_ref =
+            if last && field.repulsion_law() == field.repulsion_law().to_goal_aware() {
+                field
+            } else {
+                sub_field = leg_field(field, goal)?;
+                &sub_field
+            };
         let mut sub = settings.clone();
         sub.start_velocity = v;
         sub.max_steps = settings.max_steps - k0;

@@ -2,6 +2,7 @@
 
 mod common;
 mod cost;
+mod goal_aware;
 mod guided;
 mod lq_identity;
 mod methods;
