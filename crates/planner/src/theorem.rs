@@ -10,7 +10,7 @@
 //! The paper proves it in continuous time only; the discrete condition `mu dt <= m` is needed
 //! (for `mu dt > m` the damping overshoots and the speed bound can fail).
 
-use apf_field::{Bounds, Field};
+use apf_field::{Bounds, Field, Repulsion, RepulsionLaw};
 
 use crate::{ControlBound, Settings};
 
@@ -25,6 +25,13 @@ use crate::{ControlBound, Settings};
 /// candidates are enumerated exactly; beyond that the bound
 /// `max_i (eps_i l_i + sum_{j: zone_j meets zone_i} eps_j l_j)` (every zone holding a point
 /// meets every other zone holding it) is used. Without any obstacle or ground it is 0.
+///
+/// Under the goal-aware law (method.md 1.1) a zone's weight is
+/// `eps l + n eps (1 + l (max(0, -d_t) + d0)) / d0`, `d_t` the signed distance of the target to
+/// the obstacle: the scaled force `s F_c` is at most `eps l`, and the added term `U |grad s|`
+/// acts only within `d0` of the target, where `|grad s| <= n / d0` and the depth is at most
+/// the target's depth plus `d0` (the distance is 1-Lipschitz), so `U <= eps (1 + l depth)` is
+/// bounded there too.
 pub fn repulsion_bound(field: &Field) -> f64 {
     let zones = zones(field);
     if zones.len() <= EXACT_DEPTH_LIMIT {
@@ -39,16 +46,29 @@ pub const EXACT_DEPTH_LIMIT: usize = 40;
 
 /// Each obstacle's (and the ground's) zone and its largest force `eps l`.
 fn zones(field: &Field) -> Vec<(Bounds, f64)> {
+    let target = field.target();
+    // The largest force of one repulsion under the field's law, the target at signed
+    // distance `d_t` from its obstacle.
+    let weight = |r: &Repulsion, d_t: f64| match field.repulsion_law() {
+        RepulsionLaw::Paper => r.max_force(),
+        RepulsionLaw::GoalAware { power } => {
+            let d0 = r.safety_distance;
+            let u_max = r.epsilon * (1.0 + r.decay * ((-d_t).max(0.0) + d0));
+            r.max_force() + power * u_max / d0
+        }
+    };
     let mut zones: Vec<(Bounds, f64)> = field
         .obstacles()
         .iter()
         .map(|o| {
             let r = o.repulsion();
-            (o.bounds().inflated(r.safety_distance), r.max_force())
+            let d_t = o.proximity(&target).signed_distance;
+            (o.bounds().inflated(r.safety_distance), weight(r, d_t))
         })
         .collect();
     if let Some(g) = field.ground() {
         let r = g.repulsion();
+        let d_t = g.proximity(&target).signed_distance;
         let top = match g.bounds() {
             Some(b) => b.max.z,
             None => field.ground_height(0.0, 0.0).unwrap_or(0.0),
@@ -59,7 +79,7 @@ fn zones(field: &Field) -> Vec<(Bounds, f64)> {
                 min: nalgebra::Vector3::new(-big, -big, -big),
                 max: nalgebra::Vector3::new(big, big, top),
             },
-            r.max_force(),
+            weight(r, d_t),
         ));
     }
     zones

@@ -81,3 +81,38 @@ fn a_target_beside_a_building_is_reached_by_guided_and_auto_only() {
         plan.reason
     );
 }
+
+/// The theorem's `C1` stays a bound of `|sum F_c|` under the goal-aware law: sampled around
+/// the target, inside the building too, the repulsion never exceeds it; with the paper's law
+/// the bound is the plain `eps l` sum.
+#[test]
+fn c1_bounds_the_goal_aware_repulsion() {
+    let (paper, _) = behind_the_building();
+    assert!((planner::theorem::repulsion_bound(&paper) - 5.0).abs() < 1e-12);
+    for n in [1.0, 2.0, 3.0] {
+        let field = paper
+            .clone()
+            .with_repulsion_law(RepulsionLaw::goal_aware(n).expect("valid power"))
+            .expect("valid law");
+        let c1 = planner::theorem::repulsion_bound(&field);
+        let t = field.target();
+        let mut largest: f64 = 0.0;
+        let steps = 24;
+        for i in 0..=steps {
+            for j in 0..=steps {
+                for k in 0..=steps {
+                    let f = |a: usize| a as f64 / steps as f64 * 2.0 - 1.0;
+                    let p = t + v3(31.0 * f(i), 31.0 * f(j), 20.0 * f(k));
+                    let attraction = if p == t {
+                        Vector3::zeros()
+                    } else {
+                        (t - p).normalize() * field.params().attraction_gain
+                    };
+                    largest = largest.max((field.field_force(&p) - attraction).norm());
+                }
+            }
+        }
+        assert!(largest > 3.0, "n = {n}: {largest}");
+        assert!(largest <= c1, "n = {n}: sampled {largest} > C1 {c1}");
+    }
+}
