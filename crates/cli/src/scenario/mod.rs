@@ -9,7 +9,8 @@
 //! `v_max` 30 m/s, `a_max` 10 m/s^2, `u_max` 0.1 m/s^2, `control_bound = "ball"`;
 //! `[mission]` `start_velocity` 0, `arrive_tolerance` 1 m, `terminal_velocity = "free"`;
 //! `[field]` `attraction_gain` 1 N, `damping` 0.2 N s/m, `epsilon` 30, `decay` 0.1 1/m,
-//! `safety_distance` 30 m; `[planner]` the defaults of [`planner::Settings`].
+//! `safety_distance` 30 m, `repulsion = "paper"` (or `"goal-aware"`, `goal_power` 2);
+//! `[planner]` the defaults of [`planner::Settings`].
 //!
 //! Additions to the contract (documented in the README): `[vehicle] control_bound =
 //! "paper-clip"` (the paper's per-component clip, for comparison); `[planner]`
@@ -129,6 +130,8 @@ pub struct FieldDefaults {
     pub damping: f64,
     /// Default repulsion of obstacles and ground.
     pub repulsion: Repulsion,
+    /// `repulsion` and `goal_power`: the paper's law (default) or the goal-aware one.
+    pub repulsion_law: apf_field::RepulsionLaw,
 }
 
 /// A convex shape or an obstacle shape, in world coordinates (m, degrees for rotations).

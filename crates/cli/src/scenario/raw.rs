@@ -123,6 +123,17 @@ pub(crate) struct RawField {
     pub epsilon: f64,
     pub decay: f64,
     pub safety_distance: f64,
+    pub repulsion: RepulsionName,
+    pub goal_power: Option<f64>,
+}
+
+/// `repulsion = "paper" | "goal-aware"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RepulsionName {
+    #[default]
+    Paper,
+    GoalAware,
 }
 
 impl Default for RawField {
@@ -133,6 +144,8 @@ impl Default for RawField {
             epsilon: 30.0,
             decay: 0.1,
             safety_distance: 30.0,
+            repulsion: RepulsionName::Paper,
+            goal_power: None,
         }
     }
 }

@@ -8,7 +8,7 @@ use super::context::{AXES, Ctx};
 use super::obstacle::check_obstacle;
 use super::raw::{
     ControlBoundName, GroundKind, LinearisationName, RawGeo, RawGround, RawHorizon, RawScenario,
-    RawVoids, TerminalVelocityName,
+    RawVoids, RepulsionName, TerminalVelocityName,
 };
 use super::spans::{KeyPath, Position};
 use super::{
@@ -149,6 +149,7 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
             decay: ctx.non_negative(&fp.key("decay"), rf.decay)?,
             safety_distance: ctx.positive(&fp.key("safety_distance"), rf.safety_distance)?,
         },
+        repulsion_law: repulsion_law(ctx, &fp, rf)?,
     };
 
     let pp = root.key("planner");
@@ -461,4 +462,25 @@ fn srtm_ground(
         grid,
         source: TerrainSource::Srtm(files),
     })
+}
+
+/// `[field] repulsion` and `goal_power`: the paper's law, or the goal-aware one with power
+/// `goal_power` (default 2, `>= 1`); `goal_power` with the paper's law is an error.
+fn repulsion_law(
+    ctx: &Ctx<'_>,
+    fp: &KeyPath,
+    rf: &super::raw::RawField,
+) -> Result<apf_field::RepulsionLaw, ScenarioError> {
+    let key = fp.key("goal_power");
+    match (rf.repulsion, rf.goal_power) {
+        (RepulsionName::Paper, None) => Ok(apf_field::RepulsionLaw::Paper),
+        (RepulsionName::Paper, Some(_)) => {
+            Err(ctx.invalid(&key, "applies to repulsion = \"goal-aware\" only"))
+        }
+        (RepulsionName::GoalAware, power) => {
+            let power = ctx.finite(&key, power.unwrap_or(apf_field::RepulsionLaw::GOAL_POWER))?;
+            apf_field::RepulsionLaw::goal_aware(power)
+                .map_err(|_| ctx.invalid(&key, format!("must be >= 1, got {power}")))
+        }
+    }
 }
