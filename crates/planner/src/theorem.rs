@@ -19,12 +19,15 @@ use crate::{ControlBound, Settings};
 /// Obstacle `i` pushes only inside its bounding box grown by its `d0` (its *zone*); the ground
 /// only below its highest point plus its `d0`. So `|sum F_c(p)|` is at most the sum of
 /// `eps_i l_i` over the zones that contain `p`, and `C1` is the largest such sum over all
-/// points: the maximum weighted depth of the zones. For axis-aligned boxes that maximum is
-/// attained at a point whose every coordinate is some zone's lower corner (move any deepest
-/// point down each axis until it meets a lower face), so up to [`EXACT_DEPTH_LIMIT`] zones the
-/// candidates are enumerated exactly; beyond that the bound
-/// `max_i (eps_i l_i + sum_{j: zone_j meets zone_i} eps_j l_j)` (every zone holding a point
-/// meets every other zone holding it) is used. Without any obstacle or ground it is 0.
+/// points: the maximum weighted depth of the zones, found exactly at any scene size. For
+/// axis-aligned boxes that maximum is attained at a point whose every coordinate is some zone's
+/// lower face (move any deepest point down each axis until it meets a lower face). So the
+/// search runs zone by zone: at the lower x face of zone `i`, over the zones that hold that `x`
+/// and meet zone `i`, clipped to zone `i`'s y-z rectangle, the deepest point of those
+/// rectangles (again at lower faces). The ground's zone is one box among them, met only where
+/// it meets a zone, not counted as meeting all. The work is `O(sum_i k_i^3)` for `k_i` zones
+/// meeting zone `i`: a few per zone in cities and forests. Without any obstacle or ground it
+/// is 0.
 ///
 /// Under the goal-aware law (method.md 1.1) a zone's weight is
 /// `eps l + n eps (1 + l (max(0, -d_t) + d0)) / d0`, `d_t` the signed distance of the target to
@@ -33,16 +36,8 @@ use crate::{ControlBound, Settings};
 /// the target's depth plus `d0` (the distance is 1-Lipschitz), so `U <= eps (1 + l depth)` is
 /// bounded there too.
 pub fn repulsion_bound(field: &Field) -> f64 {
-    let zones = zones(field);
-    if zones.len() <= EXACT_DEPTH_LIMIT {
-        max_depth(&zones)
-    } else {
-        neighbourhood_bound(&zones)
-    }
+    arrangement_depth(&zones(field))
 }
-
-/// Up to this many zones [`repulsion_bound`] finds the exact maximum depth (`O(M^4)` work).
-pub const EXACT_DEPTH_LIMIT: usize = 40;
 
 /// Each obstacle's (and the ground's) zone and its largest force `eps l`.
 fn zones(field: &Field) -> Vec<(Bounds, f64)> {
@@ -85,18 +80,22 @@ fn zones(field: &Field) -> Vec<(Bounds, f64)> {
     zones
 }
 
-/// The largest total weight of the zones holding one point, over candidate points whose
-/// coordinates are zones' lower corners (an infinite lower corner stands for "anywhere below
-/// every other face").
-fn max_depth(zones: &[(Bounds, f64)]) -> f64 {
-    let axis = |i: usize| -> Vec<f64> {
-        let mut c: Vec<f64> = zones
+/// A y-z rectangle `[y0, y1] x [z0, z1]` and its weight.
+type Rect = (f64, f64, f64, f64, f64);
+
+/// The largest total weight of the rectangles holding one point: candidates at the lower
+/// faces, and below every finite face for the rectangles unbounded below.
+fn depth_2d(rects: &[Rect]) -> f64 {
+    let faces = |lower: fn(&Rect) -> f64, upper: fn(&Rect) -> f64| -> Vec<f64> {
+        let mut c: Vec<f64> = rects.iter().map(lower).filter(|x| x.is_finite()).collect();
+        // Below every finite face, lower or upper: inside exactly the rectangles unbounded
+        // below.
+        let lowest = rects
             .iter()
-            .map(|(b, _)| b.min[i])
+            .map(upper)
+            .chain(c.iter().copied())
             .filter(|x| x.is_finite())
-            .collect();
-        // A point below every finite lower face (for the unbounded ground zone).
-        let lowest = c.iter().copied().fold(f64::INFINITY, f64::min);
+            .fold(f64::INFINITY, f64::min);
         c.push(if lowest.is_finite() {
             lowest - 1.0
         } else {
@@ -106,46 +105,61 @@ fn max_depth(zones: &[(Bounds, f64)]) -> f64 {
         c.dedup();
         c
     };
-    let (xs, ys, zs) = (axis(0), axis(1), axis(2));
+    let (ys, zs) = (faces(|r| r.0, |r| r.1), faces(|r| r.2, |r| r.3));
     let mut best = 0.0_f64;
-    for &x in &xs {
-        for &y in &ys {
-            for &z in &zs {
-                let depth: f64 = zones
-                    .iter()
-                    .filter(|(b, _)| {
-                        b.min.x <= x
-                            && x <= b.max.x
-                            && b.min.y <= y
-                            && y <= b.max.y
-                            && b.min.z <= z
-                            && z <= b.max.z
-                    })
-                    .map(|(_, f)| f)
-                    .sum();
-                best = best.max(depth);
-            }
+    for &y in &ys {
+        for &z in &zs {
+            let depth: f64 = rects
+                .iter()
+                .filter(|r| r.0 <= y && y <= r.1 && r.2 <= z && z <= r.3)
+                .map(|r| r.4)
+                .sum();
+            best = best.max(depth);
         }
     }
     best
 }
 
-/// `max_i (f_i + sum_{j != i, zone_j meets zone_i} f_j)`.
-fn neighbourhood_bound(zones: &[(Bounds, f64)]) -> f64 {
-    let meets =
-        |a: &Bounds, b: &Bounds| (0..3).all(|i| a.min[i] <= b.max[i] && b.min[i] <= a.max[i]);
-    zones
+/// The exact maximum weighted depth of the zones (see [`repulsion_bound`]): a deepest point
+/// moved down in x lies on the lower x face of a zone `i` holding it, so it is found among the
+/// zones holding that face's `x` and meeting zone `i`, clipped to zone `i`'s rectangle. Points
+/// below every finite lower x face lie only in zones unbounded below in x (the ground's):
+/// their rectangles are searched together, unclipped (an upper bound of their depth there).
+fn arrangement_depth(zones: &[(Bounds, f64)]) -> f64 {
+    let unbounded: Vec<Rect> = zones
         .iter()
-        .enumerate()
-        .map(|(i, (zi, fi))| {
-            fi + zones
+        .filter(|(b, _)| b.min.x == f64::NEG_INFINITY)
+        .map(|(b, f)| (b.min.y, b.max.y, b.min.z, b.max.z, *f))
+        .collect();
+    let mut best = depth_2d(&unbounded);
+    let mut rects: Vec<Rect> = Vec::new();
+    for (bi, _) in zones.iter().filter(|(b, _)| b.min.x.is_finite()) {
+        let x = bi.min.x;
+        rects.clear();
+        rects.extend(
+            zones
                 .iter()
-                .enumerate()
-                .filter(|(j, (zj, _))| *j != i && meets(zi, zj))
-                .map(|(_, (_, fj))| fj)
-                .sum::<f64>()
-        })
-        .fold(0.0, f64::max)
+                .filter(|(b, _)| {
+                    b.min.x <= x
+                        && x <= b.max.x
+                        && b.min.y <= bi.max.y
+                        && bi.min.y <= b.max.y
+                        && b.min.z <= bi.max.z
+                        && bi.min.z <= b.max.z
+                })
+                .map(|(b, f)| {
+                    (
+                        b.min.y.max(bi.min.y),
+                        b.max.y.min(bi.max.y),
+                        b.min.z.max(bi.min.z),
+                        b.max.z.min(bi.max.z),
+                        *f,
+                    )
+                }),
+        );
+        best = best.max(depth_2d(&rects));
+    }
+    best
 }
 
 /// The theorem for a field and the planner's settings: `C1` from [`repulsion_bound`],
@@ -277,6 +291,198 @@ pub fn appendix_theorem(input: TheoremInput) -> TheoremReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The brute-force reference: every candidate point whose coordinates are lower faces
+    /// (`O(M^4)`).
+    /// The largest total weight of the zones holding one point, over candidate points whose
+    /// coordinates are zones' lower corners (an infinite lower corner stands for "anywhere below
+    /// every other face").
+    fn brute_force_depth(zones: &[(Bounds, f64)]) -> f64 {
+        let axis = |i: usize| -> Vec<f64> {
+            let mut c: Vec<f64> = zones
+                .iter()
+                .map(|(b, _)| b.min[i])
+                .filter(|x| x.is_finite())
+                .collect();
+            // A point below every finite face (for the unbounded ground zone).
+            let lowest = zones
+                .iter()
+                .map(|(b, _)| b.max[i])
+                .chain(c.iter().copied())
+                .filter(|x| x.is_finite())
+                .fold(f64::INFINITY, f64::min);
+            c.push(if lowest.is_finite() {
+                lowest - 1.0
+            } else {
+                0.0
+            });
+            c.sort_by(f64::total_cmp);
+            c.dedup();
+            c
+        };
+        let (xs, ys, zs) = (axis(0), axis(1), axis(2));
+        let mut best = 0.0_f64;
+        for &x in &xs {
+            for &y in &ys {
+                for &z in &zs {
+                    let depth: f64 = zones
+                        .iter()
+                        .filter(|(b, _)| {
+                            b.min.x <= x
+                                && x <= b.max.x
+                                && b.min.y <= y
+                                && y <= b.max.y
+                                && b.min.z <= z
+                                && z <= b.max.z
+                        })
+                        .map(|(_, f)| f)
+                        .sum();
+                    best = best.max(depth);
+                }
+            }
+        }
+        best
+    }
+
+    fn zone(min: [f64; 3], max: [f64; 3], f: f64) -> (Bounds, f64) {
+        (
+            Bounds {
+                min: nalgebra::Vector3::from(min),
+                max: nalgebra::Vector3::from(max),
+            },
+            f,
+        )
+    }
+
+    /// The ground's zone: everything below `top`.
+    fn ground(top: f64, f: f64) -> (Bounds, f64) {
+        let big = f64::INFINITY;
+        zone([-big, -big, -big], [big, big, top], f)
+    }
+
+    /// The weight of the zones holding `p`.
+    fn depth_at(zones: &[(Bounds, f64)], p: &nalgebra::Vector3<f64>) -> f64 {
+        zones
+            .iter()
+            .filter(|(b, _)| (0..3).all(|i| b.min[i] <= p[i] && p[i] <= b.max[i]))
+            .map(|(_, f)| f)
+            .sum()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        /// On small random scenes (with and without a ground) the sweep equals the brute force.
+        #[test]
+        fn arrangement_depth_equals_the_brute_force(
+            boxes in proptest::collection::vec(
+                ((0.0..100.0f64, 0.0..100.0f64, 0.0..60.0f64), (1.0..40.0f64, 1.0..40.0f64, 1.0..40.0f64), 0.1..5.0f64),
+                0..12,
+            ),
+            top in proptest::option::of(0.0..50.0f64),
+        ) {
+            let mut zones: Vec<(Bounds, f64)> = boxes
+                .iter()
+                .map(|&((x, y, z), (w, d, h), f)| zone([x, y, z], [x + w, y + d, z + h], f))
+                .collect();
+            if let Some(top) = top {
+                zones.push(ground(top, 2.0));
+            }
+            let exact = brute_force_depth(&zones);
+            proptest::prop_assert!((arrangement_depth(&zones) - exact).abs() <= 1e-9 * (1.0 + exact));
+        }
+    }
+
+    /// A deterministic generator for the large scenes.
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+    }
+
+    /// A lower bound of the deepest overlap: the depth at every zone's centre, every pairwise
+    /// intersection's centre and random points, all real points.
+    fn sampled_depth(zones: &[(Bounds, f64)], rng: &mut Lcg) -> f64 {
+        let finite: Vec<&Bounds> = zones
+            .iter()
+            .map(|(b, _)| b)
+            .filter(|b| b.min.x.is_finite())
+            .collect();
+        let clamp = |x: f64| x.clamp(-1e4, 1e4);
+        let centre = |lo: &nalgebra::Vector3<f64>, hi: &nalgebra::Vector3<f64>| {
+            nalgebra::Vector3::new(
+                0.5 * (clamp(lo.x) + clamp(hi.x)),
+                0.5 * (clamp(lo.y) + clamp(hi.y)),
+                0.5 * (clamp(lo.z) + clamp(hi.z)),
+            )
+        };
+        let mut best = 0.0_f64;
+        for a in &finite {
+            best = best.max(depth_at(zones, &centre(&a.min, &a.max)));
+            for b in &finite {
+                let lo = a.min.sup(&b.min);
+                let hi = a.max.inf(&b.max);
+                if (0..3).all(|i| lo[i] <= hi[i]) {
+                    // The intersection's centre, and its bottom (where the ground reaches).
+                    let c = centre(&lo, &hi);
+                    best = best.max(depth_at(zones, &c));
+                    best = best.max(depth_at(zones, &nalgebra::Vector3::new(c.x, c.y, lo.z)));
+                }
+            }
+        }
+        for _ in 0..20_000 {
+            let p = nalgebra::Vector3::new(
+                rng.range(-50.0, 1050.0),
+                rng.range(-50.0, 1050.0),
+                rng.range(0.0, 120.0),
+            );
+            best = best.max(depth_at(zones, &p));
+        }
+        best
+    }
+
+    /// 500 buildings (a city: blocks 8-40 m wide, 10-80 m tall) and 500 trees (a forest:
+    /// 2-5 m wide, 5-25 m tall) on 1 km^2, each grown by d0 = 30 m, with a ground zone up to
+    /// 15 m: the sweep is an upper bound of, and within 2x of, the sampled deepest overlap.
+    #[test]
+    fn c1_is_within_twice_the_deepest_overlap_on_500_obstacles() {
+        let mut rng = Lcg(0x5EED);
+        for (name, width, height) in [
+            ("city", (8.0, 40.0), (10.0, 80.0)),
+            ("forest", (2.0, 5.0), (5.0, 25.0)),
+        ] {
+            let mut zones: Vec<(Bounds, f64)> = (0..500)
+                .map(|_| {
+                    let (x, y) = (rng.range(0.0, 1000.0), rng.range(0.0, 1000.0));
+                    let w = 0.5 * rng.range(width.0, width.1);
+                    let h = rng.range(height.0, height.1);
+                    zone(
+                        [x - w - 30.0, y - w - 30.0, -30.0],
+                        [x + w + 30.0, y + w + 30.0, h + 30.0],
+                        3.0,
+                    )
+                })
+                .collect();
+            zones.push(ground(15.0, 2.0));
+            let c1 = arrangement_depth(&zones);
+            let sampled = sampled_depth(&zones, &mut rng);
+            assert!(sampled <= c1 + 1e-9, "{name}: sampled {sampled} > C1 {c1}");
+            assert!(c1 <= 2.0 * sampled, "{name}: C1 {c1} vs sampled {sampled}");
+            // Far below the plain sum of every zone's weight.
+            let total: f64 = zones.iter().map(|(_, f)| f).sum();
+            assert!(c1 < 0.1 * total, "{name}: C1 {c1} of {total}");
+        }
+    }
 
     fn input() -> TheoremInput {
         TheoremInput {
