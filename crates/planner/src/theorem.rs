@@ -25,9 +25,9 @@ use crate::{ControlBound, Settings};
 /// search runs zone by zone: at the lower x face of zone `i`, over the zones that hold that `x`
 /// and meet zone `i`, clipped to zone `i`'s y-z rectangle, the deepest point of those
 /// rectangles (again at lower faces). The ground's zone is one box among them, met only where
-/// it meets a zone, not counted as meeting all. The work is `O(sum_i k_i^3)` for `k_i` zones
-/// meeting zone `i`: a few per zone in cities and forests. Without any obstacle or ground it
-/// is 0.
+/// it meets a zone, not counted as meeting all. The work is `O(sum_i k_i^2 log k_i)` for
+/// `k_i` zones meeting zone `i`: a few per zone in cities and forests. Without any obstacle
+/// or ground it is 0.
 ///
 /// Under the goal-aware law (method.md 1.1) a zone's weight is
 /// `eps l + n eps (1 + l (max(0, -d_t) + d0)) / d0`, `d_t` the signed distance of the target to
@@ -83,8 +83,9 @@ fn zones(field: &Field) -> Vec<(Bounds, f64)> {
 /// A y-z rectangle `[y0, y1] x [z0, z1]` and its weight.
 type Rect = (f64, f64, f64, f64, f64);
 
-/// The largest total weight of the rectangles holding one point: candidates at the lower
-/// faces, and below every finite face for the rectangles unbounded below.
+/// The largest total weight of the rectangles holding one point: at each candidate `y` (the
+/// lower faces, and below every finite face for the rectangles unbounded below) a sweep along
+/// `z`, `O(k^2 log k)` for `k` rectangles.
 fn depth_2d(rects: &[Rect]) -> f64 {
     let faces = |lower: fn(&Rect) -> f64, upper: fn(&Rect) -> f64| -> Vec<f64> {
         let mut c: Vec<f64> = rects.iter().map(lower).filter(|x| x.is_finite()).collect();
@@ -105,16 +106,25 @@ fn depth_2d(rects: &[Rect]) -> f64 {
         c.dedup();
         c
     };
-    let (ys, zs) = (faces(|r| r.0, |r| r.1), faces(|r| r.2, |r| r.3));
     let mut best = 0.0_f64;
-    for &y in &ys {
-        for &z in &zs {
-            let depth: f64 = rects
-                .iter()
-                .filter(|r| r.0 <= y && y <= r.1 && r.2 <= z && z <= r.3)
-                .map(|r| r.4)
-                .sum();
-            best = best.max(depth);
+    let mut events: Vec<(f64, bool, f64)> = Vec::with_capacity(2 * rects.len());
+    for y in faces(|r| r.0, |r| r.1) {
+        // Along z at this y: the deepest point of closed intervals, by a sweep (an interval
+        // opens before one closes at the same z; the weights are >= 0).
+        events.clear();
+        for r in rects.iter().filter(|r| r.0 <= y && y <= r.1 && r.2 <= r.3) {
+            events.push((r.2, false, r.4));
+            events.push((r.3, true, r.4));
+        }
+        events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut depth = 0.0_f64;
+        for &(_, closes, w) in &events {
+            if closes {
+                depth -= w;
+            } else {
+                depth += w;
+                best = best.max(depth);
+            }
         }
     }
     best
