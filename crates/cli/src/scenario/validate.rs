@@ -17,6 +17,10 @@ use super::{
     Source, Space, TerrainSource, Vehicle, files, keys, terrain,
 };
 
+/// The largest start speed a scenario may give (m/s): about three times the speed of sound,
+/// far above any rotary-wing UAV, and far below where a step's arithmetic loses its meaning.
+const MAX_START_SPEED: f64 = 1e3;
+
 /// Rejects a file with more than [`MAX_OBSTACLES`] `[[obstacle]]` tables by a line scan,
 /// before the (much slower) TOML parse. Inline obstacle arrays are counted after parsing.
 pub(crate) fn obstacle_count_prescan(source: &Source) -> Result<(), ScenarioError> {
@@ -131,10 +135,21 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
             ));
         }
     }
+    let start_velocity = ctx.vec3(&mp.key("start_velocity"), rm.start_velocity)?;
+    if start_velocity.norm() > MAX_START_SPEED {
+        return Err(ctx.invalid(
+            &mp.key("start_velocity"),
+            format!(
+                "|start_velocity| = {:e} m/s is beyond {MAX_START_SPEED:e} m/s, far above any \
+                 rotary-wing UAV",
+                start_velocity.norm()
+            ),
+        ));
+    }
     let mission = Mission {
         start,
         target,
-        start_velocity: ctx.vec3(&mp.key("start_velocity"), rm.start_velocity)?,
+        start_velocity,
         arrive_tolerance: ctx.positive(&mp.key("arrive_tolerance"), rm.arrive_tolerance)?,
         terminal_velocity: match rm.terminal_velocity {
             TerminalVelocityName::Free => planner::TerminalVelocity::Free,
