@@ -91,7 +91,7 @@ fn every_obstacle_kind_and_override_is_read() {
     assert!((sc.obstacles[5].repulsion.decay - 0.15).abs() < 1e-15);
     let g = sc.ground.as_ref().expect("ground");
     assert!((g.repulsion.epsilon - 10.0).abs() < 1e-15 && (g.repulsion.decay - 0.2).abs() < 1e-15);
-    // C1 = sum_i eps_i l_i (method.md section 7) over the obstacles and the ground.
+    // C1 = sum_i eps_i l_i (docs/method.md section 7) over the obstacles and the ground.
     let c1: f64 =
         30.0 * 0.1 + 40.0 * 0.1 + 30.0 * 0.1 + 30.0 * 0.1 + 30.0 * 0.1 + 30.0 * 0.15 + 10.0 * 0.2;
     assert!((sc.field().repulsion_sum() - c1).abs() < 1e-12);

@@ -1,4 +1,4 @@
-//! The field of method.md section 1 over a set of obstacles and a ground, with a broad phase.
+//! The field of docs/method.md section 1 over a set of obstacles and a ground, with a broad phase.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -102,7 +102,7 @@ pub struct Breakdown {
 }
 
 /// The artificial potential field: attraction to the target, one repulsion per obstacle and
-/// for the ground, damping (method.md section 1).
+/// for the ground, damping (docs/method.md section 1).
 #[derive(Debug, Clone)]
 pub struct Field {
     params: FieldParams,
@@ -246,7 +246,7 @@ impl Field {
 
     /// The plain sum `sum_i eps_i l_i` over the obstacles and the ground: a loose bound of
     /// `|sum F_c|` (every term at its maximal magnitude at once). The appendix theorem's `C1`
-    /// (method.md section 7) is the tight bound `planner::theorem::repulsion_bound`, at most
+    /// (docs/method.md section 7) is the tight bound `planner::theorem::repulsion_bound`, at most
     /// this sum.
     pub fn repulsion_sum(&self) -> f64 {
         self.obstacles
@@ -348,7 +348,7 @@ impl Field {
         self.field_and_jacobian(p).1
     }
 
-    /// `r(p, v) = (F_y + sum_i F_c,i - mu v) / m` (m/s^2), method.md section 1.
+    /// `r(p, v) = (F_y + sum_i F_c,i - mu v) / m` (m/s^2), docs/method.md section 1.
     pub fn acceleration(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
         (self.field_force(p) - v * self.params.damping) / self.params.mass
     }

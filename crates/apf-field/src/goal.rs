@@ -1,4 +1,4 @@
-//! The repulsion law: the paper's, or the goal-aware repulsion of Ge & Cui (method.md 1.1).
+//! The repulsion law: the paper's, or the goal-aware repulsion of Ge & Cui (docs/method.md 1.1).
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,5 +1,5 @@
 //! The artificial potential field of Chen, Luo, Mei, Yu & Su (2016) over real obstacle
-//! geometry (parry3d), method.md section 1:
+//! geometry (parry3d), docs/method.md section 1:
 //!
 //! * attraction `F_y = k_a (p_t - p)/|p_t - p|` (eq. 1-2), potential `k_a |p_t - p|`;
 //! * repulsion per obstacle `F_c,i = eps_i l_i exp(-l_i d_i) n_i` for `d_i <= d0_i`, with

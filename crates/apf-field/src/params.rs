@@ -1,4 +1,4 @@
-//! Field parameters and the repulsion law of one obstacle (method.md section 1, eq. 3-4).
+//! Field parameters and the repulsion law of one obstacle (docs/method.md section 1, eq. 3-4).
 
 use nalgebra::{Matrix3, Vector3};
 

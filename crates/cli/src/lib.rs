@@ -1,7 +1,7 @@
 //! apfplan: TOML scenarios, the command line's library part, output files and plots; the only
 //! crate of the workspace doing I/O.
 //!
-//! * [`scenario`]: the scenario loader (interfaces.md section 2), shared by the binary and the
+//! * [`scenario`]: the scenario loader (docs/formats.md section 2), shared by the binary and the
 //!   tests.
 //! * [`output`]: `<method>.csv` and `track.csv` (section 4), rendered into memory.
 //! * [`plot`]: the SVG plots.

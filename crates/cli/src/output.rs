@@ -1,4 +1,4 @@
-//! The output files of interfaces.md section 4, `<method>.csv` and `track.csv`, rendered into
+//! The output files of docs/formats.md section 4, `<method>.csv` and `track.csv`, rendered into
 //! memory ([`OutputFile`], which the plots render into too); the `apfplan` binary writes them.
 
 use std::fmt::Write as _;

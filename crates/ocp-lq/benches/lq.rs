@@ -38,7 +38,7 @@ impl Rng {
     }
 }
 
-/// The planner's LQ problem (method.md section 4) with a random small field linearisation
+/// The planner's LQ problem (docs/method.md section 4) with a random small field linearisation
 /// `H(k)` (3 x 6, entries in +-0.01) at every stage: dt = 1 s, damping mu/m = 0.2,
 /// alpha = beta = 1, `x0` = position error (-100, 50, -20) m at rest, terminal equality
 /// `e(N) = 0` (3 rows).

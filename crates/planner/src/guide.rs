@@ -1,5 +1,5 @@
 //! The global guide: a path through free space inflated by a clearance margin, for the dead
-//! points no plan of the paper's method can leave (method.md section 10.3).
+//! points no plan of the paper's method can leave (docs/method.md section 10.3).
 //!
 //! # The lattice
 //! A regular 3-D lattice of spacing `h` over a box (the scene's bounds, see

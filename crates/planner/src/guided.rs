@@ -139,7 +139,7 @@ impl Leg {
 }
 
 /// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`,
-/// under the goal-aware repulsion about `goal` (method.md 1.1), so that a goal beside an
+/// under the goal-aware repulsion about `goal` (docs/method.md 1.1), so that a goal beside an
 /// obstacle is still the leg's equilibrium.
 fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
     Field::new(

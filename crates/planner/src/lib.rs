@@ -1,6 +1,6 @@
 //! Traditional APF and the improved APF method with the optimal additional control force,
 //! after Chen, Luo, Mei, Yu & Su (2016), "UAV path planning using artificial potential field
-//! method updated by optimal control theory", with the errata of `method.md`.
+//! method updated by optimal control theory", with the errata of `docs/method.md`.
 //!
 //! The UAV is a particle of mass `m` with state `x = [p; v]` stepped every `dt` by
 //! `p(k+1) = p(k) + dt v(k) + dt^2/2 a(k)`, `v(k+1) = v(k) + dt a(k)` (eq. 5-7), where
@@ -14,7 +14,7 @@
 //!
 //! The appendix theorem (bounded speed and acceleration) is [`theorem::appendix_theorem`].
 //!
-//! For the dead points no plan within `|u| <= u_m` can leave (method.md section 10.3),
+//! For the dead points no plan within `|u| <= u_m` can leave (docs/method.md section 10.3),
 //! [`guide`] searches a global guide path through free space inflated by a clearance margin
 //! and [`guided`] plans along it: the attraction follows subgoals on the guide, the terminal
 //! condition is at the real target ([`guided::plan`]); [`guided::auto`] runs the improved

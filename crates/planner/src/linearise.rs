@@ -1,4 +1,4 @@
-//! The LQ problem of one re-linearisation (method.md section 4), built for `ocp-lq`.
+//! The LQ problem of one re-linearisation (docs/method.md section 4), built for `ocp-lq`.
 //!
 //! Error coordinates `x = [e; v]`, `e = p - p_t`. Along a trajectory `x̄(k)` the field's
 //! acceleration is written `r(x) ~ H(k) x + w(k)` with `H = [G_p, -(mu/m) I]`:

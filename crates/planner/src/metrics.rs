@@ -1,4 +1,4 @@
-//! The summary figures of a sampled plan (interfaces.md section 3).
+//! The summary figures of a sampled plan (docs/formats.md section 3.1).
 
 use crate::Settings;
 use crate::model::Model;

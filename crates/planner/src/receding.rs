@@ -1,5 +1,5 @@
 //! The receding-horizon form of the improved method (the paper's "real-time control" reading,
-//! method.md section 6).
+//! docs/method.md section 6).
 //!
 //! At every step `k`: freeze the linearisation `r ~ H x + w` at the current state (the same
 //! [`Linearisation`](crate::Linearisation) as the sequential method), solve the

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use ocp_lq::{LqError, Status as LqStatus};
 
-/// How a planning run ended (interfaces.md section 3, `status`).
+/// How a planning run ended (docs/formats.md section 3.1, `status`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Status {
     /// The plan reached the target within `arrive_tolerance` (tested on the segment between
@@ -93,7 +93,7 @@ pub struct Sample {
     pub u: Vector3<f64>,
 }
 
-/// The cost `J` of method.md section 3 on the flown plan, weights included.
+/// The cost `J` of docs/method.md section 3 on the flown plan, weights included.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Cost {
     /// `alpha/2 sum_k |p(k+1) - p(k)|^2`.
@@ -109,7 +109,7 @@ impl Cost {
     }
 }
 
-/// The figures a summary reports of one plan (interfaces.md section 3).
+/// The figures a summary reports of one plan (docs/formats.md section 3.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Metrics {
     /// Number of steps taken (`samples.len() - 1`).

@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 
 use crate::PlanError;
 
-/// How the bound `|u| <= u_m` on the additional control is read (method.md section 5).
+/// How the bound `|u| <= u_m` on the additional control is read (docs/method.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum ControlBound {
     /// The Euclidean ball `|u(k)| <= u_m`, solved to optimality and enforced on every applied
@@ -18,7 +18,7 @@ pub enum ControlBound {
     PaperClip,
 }
 
-/// The terminal condition on the velocity (method.md section 6).
+/// The terminal condition on the velocity (docs/method.md section 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum TerminalVelocity {
     /// `p(n) = p_t`, `v(n)` free: the paper. Default.
@@ -28,7 +28,7 @@ pub enum TerminalVelocity {
     Zero,
 }
 
-/// How the field is linearised along the latest trajectory (method.md sections 4 and 10.1).
+/// How the field is linearised along the latest trajectory (docs/method.md sections 4 and 10.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Linearisation {
     /// The field's Jacobian plus an affine term, `r(x) ~ r(x̄) + H (x - x̄)` (iLQR-like).

@@ -1,4 +1,4 @@
-//! The appendix theorem (method.md section 7): bounded speed and acceleration, in discrete time.
+//! The appendix theorem (docs/method.md section 7): bounded speed and acceleration, in discrete time.
 //!
 //! With `|sum_i F_c,i| <= C1`, `|F_y| <= C2`, `|u(k)| <= u_m` and
 //! `v(k+1) = (1 - mu dt/m) v(k) + dt (F(k)/m + u(k))`:
@@ -29,7 +29,7 @@ use crate::{ControlBound, Settings};
 /// `k_i` zones meeting zone `i`: a few per zone in cities and forests. Without any obstacle
 /// or ground it is 0.
 ///
-/// Under the goal-aware law (method.md 1.1) a zone's weight is
+/// Under the goal-aware law (docs/method.md 1.1) a zone's weight is
 /// `eps l + n eps (1 + l (max(0, -d_t) + d0)) / d0`, `d_t` the signed distance of the target to
 /// the obstacle: the scaled force `s F_c` is at most `eps l`, and the added term `U |grad s|`
 /// acts only within `d0` of the target, where `|grad s| <= n / d0` and the depth is at most

@@ -5,7 +5,7 @@
 //!   plan then ends at the closest approach on that segment, a fractional last step);
 //! * **collided**: a step's segment enters an obstacle or the ground (clearance below zero);
 //! * **stuck**: a dead point, by window means over the last `W = stuck_window_s / dt` steps
-//!   (method.md section 10.6), in one of two forms, both only while the repulsion acting on the
+//!   (docs/method.md section 10.6), in one of two forms, both only while the repulsion acting on the
 //!   particle is at least half the attraction on average over the window (so a UAV
 //!   oscillating about the target in free space is never a dead point):
 //!   - *at rest*: the particle moved less than `max(arrive_tolerance, 1% of W dt k_a/mu)` over

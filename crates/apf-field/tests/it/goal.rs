@@ -1,4 +1,4 @@
-//! The goal-aware repulsion (method.md 1.1): force = -grad potential with the goal factor,
+//! The goal-aware repulsion (docs/method.md 1.1): force = -grad potential with the goal factor,
 //! the analytic Jacobian against central differences, the target an equilibrium.
 
 use apf_field::{Field, FieldError, FieldParams, Ground, Obstacle, RepulsionLaw};

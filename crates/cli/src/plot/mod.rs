@@ -3,7 +3,7 @@
 //! Text is written as SVG `<text>` elements and laid out by plotters' built-in size estimate,
 //! so no font file or system library is needed; the viewer renders the text.
 //!
-//! Files (interfaces.md section 4):
+//! Files (docs/formats.md section 4):
 //! * `plan-top.svg`: the plans over the obstacles seen from above, x and y to one scale
 //!   (footprints of cuboids with their rotation, balls, cylinders, compound parts, hulls,
 //!   meshes; terrain shaded by height inside the planning space), start and target marked, a

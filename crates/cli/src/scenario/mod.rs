@@ -1,11 +1,11 @@
-//! The scenario loader: TOML scenario files (interfaces.md section 2) read, checked and turned
+//! The scenario loader: TOML scenario files (docs/formats.md section 2) read, checked and turned
 //! into the planner's inputs.
 //!
 //! [`load`] reads a file, [`from_source`] a string; both return a validated [`Scenario`] or a
 //! [`ScenarioError`] that names the file, the key path and the line and column. Nothing is
 //! patched silently: every value out of range is an error.
 //!
-//! Defaults for absent keys (interfaces.md section 2 shows them): `[vehicle]` mass 1 kg,
+//! Defaults for absent keys (docs/formats.md section 2 shows them): `[vehicle]` mass 1 kg,
 //! `v_max` 30 m/s, `a_max` 10 m/s^2, `u_max` 0.1 m/s^2, `control_bound = "ball"`,
 //! `radius` 0.5 m;
 //! `[mission]` `start_velocity` 0, `arrive_tolerance` 1 m, `terminal_velocity = "free"`;
@@ -69,7 +69,7 @@ const DEFAULT_SCENARIO: &str = include_str!("../../../../scenarios/paper-example
 /// The name under which the built-in default appears in messages.
 const DEFAULT_SCENARIO_FILE: &str = "<built-in paper-example1-b>";
 
-/// Repulsion parameters of one obstacle or the ground (method.md section 1, eq. 3-4).
+/// Repulsion parameters of one obstacle or the ground (docs/method.md section 1, eq. 3-4).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Repulsion {
     /// `eps`, the repulsion's scale (potential `eps exp(-l d)`), N m.

@@ -1,4 +1,4 @@
-//! The serde model of a scenario file, exactly as written (interfaces.md section 2).
+//! The serde model of a scenario file, exactly as written (docs/formats.md section 2).
 //!
 //! Every table denies unknown keys. Obstacles, compound parts and the ground are flat tables
 //! whose `kind` decides which of the optional keys are allowed and required; the table of

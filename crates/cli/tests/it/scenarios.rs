@@ -1,5 +1,5 @@
 //! The binary on every shipped scenario (and the all-kinds test scene): exit 0, the summary
-//! JSON of interfaces.md section 3 with the right types, the CSVs of section 4, well-formed
+//! JSON of docs/formats.md section 3.1 with the right types, the CSVs of section 4, well-formed
 //! SVG plots with the expected series.
 
 use std::path::{Path, PathBuf};
@@ -22,7 +22,7 @@ fn num(v: &Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("`{key}` is not a number: {v}"))
 }
 
-/// The summary JSON has every field of interfaces.md section 3 with its type.
+/// The summary JSON has every field of docs/formats.md section 3.1 with its type.
 fn check_summary(j: &Value, name: &str, methods: &[&str]) {
     assert_eq!(j["scenario"].as_str(), Some(name));
     let runs = j["runs"].as_array().expect("runs is an array");
@@ -231,7 +231,7 @@ fn check_top_view(path: &Path, stuck_colour: Option<&str>) -> usize {
     circles
 }
 
-/// J of method.md section 3 from the CSV rows: `alpha/2 sum |dp|^2` and `beta/2 sum |a|^2`
+/// J of docs/method.md section 3 from the CSV rows: `alpha/2 sum |dp|^2` and `beta/2 sum |a|^2`
 /// over the applied steps (every row but the last) equal the summary's `cost` parts.
 fn check_cost(run: &Value, rows: &[Vec<f64>], alpha: f64, beta: f64, m: &str) {
     let sq = |r: &[f64], i: usize| r[i] * r[i] + r[i + 1] * r[i + 1] + r[i + 2] * r[i + 2];
@@ -395,7 +395,7 @@ fn check_reports_the_theorem_for_every_shipped_scenario() {
         ] {
             assert!(t[key].is_boolean(), "{key}");
         }
-        // The figures are the formulas of method.md section 7 on the reported inputs.
+        // The figures are the formulas of docs/method.md section 7 on the reported inputs.
         let (m, mu, c) = (
             num(t, "mass_kg"),
             num(t, "damping_ns_per_m"),

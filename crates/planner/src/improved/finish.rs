@@ -102,7 +102,7 @@ impl Engine<'_, '_> {
         }
     }
 
-    /// The evidence for a plan that does not arrive (method.md section 10.3).
+    /// The evidence for a plan that does not arrive (docs/method.md section 10.3).
     pub(super) fn no_arrival_reason(&self, trial: &Trial) -> String {
         let m = self.model.mass();
         let ka = self.model.attraction_gain();

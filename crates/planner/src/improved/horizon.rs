@@ -1,4 +1,4 @@
-//! The search over the horizon `n` (method.md section 10.4), and resampling a trajectory to
+//! The search over the horizon `n` (docs/method.md section 10.4), and resampling a trajectory to
 //! another horizon.
 
 use nalgebra::{Vector3, Vector6};

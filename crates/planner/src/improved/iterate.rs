@@ -1,4 +1,4 @@
-//! The sequential LQ iteration (method.md sections 5 and 10): re-linearise along the latest
+//! The sequential LQ iteration (docs/method.md sections 5 and 10): re-linearise along the latest
 //! rollout, solve the LQ problem, roll its policy out on the true field with a line search on
 //! the merit.
 

@@ -1,4 +1,4 @@
-//! The improved method: the field plus the optimal additional control `u(k)` (method.md
+//! The improved method: the field plus the optimal additional control `u(k)` (docs/method.md
 //! sections 3-6 and 10).
 //!
 //! # The iteration
@@ -22,12 +22,12 @@
 //! When the bound and the terminal equality cannot hold together on the linear model
 //! (`ocp-lq` proves it with a certificate), when the interior point breaks down on it (its
 //! policy is then not meaningful) or when the solver refuses it, that iteration uses an elastic
-//! terminal condition (a heavy terminal weight instead of the equality, method.md section
+//! terminal condition (a heavy terminal weight instead of the equality, docs/method.md section
 //! 10.5); if the elastic problem ends so as well, the run of the iteration stops at the plan it
 //! has. Every outcome is counted in [`crate::IterationStats::lq_outcomes`]. Arrival is judged
 //! on the rollout in every case.
 //!
-//! # Initial trajectories (method.md section 10.2)
+//! # Initial trajectories (docs/method.md section 10.2)
 //! A symmetric dead point cannot be left from the traditional rollout: every linearised problem
 //! is symmetric, so its unique optimum has no lateral control. The iteration therefore starts
 //! from trajectories that break the symmetry: the traditional rollout when it arrives, the
@@ -44,7 +44,7 @@
 //! paper example 1) and each would cost several LQ solves. When none arrives, every initial
 //! trajectory is iterated (`EVERY_SEED_ITERATIONS`) and the best kept.
 //!
-//! # The horizon `n` (method.md section 10.4)
+//! # The horizon `n` (docs/method.md section 10.4)
 //! "`n` not fixed, minimise `J`" favours ever slower plans, but the speed of this particle is
 //! pinned near the cruise speed `k_a/mu` (the bound `u_m` moves it by only `m u_m/mu`), so the
 //! rule is: start from the initial trajectory's natural horizon `n0` (`ceil(L / (dt k_a/mu))`
@@ -77,7 +77,7 @@
 //! improved method is never worse than the traditional one by its own measure. If no plan
 //! arrives, the plan that ends closest to the target is returned with status `stuck` and the
 //! evidence in its reason: outside the repulsion zones the heading can turn away from the
-//! target by at most `asin(m u_m / k_a)` (method.md section 10.3).
+//! target by at most `asin(m u_m / k_a)` (docs/method.md section 10.3).
 //!
 //! With [`crate::TerminalVelocity::Zero`] a plan that reaches the arrival sphere at speed is
 //! continued with the braking control until it stops there (`settle.rs`); it is `arrived` only

@@ -1,4 +1,4 @@
-//! The initial trajectories of the iteration (method.md section 10.2): polylines, and
+//! The initial trajectories of the iteration (docs/method.md section 10.2): polylines, and
 //! trajectories of controls rolled out on the true field (the traditional one, the steering
 //! ones), and the first iteration from each.
 

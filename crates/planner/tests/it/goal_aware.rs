@@ -1,4 +1,4 @@
-//! A target 8 m behind a building (method.md 1.1): on the paper's field the building's
+//! A target 8 m behind a building (docs/method.md 1.1): on the paper's field the building's
 //! repulsion at the target (`3 exp(-0.8) = 1.35 N`) exceeds the attraction (1 N), so neither
 //! the traditional nor the improved method arrives; guided planning and `auto`, whose legs
 //! use the goal-aware repulsion, do (at a step of 0.25 s: see the test).

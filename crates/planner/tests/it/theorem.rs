@@ -1,4 +1,4 @@
-//! The appendix theorem in discrete time (method.md section 7): where its hypotheses hold,
+//! The appendix theorem in discrete time (docs/method.md section 7): where its hypotheses hold,
 //! every step of both methods keeps `|v| <= V = (C1 + C2 + m u_m)/mu`,
 //! `|a| <= A = (C1 + C2 + mu V)/m + u_m` and `|u| <= u_m`, so `|v| <= v_m` and `|a| <= a_m`
 //! for any `v_m >= V`, `a_m >= A`; the bounds are tight (a flight reaches 90 % of each); with

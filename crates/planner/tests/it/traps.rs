@@ -260,7 +260,7 @@ pub const SEED: u64 = 0x5EED_0008;
 
 /// The least clearance along the plan's segments, checked with the field's segment clearance
 /// (a proven lower bound to 1 mm). A take-off from the ground (clearance 0 at the start,
-/// method.md section 10.9) is checked from 1 % along its first segment.
+/// docs/method.md section 10.9) is checked from 1 % along its first segment.
 fn min_segment_clearance(field: &Field, plan: &Plan) -> f64 {
     let on_ground = field
         .clearance(&plan.samples[0].p)
