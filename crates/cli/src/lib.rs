@@ -6,9 +6,10 @@
 //! * [`output`]: `<method>.csv` and `track.csv` (section 4), rendered into memory.
 //! * [`plot`]: the SVG plots.
 //! * [`flight`]: the reference and the default quadrotor that fly a plan.
+//! * [`export`]: an arriving plan as a mission file, with the margin checked on every flown leg.
 //!
-//! The subcommands, their reports, `summary.json`, the mission export and the writing of the
-//! output folder are the `apfplan` binary's own modules.
+//! The subcommands, their reports, `summary.json` and the writing of the output folder are the
+//! `apfplan` binary's own modules.
 
 pub mod export;
 pub mod flight;

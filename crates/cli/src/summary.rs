@@ -25,7 +25,7 @@ pub struct Summary {
 pub struct RunSummary {
     /// `traditional`, `improved` or `guided`.
     pub method: String,
-    /// `arrived`, `stuck`, `max_steps` or `collided`.
+    /// `arrived`, `stuck`, `max_steps`, `collided` or `diverged`.
     pub status: String,
     /// Steps taken.
     pub steps: usize,
