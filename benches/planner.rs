@@ -15,7 +15,7 @@ use ocp_lq::{InputConstraint, Problem, Solver, Stage, Terminal, TerminalEquality
 use planner::receding::Controller;
 use planner::{improved, traditional};
 
-fn scenarios() -> Vec<cli::scenario::Scenario> {
+fn scenarios() -> Vec<apfplan::scenario::Scenario> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let mut paths: Vec<_> = std::fs::read_dir(&dir)
         .expect("the scenarios folder")
@@ -25,7 +25,7 @@ fn scenarios() -> Vec<cli::scenario::Scenario> {
     paths.sort();
     paths
         .iter()
-        .map(|p| cli::scenario::load(p).expect("shipped scenarios are valid"))
+        .map(|p| apfplan::scenario::load(p).expect("shipped scenarios are valid"))
         .collect()
 }
 
@@ -74,7 +74,7 @@ fn lti_stage(dt: f64, c: f64) -> Stage<nalgebra::Const<6>, nalgebra::Const<3>> {
 }
 
 fn receding(c: &mut Criterion) {
-    let sc = cli::scenario::builtin_default().expect("the built-in scenario");
+    let sc = apfplan::scenario::builtin_default().expect("the built-in scenario");
     let settings = sc.settings();
     let mut ctl = Controller::new(sc.field(), &settings).expect("valid");
     // Where the traditional APF stalls in paper example 1 (start B): the field is active.

@@ -18,7 +18,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use cli::scenario::{self, Scenario, Source};
+use apfplan::scenario::{self, Scenario, Source};
 use planner::{Plan, Status};
 use scenes::{Family, generate};
 

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use cli::scenario::{self, Source};
+use apfplan::scenario::{self, Source};
 use nalgebra::Vector3;
 use scenes::{Family, GeneratedScene, generate};
 

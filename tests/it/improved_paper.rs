@@ -2,7 +2,7 @@
 //! the paper's SDC linearisation against the default Jacobian one, and the margin by which the
 //! iteration lowers J.
 
-use cli::scenario::Scenario;
+use apfplan::scenario::Scenario;
 use planner::{
     Horizon, IterationStats, Linearisation, Plan, Settings, Status, improved, traditional,
 };

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use apf_field::{Field, Obstacle};
-use cli::scenario::{self, ErrorKind, GroundShape, Scenario, ScenarioError, Shape, Source};
+use apfplan::scenario::{self, ErrorKind, GroundShape, Scenario, ScenarioError, Shape, Source};
 use nalgebra::Vector3;
 
 fn root() -> PathBuf {

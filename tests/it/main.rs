@@ -1,6 +1,6 @@
 //! Integration tests across the stack, on the library API: the scenario loader of the `cli`
 //! crate against the field of `apf-field` and the settings of `planner`. (The tests that run
-//! the `apfplan` binary live in `crates/cli/tests/it/`, where Cargo provides the executable.)
+//! the `apfplan` binary live in `crates/apfplan/tests/it/`, where Cargo provides the executable.)
 
 mod bench_scenes;
 mod families;

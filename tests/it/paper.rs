@@ -2,8 +2,8 @@
 //! reports, what this project finds where the paper's claim does not hold, and the flight of
 //! the improved plans by the 6-DOF quadrotor.
 
+use apfplan::scenario::Scenario;
 use approx::assert_abs_diff_eq;
-use cli::scenario::Scenario;
 use planner::{Plan, Status, improved, traditional};
 
 use crate::scenes::load;
@@ -44,8 +44,8 @@ fn check_arrived(sc: &Scenario, plan: &Plan) {
 
 /// Flies the plan with the default (1 kg class) quadrotor; the largest position error, m.
 fn fly(plan: &Plan) -> f64 {
-    let reference = cli::flight::reference(plan).expect("a plan is a valid reference");
-    let tracker = cli::flight::default_tracker().expect("valid settings");
+    let reference = apfplan::flight::reference(plan).expect("a plan is a valid reference");
+    let tracker = apfplan::flight::default_tracker().expect("valid settings");
     let flight = tracker.fly(&reference, None, None).expect("flyable");
     flight.metrics.max_error_m
 }

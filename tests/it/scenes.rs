@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use cli::scenario::{self, Scenario};
+use apfplan::scenario::{self, Scenario};
 
 /// Loads `scenarios/<name>`; panics with the loader's message if it fails.
 pub fn load(name: &str) -> Scenario {

@@ -169,8 +169,8 @@ fn architecture_table_matches_the_manifests() {
 /// names `anyhow`; the binary is `src/main.rs` and the modules it declares.
 #[test]
 fn anyhow_stays_in_the_binary() {
-    let src = root().join("crates/cli/src");
-    let main = fs::read_to_string(src.join("main.rs")).expect("crates/cli/src/main.rs");
+    let src = root().join("crates/apfplan/src");
+    let main = fs::read_to_string(src.join("main.rs")).expect("crates/apfplan/src/main.rs");
     let mut binary: BTreeSet<PathBuf> = [src.join("main.rs")].into();
     for line in main.lines() {
         if let Some(name) = line

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use cli::scenario;
+use apfplan::scenario;
 
 use super::Common;
 use super::console::{emit_json, say};

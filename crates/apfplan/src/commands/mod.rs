@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
-use cli::scenario::{self, Scenario, ScenarioError};
+use apfplan::scenario::{self, Scenario, ScenarioError};
 
 /// Plan UAV paths with the artificial potential field method improved by optimal control
 /// (Chen, Luo, Mei, Yu & Su 2016).
@@ -161,7 +161,7 @@ pub enum ErrorClass {
     /// folder holding files apfplan did not write, a [`planner::PlanError`] other than an LQ
     /// solver failure.
     InvalidInput,
-    /// `export` found no mission to fly (exit 3, [`cli::export::Unflyable`]).
+    /// `export` found no mission to fly (exit 3, [`apfplan::export::Unflyable`]).
     Unflyable,
 }
 
@@ -251,7 +251,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
 /// `export` found no mission to fly (exit 3).
 fn is_unflyable(e: &anyhow::Error) -> bool {
     e.chain()
-        .any(<dyn std::error::Error>::is::<cli::export::Unflyable>)
+        .any(<dyn std::error::Error>::is::<apfplan::export::Unflyable>)
 }
 
 /// The scenario file, or the built-in default without one.

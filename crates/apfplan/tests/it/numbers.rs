@@ -5,7 +5,7 @@ use crate::common::{root, run};
 
 #[test]
 fn a_negative_value_gets_the_flags_own_message() {
-    let small = "crates/cli/tests/export/small.toml";
+    let small = "crates/apfplan/tests/export/small.toml";
     let export = ["export", small, "--format", "waypoints"];
     let with = |extra: &[&'static str]| -> Vec<&'static str> {
         export
@@ -62,7 +62,7 @@ fn a_flag_after_a_numeric_flag_is_still_a_flag() {
         &root(),
         &[
             "export",
-            "crates/cli/tests/export/small.toml",
+            "crates/apfplan/tests/export/small.toml",
             "--format",
             "waypoints",
             "--tolerance",

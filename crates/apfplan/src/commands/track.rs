@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result};
 use clap::Args;
 
-use cli::output::{self, OutputFile};
+use apfplan::output::{self, OutputFile};
 
 use super::console::{bar, say, spinner, warn, wrote};
 use super::{Common, load, out_dir};
@@ -55,8 +55,8 @@ pub fn run(args: TrackArgs) -> Result<()> {
         OutputFile::text("track.csv", output::track_csv(&flight.rows)),
         OutputFile::text("summary.json", json.clone()),
     ];
-    files.extend(cli::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
-    files.extend(cli::plot::track_plots(&sc, &plan, &flight.rows)?);
+    files.extend(apfplan::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
+    files.extend(apfplan::plot::track_plots(&sc, &plan, &flight.rows)?);
     folder::write_run(&dir, &files)?;
     warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));

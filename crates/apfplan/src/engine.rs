@@ -2,8 +2,8 @@
 
 use anyhow::{Context as _, Result};
 
-use cli::output::TrackRow;
-use cli::scenario::Scenario;
+use apfplan::output::TrackRow;
+use apfplan::scenario::Scenario;
 
 use crate::summary::TrackingSummary;
 
@@ -77,8 +77,10 @@ pub fn plan(sc: &Scenario, run: Run, memory_budget: u64) -> Result<planner::Plan
 /// the note.
 pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight> {
     use quadrotor::FlightStatus;
-    let reference = cli::flight::reference(plan).context("the plan is not a valid reference")?;
-    let tracker = cli::flight::default_tracker().context("the quadrotor's settings are invalid")?;
+    let reference =
+        apfplan::flight::reference(plan).context("the plan is not a valid reference")?;
+    let tracker =
+        apfplan::flight::default_tracker().context("the quadrotor's settings are invalid")?;
     let mut progress = |fraction: f64| {
         // fraction is in (0, 1].
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]

@@ -3,7 +3,7 @@
 //! golden, the `.plan` has every key of QGroundControl's format, an SRTM ground is placed
 //! through the origin, and bad input exits 2 with its golden message.
 //!
-//! Test data: `crates/cli/tests/export/` (the small scene, its golden WPL file, and the
+//! Test data: `crates/apfplan/tests/export/` (the small scene, its golden WPL file, and the
 //! bad inputs of `bad/` with their `*.stderr`); `APFPLAN_BLESS=1` rewrites the golden files.
 
 use std::path::{Path, PathBuf};
@@ -56,13 +56,13 @@ fn export(file: &Path, format: &str, extra: &[&str]) -> (Run, Option<String>) {
 
 /// The improved plan's points, computed as the binary computes them (the same library call
 /// on the same scenario; the planner is deterministic).
-fn improved_points(sc: &cli::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
+fn improved_points(sc: &apfplan::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
     let plan = planner::improved::plan(sc.field(), sc.mission.start, &sc.settings())
         .expect("the planner accepts a loaded scenario");
     (plan.status, plan.samples.iter().map(|s| s.p).collect())
 }
 
-fn frame(sc: &cli::scenario::Scenario) -> LocalFrame {
+fn frame(sc: &apfplan::scenario::Scenario) -> LocalFrame {
     sc.geo.as_ref().expect("the scenario has [geo]").frame
 }
 
@@ -162,7 +162,12 @@ fn assert_within_tolerance(
 /// point) but the vertical take-off climb and the final descent keeps `margin` from every
 /// obstacle and the ground (proven by sphere tracing to within 1 mm, plus `eps` of file
 /// rounding).
-fn assert_flown_clear(sc: &cli::scenario::Scenario, flown: &[Vector3<f64>], margin: f64, eps: f64) {
+fn assert_flown_clear(
+    sc: &apfplan::scenario::Scenario,
+    flown: &[Vector3<f64>],
+    margin: f64,
+    eps: f64,
+) {
     let n = flown.len();
     assert!(n >= 4, "home, take-off, a waypoint, land");
     for (s, w) in flown[1..n - 1].windows(2).enumerate() {
@@ -185,7 +190,7 @@ fn every_format_parses_back_to_the_plan_within_the_tolerance() {
         (data().join("small.toml"), 0.25),
         (root().join("scenarios/paper-example1-a.toml"), 1.0),
     ] {
-        let sc = cli::scenario::load(&file).expect("loads");
+        let sc = apfplan::scenario::load(&file).expect("loads");
         let fr = frame(&sc);
         let (status, plan) = improved_points(&sc);
         assert_eq!(status, planner::Status::Arrived, "{}", sc.name);
@@ -309,7 +314,7 @@ fn every_shipped_scenario_exports_waypoints_clear_of_every_obstacle_by_the_margi
 
 /// The guided plan's points, as the binary computes them (`engine::guide_settings`: the
 /// default guide over the scenario's space).
-fn guided_points(sc: &cli::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
+fn guided_points(sc: &apfplan::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
     let guide = planner::guide::GuideSettings {
         bounds: Some(apf_field::Bounds {
             min: sc.space.min,
@@ -326,7 +331,7 @@ fn guided_points(sc: &cli::scenario::Scenario) -> (planner::Status, Vec<Vector3<
 /// refuses a plan that did not arrive (exit 3), checks the refusal (nothing written, the
 /// reason said) and returns false.
 fn shipped_export(file: &Path, method: &str) -> bool {
-    let sc = cli::scenario::load(file).expect("shipped scenarios load");
+    let sc = apfplan::scenario::load(file).expect("shipped scenarios load");
     let margin = 2.0;
     let (r, text) = export(file, "qgc-plan", &["--json", "--method", method]);
     if r.code == 3 {
@@ -434,7 +439,7 @@ fn check_simple_item(item: &Value, k: usize) {
 #[test]
 fn a_plan_file_has_every_key_of_the_qgroundcontrol_format() {
     let file = data().join("small.toml");
-    let sc = cli::scenario::load(&file).expect("loads");
+    let sc = apfplan::scenario::load(&file).expect("loads");
     let (r, text) = export(&file, "qgc-plan", &["--quiet"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let doc: Value = serde_json::from_str(&text.expect("written")).expect("JSON");
@@ -543,7 +548,7 @@ fn an_srtm_ground_is_placed_through_the_origin() {
     std::fs::write(dir.path().join("dem/N47E008.hgt"), synthetic_tile(None)).expect("tile");
     let scene = dir.path().join("srtm.toml");
     std::fs::write(&scene, SRTM_SCENE).expect("scene");
-    let sc = cli::scenario::load(&scene).expect("an srtm scene loads");
+    let sc = apfplan::scenario::load(&scene).expect("an srtm scene loads");
     let fr = frame(&sc);
     // At every grid node (x, y) the ground's local height z is the terrain point: (x, y, z)
     // converted to WGS-84 lies at the tile's height there (1e-6 m of the fixed point).
@@ -620,7 +625,7 @@ fn srtm_voids_are_an_error_or_the_stated_fill() {
     );
     let filled = format!("{SRTM_SCENE}voids = {{ fill = 386.0 }}\n");
     std::fs::write(dir.path().join("filled.toml"), filled).expect("scene");
-    let sc = cli::scenario::load(&dir.path().join("filled.toml")).expect("loads with a fill");
+    let sc = apfplan::scenario::load(&dir.path().join("filled.toml")).expect("loads with a fill");
     let z = sc.field().ground_height(0.0, 0.0).expect("origin");
     let g = frame(&sc)
         .to_geodetic(&Vector3::new(0.0, 0.0, z))
@@ -745,17 +750,17 @@ fn the_default_output_file_is_out_name_mission_ext() {
 }
 
 /// The scenario of `file` with a `[geo]` origin added by text when it has none.
-fn with_geo(file: &Path) -> cli::scenario::Scenario {
+fn with_geo(file: &Path) -> apfplan::scenario::Scenario {
     let text = std::fs::read_to_string(file).expect("reads");
     if text.contains("\n[geo]") {
-        return cli::scenario::load(file).expect("loads");
+        return apfplan::scenario::load(file).expect("loads");
     }
     let dir = tempfile::tempdir().expect("tempdir");
     let copy = dir.path().join(file.file_name().expect("a file"));
     let geo = "\n[geo]\norigin = { lat = 47.397742, lon = 8.545594, alt = 488.0 }\n";
     // Tables after the top-level keys: append the table at the end.
     std::fs::write(&copy, format!("{text}{geo}")).expect("writes");
-    cli::scenario::load(&copy).expect("loads")
+    apfplan::scenario::load(&copy).expect("loads")
 }
 
 /// Whatever the margin, an export is refused or every flown leg outside the vertical take-off
@@ -779,15 +784,14 @@ fn margins_hold(file: &Path) {
     assert_eq!(plan.status, planner::Status::Arrived, "{}", sc.name);
     let fr = frame(&sc);
     for margin in [0.0, 1.0, 5.0, 20.0, 35.0, 100.0, 1000.0] {
-        let settings = cli::export::ExportSettings {
+        let settings = apfplan::export::ExportSettings {
             margin,
             ..Default::default()
         };
-        match cli::export::export(&sc, &plan, &settings) {
-            Err(cli::export::ExportError::Unflyable(cli::export::Unflyable::TooClose {
-                clearance,
-                ..
-            })) => assert!(clearance < margin, "{} {margin}: {clearance}", sc.name),
+        match apfplan::export::export(&sc, &plan, &settings) {
+            Err(apfplan::export::ExportError::Unflyable(
+                apfplan::export::Unflyable::TooClose { clearance, .. },
+            )) => assert!(clearance < margin, "{} {margin}: {clearance}", sc.name),
             Err(e) => panic!("{} {margin}: {e}", sc.name),
             Ok(ex) => {
                 let m = mission::qgc_plan::parse_plan(&ex.text).expect("parses");
@@ -812,10 +816,10 @@ fn no_margin_from_0_to_1000_m_lets_a_mission_pass_closer_anywhere_but_take_off_a
 
 #[test]
 fn geojson_footprints_are_the_true_outlines_of_rotated_and_round_obstacles() {
-    let sc = cli::scenario::load(&data().join("small.toml")).expect("loads");
+    let sc = apfplan::scenario::load(&data().join("small.toml")).expect("loads");
     let mut out = Vec::new();
     for o in &sc.obstacles {
-        cli::export::footprints_of(&o.name, &o.shape, &mut out).expect("footprint");
+        apfplan::export::footprints_of(&o.name, &o.shape, &mut out).expect("footprint");
     }
     // The ball of radius 15 m: a polygon of CIRCLE_SIDES sides whose edges all lie at least
     // 15 m from the centre (it contains the ball's disc) and at most 15 m / cos(pi/n).
@@ -833,13 +837,13 @@ fn geojson_footprints_are_the_true_outlines_of_rotated_and_round_obstacles() {
     }
     assert_eq!((out[0].bottom_z, out[0].top_z), (5.0, 35.0));
     // A building rotated by 30 degrees about z: its footprint is the rotated rectangle.
-    let building = cli::scenario::Shape::Cuboid {
+    let building = apfplan::scenario::Shape::Cuboid {
         center: Vector3::new(0.0, 0.0, 10.0),
         half_extents: Vector3::new(20.0, 5.0, 10.0),
         rotation_deg: Vector3::new(0.0, 0.0, 30.0),
     };
     let mut out = Vec::new();
-    cli::export::footprints_of("b", &building, &mut out).expect("footprint");
+    apfplan::export::footprints_of("b", &building, &mut out).expect("footprint");
     let ring = &out[0].ring;
     assert_eq!(ring.len(), 4, "a rectangle: {ring:?}");
     let (s30, c30) = (30f64.to_radians().sin(), 30f64.to_radians().cos());
@@ -854,26 +858,28 @@ fn geojson_footprints_are_the_true_outlines_of_rotated_and_round_obstacles() {
         );
     }
     // A compound is one footprint per part.
-    let compound = cli::scenario::Shape::Compound {
+    let compound = apfplan::scenario::Shape::Compound {
         parts: vec![building.clone(), building],
     };
     let mut out = Vec::new();
-    cli::export::footprints_of("u", &compound, &mut out).expect("footprint");
+    apfplan::export::footprints_of("u", &compound, &mut out).expect("footprint");
     assert_eq!(out.len(), 2);
 }
 
 /// The small scene with one more obstacle (TOML text), planned by the improved method and
 /// exported with the default settings.
-fn export_small_with(obstacle: &str) -> Result<cli::export::Export, cli::export::ExportError> {
+fn export_small_with(
+    obstacle: &str,
+) -> Result<apfplan::export::Export, apfplan::export::ExportError> {
     let text = std::fs::read_to_string(data().join("small.toml")).expect("reads");
     let dir = tempfile::tempdir().expect("tempdir");
     let file = dir.path().join("small.toml");
     std::fs::write(&file, format!("{text}\n{obstacle}")).expect("writes");
-    let sc = cli::scenario::load(&file).expect("loads");
+    let sc = apfplan::scenario::load(&file).expect("loads");
     let plan =
         planner::improved::plan(sc.field(), sc.mission.start, &sc.settings()).expect("plans");
     assert_eq!(plan.status, planner::Status::Arrived, "{}", plan.reason);
-    cli::export::export(&sc, &plan, &cli::export::ExportSettings::default())
+    apfplan::export::export(&sc, &plan, &apfplan::export::ExportSettings::default())
 }
 
 #[test]
@@ -886,7 +892,7 @@ fn the_descent_at_the_target_may_land_on_a_roof_but_not_pass_beside_a_wall() {
     // 1 m from it, closer than the 2 m margin.
     let pillar = "[[obstacle]]\nname = \"pillar\"\nkind = \"cuboid\"\ncenter = [183.0, 150.0, 5.0]\nhalf_extents = [2.0, 2.0, 5.0]\n";
     match export_small_with(pillar) {
-        Err(cli::export::ExportError::Unflyable(cli::export::Unflyable::TooClose {
+        Err(apfplan::export::ExportError::Unflyable(apfplan::export::Unflyable::TooClose {
             clearance,
             what,
             ..

@@ -32,6 +32,6 @@ fn readme_table_is_current() {
     assert_eq!(
         shown, printed,
         "README.md's generated table is out of date: regenerate it with \
-         `cargo run --release -p cli --bin apfplan -- table scenarios/*.toml`"
+         `cargo run --release -p apfplan --bin apfplan -- table scenarios/*.toml`"
     );
 }

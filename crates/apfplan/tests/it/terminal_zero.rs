@@ -3,7 +3,7 @@
 //! method, the guided and automatic forms and the receding-horizon form; a plan that does not
 //! stop is not `arrived` and says why.
 
-use cli::scenario::{Scenario, Source, from_source};
+use apfplan::scenario::{Scenario, Source, from_source};
 use planner::guide::GuideSettings;
 use planner::receding::{self, Window};
 use planner::{Plan, Status, guided, improved};

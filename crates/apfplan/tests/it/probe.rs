@@ -27,7 +27,7 @@ fn probe_reports_the_fields_breakdown() {
         (Vector3::new(0.0, 250.0, 0.0), Vector3::zeros()),
     ];
     for file in &files {
-        let sc = cli::scenario::load(file).expect("shipped scenarios load");
+        let sc = apfplan::scenario::load(file).expect("shipped scenarios load");
         let f = file.to_str().expect("utf-8");
         for (p, v) in &points {
             let at = format!("{},{},{}", p.x, p.y, p.z);

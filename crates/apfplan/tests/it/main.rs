@@ -4,7 +4,7 @@
 //! `tests/corpus/`.
 //!
 //! Golden messages: `tests/corpus/NAME.stderr` holds the exact stderr of
-//! `apfplan check NAME.toml` run in `tests/corpus/`; `crates/cli/tests/export/` holds the
+//! `apfplan check NAME.toml` run in `tests/corpus/`; `crates/apfplan/tests/export/` holds the
 //! export tests' scenes, golden WPL file and bad inputs (`bad/*.stderr`). After an intended change of a message,
 //! run the tests once with `APFPLAN_BLESS=1` to rewrite the golden files, and review the diff.
 

@@ -46,7 +46,7 @@ use std::fs::{self, File};
 use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
-use cli::output::OutputFile;
+use apfplan::output::OutputFile;
 
 /// The files a run of `plan` or `track` writes: a folder holding only these (and
 /// [`MISSION_FILES`]) is apfplan's to replace.

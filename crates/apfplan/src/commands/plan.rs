@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context as _, Result};
 use clap::{Args, ValueEnum};
 
-use cli::output::{self, OutputFile};
+use apfplan::output::{self, OutputFile};
 
 use super::console::{say, spinner, warn, wrote};
 use super::{Common, load, out_dir};
@@ -87,7 +87,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         .collect();
     let json = summary.to_json();
     files.push(OutputFile::text("summary.json", json.clone()));
-    files.extend(cli::plot::plan_plots(&sc, &plans)?);
+    files.extend(apfplan::plot::plan_plots(&sc, &plans)?);
     folder::write_run(&dir, &files)?;
     warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));

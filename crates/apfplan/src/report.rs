@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use cli::scenario::{GroundShape, Scenario};
+use apfplan::scenario::{GroundShape, Scenario};
 
 use crate::summary::Summary;
 

@@ -71,7 +71,7 @@ fn check_summary(j: &Value, name: &str, methods: &[&str]) {
 fn check_plan_csv(path: &Path, steps: u64, dt: f64) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).expect("csv");
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some(cli::output::PLAN_CSV_HEADER));
+    assert_eq!(lines.next(), Some(apfplan::output::PLAN_CSV_HEADER));
     let rows: Vec<&str> = lines.collect();
     assert_eq!(
         rows.len() as u64,
@@ -270,7 +270,7 @@ fn no_temp_files(dir: &Path) {
 #[test]
 fn plan_on_every_shipped_scenario() {
     for file in scenes() {
-        let sc = cli::scenario::load(&file).expect("loads");
+        let sc = apfplan::scenario::load(&file).expect("loads");
         let out = tempfile::tempdir().expect("tempdir");
         let dir = out.path().join("o");
         let r = run(
@@ -365,7 +365,7 @@ fn plan_on_every_shipped_scenario() {
 #[test]
 fn check_reports_the_theorem_for_every_shipped_scenario() {
     for file in scenes() {
-        let sc = cli::scenario::load(&file).expect("loads");
+        let sc = apfplan::scenario::load(&file).expect("loads");
         let r = run(&root(), &["check", file.to_str().expect("utf-8"), "--json"]);
         assert_eq!(r.code, 0, "{}", r.stderr);
         assert!(
@@ -532,7 +532,7 @@ fn track_flies_the_improved_plan() {
     assert!(num(t, "max_error_m") >= num(t, "rms_error_m") && num(t, "rms_error_m") >= 0.0);
     let text = std::fs::read_to_string(dir.join("track.csv")).expect("track.csv");
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some(cli::output::TRACK_CSV_HEADER));
+    assert_eq!(lines.next(), Some(apfplan::output::TRACK_CSV_HEADER));
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
         .collect();

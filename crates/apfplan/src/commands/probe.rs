@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use nalgebra::Vector3;
 
-use cli::scenario;
+use apfplan::scenario;
 
 use super::console::{emit_json, say};
 use super::{Common, InputError};

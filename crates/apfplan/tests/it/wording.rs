@@ -7,7 +7,7 @@ use crate::common::{root, run};
 fn check_counts_obstacles_in_agreement() {
     for (file, expected) in [
         (
-            "crates/cli/tests/export/small.toml",
+            "crates/apfplan/tests/export/small.toml",
             "export-small: valid (1 obstacle, ground: plane)",
         ),
         (
@@ -74,7 +74,7 @@ fn table_does_what_its_help_says() {
         "{help}"
     );
     assert!(!help.contains("tables still go to stderr"), "{help}");
-    let scene = "crates/cli/tests/export/small.toml";
+    let scene = "crates/apfplan/tests/export/small.toml";
     // --json: the JSON list on stdout, nothing on stderr.
     let r = run(&root(), &["table", scene, "--json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);

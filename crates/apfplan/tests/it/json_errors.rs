@@ -6,7 +6,7 @@ use serde_json::Value;
 
 use crate::common::{Run, root, run};
 
-const SMALL: &str = "crates/cli/tests/export/small.toml";
+const SMALL: &str = "crates/apfplan/tests/export/small.toml";
 
 /// The error object of a run that failed with `code`, checked against its stderr.
 fn error_object(r: &Run, code: i32, kind: &str) -> Value {

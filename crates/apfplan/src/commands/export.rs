@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result};
 use clap::{Args, ValueEnum};
 
-use cli::scenario;
+use apfplan::scenario;
 
 use super::console::{emit_json, say, spinner, warn};
 use super::{Common, InputError};
 use crate::engine::{self, Run};
 use crate::folder;
-use cli::export::{ExportError, ExportSettings, Format, MissionOptions};
+use apfplan::export::{ExportError, ExportSettings, Format, MissionOptions};
 
 /// The flags of `apfplan export`.
 #[derive(Debug, Args)]
@@ -152,7 +152,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let (run, common) = (args.method.run(), args.common);
     let sc = scenario::load(&args.scenario)?;
     // Without [geo] there is nothing to export: fail before planning.
-    cli::export::require_geo(&sc)?;
+    apfplan::export::require_geo(&sc)?;
     let file = args.out.unwrap_or_else(|| {
         Path::new("out")
             .join(&sc.name)
@@ -175,7 +175,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
         },
     };
     let mut exported =
-        cli::export::export_with(&sc, &plan, &settings, &options).map_err(|e| match e {
+        apfplan::export::export_with(&sc, &plan, &settings, &options).map_err(|e| match e {
             ExportError::Scenario(s) => anyhow::Error::new(s),
             ExportError::Unflyable(u) => anyhow::Error::new(u),
             other @ ExportError::Mission(_) => anyhow::Error::new(other),

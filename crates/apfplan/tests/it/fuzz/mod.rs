@@ -15,7 +15,7 @@
 //!
 //! ```sh
 //! APFPLAN_FUZZ_CASES=100000 APFPLAN_FUZZ_SEED=7 \
-//!     cargo test --release -p cli --test it fuzz -- --nocapture
+//!     cargo test --release -p apfplan --test it fuzz -- --nocapture
 //! ```
 //!
 //! `APFPLAN_FUZZ_COMMANDS` focuses a run on some commands, a comma-separated list of `check`,
@@ -23,7 +23,7 @@
 //! on every seed, the slow ones included. A run on planning alone:
 //!
 //! ```sh
-//! APFPLAN_FUZZ_COMMANDS=plan,export APFPLAN_FUZZ_CASES=300 cargo test -p cli --test it fuzz
+//! APFPLAN_FUZZ_COMMANDS=plan,export APFPLAN_FUZZ_CASES=300 cargo test -p apfplan --test it fuzz
 //! ```
 //!
 //! A failing case is kept under the target directory's `fuzz-failures/` with the command
@@ -98,7 +98,7 @@ fn seeds() -> Vec<Seed> {
         ],
         plans_fast: false,
     });
-    let small = text(&root.join("crates/cli/tests/export/small.toml"));
+    let small = text(&root.join("crates/apfplan/tests/export/small.toml"));
     let srtm = small.replace(
         "[ground]\nkind = \"plane\"\nheight = 0.0\n",
         "[ground]\nkind = \"srtm\"\ntiles = [\"N47E008.hgt\"]\n",
