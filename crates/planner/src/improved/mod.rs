@@ -18,7 +18,8 @@
 //!    `max_iterations`.
 //!
 //! Each LQ solve after the first of a run starts its interior point from the previous
-//! solution (`ocp_lq::Solver::solve_warm`): the same optimum in about half the iterations.
+//! solution (`ocp_lq::Solver::solve_warm`): the same optimum in fewer iterations (BENCHMARKS.md
+//! has the counts).
 //! When the bound and the terminal equality cannot hold together on the linear model
 //! (`ocp-lq` proves it with a certificate), when the interior point breaks down on it (its
 //! policy is then not meaningful) or when the solver refuses it, that iteration uses an elastic
@@ -40,8 +41,8 @@
 //! budget, since a slow rollout can still be iterated into a good plan). The traditional
 //! and steering rollouts are trajectories of the true field with their own `J`: when one of
 //! them arrives, the one of least `J` is the only one iterated (`SEED_ITERATIONS`), since after
-//! the search over `n` the plans from the others come within about 1 % of its `J` (measured on
-//! paper example 1) and each would cost several LQ solves. When none arrives, every initial
+//! the search over `n` the plans from the others come close to its `J` and each
+//! would cost several LQ solves. When none arrives, every initial
 //! trajectory is iterated (`EVERY_SEED_ITERATIONS`) and the best kept.
 //!
 //! # The horizon `n` (docs/method.md section 10.4)
@@ -134,8 +135,8 @@ const MERIT_STALL: f64 = 1e-4;
 const SEARCH_LQ_TOLERANCE: f64 = 1e-5;
 /// Tolerance of the interior point for the plan that is returned.
 const LQ_TOLERANCE: f64 = 1e-7;
-/// Interior-point iterations per LQ solve: a warm-started solve takes 4 to 10, a cold one
-/// 11 to 22 (paper example 1); one that has not converged by then is a horizon the bound and the terminal
+/// Interior-point iterations per LQ solve, well above what a warm or a cold solve takes on the
+/// shipped scenes (BENCHMARKS.md); one that has not converged by then is a horizon the bound and the terminal
 /// condition barely admit, whose policy is still rolled out and judged on the true field.
 const LQ_MAX_ITERATIONS: usize = 30;
 /// A steering rollout is dropped when it has not arrived within this many times the steps of
