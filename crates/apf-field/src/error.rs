@@ -68,6 +68,14 @@ pub enum FieldError {
         /// What is wrong with the mesh.
         reason: String,
     },
+    /// A motion's keyframes or appear/vanish window are not a motion.
+    #[error("invalid {what}: {reason}")]
+    InvalidMotion {
+        /// Which part of the motion.
+        what: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A height grid has no cells or a size that does not match its height list.
     #[error("invalid height grid: {reason}")]
     InvalidGrid {

@@ -1,0 +1,408 @@
+//! The rigid motion of an obstacle over time: where it is, how fast it moves and whether it
+//! is there at time `t` (docs/method.md, "A world that moves").
+//!
+//! A [`Motion`] is a translation of the obstacle as it is written (its shape at rest) by a
+//! displacement `d(t)`; the obstacle at time `t` is its shape moved by `d(t)`, so its nearest
+//! point to `p` is the nearest point of the shape at rest to `p - d(t)`, moved back by `d(t)`.
+//! Obstacles do not turn. This is the one function every user of obstacle poses calls: the
+//! planner's prediction, a simulation's true poses and every clearance check.
+//!
+//! * [`Motion::still`]: `d(t) = 0` (a static obstacle);
+//! * [`Motion::constant_velocity`]: `d(t) = w t`;
+//! * [`Motion::keyframes`]: `d(t)` piecewise linear through `(t_i, d_i)` with strictly
+//!   increasing times; before `t_0` the obstacle holds `d_0`; after the last time it holds the
+//!   last displacement ([`Repeat::Stop`]), starts again from `d_0` ([`Repeat::Loop`]: close the
+//!   loop by repeating the first displacement last, or it jumps), or runs the keyframes
+//!   backwards and forwards ([`Repeat::Bounce`]).
+//!
+//! [`Motion::with_window`] makes the obstacle exist only for `appear <= t < vanish`.
+
+use nalgebra::Vector3;
+
+use crate::error::{FieldError, finite, finite_vec};
+
+/// What a keyframed motion does after its last keyframe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Repeat {
+    /// Stay at the last keyframe.
+    #[default]
+    Stop,
+    /// Start again at the first keyframe (period `t_last - t_first`).
+    Loop,
+    /// Run the keyframes backwards to the first, then forwards again (period
+    /// `2 (t_last - t_first)`).
+    Bounce,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Path {
+    Still,
+    Velocity(Vector3<f64>),
+    Keyframes {
+        times: Vec<f64>,
+        displacements: Vec<Vector3<f64>>,
+        repeat: Repeat,
+    },
+}
+
+/// The rigid translation of an obstacle over time and the window in which it exists.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motion {
+    path: Path,
+    appear: f64,
+    vanish: f64,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Self::still()
+    }
+}
+
+fn time(what: &'static str, t: f64) -> Result<f64, FieldError> {
+    finite(what, t)?;
+    if t.abs() > Motion::TIME_LIMIT {
+        return Err(FieldError::OutOfRange {
+            what,
+            value: t,
+            limit: Motion::TIME_LIMIT,
+        });
+    }
+    Ok(t)
+}
+
+impl Motion {
+    /// The largest time magnitude (s) a motion accepts: about 31.7 years.
+    pub const TIME_LIMIT: f64 = 1e9;
+
+    /// An obstacle that never moves and always exists.
+    pub fn still() -> Self {
+        Self {
+            path: Path::Still,
+            appear: f64::NEG_INFINITY,
+            vanish: f64::INFINITY,
+        }
+    }
+
+    /// Moves at the constant velocity `w` (m/s): `d(t) = w t`.
+    ///
+    /// # Errors
+    /// A component of `w` that is not finite.
+    pub fn constant_velocity(w: Vector3<f64>) -> Result<Self, FieldError> {
+        finite_vec("motion velocity", &w)?;
+        Ok(Self {
+            path: Path::Velocity(w),
+            ..Self::still()
+        })
+    }
+
+    /// Moves piecewise linearly through the displacements `(t_i, d_i)`, then as `repeat`
+    /// says.
+    ///
+    /// # Errors
+    /// No keyframe, a non-finite time or displacement, a time beyond [`Motion::TIME_LIMIT`], or times
+    /// that do not strictly increase ([`FieldError::InvalidMotion`] naming the first offending
+    /// keyframe).
+    pub fn keyframes(frames: &[(f64, Vector3<f64>)], repeat: Repeat) -> Result<Self, FieldError> {
+        if frames.is_empty() {
+            return Err(FieldError::InvalidMotion {
+                what: "motion keyframes",
+                reason: "at least one keyframe is needed".into(),
+            });
+        }
+        let mut times = Vec::with_capacity(frames.len());
+        let mut displacements = Vec::with_capacity(frames.len());
+        for (i, &(t, d)) in frames.iter().enumerate() {
+            let t = time("keyframe time", t)?;
+            if let Some(&last) = times.last()
+                && t <= last
+            {
+                return Err(FieldError::InvalidMotion {
+                    what: "motion keyframes",
+                    reason: format!(
+                        "the times must strictly increase: keyframe {i} is at {t} s, not after \
+                         {last} s"
+                    ),
+                });
+            }
+            times.push(t);
+            finite_vec("keyframe displacement", &d)?;
+            displacements.push(d);
+        }
+        Ok(Self {
+            path: Path::Keyframes {
+                times,
+                displacements,
+                repeat,
+            },
+            ..Self::still()
+        })
+    }
+
+    /// The same motion, the obstacle existing only for `appear <= t < vanish` (either may be
+    /// absent: from always, until forever).
+    ///
+    /// # Errors
+    /// A non-finite or out-of-range time, or `vanish <= appear`.
+    pub fn with_window(
+        mut self,
+        appear: Option<f64>,
+        vanish: Option<f64>,
+    ) -> Result<Self, FieldError> {
+        let a = appear.map(|t| time("appear time", t)).transpose()?;
+        let v = vanish.map(|t| time("vanish time", t)).transpose()?;
+        if let (Some(a), Some(v)) = (a, v)
+            && v <= a
+        {
+            return Err(FieldError::InvalidMotion {
+                what: "appear/vanish",
+                reason: format!("vanish ({v} s) must be after appear ({a} s)"),
+            });
+        }
+        self.appear = a.unwrap_or(f64::NEG_INFINITY);
+        self.vanish = v.unwrap_or(f64::INFINITY);
+        Ok(self)
+    }
+
+    /// Whether the obstacle never moves (it may still appear or vanish).
+    pub fn is_still(&self) -> bool {
+        match &self.path {
+            Path::Still => true,
+            Path::Velocity(w) => *w == Vector3::zeros(),
+            Path::Keyframes { displacements, .. } => {
+                displacements.iter().all(|d| *d == displacements[0])
+            }
+        }
+    }
+
+    /// Whether the obstacle exists at every time (no appear/vanish window).
+    pub fn is_permanent(&self) -> bool {
+        self.appear == f64::NEG_INFINITY && self.vanish == f64::INFINITY
+    }
+
+    /// Whether the obstacle exists at time `t`: `appear <= t < vanish`.
+    pub fn present(&self, t: f64) -> bool {
+        self.appear <= t && t < self.vanish
+    }
+
+    /// The time it appears (`-inf` when always there).
+    pub fn appear(&self) -> f64 {
+        self.appear
+    }
+
+    /// The time it vanishes (`+inf` when never).
+    pub fn vanish(&self) -> f64 {
+        self.vanish
+    }
+
+    /// The displacement `d(t)` (m) of the obstacle from its shape at rest.
+    pub fn displacement(&self, t: f64) -> Vector3<f64> {
+        self.state(t).0
+    }
+
+    /// The velocity `d'(t)` (m/s): on a keyframed path the velocity of the segment being
+    /// flown at `t` (the one starting at `t` at a keyframe), zero where it holds still.
+    pub fn velocity(&self, t: f64) -> Vector3<f64> {
+        self.state(t).1
+    }
+
+    /// The largest speed (m/s) the obstacle ever has.
+    pub fn max_speed(&self) -> f64 {
+        match &self.path {
+            Path::Still => 0.0,
+            Path::Velocity(w) => w.norm(),
+            Path::Keyframes {
+                times,
+                displacements,
+                ..
+            } => times
+                .windows(2)
+                .zip(displacements.windows(2))
+                .map(|(t, d)| (d[1] - d[0]).norm() / (t[1] - t[0]))
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// `(d(t), d'(t))`.
+    pub fn state(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        match &self.path {
+            Path::Still => (Vector3::zeros(), Vector3::zeros()),
+            Path::Velocity(w) => (w * t, *w),
+            Path::Keyframes {
+                times,
+                displacements,
+                repeat,
+            } => keyframed(times, displacements, *repeat, t),
+        }
+    }
+}
+
+/// The displacement and velocity of a keyframed path at `t`.
+fn keyframed(
+    times: &[f64],
+    d: &[Vector3<f64>],
+    repeat: Repeat,
+    t: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let (t0, t1) = (times[0], times[times.len() - 1]);
+    let span = t1 - t0;
+    if t <= t0 || span <= 0.0 || !t.is_finite() {
+        let first = if t.is_finite() || t < t0 {
+            d[0]
+        } else {
+            d[d.len() - 1]
+        };
+        return (first, Vector3::zeros());
+    }
+    // Fold `t` into [t0, t1] and remember whether the fold runs backwards.
+    let (local, backwards) = match repeat {
+        Repeat::Stop if t >= t1 => return (d[d.len() - 1], Vector3::zeros()),
+        Repeat::Stop => (t, false),
+        Repeat::Loop => (t0 + (t - t0).rem_euclid(span), false),
+        Repeat::Bounce => {
+            let phase = (t - t0).rem_euclid(2.0 * span);
+            if phase < span {
+                (t0 + phase, false)
+            } else {
+                (t1 - (phase - span), true)
+            }
+        }
+    };
+    // The segment [times[i], times[i + 1]] holding `local` (the later one at a keyframe when
+    // flying forwards, the earlier one when flying backwards).
+    let i = match times.binary_search_by(|x| x.total_cmp(&local)) {
+        Ok(i) if backwards => i.saturating_sub(1),
+        Ok(i) => i.min(times.len() - 2),
+        Err(i) => i.saturating_sub(1).min(times.len() - 2),
+    };
+    let dt = times[i + 1] - times[i];
+    let w = (d[i + 1] - d[i]) / dt;
+    let s = (local - times[i]) / dt;
+    let p = d[i] + (d[i + 1] - d[i]) * s;
+    (p, if backwards { -w } else { w })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Asserts `|a - b| <= eps` (vectors) or `|a - b| <= eps` (numbers), default eps 1e-12.
+    macro_rules! assert_relative_eq {
+        ($a:expr, $b:expr) => {
+            assert_relative_eq!($a, $b, epsilon = 1e-12)
+        };
+        ($a:expr, $b:expr, epsilon = $eps:expr) => {{
+            let (a, b) = ($a, $b);
+            let gap = (a - b).norm();
+            assert!(gap <= $eps, "{a:?} != {b:?} (gap {gap:e})");
+        }};
+    }
+
+    fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
+        Vector3::new(x, y, z)
+    }
+
+    fn square() -> Vec<(f64, Vector3<f64>)> {
+        vec![
+            (0.0, v(0.0, 0.0, 0.0)),
+            (10.0, v(100.0, 0.0, 0.0)),
+            (20.0, v(100.0, 50.0, 0.0)),
+        ]
+    }
+
+    #[test]
+    fn still_and_constant_velocity() {
+        let m = Motion::still();
+        assert!(m.is_still() && m.is_permanent() && m.present(-1e6));
+        assert_eq!(m.displacement(5.0), Vector3::zeros());
+        let m = Motion::constant_velocity(v(2.0, -1.0, 0.5)).unwrap();
+        assert!(!m.is_still());
+        assert_relative_eq!(m.displacement(4.0), v(8.0, -4.0, 2.0));
+        assert_relative_eq!(m.velocity(-3.0), v(2.0, -1.0, 0.5));
+        assert!((m.max_speed() - 5.25f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn keyframes_interpolate_hold_and_stop() {
+        let m = Motion::keyframes(&square(), Repeat::Stop).unwrap();
+        assert_relative_eq!(m.displacement(-5.0), v(0.0, 0.0, 0.0));
+        assert_relative_eq!(m.velocity(-5.0), Vector3::zeros());
+        assert_relative_eq!(m.displacement(2.5), v(25.0, 0.0, 0.0));
+        assert_relative_eq!(m.velocity(2.5), v(10.0, 0.0, 0.0));
+        // At a keyframe, the segment that starts there.
+        assert_relative_eq!(m.displacement(10.0), v(100.0, 0.0, 0.0));
+        assert_relative_eq!(m.velocity(10.0), v(0.0, 5.0, 0.0));
+        assert_relative_eq!(m.displacement(25.0), v(100.0, 50.0, 0.0));
+        assert_relative_eq!(m.velocity(25.0), Vector3::zeros());
+        assert!((m.max_speed() - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn loop_and_bounce_repeat_with_their_periods() {
+        let l = Motion::keyframes(&square(), Repeat::Loop).unwrap();
+        let b = Motion::keyframes(&square(), Repeat::Bounce).unwrap();
+        for t in [0.0, 3.0, 12.5, 19.0] {
+            assert_relative_eq!(l.displacement(t + 20.0), l.displacement(t), epsilon = 1e-9);
+            assert_relative_eq!(l.displacement(t + 60.0), l.displacement(t), epsilon = 1e-9);
+            assert_relative_eq!(b.displacement(t + 40.0), b.displacement(t), epsilon = 1e-9);
+            // Bouncing mirrors the forward run about the last keyframe.
+            assert_relative_eq!(b.displacement(40.0 - t), b.displacement(t), epsilon = 1e-9);
+        }
+        assert_relative_eq!(b.velocity(35.0), -b.velocity(5.0), epsilon = 1e-12);
+        assert_relative_eq!(b.velocity(25.0), v(0.0, -5.0, 0.0), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn velocity_is_the_derivative_of_displacement() {
+        for repeat in [Repeat::Stop, Repeat::Loop, Repeat::Bounce] {
+            let m = Motion::keyframes(&square(), repeat).unwrap();
+            for k in 0..200 {
+                let t = -3.7 + 0.31 * f64::from(k);
+                let h = 1e-6;
+                let fd = (m.displacement(t + h) - m.displacement(t - h)) / (2.0 * h);
+                // Away from the kinks (a keyframe within h), the central difference is exact
+                // to rounding.
+                // Every kink (and the loop's jump) is at a multiple of 10 s.
+                let phase = t.rem_euclid(10.0);
+                let near_kink = phase.min(10.0 - phase) < 2.0 * h;
+                if !near_kink {
+                    assert_relative_eq!(fd, m.velocity(t), epsilon = 1e-5);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn window() {
+        let m = Motion::still().with_window(Some(2.0), Some(5.0)).unwrap();
+        assert!(!m.present(1.999) && m.present(2.0) && m.present(4.999) && !m.present(5.0));
+        assert!(!m.is_permanent());
+        let m = Motion::still().with_window(None, Some(5.0)).unwrap();
+        assert!(m.present(-1e9) && !m.present(5.0));
+        assert!(Motion::still().with_window(Some(5.0), Some(5.0)).is_err());
+        assert!(Motion::still().with_window(Some(f64::NAN), None).is_err());
+    }
+
+    #[test]
+    fn bad_keyframes_are_errors() {
+        assert!(Motion::keyframes(&[], Repeat::Stop).is_err());
+        let e = Motion::keyframes(
+            &[(0.0, v(0.0, 0.0, 0.0)), (0.0, v(1.0, 0.0, 0.0))],
+            Repeat::Loop,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("keyframe 1"), "{e}");
+        assert!(Motion::keyframes(&[(f64::INFINITY, Vector3::zeros())], Repeat::Stop).is_err());
+        assert!(Motion::keyframes(&[(2e9, Vector3::zeros())], Repeat::Stop).is_err());
+        assert!(Motion::keyframes(&[(0.0, v(f64::NAN, 0.0, 0.0))], Repeat::Stop).is_err());
+        assert!(Motion::constant_velocity(v(0.0, f64::INFINITY, 0.0)).is_err());
+    }
+
+    #[test]
+    fn one_keyframe_holds_still() {
+        let m = Motion::keyframes(&[(3.0, v(1.0, 2.0, 3.0))], Repeat::Loop).unwrap();
+        assert!(m.is_still());
+        assert_relative_eq!(m.displacement(100.0), v(1.0, 2.0, 3.0));
+        assert_relative_eq!(m.velocity(100.0), Vector3::zeros());
+    }
+}
