@@ -75,6 +75,21 @@ impl Obstacle {
         self
     }
 
+    /// The same obstacle (shape, repulsion, name) moved rigidly by `d` (m): its pose at a
+    /// time `t` is `translated(&motion.displacement(t))` ([`crate::Motion`]). The shape's
+    /// geometry is shared, not copied.
+    ///
+    /// # Errors
+    /// A non-finite `d`, or one that moves the obstacle's box beyond finite coordinates.
+    pub fn translated(&self, d: &Vector3<f64>) -> Result<Self, crate::FieldError> {
+        Ok(Self {
+            kind: self.kind,
+            shape: self.shape.translated(d)?,
+            repulsion: self.repulsion,
+            name: self.name.clone(),
+        })
+    }
+
     /// The repulsion parameters.
     pub fn repulsion(&self) -> &Repulsion {
         &self.repulsion

@@ -171,6 +171,30 @@ impl Placed {
         Ok(placed)
     }
 
+    /// The same shape moved by `d` (m), checked like [`Placed::new`].
+    pub(crate) fn translated(&self, d: &Vector3<f64>) -> Result<Self, FieldError> {
+        finite_vec("translation", d)?;
+        let pose = match self.pose {
+            Pose::Identity => Pose::Translation(*d),
+            Pose::Translation(t) => Pose::Translation(t + d),
+            Pose::Rigid {
+                rotation,
+                translation,
+            } => Pose::Rigid {
+                rotation,
+                translation: translation + d,
+            },
+        };
+        let placed = Self {
+            pose,
+            shape: Arc::clone(&self.shape),
+        };
+        let b = placed.bounds();
+        finite_vec("shape bounds", &b.min)?;
+        finite_vec("shape bounds", &b.max)?;
+        Ok(placed)
+    }
+
     /// The world-frame nearest-point relation (see [`ProximityQuery::proximity`]).
     #[inline]
     pub(crate) fn proximity(&self, p: &Vector3<f64>, jacobian: bool) -> Proximity {

@@ -400,3 +400,45 @@ fn jacobian_by_feature_equals_central_differences() {
         }
     }
 }
+
+/// A translated obstacle is the same obstacle moved: its nearest point to `p + d` is the
+/// original's nearest point to `p`, moved by `d`, with the same distance.
+#[test]
+fn translated_obstacle_is_the_moved_shape() {
+    use apf_field::{Obstacle, rotation_from_rpy_degrees};
+    use nalgebra::Vector3;
+    let d = Vector3::new(12.5, -40.0, 3.25);
+    let shapes = [
+        Obstacle::ball(Vector3::new(10.0, 20.0, 30.0), 7.0).unwrap(),
+        Obstacle::cuboid(
+            Vector3::new(0.0, 0.0, 10.0),
+            Vector3::new(5.0, 8.0, 10.0),
+            rotation_from_rpy_degrees(0.0, 0.0, 35.0).unwrap(),
+        )
+        .unwrap(),
+    ];
+    for o in &shapes {
+        let moved = o.translated(&d).unwrap();
+        assert_eq!(moved.kind(), o.kind());
+        for p in [
+            Vector3::new(30.0, 5.0, 12.0),
+            Vector3::new(-9.0, 2.0, 1.0),
+            Vector3::new(11.0, 19.0, 31.0),
+        ] {
+            let a = o.proximity(&p);
+            let b = moved.proximity(&(p + d));
+            assert!(
+                (a.signed_distance - b.signed_distance).abs() < 1e-9,
+                "{a:?} {b:?}"
+            );
+            assert!((a.point + d - b.point).norm() < 1e-9, "{a:?} {b:?}");
+        }
+        let (ba, bb) = (o.bounds(), moved.bounds());
+        assert!((ba.min + d - bb.min).norm() < 1e-9 && (ba.max + d - bb.max).norm() < 1e-9);
+    }
+    assert!(
+        shapes[0]
+            .translated(&Vector3::new(f64::NAN, 0.0, 0.0))
+            .is_err()
+    );
+}
