@@ -64,6 +64,7 @@ mod part;
 mod rotation;
 mod shape;
 mod terrain;
+mod velocity;
 
 pub use bounds::Bounds;
 pub use error::FieldError;
@@ -76,3 +77,4 @@ pub use params::{FieldParams, Proximity, Repulsion};
 pub use part::{Part, PartKind};
 pub use rotation::{rotation_from_rpy, rotation_from_rpy_degrees};
 pub use terrain::HeightGrid;
+pub use velocity::{VelocityRepulsion, VelocityTerm};

@@ -9,6 +9,8 @@
 //!
 //! * [`Motion::still`]: `d(t) = 0` (a static obstacle);
 //! * [`Motion::constant_velocity`]: `d(t) = w t`;
+//! * [`Motion::linear`]: `d(t) = d0 + w (t - t0)` (a constant-velocity prediction from a
+//!   sensed state);
 //! * [`Motion::keyframes`]: `d(t)` piecewise linear through `(t_i, d_i)` with strictly
 //!   increasing times; before `t_0` the obstacle holds `d_0`; after the last time it holds the
 //!   last displacement ([`Repeat::Stop`]), starts again from `d_0` ([`Repeat::Loop`]: close the
@@ -38,6 +40,12 @@ pub enum Repeat {
 enum Path {
     Still,
     Velocity(Vector3<f64>),
+    /// `d(t) = d0 + w (t - t0)`.
+    Linear {
+        t0: f64,
+        d0: Vector3<f64>,
+        w: Vector3<f64>,
+    },
     Keyframes {
         times: Vec<f64>,
         displacements: Vec<Vector3<f64>>,
@@ -75,13 +83,16 @@ impl Motion {
     /// The largest time magnitude (s) a motion accepts: about 31.7 years.
     pub const TIME_LIMIT: f64 = 1e9;
 
+    /// [`Motion::still`] as a constant.
+    pub(crate) const STILL: Motion = Motion {
+        path: Path::Still,
+        appear: f64::NEG_INFINITY,
+        vanish: f64::INFINITY,
+    };
+
     /// An obstacle that never moves and always exists.
     pub fn still() -> Self {
-        Self {
-            path: Path::Still,
-            appear: f64::NEG_INFINITY,
-            vanish: f64::INFINITY,
-        }
+        Self::STILL
     }
 
     /// Moves at the constant velocity `w` (m/s): `d(t) = w t`.
@@ -94,6 +105,31 @@ impl Motion {
             path: Path::Velocity(w),
             ..Self::still()
         })
+    }
+
+    /// Moves at the constant velocity `w` (m/s) through the displacement `d0` (m) at `t0`
+    /// (s): `d(t) = d0 + w (t - t0)`, the constant-velocity prediction of an obstacle sensed
+    /// at `t0` with displacement `d0` and velocity `w`.
+    ///
+    /// # Errors
+    /// A non-finite or out-of-range `t0`, or a non-finite component of `d0` or `w`.
+    pub fn linear(t0: f64, d0: Vector3<f64>, w: Vector3<f64>) -> Result<Self, FieldError> {
+        let t0 = time("motion reference time", t0)?;
+        finite_vec("motion displacement", &d0)?;
+        finite_vec("motion velocity", &w)?;
+        Ok(Self {
+            path: Path::Linear { t0, d0, w },
+            ..Self::still()
+        })
+    }
+
+    /// An obstacle that exists at no time (what a sensor that does not see it knows of it).
+    pub fn absent() -> Self {
+        Self {
+            path: Path::Still,
+            appear: f64::INFINITY,
+            vanish: f64::INFINITY,
+        }
     }
 
     /// Moves piecewise linearly through the displacements `(t_i, d_i)`, then as `repeat`
@@ -168,7 +204,7 @@ impl Motion {
     pub fn is_still(&self) -> bool {
         match &self.path {
             Path::Still => true,
-            Path::Velocity(w) => *w == Vector3::zeros(),
+            Path::Velocity(w) | Path::Linear { w, .. } => *w == Vector3::zeros(),
             Path::Keyframes { displacements, .. } => {
                 displacements.iter().all(|d| *d == displacements[0])
             }
@@ -210,7 +246,7 @@ impl Motion {
     pub fn max_speed(&self) -> f64 {
         match &self.path {
             Path::Still => 0.0,
-            Path::Velocity(w) => w.norm(),
+            Path::Velocity(w) | Path::Linear { w, .. } => w.norm(),
             Path::Keyframes {
                 times,
                 displacements,
@@ -228,12 +264,99 @@ impl Motion {
         match &self.path {
             Path::Still => (Vector3::zeros(), Vector3::zeros()),
             Path::Velocity(w) => (w * t, *w),
+            Path::Linear { t0, d0, w } => (d0 + w * (t - t0), *w),
             Path::Keyframes {
                 times,
                 displacements,
                 repeat,
             } => keyframed(times, displacements, *repeat, t),
         }
+    }
+}
+
+impl Motion {
+    /// The times in the open interval `(t0, t1)` where the motion is not linear: the
+    /// keyframes' times (and their repetitions) where the velocity changes or the loop jumps
+    /// back, and the appear and vanish times. Sorted, without repeats. Between two
+    /// consecutive kinks (and the ends) the obstacle exists throughout or not at all, and
+    /// `d(t) = d(s) + d'(s) (t - s)` from the piece's start `s`.
+    pub(crate) fn kinks(&self, t0: f64, t1: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        let inside = |t: f64| t > t0 && t < t1;
+        for edge in [self.appear, self.vanish] {
+            if inside(edge) {
+                out.push(edge);
+            }
+        }
+        if let Path::Keyframes { times, repeat, .. } = &self.path
+            && times.len() > 1
+        {
+            let (first, last) = (times[0], times[times.len() - 1]);
+            let span = last - first;
+            match repeat {
+                Repeat::Stop => out.extend(times.iter().copied().filter(|&t| inside(t))),
+                Repeat::Loop | Repeat::Bounce => {
+                    let period = if *repeat == Repeat::Loop {
+                        span
+                    } else {
+                        2.0 * span
+                    };
+                    // The keyframe times within one period from `first`; for bouncing also
+                    // their mirror images on the way back.
+                    let mut phases: Vec<f64> = times.iter().map(|t| t - first).collect();
+                    if *repeat == Repeat::Bounce {
+                        phases.extend(times.iter().map(|t| 2.0 * span - (t - first)));
+                    }
+                    // Before the first keyframe the obstacle holds still.
+                    if inside(first) {
+                        out.push(first);
+                    }
+                    let start = t0.max(first);
+                    let n0 = ((start - first) / period).floor();
+                    let mut n = n0;
+                    while first + n * period <= t1 {
+                        let base = first + n * period;
+                        out.extend(phases.iter().map(|ph| base + ph).filter(|&t| inside(t)));
+                        n += 1.0;
+                    }
+                }
+            }
+        }
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// The smallest box `(min, max)` holding `d(t)` for every `t` in `[t0, t1]`.
+    pub(crate) fn displacement_bounds(&self, t0: f64, t1: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let d0 = self.displacement(t0);
+        let (mut lo, mut hi) = (d0, d0);
+        let mut add = |d: Vector3<f64>| {
+            lo = lo.inf(&d);
+            hi = hi.sup(&d);
+        };
+        if let Path::Keyframes {
+            times,
+            displacements,
+            repeat,
+        } = &self.path
+            && *repeat != Repeat::Stop
+            && t1 - t0 >= times[times.len() - 1] - times[0]
+        {
+            // A whole period: every keyframe is visited, and the path lies in their box.
+            displacements.iter().copied().for_each(&mut add);
+            add(self.displacement(t1));
+            return (lo, hi);
+        }
+        let mut s = t0;
+        for k in self.kinks(t0, t1).into_iter().chain([t1]) {
+            // The end of the piece [s, k] (its limit from the left at a jump) and its start.
+            let (d, w) = self.state(s);
+            add(d + w * (k - s));
+            add(self.displacement(k));
+            s = k;
+        }
+        (lo, hi)
     }
 }
 

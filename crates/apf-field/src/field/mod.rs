@@ -11,10 +11,17 @@ use crate::error::{FieldError, finite, finite_vec};
 use crate::goal::{RepulsionLaw, repulsion_potential, repulsion_term};
 use crate::grid::{Grid, Zone};
 use crate::ground::Ground;
+use crate::motion::Motion;
 use crate::obstacle::Obstacle;
 use crate::params::{FieldParams, Proximity, Repulsion};
+use crate::velocity::VelocityRepulsion;
 
+mod moving;
 mod segment;
+mod segment_moving;
+mod sensing;
+
+use moving::Movers;
 
 /// How a field evaluation finds the obstacles within their `d0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -81,6 +88,10 @@ pub struct Term {
     pub proximity: Proximity,
     /// The repulsive force `F_c` (N); zero beyond `d0`.
     pub force: Vector3<f64>,
+    /// The velocity-aware repulsion's part (N): zero unless the field has one
+    /// ([`Field::with_velocity_repulsion`]) and the UAV approaches the obstacle within its
+    /// `d0`.
+    pub velocity_force: Vector3<f64>,
 }
 
 /// Every term of the field at one state (what `apfplan probe` prints).
@@ -88,13 +99,15 @@ pub struct Term {
 pub struct Breakdown {
     /// The position it was evaluated at.
     pub position: Vector3<f64>,
+    /// The time it was evaluated at (s; 0 for the time-free queries).
+    pub time: f64,
     /// The attraction `F_y` (N).
     pub attraction: Vector3<f64>,
     /// One term per obstacle, in the order given to [`Field::new`], then the ground's.
     pub terms: Vec<Term>,
     /// The damping `F_z = -mu v` (N).
     pub damping: Vector3<f64>,
-    /// `F_y + sum F_c + F_z` (N).
+    /// `F_y + sum (F_c + F_v) + F_z` (N).
     pub total_force: Vector3<f64>,
     /// `r(p, v) = total_force / m` (m/s^2).
     pub acceleration: Vector3<f64>,
@@ -108,13 +121,23 @@ pub struct Field {
     target: Vector3<f64>,
     obstacles: Vec<Obstacle>,
     ground: Option<Ground>,
-    /// Each obstacle's box and bounding sphere grown by its `d0`.
+    /// The box and bounding sphere grown by its `d0` of each obstacle in the static broad
+    /// phase (every obstacle without motions; the static ones with motions).
     zones: Vec<Zone>,
+    /// The obstacle index of each entry of the static broad phase (`None`: the identity,
+    /// every obstacle is static).
+    slots: Option<Vec<usize>>,
     grown_bvh: Bvh,
     grid: Grid,
     tight_bvh: Bvh,
     broad_phase: BroadPhase,
     law: RepulsionLaw,
+    /// One motion per obstacle, or none (every obstacle still).
+    motions: Vec<Motion>,
+    /// The obstacles that move or appear and vanish, outside the static broad phase.
+    movers: Movers,
+    /// The velocity-aware repulsion, if any.
+    velocity: Option<VelocityRepulsion>,
 }
 
 fn aabb(b: &Bounds) -> Aabb {
@@ -160,19 +183,7 @@ impl Field {
         }
         let zones: Vec<Zone> = obstacles
             .iter()
-            .map(|o| {
-                let d0 = o.repulsion().safety_distance;
-                let (center, radius) = o.bounding_sphere();
-                let zone = Zone {
-                    bounds: o.bounds().inflated(d0),
-                    center,
-                    radius: radius + d0,
-                };
-                finite_vec("obstacle bounds grown by d0", &zone.bounds.min)?;
-                finite_vec("obstacle bounds grown by d0", &zone.bounds.max)?;
-                finite("obstacle bounding radius grown by d0", zone.radius)?;
-                Ok(zone)
-            })
+            .map(zone_of)
             .collect::<Result<_, FieldError>>()?;
         let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
         let tight_aabbs: Vec<Aabb> = obstacles.iter().map(|o| aabb(&o.bounds())).collect();
@@ -183,11 +194,42 @@ impl Field {
             grid: Grid::new(&zones),
             tight_bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &tight_aabbs),
             zones,
+            slots: None,
             obstacles,
             ground,
             broad_phase: BroadPhase::Grid,
             law: RepulsionLaw::Paper,
+            motions: Vec::new(),
+            movers: Movers::default(),
+            velocity: None,
         })
+    }
+
+    /// Rebuilds the static broad phase over the obstacles at `slots` (every obstacle when
+    /// `None`).
+    fn rebuild_static(&mut self, slots: Option<Vec<usize>>) -> Result<(), FieldError> {
+        let chosen: Vec<&Obstacle> = match &slots {
+            Some(s) => s.iter().map(|&i| &self.obstacles[i]).collect(),
+            None => self.obstacles.iter().collect(),
+        };
+        let zones: Vec<Zone> = chosen
+            .iter()
+            .map(|o| zone_of(o))
+            .collect::<Result<_, FieldError>>()?;
+        let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
+        let tight_aabbs: Vec<Aabb> = chosen.iter().map(|o| aabb(&o.bounds())).collect();
+        self.grown_bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &grown_aabbs);
+        self.grid = Grid::new(&zones);
+        self.tight_bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &tight_aabbs);
+        self.zones = zones;
+        self.slots = slots;
+        Ok(())
+    }
+
+    /// The obstacle index of entry `slot` of the static broad phase.
+    #[inline]
+    fn slot(&self, slot: usize) -> usize {
+        self.slots.as_ref().map_or(slot, |s| s[slot])
     }
 
     /// The same field with another broad phase (the results are identical; only speed
@@ -268,22 +310,27 @@ impl Field {
         self.ground.as_ref().and_then(|g| g.height_at(x, y))
     }
 
-    /// Calls `f` for every obstacle (and the ground) within its `d0` of `p`, or containing it.
-    fn for_each_active(
+    /// Calls `f` for every obstacle (and the ground) within its `d0` of `p`, or containing it,
+    /// the movers at their poses `poses` gives (see [`moving::Poses`]), with each one's
+    /// velocity (zero for the static ones and the ground).
+    fn for_each_active_with(
         &self,
         p: &Vector3<f64>,
+        poses: &impl moving::Poses,
         jacobian: bool,
-        mut f: impl FnMut(Source, &Repulsion, &Proximity),
+        mut f: impl FnMut(Source, &Repulsion, &Proximity, &Vector3<f64>),
     ) {
-        let mut visit = |i: usize| {
+        let still = Vector3::zeros();
+        let mut visit = |slot: usize| {
+            let i = self.slot(slot);
             let o = &self.obstacles[i];
             let prox = o.proximity_opt(p, jacobian);
             if prox.inside || prox.signed_distance <= o.repulsion().safety_distance {
-                f(Source::Obstacle(i), o.repulsion(), &prox);
+                f(Source::Obstacle(i), o.repulsion(), &prox, &still);
             }
         };
         match self.broad_phase {
-            BroadPhase::Grid => self.grid.for_each_containing(p, visit),
+            BroadPhase::Grid => self.grid.for_each_containing(p, &mut visit),
             BroadPhase::Bvh => {
                 let pp = to_parry(p);
                 for leaf in self
@@ -303,17 +350,37 @@ impl Field {
                 }
             }
         }
+        self.movers
+            .for_each_active(&self.obstacles, p, poses, jacobian, &mut f);
         if let Some(g) = &self.ground
             && let Some(prox) = g.proximity_within(p, g.repulsion().safety_distance)
         {
-            f(Source::Ground, g.repulsion(), &prox);
+            f(Source::Ground, g.repulsion(), &prox, &still);
         }
     }
 
-    /// `F_y + sum_i F_c,i` (N): the field force without damping.
+    /// [`Field::for_each_active_with`] at the obstacles' poses at time `t`.
+    fn for_each_active(
+        &self,
+        p: &Vector3<f64>,
+        t: f64,
+        jacobian: bool,
+        mut f: impl FnMut(Source, &Repulsion, &Proximity),
+    ) {
+        let poses = moving::AtTime::new(&self.motions, t);
+        self.for_each_active_with(p, &poses, jacobian, |s, r, prox, _| f(s, r, prox));
+    }
+
+    /// `F_y + sum_i F_c,i` (N): the field force without damping (at `t = 0` for a field with
+    /// motions).
     pub fn field_force(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.field_force_at(p, 0.0)
+    }
+
+    /// `F_y + sum_i F_c,i` (N) at time `t`, each obstacle at its pose then.
+    pub fn field_force_at(&self, p: &Vector3<f64>, t: f64) -> Vector3<f64> {
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, false, |_, rep, prox| {
+        self.for_each_active(p, t, false, |_, rep, prox| {
             f += repulsion_term(self.law, &self.target, p, rep, prox, false).0;
         });
         f
@@ -333,8 +400,15 @@ impl Field {
     /// point switching between features or parts, the target) this is the one-sided
     /// derivative of the feature found.
     pub fn field_and_jacobian(&self, p: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+        self.field_and_jacobian_at(p, 0.0)
+    }
+
+    /// [`Field::field_and_jacobian`] at time `t`, each obstacle at its pose then (the
+    /// Jacobian in `p` at fixed `t`; the velocity-aware repulsion is not part of it: see
+    /// [`Field::velocity_term_at`]).
+    pub fn field_and_jacobian_at(&self, p: &Vector3<f64>, t: f64) -> (Vector3<f64>, Matrix3<f64>) {
         let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, true, |_, rep, prox| {
+        self.for_each_active(p, t, true, |_, rep, prox| {
             let (fi, ji) = repulsion_term(self.law, &self.target, p, rep, prox, true);
             f += fi;
             jac += ji;
@@ -347,16 +421,23 @@ impl Field {
         self.field_and_jacobian(p).1
     }
 
-    /// `r(p, v) = (F_y + sum_i F_c,i - mu v) / m` (m/s^2), docs/method.md section 1.
+    /// `r(p, v) = (F_y + sum_i F_c,i - mu v) / m` (m/s^2), docs/method.md section 1 (at
+    /// `t = 0` for a field with motions; with the velocity-aware repulsion if the field has
+    /// one).
     pub fn acceleration(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
-        (self.field_force(p) - v * self.params.damping) / self.params.mass
+        self.acceleration_at(p, v, 0.0)
     }
 
     /// The potential `k_a |p_t - p| + sum_i U_i(p)` (J), with `U_i` of [`Repulsion::potential`]:
     /// `field_force = -grad potential` wherever the field is smooth.
     pub fn potential(&self, p: &Vector3<f64>) -> f64 {
+        self.potential_at(p, 0.0)
+    }
+
+    /// [`Field::potential`] at time `t`: `field_force_at = -grad potential_at` in `p`.
+    pub fn potential_at(&self, p: &Vector3<f64>, t: f64) -> f64 {
         let mut u = self.params.attraction_gain * (self.target - p).norm();
-        self.for_each_active(p, false, |_, rep, prox| {
+        self.for_each_active(p, t, false, |_, rep, prox| {
             u += repulsion_potential(self.law, &self.target, p, rep, prox);
         });
         u
@@ -364,42 +445,69 @@ impl Field {
 
     /// Every term of the field at `(p, v)`: attraction, each obstacle's nearest point,
     /// signed distance, inside flag and force (all obstacles, also those beyond `d0`), the
-    /// ground's, damping, total.
+    /// ground's, damping, total (at `t = 0` for a field with motions).
     ///
     /// # Errors
     /// [`FieldError::NonFinite`] for a non-finite `p` or `v`.
     pub fn breakdown(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> Result<Breakdown, FieldError> {
+        self.breakdown_at(p, v, 0.0)
+    }
+
+    /// [`Field::breakdown`] at time `t`: one term per obstacle present at `t` (at its pose
+    /// then), in the order given to [`Field::new`], then the ground's; each term's
+    /// `velocity_force` is the velocity-aware repulsion's part.
+    ///
+    /// # Errors
+    /// [`FieldError::NonFinite`] for a non-finite `p`, `v` or `t`.
+    pub fn breakdown_at(
+        &self,
+        p: &Vector3<f64>,
+        v: &Vector3<f64>,
+        t: f64,
+    ) -> Result<Breakdown, FieldError> {
         finite_vec("position", p)?;
         finite_vec("velocity", v)?;
+        finite("time", t)?;
         let (attraction, _) = attraction(self.params.attraction_gain, &self.target, p);
         let mut terms = Vec::with_capacity(self.obstacles.len() + 1);
         let mut total = attraction;
-        for (i, o) in self.obstacles.iter().enumerate() {
-            let prox = o.proximity(p);
-            let force = repulsion_term(self.law, &self.target, p, o.repulsion(), &prox, false).0;
-            total += force;
+        let mut term = |source: Source, name: Option<&str>, rep: &Repulsion, prox: Proximity, w| {
+            let force = repulsion_term(self.law, &self.target, p, rep, &prox, false).0;
+            let velocity_force = self
+                .velocity
+                .map_or_else(Vector3::zeros, |vr| vr.force(rep, &prox, v, &w));
+            total += force + velocity_force;
             terms.push(Term {
-                source: Source::Obstacle(i),
-                name: o.name().map(str::to_owned),
+                source,
+                name: name.map(str::to_owned),
                 proximity: prox,
                 force,
+                velocity_force,
             });
+        };
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let motion = self.motion(i);
+            if !motion.present(t) {
+                continue;
+            }
+            let (d, w) = motion.state(t);
+            let prox = moving::proximity_moved(o, p, &d, true);
+            term(Source::Obstacle(i), o.name(), o.repulsion(), prox, w);
         }
         if let Some(g) = &self.ground {
-            let prox = g.proximity(p);
-            let force = repulsion_term(self.law, &self.target, p, g.repulsion(), &prox, false).0;
-            total += force;
-            terms.push(Term {
-                source: Source::Ground,
-                name: None,
-                proximity: prox,
-                force,
-            });
+            term(
+                Source::Ground,
+                None,
+                g.repulsion(),
+                g.proximity(p),
+                Vector3::zeros(),
+            );
         }
         let damping = -v * self.params.damping;
         total += damping;
         Ok(Breakdown {
             position: *p,
+            time: t,
             attraction,
             terms,
             damping,
@@ -409,8 +517,20 @@ impl Field {
     }
 
     /// The signed distance from `p` to the nearest obstacle or the ground (negative inside;
-    /// inside several, the deepest), or `None` when the field has neither obstacles nor ground.
+    /// inside several, the deepest), or `None` when the field has neither obstacles nor ground
+    /// (at `t = 0` for a field with motions).
     pub fn clearance(&self, p: &Vector3<f64>) -> Option<Clearance> {
+        self.clearance_at(p, 0.0)
+    }
+
+    /// [`Field::clearance`] at time `t`, each obstacle at its pose then (an absent one does
+    /// not count). `None` when there is no ground and no obstacle present at `t`.
+    pub fn clearance_at(&self, p: &Vector3<f64>, t: f64) -> Option<Clearance> {
+        self.clearance_with(p, &moving::AtTime::new(&self.motions, t))
+    }
+
+    /// [`Field::clearance_at`] with the movers at the poses `poses` gives.
+    fn clearance_with(&self, p: &Vector3<f64>, poses: &impl moving::Poses) -> Option<Clearance> {
         let mut best: Option<Clearance> = self.ground.as_ref().map(|g| {
             let prox = g.proximity(p);
             Clearance {
@@ -426,7 +546,7 @@ impl Field {
             limit,
             |node, _| node.aabb().distance_to_local_point(pp, true),
             |i, _| {
-                let prox = self.obstacles[i as usize].proximity(p);
+                let prox = self.obstacles[self.slot(i as usize)].proximity(p);
                 Some((prox.signed_distance, prox))
             },
         );
@@ -435,7 +555,7 @@ impl Field {
         {
             best = Some(Clearance {
                 distance: d,
-                source: Source::Obstacle(i as usize),
+                source: Source::Obstacle(self.slot(i as usize)),
                 point: prox.point,
             });
         }
@@ -446,16 +566,32 @@ impl Field {
                 .tight_bvh
                 .leaves(|node| node.aabb().contains_local_point(pp))
             {
-                let prox = self.obstacles[i as usize].proximity(p);
+                let index = self.slot(i as usize);
+                let prox = self.obstacles[index].proximity(p);
                 if best.is_none_or(|b| prox.signed_distance < b.distance) {
                     best = Some(Clearance {
                         distance: prox.signed_distance,
-                        source: Source::Obstacle(i as usize),
+                        source: Source::Obstacle(index),
                         point: prox.point,
                     });
                 }
             }
         }
-        best
+        self.movers.nearest(&self.obstacles, p, poses, best)
     }
+}
+
+/// An obstacle's box and bounding sphere grown by its `d0`, checked finite.
+fn zone_of(o: &Obstacle) -> Result<Zone, FieldError> {
+    let d0 = o.repulsion().safety_distance;
+    let (center, radius) = o.bounding_sphere();
+    let zone = Zone {
+        bounds: o.bounds().inflated(d0),
+        center,
+        radius: radius + d0,
+    };
+    finite_vec("obstacle bounds grown by d0", &zone.bounds.min)?;
+    finite_vec("obstacle bounds grown by d0", &zone.bounds.max)?;
+    finite("obstacle bounding radius grown by d0", zone.radius)?;
+    Ok(zone)
 }

@@ -71,68 +71,101 @@ impl Field {
         let len = (b - a).norm();
         finite("segment length", len)?;
         let at = |t: f64| a + (b - a) * t;
-        let (Some(c0), Some(c1)) = (self.clearance(a), self.clearance(b)) else {
+        let Some(found) = branch_and_bound(0.0, 1.0, len, tolerance, max_evaluations, |t| {
+            self.clearance(&at(t))
+        }) else {
             return Ok(None);
         };
-        let mut best = if c1.distance < c0.distance {
-            (c1, 1.0)
-        } else {
-            (c0, 0.0)
-        };
-        let mut heap = BinaryHeap::new();
-        let bound = |d0: f64, d1: f64, dt: f64| 0.5 * (d0 + d1 - len * dt);
-        heap.push(Interval {
-            lb: bound(c0.distance, c1.distance, 1.0),
-            t0: 0.0,
-            t1: 1.0,
-            d0: c0.distance,
-            d1: c1.distance,
-        });
-        let mut evaluations = 2;
-        let mut lower = best.0.distance;
-        while let Some(iv) = heap.pop() {
-            if iv.lb >= best.0.distance - tolerance {
-                lower = lower.min(iv.lb);
-                break;
-            }
-            if evaluations >= max_evaluations {
-                lower = lower.min(iv.lb);
-                break;
-            }
-            let tm = 0.5 * (iv.t0 + iv.t1);
-            let Some(cm) = self.clearance(&at(tm)) else {
-                return Ok(None);
-            };
-            evaluations += 1;
-            if cm.distance < best.0.distance {
-                best = (cm, tm);
-            }
-            let half = 0.5 * (iv.t1 - iv.t0);
-            heap.push(Interval {
-                lb: bound(iv.d0, cm.distance, half),
-                t0: iv.t0,
-                t1: tm,
-                d0: iv.d0,
-                d1: cm.distance,
-            });
-            heap.push(Interval {
-                lb: bound(cm.distance, iv.d1, half),
-                t0: tm,
-                t1: iv.t1,
-                d0: cm.distance,
-                d1: iv.d1,
-            });
-        }
-        if heap.is_empty() {
-            lower = lower.min(best.0.distance);
-        }
         Ok(Some(SegmentClearance {
-            clearance: best.0,
-            t: best.1,
-            position: at(best.1),
-            lower_bound: lower.min(best.0.distance),
+            clearance: found.clearance,
+            t: found.s,
+            position: at(found.s),
+            lower_bound: found.lower_bound,
         }))
     }
+}
+
+/// The smallest clearance found on a parameter interval and a proven lower bound over it.
+pub(super) struct Found {
+    /// The smallest clearance found.
+    pub(super) clearance: Clearance,
+    /// The parameter where it was found.
+    pub(super) s: f64,
+    /// A lower bound of the clearance over the whole interval.
+    pub(super) lower_bound: f64,
+}
+
+/// The branch-and-bound of [`Field::segment_clearance`] over the parameter interval
+/// `[s0, s1]` of a clearance function `clearance(s)` that is `lipschitz`-Lipschitz in `s`:
+/// `min over [u0, u1] >= (c(u0) + c(u1) - lipschitz (u1 - u0)) / 2`, at most
+/// `max_evaluations` evaluations (at least the two ends). `None` when `clearance` is.
+pub(super) fn branch_and_bound(
+    s0: f64,
+    s1: f64,
+    lipschitz: f64,
+    tolerance: f64,
+    max_evaluations: usize,
+    mut clearance: impl FnMut(f64) -> Option<Clearance>,
+) -> Option<Found> {
+    let len = lipschitz;
+    let (Some(c0), Some(c1)) = (clearance(s0), clearance(s1)) else {
+        return None;
+    };
+    let mut best = if c1.distance < c0.distance {
+        (c1, s1)
+    } else {
+        (c0, s0)
+    };
+    let mut heap = BinaryHeap::new();
+    let bound = |d0: f64, d1: f64, dt: f64| 0.5 * (d0 + d1 - len * dt);
+    heap.push(Interval {
+        lb: bound(c0.distance, c1.distance, s1 - s0),
+        t0: s0,
+        t1: s1,
+        d0: c0.distance,
+        d1: c1.distance,
+    });
+    let mut evaluations = 2;
+    let mut lower = best.0.distance;
+    while let Some(iv) = heap.pop() {
+        if iv.lb >= best.0.distance - tolerance {
+            lower = lower.min(iv.lb);
+            break;
+        }
+        if evaluations >= max_evaluations {
+            lower = lower.min(iv.lb);
+            break;
+        }
+        let tm = 0.5 * (iv.t0 + iv.t1);
+        let cm = clearance(tm)?;
+        evaluations += 1;
+        if cm.distance < best.0.distance {
+            best = (cm, tm);
+        }
+        let half = 0.5 * (iv.t1 - iv.t0);
+        heap.push(Interval {
+            lb: bound(iv.d0, cm.distance, half),
+            t0: iv.t0,
+            t1: tm,
+            d0: iv.d0,
+            d1: cm.distance,
+        });
+        heap.push(Interval {
+            lb: bound(cm.distance, iv.d1, half),
+            t0: tm,
+            t1: iv.t1,
+            d0: cm.distance,
+            d1: iv.d1,
+        });
+    }
+    if heap.is_empty() {
+        lower = lower.min(best.0.distance);
+    }
+    Some(Found {
+        clearance: best.0,
+        s: best.1,
+        lower_bound: lower.min(best.0.distance),
+    })
 }
 
 /// The march of [`Field::segment_is_clear`] over any clearance function.

@@ -10,6 +10,7 @@ mod errors;
 mod field;
 mod goal;
 mod hostile;
+mod moving;
 mod props;
 mod shapes;
 mod terrain;
