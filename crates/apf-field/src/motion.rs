@@ -211,6 +211,19 @@ impl Motion {
         }
     }
 
+    /// Whether the displacement is continuous in time: false only for a [`Repeat::Loop`]
+    /// whose last keyframe is not its first displacement (it jumps back each period).
+    pub fn is_continuous(&self) -> bool {
+        match &self.path {
+            Path::Keyframes {
+                displacements,
+                repeat: Repeat::Loop,
+                ..
+            } => displacements[0] == displacements[displacements.len() - 1],
+            _ => true,
+        }
+    }
+
     /// Whether the obstacle exists at every time (no appear/vanish window).
     pub fn is_permanent(&self) -> bool {
         self.appear == f64::NEG_INFINITY && self.vanish == f64::INFINITY

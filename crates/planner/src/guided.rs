@@ -140,19 +140,16 @@ impl Leg {
 
 /// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`,
 /// under the goal-aware repulsion about `goal` (docs/method.md 1.1), so that a goal beside an
-/// obstacle is still the leg's equilibrium.
+/// obstacle is still the leg's equilibrium. The obstacles keep their motions.
 fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
-    Field::new(
-        *field.params(),
-        goal,
-        field.obstacles().to_vec(),
-        field.ground().cloned(),
-    )
-    .and_then(|f| f.with_repulsion_law(field.repulsion_law().to_goal_aware()))
-    .map_err(|e| PlanError::InvalidSetting {
-        name: "guide",
-        reason: format!("the field of a subgoal could not be built: {e}"),
-    })
+    field
+        .clone()
+        .with_target(goal)
+        .and_then(|f| f.with_repulsion_law(field.repulsion_law().to_goal_aware()))
+        .map_err(|e| PlanError::InvalidSetting {
+            name: "guide",
+            reason: format!("the field of a subgoal could not be built: {e}"),
+        })
 }
 
 fn describe_guide(g: &Guide) -> String {
@@ -326,6 +323,7 @@ fn fly_legs(
             };
         let mut sub = settings.clone();
         sub.start_velocity = v;
+        sub.start_time = settings.start_time + t0;
         sub.max_steps = settings.max_steps - k0;
         sub.horizon = Horizon::Auto;
         if !last {
@@ -373,7 +371,8 @@ fn fly_legs(
         // the next leg starts from its beginning. Legs join on whole steps either way.
         let last_applied = leg_plan.samples[n - 2];
         let (p1, v1) = step(last_applied.p, last_applied.v, last_applied.a, dt);
-        if model.collision_on_segment(last_applied.p, p1).is_none() {
+        let at = t0 + last_applied.t;
+        if model.collision_on_step(last_applied.p, p1, at).is_none() {
             samples.extend(leg_plan.samples[..n - 1].iter().map(shift));
             p = p1;
             v = v1;

@@ -35,6 +35,7 @@ mod lq_outcome;
 pub mod memory;
 mod metrics;
 mod model;
+pub mod online;
 pub mod receding;
 mod result;
 mod runaway;

@@ -18,12 +18,19 @@
 //! ```
 //!
 //! (the corrected eq. 28: the paper drops the cross term `beta H'` of `|H x + u|^2`).
+//!
+//! Stage `k` is linearised at the world time of step `k` (`Model::time`), against the
+//! obstacles' poses then. With the velocity-aware repulsion `g(p, v)` (docs/method.md, "A world
+//! that moves") the acceleration depends on `v` beyond the damping: the Jacobian form takes its
+//! derivatives into `H = [G_p + dg/dp, -(mu/m) I + dg/dv]` and
+//! `w = f(p̄) + g(p̄, v̄) - (G_p + dg/dp) ē - (dg/dv) v̄`; the SDC form freezes it at the
+//! linearisation point, `w = g(p̄, v̄)`.
 
 use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, Vector3, Vector6};
-use ocp_lq::{Stage, Terminal, TerminalEquality};
+use ocp_lq::{InputConstraint, Stage, Terminal, TerminalEquality};
 
-use crate::Linearisation;
 use crate::model::Model;
+use crate::{ControlBound, Linearisation, Settings};
 
 /// The static sizes of the planner's LQ problems.
 pub(crate) type Nx = nalgebra::Const<6>;
@@ -42,16 +49,23 @@ pub(crate) struct Linear {
     pub w: Vector3<f64>,
 }
 
-/// Linearises the field at `x̄ = [ē; v̄]` (position `p̄ = ē + p_t`).
-pub(crate) fn linearise(model: &Model<'_>, p: Vector3<f64>, kind: Linearisation) -> Linear {
+/// Linearises the field at `x̄ = [ē; v̄]` (position `p̄ = ē + p_t`, velocity `v̄`) at the
+/// world time `t`.
+pub(crate) fn linearise(
+    model: &Model<'_>,
+    p: Vector3<f64>,
+    v: Vector3<f64>,
+    t: f64,
+    kind: Linearisation,
+) -> Linear {
     let e = p - model.target();
     let (gp, w) = match kind {
         Linearisation::Jacobian => {
-            let (f, j) = model.field_accel_and_jacobian(p);
+            let (f, j) = model.field_accel_and_jacobian(p, t);
             (j, f - j * e)
         }
         Linearisation::Sdc => {
-            let f = model.field_accel(p);
+            let f = model.field_accel(p, t);
             let ee = e.norm_squared();
             let gp = if ee > 0.0 {
                 f * e.transpose() / ee
@@ -66,6 +80,19 @@ pub(crate) fn linearise(model: &Model<'_>, p: Vector3<f64>, kind: Linearisation)
     let gv = -(model.damping() / model.mass());
     h.fixed_view_mut::<3, 3>(0, 3)
         .copy_from(&(Matrix3::identity() * gv));
+    let mut w = w;
+    if let Some(term) = model.velocity_term(p, v, t) {
+        match kind {
+            Linearisation::Jacobian => {
+                let dp = h.fixed_view::<3, 3>(0, 0) + term.d_position;
+                let dv = h.fixed_view::<3, 3>(0, 3) + term.d_velocity;
+                h.fixed_view_mut::<3, 3>(0, 0).copy_from(&dp);
+                h.fixed_view_mut::<3, 3>(0, 3).copy_from(&dv);
+                w += term.acceleration - term.d_position * e - term.d_velocity * v;
+            }
+            Linearisation::Sdc => w += term.acceleration,
+        }
+    }
     Linear { h, w }
 }
 
@@ -97,6 +124,40 @@ pub(crate) fn stage(lin: &Linear, dt: f64, alpha: f64, beta: f64) -> Stage<Nx, N
         r,
         q_lin,
         r_lin,
+    }
+}
+
+/// The LQ stages along `xbar` (one per state): stage `k` linearised at `x̄(k)` at the world
+/// time of step `k`, with the settings' linearisation, `dt`, `alpha` and `beta`.
+pub(crate) fn stages_along(
+    model: &Model<'_>,
+    xbar: &[Vector6<f64>],
+    settings: &Settings,
+) -> Vec<Stage<Nx, Nu>> {
+    let target = model.target();
+    xbar.iter()
+        .enumerate()
+        .map(|(k, x)| {
+            let p = x.fixed_rows::<3>(0) + target;
+            let v = x.fixed_rows::<3>(3).into();
+            let lin = linearise(model, p, v, model.time(k), settings.linearisation);
+            stage(&lin, settings.dt, settings.alpha, settings.beta)
+        })
+        .collect()
+}
+
+/// The bound `|u| <= u_m` as the LQ's input constraint: the ball, or the box (the paper's
+/// clip is the box, solved unconstrained and clipped by `ocp_lq::InputMode::Clip`); none for
+/// `u_m = 0`.
+pub(crate) fn input_constraint(settings: &Settings) -> InputConstraint<Nu> {
+    let um = settings.u_max;
+    match settings.control_bound {
+        _ if um <= 0.0 => InputConstraint::None,
+        ControlBound::Ball => InputConstraint::Ball { radius: um },
+        ControlBound::Box | ControlBound::PaperClip => InputConstraint::Box {
+            lower: Vector3::repeat(-um),
+            upper: Vector3::repeat(um),
+        },
     }
 }
 

@@ -34,7 +34,7 @@ pub(crate) fn compute(
         .iter()
         .take(counted)
         .skip(1)
-        .map(|s| model.clearance(s.p))
+        .map(|s| model.clearance(s.p, model.world_time(s.t)))
         .fold(f64::INFINITY, f64::min);
     let max_of = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(f).fold(0.0, f64::max);
     let last = samples.last();

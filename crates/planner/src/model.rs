@@ -1,4 +1,9 @@
 //! The particle model over the field: the one place where the planner calls `apf-field`.
+//!
+//! Every query takes the world time `t` it is made at: step `k` of a plan is at
+//! `start_time + k dt` ([`Model::time`]), and a field with motions is evaluated with its
+//! obstacles at their poses then (docs/method.md, "A world that moves"). For a field without
+//! motions the time changes nothing, bit for bit.
 
 use apf_field::{Field, Source};
 use nalgebra::{Matrix3, Vector3};
@@ -26,36 +31,54 @@ pub(crate) struct ForceParts {
 /// clearance query a step where it can: the clearance is 1-Lipschitz, so when the clearances
 /// `c(a)`, `c(b) >= 0` of the ends satisfy `c(a) + c(b) >= |b - a|`, every point of the segment
 /// lies in a ball free of obstacles and the segment is clear; `c(a)` is the previous step's
-/// `c(b)`. Otherwise [`Model::collision_on_segment`] decides, so the answer is that of
+/// `c(b)`. With moving obstacles (of speed at most `w_max`, none appearing, vanishing or
+/// jumping during the step) the clearance along the flight over `[t0, t1]` is Lipschitz with
+/// `|b - a| + (t1 - t0) w_max` in the step's fraction, and that replaces `|b - a|`. Otherwise [`Model::collision_on_segment`] decides, so the answer is that of
 /// [`Model::collision_on_segment`] wherever the clearance is 1-Lipschitz (everywhere but
 /// beside the border wall of a terrain grid, where `Field::segment_is_clear`, which that
 /// check uses, relies on the same bound).
 #[derive(Default)]
 pub(crate) struct StepCheck {
-    /// The end of the last step checked and its clearance (`None`: no obstacle, no ground).
-    last: Option<(Vector3<f64>, Option<f64>)>,
+    /// The end of the last step checked, its time and its clearance (`None`: no obstacle, no
+    /// ground).
+    last: Option<(Vector3<f64>, f64, Option<f64>)>,
 }
 
 impl StepCheck {
-    /// [`Model::collision_on_segment`]`(a, b)`.
-    pub fn check(&mut self, model: &Model<'_>, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
-        let clearance = |p: &Vector3<f64>| model.field.clearance(p).map(|c| c.distance);
+    /// [`Model::collision_on_segment`]`(a, b, t0, t1)`.
+    pub fn check(
+        &mut self,
+        model: &Model<'_>,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        t0: f64,
+        t1: f64,
+    ) -> Option<String> {
+        let clearance =
+            |p: &Vector3<f64>, t: f64| model.field.clearance_at(p, t).map(|c| c.distance);
         let ca = match self.last {
-            Some((p, c)) if p == a => c,
-            _ => clearance(&a),
+            Some((p, t, c)) if p == a && t.to_bits() == t0.to_bits() => c,
+            _ => clearance(&a, t0),
         };
-        let cb = clearance(&b);
-        self.last = Some((b, cb));
+        let cb = clearance(&b, t1);
+        self.last = Some((b, t1, cb));
         let finite = a.iter().chain(b.iter()).all(|v| v.is_finite());
         let covered = match (ca, cb) {
-            (Some(x), Some(y)) => x >= 0.0 && y >= 0.0 && x + y >= (b - a).norm(),
-            (None, None) => true,
+            (Some(x), Some(y)) => {
+                x >= 0.0
+                    && y >= 0.0
+                    && match model.motion_lipschitz(t0, t1) {
+                        Some(w) => x + y >= (b - a).norm() + w,
+                        None => false,
+                    }
+            }
+            (None, None) => !model.field.has_motion(),
             _ => false,
         };
         if finite && covered {
             None
         } else {
-            model.collision_on_segment(a, b)
+            model.collision_on_segment(a, b, t0, t1)
         }
     }
 }
@@ -68,6 +91,17 @@ pub(crate) struct Model<'a> {
     attraction_gain: f64,
     target: Vector3<f64>,
     tolerance: f64,
+    /// The world time of step 0, s.
+    start_time: f64,
+    /// The step, s.
+    dt: f64,
+    /// The largest speed of any obstacle, m/s (0 without motions).
+    mover_speed: f64,
+    /// The times at which an obstacle appears or vanishes, sorted; with `jumps`, whether some
+    /// obstacle's path jumps (a loop that is not closed), so that no step is covered by the
+    /// Lipschitz shortcut.
+    edges: Vec<f64>,
+    jumps: bool,
 }
 
 impl<'a> Model<'a> {
@@ -75,6 +109,13 @@ impl<'a> Model<'a> {
     pub fn new(field: &'a Field, settings: &Settings) -> Result<Self, PlanError> {
         settings.validate()?;
         let params = field.params();
+        let movers = field.moving_obstacles();
+        let mut edges: Vec<f64> = movers
+            .iter()
+            .flat_map(|&i| [field.motion(i).appear(), field.motion(i).vanish()])
+            .filter(|t| t.is_finite())
+            .collect();
+        edges.sort_by(f64::total_cmp);
         Ok(Model {
             field,
             mass: params.mass,
@@ -82,15 +123,50 @@ impl<'a> Model<'a> {
             attraction_gain: params.attraction_gain,
             target: field.target(),
             tolerance: settings.arrive_tolerance,
+            start_time: settings.start_time,
+            dt: settings.dt,
+            mover_speed: movers
+                .iter()
+                .map(|&i| field.motion(i).max_speed())
+                .fold(0.0, f64::max),
+            edges,
+            jumps: movers.iter().any(|&i| !field.motion(i).is_continuous()),
         })
     }
 
-    /// A start must be finite and not inside an obstacle (touching, as on the ground, is fine).
+    /// The world time of step `k`, `start_time + k dt` (s).
+    pub fn time(&self, k: usize) -> f64 {
+        self.world_time(k as f64 * self.dt)
+    }
+
+    /// The world time of a sample's time `t` (relative to the start), `start_time + t` (s).
+    pub fn world_time(&self, t: f64) -> f64 {
+        self.start_time + t
+    }
+
+    /// The world time at the fractional step `s`, `start_time + s dt` (s).
+    pub fn time_at(&self, s: f64) -> f64 {
+        self.world_time(s * self.dt)
+    }
+
+    /// The largest distance any obstacle moves over `[t0, t1]`, m, if none appears, vanishes
+    /// or jumps then (0 without motions); `None` otherwise.
+    fn motion_lipschitz(&self, t0: f64, t1: f64) -> Option<f64> {
+        if self.mover_speed == 0.0 && self.edges.is_empty() && !self.jumps {
+            return Some(0.0);
+        }
+        let first_after = self.edges.partition_point(|&e| e < t0);
+        let edge_inside = self.edges.get(first_after).is_some_and(|&e| e <= t1);
+        (!self.jumps && !edge_inside).then(|| (t1 - t0).abs() * self.mover_speed)
+    }
+
+    /// A start must be finite and not inside an obstacle (touching, as on the ground, is fine)
+    /// at the start time.
     pub fn check_start(&self, start: Vector3<f64>) -> Result<(), PlanError> {
         if start.iter().any(|c| !c.is_finite()) {
             return Err(PlanError::InvalidStart("the start is not finite".into()));
         }
-        if let Some(c) = self.field.clearance(&start)
+        if let Some(c) = self.field.clearance_at(&start, self.start_time)
             && c.distance < 0.0
         {
             return Err(PlanError::InvalidStart(format!(
@@ -163,8 +239,9 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// The attraction `F_y = k_a (p_t - p)/|p_t - p|` and the total repulsion at `p`, N.
-    pub fn force_parts(&self, p: Vector3<f64>) -> ForceParts {
+    /// The attraction `F_y = k_a (p_t - p)/|p_t - p|` and the total repulsion at `p` at time
+    /// `t`, N.
+    pub fn force_parts(&self, p: Vector3<f64>, t: f64) -> ForceParts {
         let e = self.target - p;
         let r = e.norm();
         let attraction = if r > 0.0 {
@@ -172,32 +249,55 @@ impl<'a> Model<'a> {
         } else {
             Vector3::zeros()
         };
-        let total = self.field.field_force(&p);
+        let total = self.field.field_force_at(&p, t);
         ForceParts {
             attraction,
             repulsion: total - attraction,
         }
     }
 
-    /// `f(p) = (F_y + sum F_c)/m`, the field's acceleration without damping.
-    pub fn field_accel(&self, p: Vector3<f64>) -> Vector3<f64> {
-        self.field.field_acceleration(&p)
+    /// `f(p, t) = (F_y + sum F_c)/m`, the field's acceleration without damping (and without
+    /// the velocity-aware repulsion).
+    pub fn field_accel(&self, p: Vector3<f64>, t: f64) -> Vector3<f64> {
+        self.field.field_acceleration_at(&p, t)
     }
 
-    /// `f(p)` and its Jacobian `df/dp`.
-    pub fn field_accel_and_jacobian(&self, p: Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
-        self.field.field_and_jacobian(&p)
+    /// `f(p, t)` and its Jacobian `df/dp`.
+    pub fn field_accel_and_jacobian(
+        &self,
+        p: Vector3<f64>,
+        t: f64,
+    ) -> (Vector3<f64>, Matrix3<f64>) {
+        self.field.field_and_jacobian_at(&p, t)
     }
 
-    /// `r(p, v) = f(p) - (mu/m) v`.
-    pub fn acceleration(&self, p: Vector3<f64>, v: Vector3<f64>) -> Vector3<f64> {
-        self.field_accel(p) - (self.damping / self.mass) * v
-    }
-
-    /// The signed clearance at `p`, m (infinite with neither obstacles nor ground).
-    pub fn clearance(&self, p: Vector3<f64>) -> f64 {
+    /// The velocity-aware repulsion's acceleration and derivatives at `(p, v, t)`, if the
+    /// field has the term.
+    pub fn velocity_term(
+        &self,
+        p: Vector3<f64>,
+        v: Vector3<f64>,
+        t: f64,
+    ) -> Option<apf_field::VelocityTerm> {
         self.field
-            .clearance(&p)
+            .velocity_repulsion()
+            .map(|_| self.field.velocity_term_at(&p, &v, t))
+    }
+
+    /// `r(p, v, t) = f(p, t) + F_v/m - (mu/m) v` (`F_v` the velocity-aware repulsion, if
+    /// any).
+    pub fn acceleration(&self, p: Vector3<f64>, v: Vector3<f64>, t: f64) -> Vector3<f64> {
+        match self.field.velocity_repulsion() {
+            None => self.field_accel(p, t) - (self.damping / self.mass) * v,
+            Some(_) => self.field.acceleration_at(&p, &v, t),
+        }
+    }
+
+    /// The signed clearance at `p` at time `t`, m (infinite with neither obstacles nor
+    /// ground).
+    pub fn clearance(&self, p: Vector3<f64>, t: f64) -> f64 {
+        self.field
+            .clearance_at(&p, t)
             .map_or(f64::INFINITY, |c| c.distance)
     }
 
@@ -245,36 +345,82 @@ impl<'a> Model<'a> {
         (tau > 0.0 && dist(tau) <= self.tolerance).then_some(tau)
     }
 
-    /// Whether the straight segment `a -> b` keeps a clearance of at least `margin`.
-    pub fn segment_clear(&self, a: Vector3<f64>, b: Vector3<f64>, margin: f64) -> bool {
+    /// Whether the straight segment `a -> b`, flown linearly over the times `[t0, t1]`, keeps
+    /// a clearance of at least `margin`.
+    pub fn segment_clear(
+        &self,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        margin: f64,
+        t0: f64,
+        t1: f64,
+    ) -> bool {
         self.field
-            .segment_is_clear(&a, &b, margin, 0.5)
+            .segment_is_clear_moving(&a, &b, t0, t1, margin, 0.5)
             .unwrap_or(false)
     }
 
-    /// If the straight segment `a -> b` enters an obstacle or the ground (clearance below
-    /// `-COLLISION_TOLERANCE` somewhere), a sentence naming it.
-    pub fn collision_on_segment(&self, a: Vector3<f64>, b: Vector3<f64>) -> Option<String> {
+    /// [`Model::collision_on_segment`] for a whole step from `a` at the plan's time `t` (s
+    /// from the start) to `b` a step later.
+    pub fn collision_on_step(&self, a: Vector3<f64>, b: Vector3<f64>, t: f64) -> Option<String> {
+        self.collision_on_segment(a, b, self.world_time(t), self.world_time(t + self.dt))
+    }
+
+    /// If `p` at time `t` is nearer than `margin` (m) to an obstacle or the ground, a
+    /// sentence naming it.
+    pub fn within_margin(&self, p: Vector3<f64>, t: f64, margin: f64) -> Option<String> {
+        let c = self.field.clearance_at(&p, t)?;
+        (c.distance < margin).then(|| {
+            format!(
+                "came within {:.2} m of {} (margin {margin} m) at ({:.1}, {:.1}, {:.1}) at t = \
+                 {t:.2} s",
+                c.distance,
+                self.describe(c.source),
+                p.x,
+                p.y,
+                p.z
+            )
+        })
+    }
+
+    /// If the straight segment `a -> b`, flown linearly over the times `[t0, t1]`, enters an
+    /// obstacle (at its pose then) or the ground (clearance below `-COLLISION_TOLERANCE`
+    /// somewhere), a sentence naming it.
+    pub fn collision_on_segment(
+        &self,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        t0: f64,
+        t1: f64,
+    ) -> Option<String> {
         let clear = self
             .field
-            .segment_is_clear(&a, &b, -COLLISION_TOLERANCE, COLLISION_TOLERANCE)
+            .segment_is_clear_moving(&a, &b, t0, t1, -COLLISION_TOLERANCE, COLLISION_TOLERANCE)
             .unwrap_or(false);
         if clear {
             return None;
         }
         let found = self
             .field
-            .segment_clearance(&a, &b, COLLISION_TOLERANCE, 64)
+            .segment_clearance_moving(&a, &b, t0, t1, COLLISION_TOLERANCE, 64)
             .ok()
             .flatten();
+        let at = |s: f64| {
+            if self.field.has_motion() {
+                format!(" at t = {:.2} s", t0 + (t1 - t0) * s)
+            } else {
+                String::new()
+            }
+        };
         Some(match found {
             Some(c) => format!(
-                "entered {} ({:.2} m deep) at ({:.1}, {:.1}, {:.1})",
+                "entered {} ({:.2} m deep) at ({:.1}, {:.1}, {:.1}){}",
                 self.describe(c.clearance.source),
                 -c.clearance.distance,
                 c.position.x,
                 c.position.y,
-                c.position.z
+                c.position.z,
+                at(c.t)
             ),
             None => format!(
                 "left the valid region between ({:.1}, {:.1}, {:.1}) and ({:.1}, {:.1}, {:.1})",

@@ -65,11 +65,7 @@ impl<'f> Controller<'f> {
         })
     }
 
-    /// The control to apply at the state `(p, v)` with `steps` steps left in the window:
-    /// linearise at `p`, solve the time-invariant LQ problem over `steps` stages with the exact
-    /// terminal condition (`exact`) or the terminal cost `alpha/2 |e|^2`, project `u(0)` on the
-    /// bound. `None` if `steps` is 0, or the LQ solve is refused or ends in a status whose
-    /// policy is not followed (infeasible, a numerical breakdown).
+    /// [`Controller::control_at`] at the settings' start time.
     pub fn control(
         &mut self,
         p: Vector3<f64>,
@@ -77,9 +73,25 @@ impl<'f> Controller<'f> {
         steps: usize,
         exact: bool,
     ) -> Option<Vector3<f64>> {
+        self.control_at(p, v, self.settings.start_time, steps, exact)
+    }
+
+    /// The control to apply at the state `(p, v)` at the world time `t` with `steps` steps
+    /// left in the window: linearise at `(p, v)` against the obstacles' poses at `t`, solve the time-invariant LQ problem over `steps` stages with the exact
+    /// terminal condition (`exact`) or the terminal cost `alpha/2 |e|^2`, project `u(0)` on the
+    /// bound. `None` if `steps` is 0, or the LQ solve is refused or ends in a status whose
+    /// policy is not followed (infeasible, a numerical breakdown).
+    pub fn control_at(
+        &mut self,
+        p: Vector3<f64>,
+        v: Vector3<f64>,
+        t: f64,
+        steps: usize,
+        exact: bool,
+    ) -> Option<Vector3<f64>> {
         let settings = &self.settings;
         let target = self.model.target();
-        let lin = linearise::linearise(&self.model, p, settings.linearisation);
+        let lin = linearise::linearise(&self.model, p, v, t, settings.linearisation);
         let stage = linearise::stage(&lin, settings.dt, settings.alpha, settings.beta);
         let zero_v = settings.terminal_velocity == TerminalVelocity::Zero;
         let terminal = if exact {
@@ -179,7 +191,7 @@ pub fn plan(
             Window::Fixed(w) => (w, false),
         };
         let t_lq = Instant::now();
-        let Some(u) = ctl.control(p, v, steps, exact) else {
+        let Some(u) = ctl.control_at(p, v, model.time(k), steps, exact) else {
             end = (
                 Status::Stuck,
                 "the LQ problem of a step could not be solved".into(),
@@ -187,7 +199,7 @@ pub fn plan(
             break;
         };
         stats.lq_time_ms += t_lq.elapsed().as_secs_f64() * 1e3;
-        let a = model.acceleration(p, v) + u;
+        let a = model.acceleration(p, v, model.time(k)) + u;
         stats.field_evaluations += 2;
         samples.push(Sample {
             k,
@@ -215,7 +227,7 @@ pub fn plan(
             );
             break;
         }
-        if let Some(hit) = model.collision_on_segment(p, p1) {
+        if let Some(hit) = model.collision_on_segment(p, p1, model.time(k), model.time(k + 1)) {
             samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p1, v1));
             closed = true;
             end = (Status::Collided, hit);

@@ -72,6 +72,10 @@ pub struct Settings {
     pub a_max: f64,
     /// Initial velocity `v(0)`, m/s. Default zero.
     pub start_velocity: Vector3<f64>,
+    /// The world time of the start, s: step `k` of a plan is at `start_time + k dt`, and a
+    /// field with motions is evaluated with its obstacles at their poses then (the samples'
+    /// `t` stay relative to the start). Must be finite. Default 0.
+    pub start_time: f64,
     /// Arrival radius around the target, m. Default 1.0.
     pub arrive_tolerance: f64,
     /// The terminal condition on the velocity. Default [`TerminalVelocity::Free`].
@@ -118,6 +122,7 @@ impl Default for Settings {
             v_max: 30.0,
             a_max: 10.0,
             start_velocity: Vector3::zeros(),
+            start_time: 0.0,
             arrive_tolerance: 1.0,
             terminal_velocity: TerminalVelocity::Free,
             stop_tolerance: 0.1,
@@ -171,6 +176,12 @@ impl Settings {
             return Err(PlanError::InvalidSetting {
                 name: "beta",
                 reason: "alpha and beta must not both be 0".into(),
+            });
+        }
+        if !self.start_time.is_finite() {
+            return Err(PlanError::InvalidSetting {
+                name: "start_time",
+                reason: format!("must be finite, got {}", self.start_time),
             });
         }
         if self.start_velocity.iter().any(|c| !c.is_finite()) {

@@ -80,7 +80,8 @@ fn step_end(
     if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
         let (pe, ve) = step(p, v, a, tau * dt);
         let end = final_sample(k + 1, (k as f64 + tau) * dt, pe, ve);
-        let (status, why) = match steps.check(model, p, pe) {
+        let t_end = model.time_at(k as f64 + tau);
+        let (status, why) = match steps.check(model, p, pe, model.time(k), t_end) {
             Some(hit) => (Status::Collided, hit),
             None => (
                 Status::Arrived,
@@ -96,7 +97,7 @@ fn step_end(
         return Some((end, Status::Diverged, why));
     }
     steps
-        .check(model, p, p1)
+        .check(model, p, p1, model.time(k), model.time(k + 1))
         .map(|hit| (end, Status::Collided, hit))
 }
 
@@ -123,8 +124,8 @@ fn rollout(
     let mut closest = (p - model.target()).norm();
     let mut closest_step = 0;
     for k in 0..settings.max_steps {
-        let parts = model.force_parts(p);
-        let a = model.acceleration(p, v);
+        let parts = model.force_parts(p, model.time(k));
+        let a = model.acceleration(p, v, model.time(k));
         samples.push(Sample {
             k,
             t: k as f64 * dt,

@@ -282,6 +282,17 @@ impl Field {
         Ok(self)
     }
 
+    /// The same field attracting to `target` (obstacles, motions, ground, broad phase,
+    /// repulsion law and velocity-aware term unchanged; nothing is rebuilt).
+    ///
+    /// # Errors
+    /// A non-finite target.
+    pub fn with_target(mut self, target: Vector3<f64>) -> Result<Self, FieldError> {
+        crate::error::finite_vec("target", &target)?;
+        self.target = target;
+        Ok(self)
+    }
+
     /// The motion of obstacle `i` ([`Motion::still`] for a field without motions).
     ///
     /// # Panics

@@ -9,6 +9,19 @@ use crate::error::{FieldError, finite, finite_vec, positive};
 use crate::motion::Motion;
 
 impl Field {
+    /// The map: the same field without the obstacles that move, appear or vanish (each
+    /// [`Motion::absent`], keeping its index), what a vehicle knows before it senses
+    /// anything.
+    #[must_use]
+    pub fn map(&self) -> Field {
+        let mut field = self.clone();
+        for i in self.movers.list_indices() {
+            field.motions[i] = Motion::absent();
+        }
+        field.movers = Movers::default();
+        field
+    }
+
     /// The world a vehicle at `p` knows at time `t`: every static obstacle (the map) and the
     /// ground, and of the obstacles that move, appear or vanish only those present at `t`
     /// whose surface is within `range` (m) of `p` (all present ones for `None`), each at its

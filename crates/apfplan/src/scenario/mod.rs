@@ -399,6 +399,8 @@ pub(crate) fn settings_of(
         v_max: vehicle.v_max,
         a_max: vehicle.a_max,
         start_velocity: mission.start_velocity,
+        // A plan starts at the world's time 0.
+        start_time: 0.0,
         arrive_tolerance: mission.arrive_tolerance,
         terminal_velocity: mission.terminal_velocity,
         stop_tolerance: planner::Settings::default().stop_tolerance,

@@ -178,7 +178,7 @@ impl Engine<'_, '_> {
             let planned = pol.gains[k] * xbar[k] + pol.offsets[k];
             let raw = ubar[k] + s * (planned - ubar[k]) + pol.gains[k] * (xk - xbar[k]);
             let u = self.settings.project(raw);
-            let a = model.acceleration(p, v) + u;
+            let a = model.acceleration(p, v, model.time(k)) + u;
             let (p1, v1) = step(p, v, a, dt);
             if arrival.is_none()
                 && let Some(tau) = model.arrival_on_step(p, v, a, dt)
@@ -194,7 +194,7 @@ impl Engine<'_, '_> {
             cost += 0.5 * settings.alpha * (p1 - p).norm_squared()
                 + 0.5 * settings.beta * a.norm_squared();
             if collision.is_none() {
-                collision = steps.check(model, p, p1);
+                collision = steps.check(model, p, p1, model.time(k), model.time(k + 1));
             }
             if let Some(d) = self.reach.exceeded(&p1) {
                 // A rollout that runs away is no plan: it stops here (the rest of the

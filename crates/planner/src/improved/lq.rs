@@ -4,14 +4,14 @@
 use std::time::Instant;
 
 use nalgebra::{Vector3, Vector6};
-use ocp_lq::{InputConstraint, Problem};
+use ocp_lq::Problem;
 
 use super::ELASTIC_WEIGHT;
 use super::engine::Engine;
 use super::horizon::resample3;
+use crate::TerminalVelocity;
 use crate::linearise::{self, Nu, Nx};
 use crate::lq_outcome::{self, Verdict};
-use crate::{ControlBound, TerminalVelocity};
 
 /// The affine policy of an LQ solution.
 pub(super) struct LqPolicy {
@@ -80,29 +80,12 @@ impl Engine<'_, '_> {
         warm: Option<&LqStart>,
     ) -> Option<LqPolicy> {
         let settings = self.settings;
-        let target = self.model.target();
         let t0 = Instant::now();
-        let stages: Vec<_> = xbar[..n]
-            .iter()
-            .map(|x| {
-                let p = x.fixed_rows::<3>(0) + target;
-                let lin = linearise::linearise(self.model, p, settings.linearisation);
-                linearise::stage(&lin, settings.dt, settings.alpha, settings.beta)
-            })
-            .collect();
+        let stages = linearise::stages_along(self.model, &xbar[..n], settings);
         self.stats.field_evaluations += n;
         self.stats.field_time_ms += t0.elapsed().as_secs_f64() * 1e3;
         let zero_v = settings.terminal_velocity == TerminalVelocity::Zero;
-        // The paper's clip is the box, solved unconstrained and clipped (InputMode::Clip).
-        let um = settings.u_max;
-        let input_constraint = match settings.control_bound {
-            _ if um <= 0.0 => InputConstraint::None,
-            ControlBound::Ball => InputConstraint::Ball { radius: um },
-            ControlBound::Box | ControlBound::PaperClip => InputConstraint::Box {
-                lower: Vector3::repeat(-um),
-                upper: Vector3::repeat(um),
-            },
-        };
+        let input_constraint = linearise::input_constraint(settings);
         let mut problem = Problem {
             horizon: n,
             x0: self.x0,

@@ -173,7 +173,7 @@ impl Engine<'_, '_> {
             let samples = 200;
             (1..samples)
                 .map(|i| start + direct * (f64::from(i) / f64::from(samples)))
-                .map(|p| (p, model.clearance(p)))
+                .map(|p| (p, model.clearance(p, model.time(0))))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(p, _)| p)
         } else {
@@ -192,9 +192,10 @@ impl Engine<'_, '_> {
             for (name, dir) in [("left", lateral), ("right", -lateral), ("over", over)] {
                 let Some(offset) = DETOUR_OFFSETS.iter().copied().find(|&o| {
                     let w = q + dir * o;
-                    model.clearance(w) >= DETOUR_CLEARANCE
-                        && model.collision_on_segment(start, w).is_none()
-                        && model.collision_on_segment(w, target).is_none()
+                    let t = model.time(0);
+                    model.clearance(w, t) >= DETOUR_CLEARANCE
+                        && model.collision_on_segment(start, w, t, t).is_none()
+                        && model.collision_on_segment(w, target, t, t).is_none()
                 }) else {
                     continue;
                 };
@@ -299,7 +300,9 @@ impl Engine<'_, '_> {
         let mut steps = StepCheck::default();
         for k in 0..budget {
             if steering
-                && ((w - p).norm() < 10.0 || (k % 5 == 0 && model.segment_clear(p, target, 10.0)))
+                && ((w - p).norm() < 10.0
+                    || (k % 5 == 0
+                        && model.segment_clear(p, target, 10.0, model.time(k), model.time(k))))
             {
                 steering = false;
             }
@@ -316,12 +319,13 @@ impl Engine<'_, '_> {
             } else {
                 Vector3::zeros()
             };
-            let a = model.acceleration(p, v) + u;
+            let a = model.acceleration(p, v, model.time(k)) + u;
             self.stats.field_evaluations += 1;
             controls.push(u);
             let arrived = model.arrival_on_step(p, v, a, settings.dt).is_some();
             let (p1, v1) = step(p, v, a, settings.dt);
-            if steps.check(model, p, p1).is_some() || self.reach.exceeded(&p1).is_some() {
+            let (t, t1) = (model.time(k), model.time(k + 1));
+            if steps.check(model, p, p1, t, t1).is_some() || self.reach.exceeded(&p1).is_some() {
                 return Err(Ended::Collided);
             }
             if arrived {

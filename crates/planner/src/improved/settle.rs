@@ -43,7 +43,7 @@ pub(crate) fn brake(
         } else {
             Vector3::zeros()
         };
-        let a = model.acceleration(p, v) + u;
+        let a = model.acceleration(p, v, model.time(k)) + u;
         if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
             let (pe, ve) = step(p, v, a, tau * dt);
             if settings.stops_at(&ve) {
@@ -78,7 +78,7 @@ pub(crate) fn brake(
             u,
         });
         let (p1, v1) = step(p, v, a, dt);
-        if let Some(hit) = model.collision_on_segment(p, p1) {
+        if let Some(hit) = model.collision_on_segment(p, p1, model.time(k), model.time(k + 1)) {
             samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p1, v1));
             return Tail {
                 samples,
@@ -141,12 +141,14 @@ pub(crate) fn after(
         return None;
     }
     let (p1, v1) = step(p, v, a, dt);
-    Some(match model.collision_on_segment(p, p1) {
-        None => brake(model, settings, k + 1, p1, v1),
-        Some(hit) => Tail {
-            samples: vec![final_sample(k + 1, (k + 1) as f64 * dt, p1, v1)],
-            status: Status::Collided,
-            reason: format!("passing the target at speed, the plan {hit}"),
+    Some(
+        match model.collision_on_segment(p, p1, model.time(k), model.time(k + 1)) {
+            None => brake(model, settings, k + 1, p1, v1),
+            Some(hit) => Tail {
+                samples: vec![final_sample(k + 1, (k + 1) as f64 * dt, p1, v1)],
+                status: Status::Collided,
+                reason: format!("passing the target at speed, the plan {hit}"),
+            },
         },
-    })
+    )
 }

@@ -8,6 +8,7 @@ mod hostile;
 mod lq_identity;
 mod methods;
 mod narrow;
+mod online;
 mod sdc;
 mod terminal;
 mod theorem;

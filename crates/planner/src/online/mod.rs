@@ -1,0 +1,549 @@
+//! Online replanning for the closed loop (docs/method.md, "A world that moves"): from the
+//! measured state at time `t0`, a plan over a fixed window of `window_steps` steps in the
+//! world the vehicle knows (typically [`apf_field::Field::sensed`]: the map and the sensed
+//! movers at constant-velocity prediction), warm-started from the previous plan shifted to
+//! `t0`.
+//!
+//! # The form: the sequential improved method over the window
+//! Each replan runs the improved method's sequential LQ iteration over the window: the field
+//! linearised at stage `k` against the obstacles' predicted poses at `t0 + k dt`, the bound
+//! `|u| <= u_m` solved to optimality, every policy rolled out on the nonlinear field with the
+//! moving segment checks. The target is usually beyond the window, so the terminal equality
+//! `e(n) = 0` is replaced by the terminal cost `alpha/2 |e(n)|^2` (weight at least `1e-6`);
+//! a window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
+//! a stop as the improved method does).
+//!
+//! Why not the receding-horizon form ([`crate::receding`]): it freezes one linearisation at
+//! the current state for the whole window, a time-invariant model that cannot see where a
+//! moving obstacle will be at stage `k`, only where it is now; and it applies the
+//! unconstrained optimum projected on the bound. The sequential form is time-varying by
+//! construction, so the plan avoids the predicted poses, and its cost is bounded: at most
+//! [`Replanner::ITERATIONS`] re-linearisations per start, each one LQ solve warm-started from
+//! the last.
+//!
+//! # Starts
+//! The iteration starts from the better (by merit) of the previous plan's controls shifted
+//! to `t0` (padded with zeros) and the field's own flight (`u = 0`); the LQ's interior point
+//! starts from the previous solution shifted likewise. When the result still collides in the
+//! predicted world, it starts again from evasive rollouts (the full `u_m` left, right, up,
+//! down, braking, speeding up) and keeps the best. A window in which every start collides is
+//! [`WindowStatus::Blocked`]; its plan is the one that collides latest.
+//!
+//! # Methods
+//! [`Method::Improved`] (the default) as above; [`Method::Traditional`] the reactive APF
+//! (`u = 0` over the window, no LQ). [`Method::Guided`] needs a global guide, a search over
+//! the whole map that does not fit in a replan: the replanner refuses it
+//! ([`Replanner::with_method`]); a caller plans guided flight by building the guide once over
+//! the map ([`apf_field::Field::map`], [`crate::guide::build`]) and giving each replan a
+//! field attracting to the guide's next point ([`apf_field::Field::with_target`],
+//! [`subgoal`]).
+//!
+//! # Determinism
+//! The plan depends only on the settings, the field, `(t0, p, v)` and the previous plan: the
+//! same calls give the same plans bit for bit. The wall clock is read only for
+//! [`WindowPlan::compute_ns`].
+
+mod window;
+
+use std::time::Instant;
+
+use apf_field::Field;
+use nalgebra::{Matrix3, Vector3};
+use ocp_lq::Solver;
+
+use crate::linearise::{Nu, Nx, state};
+use crate::model::{Model, step};
+use crate::result::{LqOutcomes, Method, Sample};
+use crate::traditional::final_sample;
+use crate::{PlanError, Settings};
+
+use window::{Policy, Rollout, WarmLq, Window};
+
+/// The previous plan's controls shifted to a new start, and its LQ warm start.
+type Shifted = (Vec<Vector3<f64>>, Option<WarmLq>);
+
+/// How a window plan ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum WindowStatus {
+    /// The window reaches the target (within the arrival tolerance; with `v(n) = 0` asked,
+    /// stopped there).
+    Arrived,
+    /// The window flies clear of every predicted obstacle and ends short of the target.
+    Underway,
+    /// Every start collides in the predicted world within the window; the plan is the one
+    /// that collides latest, and the reason names the obstacle.
+    Blocked,
+}
+
+impl WindowStatus {
+    /// `arrived`, `underway` or `blocked`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WindowStatus::Arrived => "arrived",
+            WindowStatus::Underway => "underway",
+            WindowStatus::Blocked => "blocked",
+        }
+    }
+}
+
+impl std::fmt::Display for WindowStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One replan: the plan over the window from the measured state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowPlan {
+    /// The world time of its first sample, s.
+    pub t0: f64,
+    /// The step, s.
+    pub dt: f64,
+    /// The method that planned it.
+    pub method: Method,
+    /// One sample per step from the measured state (`t` relative to `t0`: world time
+    /// `t0 + t`), with the control `u` and the total acceleration `a` applied from it; the
+    /// last sample is the state at the end (its `u` and `a` zero). It ends at the window's
+    /// end, or at the arrival (a fractional last step, and the braking tail with `v(n) = 0`).
+    pub samples: Vec<Sample>,
+    /// How it ends.
+    pub status: WindowStatus,
+    /// Why, in a sentence.
+    pub reason: String,
+    /// Wall-clock time of the replan, ns (reporting only: nothing in the plan depends on it).
+    pub compute_ns: u64,
+    /// How its LQ solves ended.
+    pub lq_outcomes: LqOutcomes,
+    /// Re-linearisations made.
+    pub relinearisations: usize,
+}
+
+impl WindowPlan {
+    /// The planned state `(p, v)` and acceleration at the world time `t`: within a step
+    /// from sample `k`, `p + h v + h^2/2 a`, `v + h a` (`h = t - t0 - t_k`); before the
+    /// window its first state, after it the last (with zero acceleration).
+    pub fn reference(&self, t: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let rel = t - self.t0;
+        let i = self
+            .samples
+            .partition_point(|s| s.t <= rel)
+            .saturating_sub(1);
+        let Some(s) = self.samples.get(i) else {
+            return (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+        };
+        if i + 1 == self.samples.len() {
+            return (s.p, s.v, Vector3::zeros());
+        }
+        let h = (rel - s.t).max(0.0);
+        let (p, v) = step(s.p, s.v, s.a, h);
+        (p, v, s.a)
+    }
+}
+
+/// What the replanner keeps of its last plan for the warm start.
+#[derive(Clone)]
+struct Previous {
+    t0: f64,
+    u: Vec<Vector3<f64>>,
+    lq: Option<WarmLq>,
+}
+
+/// The online replanner: settings, a window, an LQ solver allocated once, the last plan.
+#[derive(Clone)]
+pub struct Replanner {
+    settings: Settings,
+    window_steps: usize,
+    method: Method,
+    margin: f64,
+    solver: Solver<Nx, Nu>,
+    previous: Option<Previous>,
+}
+
+impl Replanner {
+    /// Most re-linearisations per start of one replan.
+    pub const ITERATIONS: usize = window::WINDOW_ITERATIONS;
+
+    /// A replanner with `settings` over windows of `window_steps` steps of `settings.dt`,
+    /// planning with the improved method. `settings.start_time` and `start_velocity` are
+    /// replaced by each replan's measured state; `horizon` and `max_steps` are not used (the
+    /// braking tail with `v(n) = 0` is bounded by `max_steps`).
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidSetting`] for invalid settings or a window of 0 steps or more than
+    /// `max_steps`; [`PlanError::Lq`] if the solver cannot be allocated.
+    pub fn new(settings: Settings, window_steps: usize) -> Result<Self, PlanError> {
+        settings.validate()?;
+        if window_steps == 0 || window_steps > settings.max_steps {
+            return Err(PlanError::InvalidSetting {
+                name: "window_steps",
+                reason: format!(
+                    "must be in 1..={} (max_steps), got {window_steps}",
+                    settings.max_steps
+                ),
+            });
+        }
+        let mut lq = ocp_lq::Settings::default();
+        if settings.control_bound == crate::ControlBound::PaperClip {
+            lq.input_mode = ocp_lq::InputMode::Clip;
+        }
+        let solver = Solver::new(nalgebra::Const::<6>, nalgebra::Const::<3>, window_steps, lq)
+            .map_err(PlanError::Lq)?;
+        Ok(Replanner {
+            settings,
+            window_steps,
+            method: Method::Improved,
+            margin: 0.0,
+            solver,
+            previous: None,
+        })
+    }
+
+    /// The same replanner with another method: [`Method::Improved`] or
+    /// [`Method::Traditional`] (module doc).
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidSetting`] for [`Method::Guided`], which needs a guide over the
+    /// whole map (module doc: how to fly guided with this replanner).
+    pub fn with_method(mut self, method: Method) -> Result<Self, PlanError> {
+        if method == Method::Guided {
+            return Err(PlanError::InvalidSetting {
+                name: "method",
+                reason: "guided replanning needs a guide over the whole map: build it once \
+                         (guide::build over Field::map) and replan towards its next point \
+                         (Field::with_target, online::subgoal)"
+                    .into(),
+            });
+        }
+        self.method = method;
+        Ok(self)
+    }
+
+    /// The same replanner with a clearance margin (m, default 0): a rollout whose step ends
+    /// nearer than `margin` to an obstacle at its predicted pose counts as colliding (checked
+    /// at the steps' ends; the segments between are checked for collision as always). A
+    /// closed loop sets it to what the prediction and the tracking may be off by.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidSetting`] unless `margin` is finite and `>= 0`.
+    pub fn with_margin(mut self, margin: f64) -> Result<Self, PlanError> {
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(PlanError::InvalidSetting {
+                name: "margin",
+                reason: format!("must be finite and >= 0, got {margin}"),
+            });
+        }
+        self.margin = margin;
+        Ok(self)
+    }
+
+    /// The clearance margin, m.
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// The method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The window, steps.
+    pub fn window_steps(&self) -> usize {
+        self.window_steps
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Forgets the last plan: the next replan starts cold.
+    pub fn reset(&mut self) {
+        self.previous = None;
+    }
+
+    /// Plans over the window from the measured state `(p, v)` at the world time `t0` in
+    /// `field` (module doc), warm-started from the last plan shifted to `t0`.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidStart`] for a non-finite `t0`, `p` or `v`.
+    pub fn replan(
+        &mut self,
+        field: &Field,
+        t0: f64,
+        p: Vector3<f64>,
+        v: Vector3<f64>,
+    ) -> Result<WindowPlan, PlanError> {
+        let clock = Instant::now();
+        if !(t0.is_finite() && p.iter().chain(v.iter()).all(|c| c.is_finite())) {
+            return Err(PlanError::InvalidStart(
+                "the measured state and its time must be finite".into(),
+            ));
+        }
+        let settings = Settings {
+            start_time: t0,
+            start_velocity: v,
+            ..self.settings.clone()
+        };
+        let model = Model::new(field, &settings)?;
+        let n = self.window_steps;
+        let shifted = self
+            .previous
+            .as_ref()
+            .map(|prev| prev.shifted(t0, settings.dt, n));
+        let mut outcomes = LqOutcomes::default();
+        let mut window = Window {
+            model: &model,
+            settings: &settings,
+            solver: &mut self.solver,
+            outcomes: &mut outcomes,
+            x0: state(p, v, model.target()),
+            n,
+            terminal_weight: settings.alpha.max(1e-6),
+            margin: self.margin,
+        };
+        let zeros = vec![Vector3::zeros(); n];
+        let xbar0 = vec![window.x0; n + 1];
+        let still = window.rollout(&Policy::open_loop(&zeros), &xbar0, &zeros, 1.0);
+        let best = match self.method {
+            Method::Traditional => still,
+            _ => improve(&mut window, still, shifted, &xbar0, &zeros),
+        };
+        let relinearisations = outcomes.total();
+        self.previous = Some(Previous {
+            t0,
+            u: best.u.clone(),
+            lq: best.lq.clone(),
+        });
+        let (samples, status, reason) = finish(&model, &settings, &best);
+        Ok(WindowPlan {
+            t0,
+            dt: settings.dt,
+            method: self.method,
+            samples,
+            status,
+            reason,
+            compute_ns: u64::try_from(clock.elapsed().as_nanos()).unwrap_or(u64::MAX),
+            lq_outcomes: outcomes,
+            relinearisations,
+        })
+    }
+}
+
+impl Previous {
+    /// The controls and LQ warm start shifted to start at `t0` (by the whole steps between
+    /// the two starts), padded with zeros (and the last stage's multipliers) to `n` stages.
+    fn shifted(&self, t0: f64, dt: f64, n: usize) -> Shifted {
+        let steps = ((t0 - self.t0) / dt).round().max(0.0);
+        // A shift beyond the window keeps nothing.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let s = steps.min(n as f64) as usize;
+        let shift = |u: &[Vector3<f64>]| {
+            let mut out: Vec<Vector3<f64>> = u.iter().skip(s).copied().collect();
+            out.resize(n, Vector3::zeros());
+            out
+        };
+        let lq = self
+            .lq
+            .as_ref()
+            .filter(|(u, _)| !u.is_empty())
+            .map(|(u, z)| {
+                let m = z.len() / u.len();
+                let mut zs: Vec<f64> = z.iter().skip(s * m).copied().collect();
+                let tail: Vec<f64> = z[z.len().saturating_sub(m)..].to_vec();
+                while zs.len() < n * m {
+                    zs.extend_from_slice(&tail);
+                }
+                zs.truncate(n * m);
+                (shift(u), zs)
+            });
+        (shift(&self.u), lq)
+    }
+}
+
+/// The improved window plan (module doc, "Starts").
+fn improve(
+    window: &mut Window<'_, '_>,
+    still: Rollout,
+    shifted: Option<Shifted>,
+    xbar0: &[nalgebra::Vector6<f64>],
+    zeros: &[Vector3<f64>],
+) -> Rollout {
+    let (start, warm) = match shifted {
+        Some((u, lq)) => {
+            let warm_start = window.rollout(&Policy::open_loop(&u), xbar0, zeros, 1.0);
+            if warm_start.merit <= still.merit {
+                (warm_start, lq)
+            } else {
+                (still, lq)
+            }
+        }
+        None => (still, None),
+    };
+    let mut best = window.iterate(start, warm, Replanner::ITERATIONS);
+    if best.collision.is_none() {
+        return best;
+    }
+    // Evasive starts: the full bound across, along and against the heading.
+    let settings = window.settings;
+    let model = window.model;
+    let p: Vector3<f64> = window.x0.fixed_rows::<3>(0) + model.target();
+    let v: Vector3<f64> = window.x0.fixed_rows::<3>(3).into();
+    let heading = v
+        .try_normalize(1e-6)
+        .or_else(|| (model.target() - p).try_normalize(1e-9))
+        .unwrap_or_else(Vector3::x);
+    let lateral = Vector3::z()
+        .cross(&heading)
+        .try_normalize(1e-9)
+        .unwrap_or_else(Vector3::y);
+    let up = heading.cross(&lateral);
+    let frame = Matrix3::from_columns(&[heading, lateral, up]);
+    for dir in [
+        Vector3::y(),
+        -Vector3::y(),
+        Vector3::z(),
+        -Vector3::z(),
+        -Vector3::x(),
+        Vector3::x(),
+    ] {
+        let u = settings.project(frame * dir * settings.u_max);
+        let controls = vec![u; window.n];
+        let evasive = window.rollout(&Policy::open_loop(&controls), xbar0, zeros, 1.0);
+        let trial = window.iterate(evasive, None, Replanner::ITERATIONS);
+        if trial.merit < best.merit {
+            best = trial;
+        }
+    }
+    best
+}
+
+/// The samples, status and reason of the chosen rollout.
+fn finish(
+    model: &Model<'_>,
+    settings: &Settings,
+    best: &Rollout,
+) -> (Vec<Sample>, WindowStatus, String) {
+    let dt = settings.dt;
+    let target = model.target();
+    let at = |k: usize| {
+        let x = best.x[k];
+        (
+            x.fixed_rows::<3>(0) + target,
+            Vector3::new(x[3], x[4], x[5]),
+        )
+    };
+    let last = best.arrival.map_or(best.u.len(), |(k, _)| k + 1);
+    let mut samples = Vec::with_capacity(last + 1);
+    for k in 0..last {
+        let (p, v) = at(k);
+        samples.push(Sample {
+            k,
+            t: k as f64 * dt,
+            p,
+            v,
+            a: best.a[k],
+            u: best.u[k],
+        });
+    }
+    let (status, reason) = if let Some(hit) = &best.collision {
+        (
+            WindowStatus::Blocked,
+            format!("every start collides in the predicted world: the best {hit}"),
+        )
+    } else if best.arrival.is_some() {
+        (
+            WindowStatus::Arrived,
+            format!("reached the target within {} m", settings.arrive_tolerance),
+        )
+    } else {
+        (
+            WindowStatus::Underway,
+            format!(
+                "clear of every predicted obstacle over {} steps",
+                best.u.len()
+            ),
+        )
+    };
+    match best.arrival {
+        Some((k, tau)) if best.collision.is_none() => {
+            let (p, v) = at(k);
+            let a = best.a[k];
+            if let Some(tail) = crate::improved::settle::after(model, settings, k, (p, v, a), tau) {
+                let status = if tail.status == crate::Status::Arrived {
+                    WindowStatus::Arrived
+                } else if tail.status == crate::Status::Collided {
+                    WindowStatus::Blocked
+                } else {
+                    WindowStatus::Underway
+                };
+                samples.extend(tail.samples);
+                return (samples, status, tail.reason);
+            }
+            let (pe, ve) = step(p, v, a, tau * dt);
+            samples.push(final_sample(k + 1, (k as f64 + tau) * dt, pe, ve));
+        }
+        Some((k, _)) => {
+            let (p, v) = at(k + 1);
+            samples.push(final_sample(k + 1, (k + 1) as f64 * dt, p, v));
+        }
+        None => {
+            let (p, v) = at(last);
+            samples.push(final_sample(last, last as f64 * dt, p, v));
+        }
+    }
+    (samples, status, reason)
+}
+
+/// The world a vehicle at `p` knows at `t0` for a window of `window_s` seconds:
+/// [`Field::sensed`]`(t0, p, range)` with the movers' broad phase swept over
+/// `[t0, t0 + window_s]` ([`Field::with_time_window`]), what [`Replanner::replan`] is meant
+/// to be given.
+///
+/// # Errors
+/// As [`Field::sensed`] and [`Field::with_time_window`] (a non-finite input, a range that is
+/// not `> 0`, a negative window).
+pub fn known_world(
+    world: &Field,
+    t0: f64,
+    p: &Vector3<f64>,
+    range: Option<f64>,
+    window_s: f64,
+) -> Result<Field, apf_field::FieldError> {
+    world
+        .sensed(t0, p, range)?
+        .with_time_window(t0, t0 + window_s)
+}
+
+/// The guide's next point for a window: from the guide's point nearest to `p`, the point
+/// `reach` (m) further along the polyline `points`, or its end.
+pub fn subgoal(points: &[Vector3<f64>], p: Vector3<f64>, reach: f64) -> Option<Vector3<f64>> {
+    let (first, rest) = points.split_first()?;
+    // The nearest point on the polyline: segment index and the point.
+    let mut nearest = (0, *first, (p - first).norm());
+    for (i, w) in points.windows(2).enumerate() {
+        let d = w[1] - w[0];
+        let len2 = d.norm_squared();
+        let s = if len2 > 0.0 {
+            ((p - w[0]).dot(&d) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = w[0] + d * s;
+        let dist = (p - q).norm();
+        if dist < nearest.2 {
+            nearest = (i, q, dist);
+        }
+    }
+    let (mut i, mut from, _) = nearest;
+    let mut left = reach.max(0.0);
+    while let Some(next) = points.get(i + 1) {
+        let seg = (next - from).norm();
+        if seg >= left {
+            return Some(from + (next - from) * (left / seg.max(f64::MIN_POSITIVE)));
+        }
+        left -= seg;
+        from = *next;
+        i += 1;
+    }
+    Some(*rest.last().unwrap_or(first))
+}
