@@ -20,6 +20,10 @@
 //! condition is at the real target ([`guided::plan`]); [`guided::auto`] runs the improved
 //! method and falls back to guided planning when it does not arrive.
 //!
+//! In a world that moves (obstacles with an `apf_field::Motion`), step `k` of every planner is
+//! at the world time `Settings::start_time + k dt`, and [`online::Replanner`] replans over a
+//! fixed window from a measured state for the closed loop (docs/method.md section 13).
+//!
 //! # Paths
 //! Every public item has one path. The plan, its settings and its figures are at the root
 //! ([`Plan`], [`Settings`], [`Status`], ...); the planners are functions of their modules

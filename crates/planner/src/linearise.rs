@@ -191,3 +191,66 @@ pub(crate) fn terminal_penalty(zero_velocity: bool, weight: f64) -> Terminal<Nx>
         equality: None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use apf_field::{Field, FieldParams, Motion, Obstacle, Repulsion, VelocityRepulsion};
+
+    use super::*;
+
+    /// `r(x̄ + delta) - (H (x̄ + delta) + w)` for the Jacobian form at `x̄`: zero at
+    /// `delta = 0` and second order in `delta` (the field is smooth there), the
+    /// velocity-aware term and the mover's motion included.
+    #[test]
+    fn the_jacobian_form_is_first_order_exact_with_the_velocity_term() {
+        let ball = Obstacle::ball(Vector3::new(40.0, 6.0, 20.0), 5.0)
+            .unwrap()
+            .with_repulsion(Repulsion::new(30.0, 0.1, 30.0).unwrap());
+        let field = Field::new(
+            FieldParams::default(),
+            Vector3::new(100.0, 0.0, 20.0),
+            vec![ball],
+            None,
+        )
+        .unwrap()
+        .with_motions(vec![
+            Motion::constant_velocity(Vector3::new(-1.0, -2.0, 0.5)).unwrap(),
+        ])
+        .unwrap()
+        .with_velocity_repulsion(Some(VelocityRepulsion::new(0.4).unwrap()))
+        .unwrap();
+        let settings = Settings {
+            start_time: 2.0,
+            dt: 0.1,
+            ..Settings::default()
+        };
+        let model = Model::new(&field, &settings).unwrap();
+        let (p, v, t) = (
+            Vector3::new(20.0, 1.0, 21.0),
+            Vector3::new(4.0, 0.5, 0.0),
+            model.time(3),
+        );
+        assert!(model.velocity_term(p, v, t).unwrap().acceleration.norm() > 1e-3);
+        let lin = linearise(&model, p, v, t, Linearisation::Jacobian);
+        let target = model.target();
+        let gap = |dp: Vector3<f64>, dv: Vector3<f64>| {
+            let x = state(p + dp, v + dv, target);
+            (model.acceleration(p + dp, v + dv, t) - (lin.h * x + lin.w)).norm()
+        };
+        assert!(gap(Vector3::zeros(), Vector3::zeros()) < 1e-12);
+        let dirs = [
+            (Vector3::new(1.0, -0.5, 0.3), Vector3::zeros()),
+            (Vector3::zeros(), Vector3::new(-0.4, 1.0, 0.2)),
+            (Vector3::new(0.3, 0.2, -0.1), Vector3::new(0.5, -0.5, 0.5)),
+        ];
+        for (dp, dv) in dirs {
+            let (e1, e2) = (gap(dp * 1e-3, dv * 1e-3), gap(dp * 5e-4, dv * 5e-4));
+            // Halving the step quarters a second-order error.
+            assert!(e1 < 1e-6 && e2 < 0.3 * e1 + 1e-12, "{e1} {e2}");
+        }
+        // The SDC form freezes the term: exact at the point.
+        let sdc = linearise(&model, p, v, t, Linearisation::Sdc);
+        let x = state(p, v, target);
+        assert!((model.acceleration(p, v, t) - (sdc.h * x + sdc.w)).norm() < 1e-12);
+    }
+}

@@ -523,3 +523,27 @@ fn velocity_term_equals_its_finite_differences() {
     }
     assert!(checked > 50, "{checked}");
 }
+
+#[test]
+fn the_map_another_target_and_continuity() {
+    let field = moving_field();
+    let map = field.map();
+    assert!(!map.has_motion());
+    assert_eq!(*map.motion(2), Motion::absent());
+    assert_eq!(*map.motion(0), Motion::still());
+    // Only the still obstacle and the ground remain.
+    let p = v(60.0, 60.0, 60.0);
+    for t in [0.0, 5.0] {
+        let c = map.clearance_at(&p, t).unwrap();
+        assert!(matches!(c.source, Source::Obstacle(0) | Source::Ground));
+    }
+    let moved = field.clone().with_target(v(10.0, 20.0, 30.0)).unwrap();
+    assert_eq!(moved.target(), v(10.0, 20.0, 30.0));
+    assert!(moved.has_motion());
+    assert_eq!(moved.clearance_at(&p, 3.0), field.clearance_at(&p, 3.0));
+    assert!(field.clone().with_target(v(f64::NAN, 0.0, 0.0)).is_err());
+    // The looping path of `motions()` closes (back to zero), a path that does not, jumps.
+    assert!(field.motion(2).is_continuous());
+    let open = Motion::keyframes(&[(0.0, V::zeros()), (1.0, v(1.0, 0.0, 0.0))], Repeat::Loop);
+    assert!(!open.unwrap().is_continuous());
+}

@@ -289,3 +289,17 @@ fn every_planner_sees_the_obstacles_at_start_time_plus_k_dt() {
         1e-3,
     );
 }
+
+#[test]
+fn the_subgoal_lies_a_reach_ahead_along_the_guide() {
+    let guide = [
+        v3(0.0, 0.0, 0.0),
+        v3(100.0, 0.0, 0.0),
+        v3(100.0, 100.0, 0.0),
+    ];
+    let at = |p: Vector3<f64>, reach: f64| planner::online::subgoal(&guide, p, reach).unwrap();
+    assert!((at(v3(10.0, 3.0, 0.0), 50.0) - v3(60.0, 0.0, 0.0)).norm() < 1e-12);
+    assert!((at(v3(90.0, -2.0, 0.0), 30.0) - v3(100.0, 20.0, 0.0)).norm() < 1e-12);
+    assert!((at(v3(100.0, 90.0, 0.0), 50.0) - v3(100.0, 100.0, 0.0)).norm() < 1e-12);
+    assert!(planner::online::subgoal(&[], Vector3::zeros(), 1.0).is_none());
+}
