@@ -5,11 +5,12 @@
 //!   balls (radius 3-8 m, speeds up to 4 m/s, `d0` 15 m) in open space, on the world it
 //!   knows ([`planner::online::known_world`]: every mover sensed, predicted at constant
 //!   velocity, its broad phase swept over the window), warm-started from the plan of 0.5 s
-//!   before; `replan/traditional-100-movers` the reactive APF over the same window;
+//!   before (`replan/improved-projected-*`: the LQ solved without the bound, every applied
+//!   control projected); `replan/traditional-100-movers` the reactive APF over the same window;
 //!   `sense/{10,100,1000}-movers` the cost of building that known world.
 //! * Baseline `receding-step/paper-example1`: one step of the static receding-horizon
-//!   controller over a 100-step window in paper example 1 (linearise + LQ + projection), the
-//!   figure the issue of moving obstacles starts from.
+//!   controller over a 100-step window in paper example 1 (linearise + LQ + projection) in a
+//!   world that stands still.
 //!
 //! `cargo bench -p planner --bench online -- --warm-up-time 1 --measurement-time 3`
 
@@ -19,7 +20,7 @@ use std::time::Duration;
 use apf_field::{Field, FieldParams, Motion, Obstacle, Repulsion};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
-use planner::online::{Replanner, known_world};
+use planner::online::{BoundSolve, Replanner, known_world};
 use planner::receding::Controller;
 use planner::{Method, Settings};
 
@@ -108,23 +109,36 @@ fn replan(c: &mut Criterion) {
         group.bench_function(format!("sense/{count}-movers"), |b| {
             b.iter(|| known_world(black_box(&world), 0.5, &START, None, span).expect("valid"));
         });
-        let methods: &[Method] = if count == 100 {
-            &[Method::Improved, Method::Traditional]
+        let methods: &[(Method, BoundSolve)] = if count == 100 {
+            &[
+                (Method::Improved, BoundSolve::Exact),
+                (Method::Improved, BoundSolve::Projected),
+                (Method::Traditional, BoundSolve::Exact),
+            ]
         } else {
-            &[Method::Improved]
+            &[
+                (Method::Improved, BoundSolve::Exact),
+                (Method::Improved, BoundSolve::Projected),
+            ]
         };
-        for &method in methods {
+        for &(method, bound) in methods {
             // The replanner after a plan from 0.5 s before; each timed replan starts from a
             // copy of it, so every one is the same replan.
             let mut warm = Replanner::new(settings(), window)
                 .expect("valid settings")
                 .with_method(method)
-                .expect("an online method");
+                .expect("an online method")
+                .with_bound(bound);
             let before = known_world(&world, 0.0, &START, None, span).expect("valid");
             let first = warm.replan(&before, 0.0, START, CRUISE).expect("valid");
             let (p, v, _) = first.reference(0.5);
             let known = known_world(&world, 0.5, &p, None, span).expect("valid");
-            group.bench_function(format!("replan/{method}-{count}-movers"), |b| {
+            let name = match (method, bound) {
+                (Method::Traditional, _) => format!("replan/traditional-{count}-movers"),
+                (_, BoundSolve::Exact) => format!("replan/improved-{count}-movers"),
+                (_, BoundSolve::Projected) => format!("replan/improved-projected-{count}-movers"),
+            };
+            group.bench_function(name, |b| {
                 b.iter_batched(
                     || warm.clone(),
                     |mut r| r.replan(&known, 0.5, p, v).expect("valid"),

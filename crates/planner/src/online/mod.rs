@@ -9,8 +9,11 @@
 //! linearised at stage `k` against the obstacles' predicted poses at `t0 + k dt`, the bound
 //! `|u| <= u_m` solved to optimality, every policy rolled out on the nonlinear field with the
 //! moving segment checks. The target is usually beyond the window, so the terminal equality
-//! `e(n) = 0` is replaced by the terminal cost `alpha/2 |e(n)|^2` (weight at least `1e-6`);
-//! a window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
+//! `e(n) = 0` is replaced by a terminal cost, the cost-to-go of flying the rest of the way at
+//! the cruise speed `v_c = k_a/mu`: `c |e(n)|` with `c = alpha v_c dt / 2` (each step of
+//! `v_c dt` costs `alpha/2 (v_c dt)^2`; at cruise the field's acceleration vanishes), given to
+//! the LQ as `q/2 |e(n)|^2` with the same gradient at the trajectory's end (`q = c/|ē(n)|`).
+//! A window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
 //! a stop as the improved method does).
 //!
 //! Why not the receding-horizon form ([`crate::receding`]): it freezes one linearisation at
@@ -18,16 +21,25 @@
 //! moving obstacle will be at stage `k`, only where it is now; and it applies the
 //! unconstrained optimum projected on the bound. The sequential form is time-varying by
 //! construction, so the plan avoids the predicted poses, and its cost is bounded: at most
-//! [`Replanner::ITERATIONS`] re-linearisations per start, each one LQ solve warm-started from
-//! the last.
+//! [`Replanner::ITERATIONS`] re-linearisations from a cold start and
+//! [`Replanner::WARM_ITERATIONS`] from the previous plan (the closed loop iterates on at every
+//! replan, a real-time iteration), [`Replanner::EVASIVE_ITERATIONS`] from an evasive start,
+//! each one LQ solve warm-started from the last, the interior point stopped at a
+//! scaled residual of 1e-5 or 15 iterations (its last iterate's policy is still followed and
+//! judged by the rollout).
 //!
 //! # Starts
-//! The iteration starts from the better (by merit) of the previous plan's controls shifted
-//! to `t0` (padded with zeros) and the field's own flight (`u = 0`); the LQ's interior point
-//! starts from the previous solution shifted likewise. When the result still collides in the
+//! The iteration starts from the previous plan's controls shifted to `t0` (padded with
+//! zeros), or from the field's own flight (`u = 0`) without a previous plan or when the
+//! shifted one collides and the field's own flight is better (by merit); the LQ's interior
+//! point starts from the previous solution shifted likewise. When the result still collides in the
 //! predicted world, it starts again from evasive rollouts (the full `u_m` left, right, up,
-//! down, braking, speeding up) and keeps the best. A window in which every start collides is
+//! down, braking, speeding up), iterates the best of them and keeps the better. A window in which every start collides is
 //! [`WindowStatus::Blocked`]; its plan is the one that collides latest.
+//!
+//! [`BoundSolve::Projected`] solves each LQ problem without the bound (one Riccati pass) and
+//! enforces the bound by projecting every applied control, the receding form's real-time
+//! reading, for a tighter compute budget.
 //!
 //! # Methods
 //! [`Method::Improved`] (the default) as above; [`Method::Traditional`] the reactive APF
@@ -59,8 +71,28 @@ use crate::{PlanError, Settings};
 
 use window::{Policy, Rollout, WarmLq, Window};
 
+/// Tolerance of the interior point (`ocp_lq::Settings::tolerance`): every policy is judged by
+/// its rollout on the field, and the next replan iterates again.
+const LQ_TOLERANCE: f64 = 1e-5;
+/// Interior-point iterations per LQ solve, at most (the last iterate's policy is still
+/// followed and judged by its rollout).
+const LQ_MAX_ITERATIONS: usize = 15;
+
 /// The previous plan's controls shifted to a new start, and its LQ warm start.
 type Shifted = (Vec<Vector3<f64>>, Option<WarmLq>);
+
+/// How each replan's LQ problems treat the bound `|u| <= u_m`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BoundSolve {
+    /// Solved to optimality by the interior point (ball or box, as the settings say),
+    /// warm-started: the improved method's reading. Default.
+    #[default]
+    Exact,
+    /// Solved without the bound (one Riccati pass), the bound enforced by projecting every
+    /// applied control in the rollouts: the receding-horizon form's real-time reading, a few
+    /// times cheaper per re-linearisation (BENCHMARKS.md).
+    Projected,
+}
 
 /// How a window plan ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -155,13 +187,19 @@ pub struct Replanner {
     window_steps: usize,
     method: Method,
     margin: f64,
+    bound: BoundSolve,
     solver: Solver<Nx, Nu>,
     previous: Option<Previous>,
 }
 
 impl Replanner {
-    /// Most re-linearisations per start of one replan.
-    pub const ITERATIONS: usize = window::WINDOW_ITERATIONS;
+    /// Most re-linearisations of a cold replan (no previous plan).
+    pub const ITERATIONS: usize = 4;
+    /// Most re-linearisations of a replan warm-started from the previous plan: one, as in
+    /// a real-time iteration, since the closed loop iterates on at every replan.
+    pub const WARM_ITERATIONS: usize = 1;
+    /// Most re-linearisations from the best evasive start.
+    pub const EVASIVE_ITERATIONS: usize = 2;
 
     /// A replanner with `settings` over windows of `window_steps` steps of `settings.dt`,
     /// planning with the improved method. `settings.start_time` and `start_velocity` are
@@ -182,7 +220,11 @@ impl Replanner {
                 ),
             });
         }
-        let mut lq = ocp_lq::Settings::default();
+        let mut lq = ocp_lq::Settings {
+            tolerance: LQ_TOLERANCE,
+            max_iterations: LQ_MAX_ITERATIONS,
+            ..ocp_lq::Settings::default()
+        };
         if settings.control_bound == crate::ControlBound::PaperClip {
             lq.input_mode = ocp_lq::InputMode::Clip;
         }
@@ -193,6 +235,7 @@ impl Replanner {
             window_steps,
             method: Method::Improved,
             margin: 0.0,
+            bound: BoundSolve::Exact,
             solver,
             previous: None,
         })
@@ -234,6 +277,19 @@ impl Replanner {
         }
         self.margin = margin;
         Ok(self)
+    }
+
+    /// The same replanner with another treatment of the bound in its LQ problems (default
+    /// [`BoundSolve::Exact`]).
+    #[must_use]
+    pub fn with_bound(mut self, bound: BoundSolve) -> Self {
+        self.bound = bound;
+        self
+    }
+
+    /// How the LQ problems treat the bound.
+    pub fn bound(&self) -> BoundSolve {
+        self.bound
     }
 
     /// The clearance margin, m.
@@ -298,15 +354,15 @@ impl Replanner {
             outcomes: &mut outcomes,
             x0: state(p, v, model.target()),
             n,
-            terminal_weight: settings.alpha.max(1e-6),
+            terminal_slope: 0.5 * settings.alpha * model.cruise_speed() * settings.dt,
             margin: self.margin,
+            projected: self.bound == BoundSolve::Projected,
         };
         let zeros = vec![Vector3::zeros(); n];
         let xbar0 = vec![window.x0; n + 1];
-        let still = window.rollout(&Policy::open_loop(&zeros), &xbar0, &zeros, 1.0);
         let best = match self.method {
-            Method::Traditional => still,
-            _ => improve(&mut window, still, shifted, &xbar0, &zeros),
+            Method::Traditional => window.rollout(&Policy::open_loop(&zeros), &xbar0, &zeros, 1.0),
+            _ => improve(&mut window, shifted, &xbar0, &zeros),
         };
         let relinearisations = outcomes.total();
         self.previous = Some(Previous {
@@ -363,23 +419,31 @@ impl Previous {
 /// The improved window plan (module doc, "Starts").
 fn improve(
     window: &mut Window<'_, '_>,
-    still: Rollout,
     shifted: Option<Shifted>,
     xbar0: &[nalgebra::Vector6<f64>],
     zeros: &[Vector3<f64>],
 ) -> Rollout {
-    let (start, warm) = match shifted {
+    let still =
+        |window: &Window<'_, '_>| window.rollout(&Policy::open_loop(zeros), xbar0, zeros, 1.0);
+    let (start, warm, iterations) = match shifted {
         Some((u, lq)) => {
+            // The shifted plan, unless it collides where the field's own flight does not.
             let warm_start = window.rollout(&Policy::open_loop(&u), xbar0, zeros, 1.0);
-            if warm_start.merit <= still.merit {
-                (warm_start, lq)
+            let start = if warm_start.collision.is_some() {
+                let own = still(window);
+                if own.merit < warm_start.merit {
+                    own
+                } else {
+                    warm_start
+                }
             } else {
-                (still, lq)
-            }
+                warm_start
+            };
+            (start, lq, Replanner::WARM_ITERATIONS)
         }
-        None => (still, None),
+        None => (still(window), None, Replanner::ITERATIONS),
     };
-    let mut best = window.iterate(start, warm, Replanner::ITERATIONS);
+    let mut best = window.iterate(start, warm, iterations);
     if best.collision.is_none() {
         return best;
     }
@@ -398,6 +462,8 @@ fn improve(
         .unwrap_or_else(Vector3::y);
     let up = heading.cross(&lateral);
     let frame = Matrix3::from_columns(&[heading, lateral, up]);
+    // Each rolled out; the best of them iterated.
+    let mut evasive: Option<Rollout> = None;
     for dir in [
         Vector3::y(),
         -Vector3::y(),
@@ -408,8 +474,13 @@ fn improve(
     ] {
         let u = settings.project(frame * dir * settings.u_max);
         let controls = vec![u; window.n];
-        let evasive = window.rollout(&Policy::open_loop(&controls), xbar0, zeros, 1.0);
-        let trial = window.iterate(evasive, None, Replanner::ITERATIONS);
+        let trial = window.rollout(&Policy::open_loop(&controls), xbar0, zeros, 1.0);
+        if evasive.as_ref().is_none_or(|e| trial.merit < e.merit) {
+            evasive = Some(trial);
+        }
+    }
+    if let Some(e) = evasive {
+        let trial = window.iterate(e, None, Replanner::EVASIVE_ITERATIONS);
         if trial.merit < best.merit {
             best = trial;
         }

@@ -12,8 +12,6 @@ use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, StepCheck, step};
 use crate::result::LqOutcomes;
 
-/// Re-linearisations of one replan, at most (fewer when the plan converges).
-pub(super) const WINDOW_ITERATIONS: usize = 4;
 /// The merit of a colliding rollout per step of the window it does not fly clear.
 const COLLISION_PENALTY: f64 = 1e12;
 /// Line-search steps per re-linearisation.
@@ -33,8 +31,8 @@ pub(super) struct Rollout {
     pub(super) a: Vec<Vector3<f64>>,
     /// The step and fraction of the arrival, if the window reaches the target.
     pub(super) arrival: Option<(usize, f64)>,
-    /// `J` over the window (up to the arrival) plus the terminal cost `q_T/2 |e(n)|^2` when
-    /// it does not arrive; when it collides at step `k_c`, `COLLISION_PENALTY (n - k_c) + J`.
+    /// `J` over the window (up to the arrival) plus the terminal cost `c |e(n)|` when it does
+    /// not arrive; when it collides at step `k_c`, `COLLISION_PENALTY (n - k_c) + J`.
     pub(super) merit: f64,
     /// The first collision, a sentence naming the obstacle.
     pub(super) collision: Option<String>,
@@ -70,10 +68,14 @@ pub(super) struct Window<'a, 'f> {
     pub(super) x0: Vector6<f64>,
     /// The window's steps.
     pub(super) n: usize,
-    /// The weight `q_T` of the terminal cost `q_T/2 |e(n)|^2`.
-    pub(super) terminal_weight: f64,
+    /// The slope `c` (J/m) of the terminal cost `c |e(n)|`, the cost-to-go of flying the rest
+    /// of the way at cruise speed.
+    pub(super) terminal_slope: f64,
     /// A step ending nearer than this (m) to an obstacle counts as a collision (0: off).
     pub(super) margin: f64,
+    /// Whether the LQ is solved without the bound (one Riccati pass), the bound enforced by
+    /// projecting every applied control.
+    pub(super) projected: bool,
 }
 
 impl Window<'_, '_> {
@@ -159,7 +161,7 @@ impl Window<'_, '_> {
         } else if arrival.is_some() {
             cost
         } else {
-            cost + 0.5 * self.terminal_weight * e * e
+            cost + self.terminal_slope * e
         };
         Rollout {
             x,
@@ -177,11 +179,18 @@ impl Window<'_, '_> {
     /// the solve ends in a status whose policy is not followed.
     fn solve(&mut self, xbar: &[Vector6<f64>], warm: Option<&WarmLq>) -> Option<Policy> {
         let stages = linearise::stages_along(self.model, &xbar[..self.n], self.settings);
+        // The terminal cost `c |e|` as the quadratic `q/2 |e|^2` with the same gradient at
+        // the trajectory's end, `q = c / |ē(n)|` (at least 1 m).
+        let end = xbar[self.n].fixed_rows::<3>(0).norm().max(1.0);
         let mut q = Matrix6::zeros();
         for i in 0..3 {
-            q[(i, i)] = self.terminal_weight;
+            q[(i, i)] = self.terminal_slope / end;
         }
-        let input_constraint = linearise::input_constraint(self.settings);
+        let input_constraint = if self.projected {
+            ocp_lq::InputConstraint::None
+        } else {
+            linearise::input_constraint(self.settings)
+        };
         let problem = Problem {
             horizon: self.n,
             x0: self.x0,

@@ -3,7 +3,7 @@
 
 use apf_field::{Field, FieldParams, Motion, Obstacle, Repulsion};
 use nalgebra::Vector3;
-use planner::online::{Replanner, WindowPlan, WindowStatus};
+use planner::online::{BoundSolve, Replanner, WindowPlan, WindowStatus};
 use planner::receding::{self, Window};
 use planner::{Method, Settings, TerminalVelocity, improved, traditional};
 
@@ -90,6 +90,19 @@ fn the_predicted_plan_keeps_clear_where_the_frozen_one_collides() {
         assert!(c >= 2.0, "{c}");
     }
     assert!(min_clearance(&world, &wide) > 1.5);
+    // The LQ solved without the bound, every applied control projected: clear too, within
+    // the bound.
+    let mut projected = Replanner::new(settings.clone(), 100)
+        .unwrap()
+        .with_bound(BoundSolve::Projected);
+    let fast = projected.replan(&sensed, 0.0, START, CRUISE).unwrap();
+    assert_eq!(fast.status, WindowStatus::Underway, "{}", fast.reason);
+    assert!(min_clearance(&world, &fast) > 0.0);
+    assert!(
+        fast.samples
+            .iter()
+            .all(|s| s.u.norm() <= settings.u_max * (1.0 + 1e-12))
+    );
     // The reactive APF flies into it.
     let mut reactive = Replanner::new(settings.clone(), 100)
         .unwrap()
