@@ -44,6 +44,13 @@
 //! # Ok::<(), apf_field::FieldError>(())
 //! ```
 //!
+//! In a world that moves ([`Field::with_motions`], docs/method.md section 13) each obstacle
+//! has a [`Motion`]: the time-aware queries (`*_at(.., t)`) see it moved by its displacement at
+//! `t` and absent outside its window, the moving segment queries prove clearance along a
+//! flight in time, [`Field::sensed`] is what a vehicle knows (the map and the movers in range,
+//! predicted at constant velocity), and [`VelocityRepulsion`] is the optional velocity-aware
+//! term. The time-free queries mean `t = 0`, bit for bit the static field without motions.
+//!
 //! Every query is deterministic and, for finite input, finite. Constructors validate their
 //! input and answer [`FieldError`]; the hot-path queries ([`Field::acceleration`],
 //! [`Field::field_and_jacobian`], [`Field::clearance`], ...) take finite positions as a
