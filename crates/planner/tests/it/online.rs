@@ -316,3 +316,90 @@ fn the_subgoal_lies_a_reach_ahead_along_the_guide() {
     assert!((at(v3(100.0, 90.0, 0.0), 50.0) - v3(100.0, 100.0, 0.0)).norm() < 1e-12);
     assert!(planner::online::subgoal(&[], Vector3::zeros(), 1.0).is_none());
 }
+
+/// The particle flown in closed loop: every 0.5 s a replan on what it senses within 80 m,
+/// the plan's controls applied on the TRUE field (every obstacle at its true pose) until the
+/// next replan. The smallest true clearance on the moving segments, the time of arrival.
+fn fly_closed_loop(
+    world: &Field,
+    settings: &Settings,
+    method: Method,
+    margin: f64,
+) -> (f64, Option<f64>) {
+    let dt = settings.dt;
+    let mut r = Replanner::new(settings.clone(), 100)
+        .unwrap()
+        .with_method(method)
+        .unwrap()
+        .with_margin(margin)
+        .unwrap();
+    let (mut p, mut v) = (START, CRUISE);
+    let mut least = f64::INFINITY;
+    for replan in 0..240 {
+        let t0 = f64::from(replan) * 0.5;
+        let known = planner::online::known_world(world, t0, &p, Some(80.0), 10.0).unwrap();
+        let plan = r.replan(&known, t0, p, v).unwrap();
+        for s in plan.samples.iter().take(5) {
+            let t = t0 + s.t;
+            let a = world.acceleration_at(&p, &v, t) + s.u;
+            let (p1, v1) = (p + v * dt + a * (0.5 * dt * dt), v + a * dt);
+            let c = world
+                .segment_clearance_moving(&p, &p1, t, t + dt, 1e-3, 256)
+                .unwrap()
+                .map_or(f64::INFINITY, |c| c.lower_bound);
+            least = least.min(c);
+            (p, v) = (p1, v1);
+            if (p - world.target()).norm() <= settings.arrive_tolerance {
+                return (least, Some(t + dt));
+            }
+        }
+    }
+    (least, None)
+}
+
+#[test]
+fn the_closed_loop_flies_through_traffic_it_senses_late() {
+    // The crossing ball, a slower vehicle head-on on the line (3 m/s against the UAV's 5),
+    // a ball that pops up on the line 110 m ahead at t = 15 s, and one that turns towards
+    // the line at t = 10 s (its prediction is wrong until it is sensed again).
+    let rep = Repulsion::new(3.0, 0.1, 10.0).unwrap();
+    let obstacles = vec![
+        Obstacle::ball(v3(30.0, -18.0, 20.0), 4.0).unwrap(),
+        Obstacle::ball(v3(190.0, 0.0, 20.0), 4.0).unwrap(),
+        Obstacle::ball(v3(110.0, 0.0, 20.0), 5.0).unwrap(),
+        Obstacle::ball(v3(150.0, 40.0, 20.0), 4.0).unwrap(),
+    ]
+    .into_iter()
+    .map(|o| o.with_repulsion(rep))
+    .collect();
+    let turn = Motion::keyframes(
+        &[
+            (0.0, Vector3::zeros()),
+            (10.0, v3(-20.0, 0.0, 0.0)),
+            (20.0, v3(-20.0, -40.0, 0.0)),
+        ],
+        apf_field::Repeat::Stop,
+    )
+    .unwrap();
+    let world = Field::new(
+        FieldParams::default(),
+        v3(200.0, 0.0, 20.0),
+        obstacles,
+        None,
+    )
+    .unwrap()
+    .with_motions(vec![
+        Motion::constant_velocity(v3(0.0, 3.0, 0.0)).unwrap(),
+        Motion::constant_velocity(v3(-3.0, 0.0, 0.0)).unwrap(),
+        Motion::still().with_window(Some(15.0), None).unwrap(),
+        turn,
+    ])
+    .unwrap();
+    let settings = online_settings();
+    let (least, arrived) = fly_closed_loop(&world, &settings, Method::Improved, 2.0);
+    assert!(arrived.is_some(), "did not arrive; least clearance {least}");
+    assert!(least > 0.0, "{least}");
+    // The reactive APF in the same loop hits the traffic.
+    let (hit, when) = fly_closed_loop(&world, &settings, Method::Traditional, 0.0);
+    assert!(hit < 0.0, "{hit} {when:?}");
+}
