@@ -288,6 +288,7 @@ convergence_tolerance = 0.02
         convergence_tolerance: 0.02,
         parallel: true,
         memory_budget: planner::DEFAULT_MEMORY_BUDGET,
+        start_time: 0.0,
     };
     assert_eq!(sc.settings(), expected);
     // Every field of the settings is named above: a new one fails to compile here until it
