@@ -1,9 +1,11 @@
 //! The subcommands of `apfplan`, one module each, the flags they share ([`Common`]) and the
 //! exit status of each class of error ([`ErrorClass`]).
 
+mod batch;
 mod check;
 mod console;
 mod export;
+mod generate;
 mod plan;
 mod probe;
 mod table;
@@ -21,7 +23,7 @@ use apfplan::scenario::{self, Scenario, ScenarioError};
 #[derive(Debug, Parser)]
 #[command(name = "apfplan", version, propagate_version = true)]
 #[command(
-    after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan"
+    after_help = "Examples:\n  apfplan plan\n  apfplan plan scenarios/paper-example1-a.toml --out out/a\n  apfplan check scenarios/paper-example2.toml\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan\n  apfplan generate trap --seed 2026 --count 100 --out scenes/traps\n  apfplan batch scenes/traps --sweep vehicle.u_max=0.1,1 --out out/study"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -129,6 +131,26 @@ enum Command {
         after_help = "Examples:\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40 --velocity 2,1,0 --json"
     )]
     Probe(probe::ProbeArgs),
+    /// Write seeded scenario files of a scene family, each with a certificate that a free path
+    /// exists.
+    ///
+    /// The certificate (a polyline from the start to the target, free by construction) is in
+    /// the file's comments and its proof in `description`. The same family and seed give the
+    /// same bytes.
+    #[command(
+        after_help = "Examples:\n  apfplan generate trap --seed 2026 --count 100 --out scenes/traps\n  apfplan generate city --seed 1 --count 5 --first 5 --out scenes/city"
+    )]
+    Generate(generate::GenerateArgs),
+    /// Plan many scenarios x sweep points x methods on every core into results.csv,
+    /// summary.md and plots; resumable, shardable, mergeable.
+    ///
+    /// A scenario that does not load or a planner that fails is a row with its error, never
+    /// the end of the batch; the exit status is then 4. A rerun skips the rows results.csv
+    /// already holds (failed rows are run again).
+    #[command(
+        after_help = "Examples:\n  apfplan batch scenes/traps --method traditional,improved,guided,auto --sweep vehicle.u_max=0.1,1 --out out/study\n  apfplan batch scenes/traps --shard 0/4 --out out/shard0      # one task of a job array\n  apfplan batch --merge out/shard0 out/shard1 out/shard2 out/shard3 --out out/study"
+    )]
+    Batch(batch::BatchArgs),
 }
 
 /// Runs the subcommand the command line names.
@@ -143,6 +165,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Table(args) => table::run(&args),
         Command::Probe(args) => probe::run(&args),
         Command::Export(args) => export::run(args),
+        Command::Generate(args) => generate::run(&args),
+        Command::Batch(args) => batch::run(&args),
     }
 }
 
@@ -163,6 +187,9 @@ pub enum ErrorClass {
     InvalidInput,
     /// `export` found no mission to fly (exit 3, [`apfplan::export::Unflyable`]).
     Unflyable,
+    /// `batch` ran every row but some failed (exit 4, [`crate::batch::RowsFailed`]): their
+    /// scenario did not load or their planner failed; every file was written.
+    RowsFailed,
 }
 
 impl ErrorClass {
@@ -172,26 +199,33 @@ impl ErrorClass {
             ErrorClass::InvalidInput
         } else if is_unflyable(e) {
             ErrorClass::Unflyable
+        } else if e
+            .chain()
+            .any(<dyn std::error::Error>::is::<crate::batch::RowsFailed>)
+        {
+            ErrorClass::RowsFailed
         } else {
             ErrorClass::Internal
         }
     }
 
-    /// The exit status: 1, 2 or 3.
+    /// The exit status: 1, 2, 3 or 4.
     pub fn code(self) -> u8 {
         match self {
             ErrorClass::Internal => 1,
             ErrorClass::InvalidInput => 2,
             ErrorClass::Unflyable => 3,
+            ErrorClass::RowsFailed => 4,
         }
     }
 
-    /// `internal`, `invalid_input` or `unflyable`.
+    /// `internal`, `invalid_input`, `unflyable` or `rows_failed`.
     pub fn kind(self) -> &'static str {
         match self {
             ErrorClass::Internal => "internal",
             ErrorClass::InvalidInput => "invalid_input",
             ErrorClass::Unflyable => "unflyable",
+            ErrorClass::RowsFailed => "rows_failed",
         }
     }
 
@@ -233,6 +267,8 @@ impl Cli {
             Command::Table(a) => a.common.json,
             Command::Probe(a) => a.common.json,
             Command::Export(a) => a.common.json,
+            Command::Generate(a) => a.common.json,
+            Command::Batch(a) => a.common.json,
         }
     }
 }
