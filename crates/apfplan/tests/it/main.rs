@@ -9,10 +9,12 @@
 //! run the tests once with `APFPLAN_BLESS=1` to rewrite the golden files, and review the diff.
 
 mod args;
+mod batch;
 mod common;
 mod corpus;
 mod export;
 mod fuzz;
+mod generate;
 mod guide_keys;
 mod guided;
 mod json_errors;
