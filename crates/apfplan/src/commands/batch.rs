@@ -79,26 +79,7 @@ pub fn run(args: &BatchArgs) -> Result<()> {
     let plan = Plan::new(files, args.sweep.clone(), &dedup(&args.method));
     let keys = plan.keys();
     let csv = args.out.join("results.csv");
-    let held = results::read(&csv).map_err(InputError)?.unwrap_or_default();
-    if !held.rows.is_empty() && held.keys != keys {
-        return Err(InputError(format!(
-            "`{}` holds a study with the sweep keys {:?}, not {:?}; choose another --out",
-            csv.display(),
-            held.keys,
-            keys
-        ))
-        .into());
-    }
-    if held.ignored > 0 {
-        warn(
-            args.common,
-            &[format!(
-                "{} line(s) of `{}` are no whole row (a killed run's last line) and are run again",
-                held.ignored,
-                csv.display()
-            )],
-        );
-    }
+    let held = held_rows(args, &csv, &keys)?;
     let inputs: Vec<Input> = plan.files.iter().map(|p| Input::read(p)).collect();
     let key_of = |j: &spec::Job| -> Key {
         let i = &inputs[j.file];
@@ -110,9 +91,9 @@ pub fn run(args: &BatchArgs) -> Result<()> {
         )
     };
     let index: HashMap<Key, usize> = plan.jobs.iter().map(|j| (key_of(j), j.index)).collect();
+    let held_rows = drop_stale(args, held, &inputs);
     // Rows that ran are kept; a failed row is run again (its cause may be gone).
-    let done: HashSet<Key> = held
-        .rows
+    let done: HashSet<Key> = held_rows
         .iter()
         .filter(|r| !r.failed())
         .map(Row::key)
@@ -124,8 +105,7 @@ pub fn run(args: &BatchArgs) -> Result<()> {
         .filter(|j| !done.contains(&key_of(j)))
         .collect();
     let rerun: HashSet<Key> = todo.iter().map(|j| key_of(j)).collect();
-    let kept: Vec<Row> = held
-        .rows
+    let kept: Vec<Row> = held_rows
         .into_iter()
         .filter(|r| !rerun.contains(&r.key()))
         .collect();
@@ -133,7 +113,11 @@ pub fn run(args: &BatchArgs) -> Result<()> {
     if skipped > 0 {
         say(
             args.common,
-            &format!("{skipped} rows already in `{}`: skipped", csv.display()),
+            &format!(
+                "{} already in `{}`: skipped",
+                crate::report::count(skipped, "row", "rows"),
+                csv.display()
+            ),
         );
     }
     let mut journal = Journal::start(&csv, &keys, &kept)?;
@@ -142,13 +126,7 @@ pub fn run(args: &BatchArgs) -> Result<()> {
         || std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
         usize::from,
     );
-    let pb = bar(args.common, "planning");
-    pb.set_length(todo.len() as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{msg} [{bar:40}] {pos}/{len} rows [{elapsed}, ETA {eta}]",
-    ) {
-        pb.set_style(style.progress_chars("=> "));
-    }
+    let pb = progress(args.common, todo.len());
     let exec = Exec {
         plan: &plan,
         inputs: &inputs,
@@ -164,6 +142,69 @@ pub fn run(args: &BatchArgs) -> Result<()> {
     finish(args, &keys, &rows, ran, skipped)
 }
 
+/// The rows `csv` holds (none when it does not exist), refused when they are of a study with
+/// other sweep keys; a torn last line is left out with a warning.
+fn held_rows(args: &BatchArgs, csv: &Path, keys: &[String]) -> Result<Vec<Row>> {
+    let held = results::read(csv).map_err(InputError)?.unwrap_or_default();
+    if !held.rows.is_empty() && held.keys != keys {
+        return Err(InputError(format!(
+            "`{}` holds a study with the sweep keys {:?}, not {:?}; choose another --out",
+            csv.display(),
+            held.keys,
+            keys
+        ))
+        .into());
+    }
+    if held.ignored > 0 {
+        warn(
+            args.common,
+            &[format!(
+                "{} of `{}` held no whole row (a killed run's last line): run again",
+                crate::report::count(held.ignored, "line", "lines"),
+                csv.display()
+            )],
+        );
+    }
+    Ok(held.rows)
+}
+
+/// `rows` without those of a scenario file of this study that has changed since they ran
+/// (they are stale: their jobs run again), with a warning.
+fn drop_stale(args: &BatchArgs, rows: Vec<Row>, inputs: &[Input]) -> Vec<Row> {
+    let hashes: HashMap<&str, &str> = inputs
+        .iter()
+        .map(|i| (i.shown.as_str(), i.hash.as_str()))
+        .collect();
+    let (stale, fresh): (Vec<Row>, Vec<Row>) = rows.into_iter().partition(|r| {
+        hashes
+            .get(r.scenario.as_str())
+            .is_some_and(|h| *h != r.hash)
+    });
+    if !stale.is_empty() {
+        warn(
+            args.common,
+            &[format!(
+                "dropped {} of scenario files changed since they ran; their jobs run again",
+                crate::report::count(stale.len(), "row", "rows")
+            )],
+        );
+    }
+    fresh
+}
+
+/// The progress bar of `len` rows, with the elapsed time and an ETA (hidden unless stderr
+/// is a terminal and neither `--quiet` nor `--json` is given).
+fn progress(common: Common, len: usize) -> indicatif::ProgressBar {
+    let pb = bar(common, "planning");
+    pb.set_length(len as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {pos}/{len} rows [{elapsed}, ETA {eta}]",
+    ) {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb
+}
+
 /// Writes the reports, says what was done and fails with exit 4 if a row failed.
 fn finish(
     args: &BatchArgs,
@@ -177,8 +218,9 @@ fn finish(
     say(
         args.common,
         &format!(
-            "{} rows ({ran} run, {skipped} skipped, {failed} failed); wrote {files} files to {}",
-            rows.len(),
+            "{} ({ran} run, {skipped} skipped, {failed} failed); wrote {} to {}",
+            crate::report::count(rows.len(), "row", "rows"),
+            crate::report::count(files, "file", "files"),
             args.out.display()
         ),
     );

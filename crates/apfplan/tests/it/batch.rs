@@ -141,6 +141,23 @@ fn a_rerun_skips_the_rows_it_holds_and_runs_a_torn_one_again() {
         first.lines().take(3).collect::<Vec<_>>(),
         "the held rows are kept as they were"
     );
+    // An edited scenario file is a new key: its old row goes, its new one runs.
+    let scene = tmp.path().join("scenes/trap-s4-001.toml");
+    let mut text = fs::read_to_string(&scene).expect("scene");
+    text.push_str("# edited\n");
+    fs::write(&scene, text).expect("write");
+    let r = run(tmp.path(), &args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("2 rows already in"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("dropped 1 row of scenario files changed"),
+        "{}",
+        r.stderr
+    );
+    let edited = fs::read_to_string(&csv).expect("results.csv");
+    assert_eq!(edited.lines().count(), 4);
+    assert_eq!(edited.lines().nth(1), first.lines().nth(1));
+    assert_ne!(edited.lines().nth(2), first.lines().nth(2));
     // Another study in the same folder is refused.
     batch(
         tmp.path(),
