@@ -148,6 +148,10 @@ enum Command {
     /// the end of the batch; the exit status is then 4. A rerun skips the rows results.csv
     /// already holds (failed rows are run again).
     #[command(
+        mut_arg("memory_budget", |a| a.help(
+            "The memory one plan may need, GiB: a plan whose estimate is larger is not run and \
+             its row fails with the estimate in its reason"
+        )),
         after_help = "Examples:\n  apfplan batch scenes/traps --method traditional,improved,guided,auto --sweep vehicle.u_max=0.1,1 --out out/study\n  apfplan batch scenes/traps --shard 0/4 --out out/shard0      # one task of a job array\n  apfplan batch --merge out/shard0 out/shard1 out/shard2 out/shard3 --out out/study"
     )]
     Batch(batch::BatchArgs),
