@@ -58,7 +58,7 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 struct Tally {
     times: Vec<f64>,
     ratios: Vec<f64>,
-    statuses: [usize; 6],
+    statuses: [usize; 7],
     per_family: [(usize, usize); 5],
 }
 
@@ -88,6 +88,7 @@ impl Tally {
                     Status::MaxSteps => 2,
                     Status::Collided => 3,
                     Status::Diverged => 4,
+                    Status::LeftSpace => 5,
                 };
                 self.statuses[s] += 1;
                 let why = if p.status == Status::Arrived {
@@ -100,7 +101,7 @@ impl Tally {
                 format!("{:?} {:.0} ms {why}", p.status, p.plan_time_ms)
             }
             Err(e) => {
-                self.statuses[5] += 1;
+                self.statuses[6] += 1;
                 format!("error: {e}")
             }
         }
@@ -184,9 +185,9 @@ fn print(tallies: &[Tally], count: u64, seed: u64) {
     );
     println!("a path proven free, not the shortest: a ratio below 1 means a shorter way)\n");
     println!(
-        "| method | arrived | stuck | max steps | collided | diverged | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio p90 |"
+        "| method | arrived | stuck | max steps | collided | diverged | left space | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio p90 |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut base = f64::NAN;
     for (method, t) in METHODS.iter().zip(tallies) {
         let mut times = t.times.clone();
@@ -204,9 +205,9 @@ fn print(tallies: &[Tally], count: u64, seed: u64) {
         if *method == "traditional" {
             base = median;
         }
-        let [a, s, ms, c, d, e] = t.statuses;
+        let [a, s, ms, c, d, l, e] = t.statuses;
         println!(
-            "| {method} | {a}/{scenes} ({:.0} %) | {s} | {ms} | {c} | {d} | {e} | {median:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
+            "| {method} | {a}/{scenes} ({:.0} %) | {s} | {ms} | {c} | {d} | {l} | {e} | {median:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
             100.0 * a as f64 / scenes as f64,
             median / base,
             q(&times, 0.9),

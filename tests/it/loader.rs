@@ -288,6 +288,10 @@ convergence_tolerance = 0.02
         convergence_tolerance: 0.02,
         parallel: true,
         memory_budget: planner::DEFAULT_MEMORY_BUDGET,
+        space: Some(apf_field::Bounds {
+            min: nalgebra::Vector3::new(0.0, 0.0, 0.0),
+            max: nalgebra::Vector3::new(600.0, 600.0, 100.0),
+        }),
     };
     assert_eq!(sc.settings(), expected);
     // Every field of the settings is named above: a new one fails to compile here until it

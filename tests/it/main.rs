@@ -9,6 +9,7 @@ mod improved_paper;
 mod loader;
 mod paper;
 mod scenes;
+mod space;
 mod tidy;
 
 /// The planner tests' trap scenes and guided-plan checks, shared with this crate.

@@ -18,7 +18,6 @@ fn both(sc: &Scenario) -> (Plan, Plan) {
 /// Every plan that arrives ends within the tolerance, keeps a positive clearance and its
 /// bound on `|u|`.
 fn check_arrived(sc: &Scenario, plan: &Plan) {
-    let tol = sc.settings().arrive_tolerance;
     assert_eq!(
         plan.status,
         Status::Arrived,
@@ -27,6 +26,13 @@ fn check_arrived(sc: &Scenario, plan: &Plan) {
         plan.method,
         plan.reason
     );
+    check_reached(sc, plan);
+}
+
+/// A plan that reached the target (arrived, or left the space on its way) ends within the
+/// tolerance, keeps a positive clearance and its bound on `|u|`.
+fn check_reached(sc: &Scenario, plan: &Plan) {
+    let tol = sc.settings().arrive_tolerance;
     assert!(
         plan.metrics.final_distance_m <= tol,
         "{}",
@@ -94,7 +100,7 @@ fn example2_with_the_papers_bound_neither_method_leaves_the_ridge() {
 }
 
 #[test]
-fn example2_escape_the_smallest_change_lets_the_improved_method_arrive() {
+fn example2_escape_the_smallest_change_lets_the_improved_method_leave_the_ridge() {
     let base = load("paper-example2.toml");
     let sc = load("paper-example2-escape.toml");
     // One change: u_max.
@@ -104,5 +110,15 @@ fn example2_escape_the_smallest_change_lets_the_improved_method_arrive() {
     assert_abs_diff_eq!(base.settings().u_max, 0.1, epsilon = 1e-15);
     let (t, i) = both(&sc);
     assert_eq!(t.status, Status::Stuck, "{}", t.reason);
-    check_arrived(&sc, &i);
+    // The improved plan slides along the ridge's flank and reaches the target round the
+    // ridge's east end, whose peak stands 166 m inside the space's east wall x = 6000: it flies
+    // 37 m beyond the wall on its way, so it is not a plan to fly (docs/method.md 11.1).
+    check_reached(&sc, &i);
+    assert_eq!(i.status, Status::LeftSpace, "{}", i.reason);
+    assert!(i.reason.contains("beyond x max 6000"), "{}", i.reason);
+    assert!(
+        (30.0..40.0).contains(&i.metrics.space_excursion_m),
+        "{}",
+        i.metrics.space_excursion_m
+    );
 }

@@ -25,7 +25,7 @@ pub struct Summary {
 pub struct RunSummary {
     /// `traditional`, `improved` or `guided`.
     pub method: String,
-    /// `arrived`, `stuck`, `max_steps`, `collided` or `diverged`.
+    /// `arrived`, `stuck`, `max_steps`, `collided`, `diverged` or `left_space`.
     pub status: String,
     /// Steps taken.
     pub steps: usize,
@@ -45,6 +45,9 @@ pub struct RunSummary {
     pub max_control_mps2: f64,
     /// J with its two parts.
     pub cost: CostSummary,
+    /// The largest distance of any sample from the scenario's `[space]`, m: 0 for a plan that
+    /// stays in it (for every method: how the traditional APF reports that it left).
+    pub space_excursion_m: f64,
     /// Wall-clock planning time, ms.
     pub plan_time_ms: f64,
     /// Why the run ended so, for a person.
@@ -146,6 +149,7 @@ impl RunSummary {
                 distance: m.cost.distance,
                 accel: m.cost.accel,
             },
+            space_excursion_m: m.space_excursion_m,
             plan_time_ms: plan.plan_time_ms,
             reason: plan.reason.clone(),
             iterations: plan.iterations.as_ref().map(|it| IterationSummary {

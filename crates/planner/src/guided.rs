@@ -32,7 +32,7 @@
 
 use std::time::Instant;
 
-use apf_field::Field;
+use apf_field::{Bounds, Field};
 use nalgebra::Vector3;
 
 use crate::guide::{self, Guide, GuideSettings, Search};
@@ -40,7 +40,7 @@ use crate::model::{Model, step};
 use crate::result::{IterationStats, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
 use crate::{
-    Horizon, PlanError, Settings, TerminalVelocity, improved, memory, metrics, runaway,
+    Horizon, PlanError, Settings, TerminalVelocity, improved, memory, metrics, runaway, space,
     traditional as trad,
 };
 
@@ -174,6 +174,24 @@ fn describe_guide(g: &Guide) -> String {
     )
 }
 
+/// The guide's lattice box with an operating space: the space, or its intersection with the
+/// guide's own bounds where they meet (the space alone where they do not), so that the guide
+/// never leaves the space.
+fn lattice_in_space(space: &Bounds, bounds: Option<&Bounds>) -> Bounds {
+    let Some(b) = bounds else {
+        return *space;
+    };
+    let both = Bounds {
+        min: b.min.sup(&space.min),
+        max: b.max.inf(&space.max),
+    };
+    if (0..3).all(|i| both.min[i] < both.max[i]) {
+        both
+    } else {
+        *space
+    }
+}
+
 /// Adds the statistics of a leg to the total.
 fn add_stats(total: &mut IterationStats, leg: Option<&IterationStats>) {
     if let Some(s) = leg {
@@ -193,6 +211,17 @@ fn follow(
     let model = Model::new(field, settings)?;
     model.check_start(start)?;
     memory::check(settings, leg.method())?;
+    let in_space;
+    let guide_settings = match settings.space {
+        Some(space) => {
+            in_space = GuideSettings {
+                bounds: Some(lattice_in_space(&space, guide_settings.bounds.as_ref())),
+                ..guide_settings.clone()
+            };
+            &in_space
+        }
+        None => guide_settings,
+    };
     let guide = match guide::build(field, start, guide_settings)? {
         Search::Found(g) => g,
         Search::NoPath(np) => {
@@ -248,6 +277,7 @@ fn follow(
         iterations: None,
     };
     runaway::contain(&mut plan, &model, settings);
+    space::confine(&mut plan, settings);
     stats.horizon = plan.metrics.steps;
     plan.iterations = (leg == Leg::Improved).then_some(stats);
     plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
@@ -278,6 +308,79 @@ fn require_stop(settings: &Settings, plan: &mut Plan) {
             settings.stop_tolerance
         );
     }
+}
+
+/// The settings of a leg from velocity `v` after `k0` steps: the step budget left, the
+/// automatic horizon, and for an intermediate leg the switch radius as its tolerance, the
+/// velocity free.
+fn leg_settings(
+    settings: &Settings,
+    guide_settings: &GuideSettings,
+    v: Vector3<f64>,
+    k0: usize,
+    last: bool,
+) -> Settings {
+    let mut sub = settings.clone();
+    sub.start_velocity = v;
+    sub.max_steps = settings.max_steps - k0;
+    sub.horizon = Horizon::Auto;
+    if !last {
+        // The space bounds the whole plan, checked once it is joined (`follow`); the last
+        // leg is checked on its own too (its reason then says where it left).
+        sub.space = None;
+        sub.arrive_tolerance = guide_settings.switch_radius;
+        sub.terminal_velocity = TerminalVelocity::Free;
+    }
+    sub
+}
+
+/// The horizons the last leg is planned again with when it stops short, as multiples of the
+/// steps of its first plan (see [`last_leg`]).
+const LAST_LEG_STRETCH: [f64; 3] = [1.5, 2.0, 3.0];
+
+/// The last leg: planned with the automatic horizon, and when that plan stops short of the
+/// target (stuck or out of steps, not collided, diverged or out of the space), planned again
+/// with the fixed horizons [`LAST_LEG_STRETCH`] times its steps (within the step budget), the
+/// first that arrives (and stops, with `terminal_velocity = zero`) kept.
+///
+/// The leg starts at the last subgoal with the velocity of the leg before, which can point
+/// well away from the target; the automatic horizon searches within 25 % of the natural
+/// horizon of its initial trajectories (`improved`), and a straight one underestimates how
+/// long the turn takes, so the plan that ends closest can end metres short at speed. A longer
+/// horizon gives the turn its time.
+fn last_leg(
+    leg: Leg,
+    field: &Field,
+    p: Vector3<f64>,
+    sub: &Settings,
+    stats: &mut IterationStats,
+) -> Result<Plan, PlanError> {
+    let first = leg.run(field, p, sub)?;
+    add_stats(stats, first.iterations.as_ref());
+    let short = matches!(first.status, Status::Stuck | Status::MaxSteps);
+    if leg != Leg::Improved || !short {
+        return Ok(first);
+    }
+    let steps = first.metrics.steps.max(1) as f64;
+    let mut tried = first.metrics.steps;
+    for stretch in LAST_LEG_STRETCH {
+        let n = crate::ceil_steps(stretch * steps, sub.max_steps);
+        if n <= tried {
+            continue;
+        }
+        tried = n;
+        let longer = Settings {
+            horizon: Horizon::Fixed(n),
+            ..sub.clone()
+        };
+        let plan = leg.run(field, p, &longer)?;
+        add_stats(stats, plan.iterations.as_ref());
+        let stops = plan.samples.last().is_some_and(|s| sub.stops_at(&s.v));
+        if plan.status == Status::Arrived && stops {
+            return Ok(plan);
+        }
+    }
+    Ok(first)
 }
 
 /// Flies the legs of the guide in turn (see the module doc).
@@ -324,17 +427,15 @@ fn fly_legs(
                 sub_field = leg_field(field, goal)?;
                 &sub_field
             };
-        let mut sub = settings.clone();
-        sub.start_velocity = v;
-        sub.max_steps = settings.max_steps - k0;
-        sub.horizon = Horizon::Auto;
-        if !last {
-            sub.arrive_tolerance = guide_settings.switch_radius;
-            sub.terminal_velocity = TerminalVelocity::Free;
-        }
-        let leg_plan = leg.run(leg_field_ref, p, &sub)?;
+        let sub = leg_settings(settings, guide_settings, v, k0, last);
+        let leg_plan = if last {
+            last_leg(leg, leg_field_ref, p, &sub, &mut stats)?
+        } else {
+            let plan = leg.run(leg_field_ref, p, &sub)?;
+            add_stats(&mut stats, plan.iterations.as_ref());
+            plan
+        };
         flown += 1;
-        add_stats(&mut stats, leg_plan.iterations.as_ref());
         let shift = |s: &Sample| Sample {
             k: s.k + k0,
             t: s.t + t0,

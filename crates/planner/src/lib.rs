@@ -20,6 +20,9 @@
 //! condition is at the real target ([`guided::plan`]); [`guided::auto`] runs the improved
 //! method and falls back to guided planning when it does not arrive.
 //!
+//! No plan that leaves the operating space ([`Settings::space`]) is returned as arrived: every
+//! finished plan is checked against it ([`space`]).
+//!
 //! # Paths
 //! Every public item has one path. The plan, its settings and its figures are at the root
 //! ([`Plan`], [`Settings`], [`Status`], ...); the planners are functions of their modules
@@ -39,6 +42,7 @@ pub mod receding;
 mod result;
 mod runaway;
 mod settings;
+pub mod space;
 pub mod theorem;
 pub mod traditional;
 

@@ -1,8 +1,8 @@
 //! The summary figures of a sampled plan (docs/formats.md section 3.1).
 
-use crate::Settings;
 use crate::model::Model;
 use crate::result::{Cost, Metrics, Sample, Status};
+use crate::{Settings, space};
 
 /// Computes every figure of [`Metrics`] from the samples.
 ///
@@ -51,5 +51,6 @@ pub(crate) fn compute(
             distance: 0.5 * settings.alpha * dist2,
             accel: 0.5 * settings.beta * acc2,
         },
+        space_excursion_m: space::excursion(samples, status, settings.space.as_ref()),
     }
 }

@@ -20,7 +20,9 @@ use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, step};
 use crate::result::{IterationStats, LqOutcomes, Method, Plan, Sample, Status};
 use crate::traditional::final_sample;
-use crate::{Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, memory, metrics, runaway};
+use crate::{
+    Horizon, PlanError, Settings, TerminalVelocity, ceil_steps, memory, metrics, runaway, space,
+};
 
 /// The horizon of each step's LQ problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -244,5 +246,6 @@ pub fn plan(
         iterations: Some(stats),
     };
     runaway::contain(&mut plan, &model, settings);
+    space::confine(&mut plan, settings);
     Ok(plan)
 }

@@ -22,11 +22,15 @@ pub enum Status {
     /// repulsion too stiff for it, an overflow). The plan is cut at its last sane sample and
     /// the `reason` gives the evidence.
     Diverged,
+    /// The plan reached the target but left the operating space on its way
+    /// ([`crate::Settings::space`]; a sample more than [`crate::space::SLACK`] outside it): no
+    /// plan to fly. The `reason` says where it left and how far it went.
+    LeftSpace,
 }
 
 impl Status {
     /// The status as written in the summary JSON: `arrived`, `stuck`, `max_steps`, `collided`,
-    /// `diverged`.
+    /// `diverged`, `left_space`.
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Arrived => "arrived",
@@ -34,6 +38,7 @@ impl Status {
             Status::MaxSteps => "max_steps",
             Status::Collided => "collided",
             Status::Diverged => "diverged",
+            Status::LeftSpace => "left_space",
         }
     }
 }
@@ -135,6 +140,12 @@ pub struct Metrics {
     pub max_control_mps2: f64,
     /// The cost `J` with its two parts.
     pub cost: Cost,
+    /// The largest distance of any sample from the operating space ([`crate::Settings::space`]),
+    /// m, but, for a plan that arrived, its final point at the target (as for
+    /// [`Metrics::min_clearance_m`]): 0 for a plan that stays in it (within
+    /// [`crate::space::SLACK`]) or without a space. Reported for every method and status
+    /// ([`crate::space`]).
+    pub space_excursion_m: f64,
 }
 
 /// A finished plan.

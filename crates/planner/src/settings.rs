@@ -1,5 +1,6 @@
 //! Planner settings: every field with its unit and default, validated before use.
 
+use apf_field::Bounds;
 use nalgebra::Vector3;
 
 use crate::PlanError;
@@ -96,6 +97,13 @@ pub struct Settings {
     /// and the method, checked before anything is allocated; a plan over it is refused with
     /// [`PlanError::MemoryBudget`]). At least 1 MiB. Default [`DEFAULT_MEMORY_BUDGET`], 2 GiB.
     pub memory_budget: u64,
+    /// The operating volume the plan must stay in, m (a closed box; a scenario's `[space]`).
+    /// Nothing in the planning steers by it: it is checked on the finished plan
+    /// ([`crate::space`]). A plan that reaches the target with a sample outside it is
+    /// [`crate::Status::LeftSpace`], never arrived (so [`crate::guided::auto`] falls back to the
+    /// guided planner); any plan reports how far it left in
+    /// [`crate::Metrics::space_excursion_m`]. `None`: no bound. Default `None`.
+    pub space: Option<Bounds>,
 }
 
 /// The default [`Settings::memory_budget`]: 2 GiB.
@@ -127,12 +135,14 @@ impl Default for Settings {
             convergence_tolerance: 0.01,
             parallel: true,
             memory_budget: DEFAULT_MEMORY_BUDGET,
+            space: None,
         }
     }
 }
 
 impl Settings {
-    /// Checks every field: finite, positive where a size or a step, `max_steps >= 1`.
+    /// Checks every field: finite, positive where a size or a step, `max_steps >= 1`, a space
+    /// finite with `min < max` on every axis.
     ///
     /// # Errors
     /// [`PlanError::InvalidSetting`] naming the first offending field.
@@ -199,6 +209,19 @@ impl Settings {
                 name: "max_iterations",
                 reason: "must be at least 1".into(),
             });
+        }
+        if let Some(b) = &self.space {
+            let finite = b.min.iter().chain(b.max.iter()).all(|c| c.is_finite());
+            if !finite || (0..3).any(|i| b.min[i] >= b.max[i]) {
+                return Err(PlanError::InvalidSetting {
+                    name: "space",
+                    reason: format!(
+                        "must be finite with min < max on every axis, got min {:?} max {:?}",
+                        b.min.as_slice(),
+                        b.max.as_slice()
+                    ),
+                });
+            }
         }
         if let Horizon::Fixed(n) = self.horizon
             && (n == 0 || n > self.max_steps)

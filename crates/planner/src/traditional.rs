@@ -28,7 +28,7 @@ use nalgebra::Vector3;
 
 use crate::model::{Model, StepCheck, step};
 use crate::result::{Method, Plan, Sample, Status};
-use crate::{PlanError, Settings, memory, metrics, runaway};
+use crate::{PlanError, Settings, memory, metrics, runaway, space};
 
 /// Plans with the traditional APF from `start` (velocity `settings.start_velocity`).
 ///
@@ -52,6 +52,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
         iterations: None,
     };
     runaway::contain(&mut plan, &model, settings);
+    space::confine(&mut plan, settings);
     plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
     Ok(plan)
 }

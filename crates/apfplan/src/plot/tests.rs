@@ -58,6 +58,7 @@ fn fixture(
             max_accel_mps2: 0.1,
             max_control_mps2: 0.05,
             cost: planner::Cost::default(),
+            space_excursion_m: 0.0,
         },
         samples,
         plan_time_ms: 0.0,

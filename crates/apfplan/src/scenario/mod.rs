@@ -376,9 +376,16 @@ pub struct Scenario {
 
 impl Scenario {
     /// The planner's settings: `[vehicle]`, `[mission]` and `[planner]` mapped onto
-    /// [`planner::Settings`] (the rest at its defaults).
+    /// [`planner::Settings`], and `[space]` as [`planner::Settings::space`], the box no plan
+    /// returned as arrived leaves (the rest at its defaults).
     pub fn settings(&self) -> planner::Settings {
-        settings_of(&self.vehicle, &self.mission, &self.planner)
+        planner::Settings {
+            space: Some(apf_field::Bounds {
+                min: self.space.min,
+                max: self.space.max,
+            }),
+            ..settings_of(&self.vehicle, &self.mission, &self.planner)
+        }
     }
 }
 
@@ -410,6 +417,8 @@ pub(crate) fn settings_of(
         parallel: true,
         // Not a scenario key: a command-line limit.
         memory_budget: planner::DEFAULT_MEMORY_BUDGET,
+        // Mapped by [`Scenario::settings`] from `[space]`.
+        space: None,
     }
 }
 

@@ -34,7 +34,7 @@ fn check_summary(j: &Value, name: &str, methods: &[&str]) {
     for r in runs {
         let status = r["status"].as_str().expect("status is a string");
         assert!(
-            ["arrived", "stuck", "max_steps", "collided"].contains(&status),
+            ["arrived", "stuck", "max_steps", "collided", "left_space"].contains(&status),
             "status {status}"
         );
         assert!(r["steps"].is_u64(), "steps is an integer");
@@ -45,6 +45,7 @@ fn check_summary(j: &Value, name: &str, methods: &[&str]) {
             "max_speed_mps",
             "max_accel_mps2",
             "max_control_mps2",
+            "space_excursion_m",
             "plan_time_ms",
         ] {
             assert!(num(r, key).is_finite() && num(r, key) >= 0.0, "{key}");

@@ -1,6 +1,8 @@
 //! The guide's lattice: points of spacing `h` over a box, each classified lazily as free
 //! (clearance at least `margin + (sqrt(3)/2) h`, so every edge to a free neighbour keeps
-//! `margin`) or blocked, and the A* search over its 26-neighbour edges.
+//! `margin`, and at least `margin` from the box's faces, so that a follower reaching a guide
+//! point has room to turn before the box's boundary: the operating space, when the box is it)
+//! or blocked, and the A* search over its 26-neighbour edges.
 
 use apf_field::{Bounds, Field};
 use nalgebra::Vector3;
@@ -16,6 +18,11 @@ const COST_SCALE: f64 = 10_000.0;
 pub(super) struct Lattice<'f> {
     pub(super) field: &'f Field,
     pub(super) origin: Vector3<f64>,
+    /// The box's far corner.
+    pub(super) far: Vector3<f64>,
+    /// The distance a free point keeps from the box's faces: the margin. (The box is convex,
+    /// so an edge between two such points keeps it too.)
+    pub(super) wall_margin: f64,
     pub(super) h: f64,
     pub(super) dims: [usize; 3],
     pub(super) state: Vec<u8>,
@@ -26,11 +33,13 @@ pub(super) struct Lattice<'f> {
     pub(super) edge_cost: [u64; 4],
 }
 
-/// Number of lattice points along an extent.
+/// Number of lattice points along an extent: every point lies in the box (the last within
+/// `h` of its far side), so a lattice over the operating space never leaves it.
 pub(super) fn points_along(extent: f64, h: f64) -> usize {
-    // Finite and positive after validation; the cap keeps the cast exact.
+    // Finite and positive after validation; the cap keeps the cast exact. The factor keeps an
+    // extent that is a whole number of spacings from losing its last point to rounding.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = (extent / h).ceil().clamp(0.0, 1e9) as usize;
+    let n = (extent / h * (1.0 + 1e-12)).floor().clamp(0.0, 1e9) as usize;
     n + 1
 }
 
@@ -51,6 +60,8 @@ impl<'f> Lattice<'f> {
         Lattice {
             field,
             origin: bounds.min,
+            far: bounds.max,
+            wall_margin: margin,
             h,
             dims,
             state: vec![UNKNOWN; cells],
@@ -88,10 +99,12 @@ impl<'f> Lattice<'f> {
     pub(super) fn is_free(&mut self, i: usize) -> bool {
         if self.state[i] == UNKNOWN {
             let p = self.point(i);
-            let free = self
-                .field
-                .clearance(&p)
-                .is_none_or(|c| c.distance >= self.free_clearance);
+            let inside = (p - self.origin).min().min((self.far - p).min());
+            let free = inside >= self.wall_margin
+                && self
+                    .field
+                    .clearance(&p)
+                    .is_none_or(|c| c.distance >= self.free_clearance);
             self.evaluated += 1;
             self.state[i] = if free { FREE } else { BLOCKED };
         }

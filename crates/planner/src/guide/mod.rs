@@ -4,9 +4,12 @@
 //! # The lattice
 //! A regular 3-D lattice of spacing `h` over a box (the scene's bounds, see
 //! [`GuideSettings::bounds`]). A lattice point is *free* when its clearance is at least
-//! `margin + (sqrt(3)/2) h`. The clearance is 1-Lipschitz, so along a lattice edge (at most
-//! `sqrt(3) h` long, every point within `(sqrt(3)/2) h` of an end) it stays at least `margin`:
-//! every edge between free points is proven clear by `margin` without a segment query.
+//! `margin + (sqrt(3)/2) h` and it lies at least `margin` inside the box's faces (the box is
+//! the volume the guide may use, a scenario's operating space: a follower that reaches a guide
+//! point with its velocity across the way has room to turn before the boundary). The clearance
+//! is 1-Lipschitz, so along a lattice edge (at most `sqrt(3) h` long, every point within
+//! `(sqrt(3)/2) h` of an end) it stays at least `margin`: every edge between free points is
+//! proven clear by `margin` without a segment query. Every lattice point lies in the box.
 //! Points are classified lazily, the first time the search reaches them.
 //!
 //! # The search

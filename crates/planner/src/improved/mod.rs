@@ -101,7 +101,7 @@ use nalgebra::Vector3;
 use crate::model::Model;
 use crate::result::{Method, Plan, Status};
 use crate::traditional;
-use crate::{Horizon, PlanError, Settings, memory, runaway};
+use crate::{Horizon, PlanError, Settings, memory, runaway, space};
 
 use engine::Engine;
 use iterate::{Trial, better};
@@ -260,6 +260,7 @@ pub fn plan(field: &Field, start: Vector3<f64>, settings: &Settings) -> Result<P
     };
     plan.method = Method::Improved;
     runaway::contain(&mut plan, &model, settings);
+    space::confine(&mut plan, settings);
     plan.iterations = Some(engine.stats);
     plan.plan_time_ms = clock.elapsed().as_secs_f64() * 1e3;
     Ok(plan)
