@@ -10,19 +10,31 @@
 //! TOML there, to plan one again with `apfplan`. One line per plan goes to stderr.
 //!
 //! Per method: the arrival rate, the median, p90 and largest plan time (ms; the median also
-//! relative to the traditional APF's), and, over the plans that arrived, the median and p90
-//! of the path length over the certificate's length. The certificate is a path proven free,
-//! not the shortest path: a ratio below 1 is possible and means only a shorter way than the
-//! certificate's. Then the arrival rate per family and method.
+//! relative to the traditional APF's), and, over the plans that arrived, the median and the
+//! largest path length over the scene's shortest-path reference: string-pulled A* at 1 m
+//! clearance on the guide's lattice over the space, tautened, every segment proven clear by
+//! the field's `segment_is_clear` (`support/shortest.rs`). A ratio below 1 means a plan that
+//! comes closer than 1 m to an obstacle somewhere. Then the arrival rate per family and
+//! method.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
 
 use apfplan::scenario::{self, Scenario, Source};
 use planner::{Plan, Status};
 use scenes::{Family, generate};
 
+#[path = "support/shortest.rs"]
+mod shortest;
+
 const METHODS: [&str; 4] = ["traditional", "improved", "guided", "auto"];
+
+/// The clearance of the shortest-path reference, m.
+const REFERENCE_CLEARANCE: f64 = 1.0;
+
+/// The most lattice points of the reference's search.
+const REFERENCE_CELLS: usize = 4_000_000;
 
 /// The guide's lattice over the scenario's `[space]`, the rest at its defaults (as `apfplan`).
 fn guide(sc: &Scenario) -> planner::guide::GuideSettings {
@@ -70,8 +82,8 @@ struct Args {
 }
 
 impl Tally {
-    /// Counts one plan of a scene of family `fi` whose certificate is `reference` m long; a
-    /// line for a person.
+    /// Counts one plan of a scene of family `fi` whose shortest-path reference is `reference`
+    /// m long; a line for a person.
     fn record(
         &mut self,
         fi: usize,
@@ -93,8 +105,9 @@ impl Tally {
                 self.statuses[s] += 1;
                 let why = if p.status == Status::Arrived {
                     self.per_family[fi].0 += 1;
-                    self.ratios.push(p.metrics.path_length_m / reference);
-                    String::new()
+                    let ratio = p.metrics.path_length_m / reference;
+                    self.ratios.push(ratio);
+                    format!("ratio {ratio:.3}")
                 } else {
                     p.reason
                 };
@@ -164,7 +177,41 @@ fn main() -> ExitCode {
                     return ExitCode::FAILURE;
                 }
             }
-            let reference = g.certificate.length();
+            let clock = Instant::now();
+            let space = apf_field::Bounds {
+                min: sc.space.min,
+                max: sc.space.max,
+            };
+            let reference = match shortest::shortest(
+                sc.field(),
+                sc.mission.start,
+                &space,
+                REFERENCE_CLEARANCE,
+                REFERENCE_CELLS,
+            ) {
+                Ok(Some(r)) => {
+                    eprintln!(
+                        "{:<18} reference   {:.1} m (string-pulled lattice path {:.1} m, lattice \
+                         {} m, {} points; certificate {:.1} m) in {:.0} ms",
+                        g.name,
+                        r.length_m,
+                        r.lattice_length_m,
+                        r.resolution,
+                        r.points.len(),
+                        g.certificate.length(),
+                        clock.elapsed().as_secs_f64() * 1e3
+                    );
+                    r.length_m
+                }
+                Ok(None) => {
+                    eprintln!("error: {}: no reference path at 1 m clearance", g.name);
+                    return ExitCode::FAILURE;
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e}", g.name);
+                    return ExitCode::FAILURE;
+                }
+            };
             for (m, method) in METHODS.iter().enumerate() {
                 let line = tallies[m].record(fi, plan(&sc, method), reference);
                 eprintln!("{:<18} {method:<11} {line}", g.name);
@@ -181,11 +228,11 @@ fn print(tallies: &[Tally], count: u64, seed: u64) {
         "{scenes} generated scenes ({count} per family, seed {seed}); baseline: traditional APF"
     );
     println!(
-        "path ratio = plan length / certificate length, over arrived plans (the certificate is"
+        "path ratio = plan length / shortest-path reference (string-pulled A* at 1 m clearance,"
     );
-    println!("a path proven free, not the shortest: a ratio below 1 means a shorter way)\n");
+    println!("tautened, every segment proven clear), over arrived plans\n");
     println!(
-        "| method | arrived | stuck | max steps | collided | diverged | left space | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio p90 |"
+        "| method | arrived | stuck | max steps | collided | diverged | left space | error | median ms | x baseline | p90 ms | max ms | ratio median | ratio max |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut base = f64::NAN;
@@ -213,7 +260,7 @@ fn print(tallies: &[Tally], count: u64, seed: u64) {
             q(&times, 0.9),
             q(&times, 1.0),
             q(&ratios, 0.5),
-            q(&ratios, 0.9),
+            q(&ratios, 1.0),
         );
     }
     println!("\narrived per family\n");

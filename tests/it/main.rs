@@ -8,6 +8,7 @@ mod guided_paper;
 mod improved_paper;
 mod loader;
 mod paper;
+mod reference;
 mod scenes;
 mod space;
 mod tidy;
