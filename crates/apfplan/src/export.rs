@@ -27,6 +27,16 @@
 //!    (the flown path from home to the target as a `LineString` with altitudes, and each
 //!    obstacle's true top view as `Polygon`s, [`footprints_of`]).
 //!
+//! # The space as the geofence
+//! The `.plan` carries the scenario's `[space]` as its geofence ([`space_fence`]): one
+//! inclusion polygon (`"inclusion": true`), the space's x-y rectangle with its corners
+//! `(min.x, min.y)`, `(max.x, min.y)`, `(max.x, max.y)`, `(min.x, max.y)` taken to latitude
+//! and longitude at the origin's height (`z = 0`). QGroundControl's `.plan` format has no
+//! fence altitude (`geoFence` holds `circles`, `polygons` and `breachReturn` only), so the
+//! space's ceiling is not in the file: the report gives it ([`ExportReport::ceiling_above_home_m`],
+//! [`ExportReport::ceiling_amsl_m`]) for the vehicle's own fence altitude parameter. The
+//! `QGC WPL 110` file and the GeoJSON carry no fence; the report has the ceiling all the same.
+//!
 //! The geodetic frame, the simplification and the writers are the `mission` crate's; this
 //! module only chooses and checks.
 
@@ -195,6 +205,11 @@ pub struct ExportReport {
     pub takeoff_altitude_m: f64,
     /// The home position `[lat, lon, alt]` (degrees, degrees, m above mean sea level).
     pub home: [f64; 3],
+    /// The space's ceiling (`[space] max.z`) above home, m: the fence altitude to set on the
+    /// vehicle (the `.plan` format has no key for it).
+    pub ceiling_above_home_m: f64,
+    /// The space's ceiling above mean sea level, m (above home's position).
+    pub ceiling_amsl_m: f64,
     /// What the export found doubtful about the scene (filled by the command: the binary's scene warnings); absent
     /// when there is nothing.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -489,7 +504,9 @@ pub fn export_with(
     let n = flown.len();
     let legs = check_flown(sc, &flown, settings.margin, tol)?;
     let text = match settings.format {
-        Format::QgcPlan => mission::qgc_plan::write_plan(&mission)?,
+        Format::QgcPlan => {
+            mission::qgc_plan::write_plan_fenced(&mission, &[space_fence(sc, geo)?])?
+        }
         Format::Waypoints => mission::wpl::write_wpl(&mission)?,
         Format::GeoJson => {
             let mut footprints = Vec::new();
@@ -499,7 +516,13 @@ pub fn export_with(
             mission::geojson::write_geojson(&geo.frame, &flown[..n - 1], &footprints)?
         }
     };
+    let ceiling_amsl_m = geo
+        .frame
+        .to_geodetic(&Vector3::new(start.x, start.y, sc.space.max.z))?
+        .alt_m;
     let report = ExportReport {
+        ceiling_above_home_m: ceiling_amsl_m - mission.home.alt_m,
+        ceiling_amsl_m,
         scenario: sc.name.clone(),
         format: settings.format.as_str().into(),
         method: plan.method.as_str().into(),
@@ -519,6 +542,30 @@ pub fn export_with(
         warnings: Vec::new(),
     };
     Ok(Export { text, report })
+}
+
+/// The scenario's `[space]` as a `.plan` geofence polygon: its x-y rectangle, counter-clockwise
+/// from `(min.x, min.y)`, at the origin's height, as an inclusion polygon (see the module
+/// documentation; the ceiling is not part of it).
+///
+/// # Errors
+/// [`MissionError`] if a corner has no geodetic position.
+pub fn space_fence(
+    sc: &Scenario,
+    geo: &Geo,
+) -> Result<mission::qgc_plan::FencePolygon, MissionError> {
+    let (lo, hi) = (sc.space.min, sc.space.max);
+    let vertices = [(lo.x, lo.y), (hi.x, lo.y), (hi.x, hi.y), (lo.x, hi.y)]
+        .into_iter()
+        .map(|(x, y)| {
+            let g = geo.frame.to_geodetic(&Vector3::new(x, y, 0.0))?;
+            Ok([g.lat_deg, g.lon_deg])
+        })
+        .collect::<Result<Vec<_>, MissionError>>()?;
+    Ok(mission::qgc_plan::FencePolygon {
+        inclusion: true,
+        vertices,
+    })
 }
 
 impl ExportReport {
@@ -551,8 +598,22 @@ impl ExportReport {
             self.takeoff_altitude_m,
             self.margin_m
         );
+        // Writing into a String cannot fail.
+        let _ = write!(
+            s,
+            "\nfence: the space's ceiling is {:.2} m above home ({:.2} m above mean sea level); \
+             {}",
+            self.ceiling_above_home_m,
+            self.ceiling_amsl_m,
+            if self.format == Format::QgcPlan.as_str() {
+                "the .plan holds the space's x-y rectangle as its inclusion geofence but has no \
+                 fence altitude: set the vehicle's fence altitude to the ceiling"
+            } else {
+                "this format carries no geofence: set the vehicle's fence to the space and its \
+                 altitude to the ceiling"
+            }
+        );
         if self.segments_below_margin > 0 {
-            // Writing into a String cannot fail.
             let _ = write!(
                 s,
                 "\nnote: {} plan segment(s) at the start come closer than the margin (a \

@@ -1,8 +1,14 @@
 //! QGroundControl `.plan` files (JSON), as its developer guide "Plan File Format" documents
 //! them: `fileType` `"Plan"`, `version` 1, `groundStation`, a `mission` object (version 2)
 //! with `firmwareType`, `vehicleType`, `cruiseSpeed`, `hoverSpeed`, `globalPlanAltitudeMode`,
-//! `plannedHomePosition` `[lat, lon, alt]` and `items`, plus an empty `geoFence` (`circles`,
+//! `plannedHomePosition` `[lat, lon, alt]` and `items`, a `geoFence` (`circles` empty,
 //! `polygons`, version 2) and empty `rallyPoints` (`points`, version 2).
+//!
+//! # The geofence
+//! [`write_plan_fenced`] writes each [`FencePolygon`] as QGroundControl's fence polygon object
+//! `{"inclusion": bool, "polygon": [[lat, lon], ...], "version": 1}` in `geoFence.polygons`;
+//! [`write_plan`] writes none. The format has no fence altitude: a ceiling is the vehicle's
+//! own fence parameter, not part of the file.
 //!
 //! Each item is a `SimpleItem` with `autoContinue`, `command`, `doJumpId` (1, 2, ...),
 //! `frame` 3 and the seven MAVLink `params` (params 5–7 latitude, longitude, altitude above
@@ -73,12 +79,75 @@ fn item_json(item: &MissionItem, jump_id: usize) -> Value {
     ])
 }
 
-/// The `.plan` JSON of a mission.
+/// One polygon of a `.plan` geofence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FencePolygon {
+    /// `true`: the vehicle must stay inside (`"inclusion": true`); `false`: outside it.
+    pub inclusion: bool,
+    /// The vertices `[latitude, longitude]`, degrees, in order, at least 3 (the polygon closes
+    /// itself: the last vertex is not the first repeated).
+    pub vertices: Vec<[f64; 2]>,
+}
+
+/// The `version` QGroundControl writes in a fence polygon object.
+const FENCE_POLYGON_VERSION: i64 = 1;
+
+impl FencePolygon {
+    /// At least 3 vertices, each finite with latitude in `[-90, 90]` and longitude in
+    /// `[-180, 180]`.
+    ///
+    /// # Errors
+    /// [`MissionError::Plan`] naming the polygon (`geoFence.polygons[i]`) and what is wrong.
+    pub fn validate(&self, index: usize) -> Result<(), MissionError> {
+        let path = format!("geoFence.polygons[{index}]");
+        if self.vertices.len() < 3 {
+            return Err(err(&path, "a fence polygon needs at least 3 vertices"));
+        }
+        for (k, [lat, lon]) in self.vertices.iter().enumerate() {
+            if !(lat.is_finite() && lon.is_finite() && lat.abs() <= 90.0 && lon.abs() <= 180.0) {
+                return Err(err(
+                    &format!("{path}.polygon[{k}]"),
+                    format!("[{lat}, {lon}] is not a latitude and longitude in degrees"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn to_json(&self) -> Value {
+        let vertices = self
+            .vertices
+            .iter()
+            .map(|[lat, lon]| Value::Array(vec![num(*lat), num(*lon)]))
+            .collect();
+        object(vec![
+            ("inclusion", Value::from(self.inclusion)),
+            ("polygon", Value::Array(vertices)),
+            ("version", Value::from(FENCE_POLYGON_VERSION)),
+        ])
+    }
+}
+
+/// The `.plan` JSON of a mission, with an empty geofence.
 ///
 /// # Errors
 /// As [`Mission::validate`].
 pub fn write_plan(mission: &Mission) -> Result<String, MissionError> {
+    write_plan_fenced(mission, &[])
+}
+
+/// The `.plan` JSON of a mission with the geofence `fence` (its polygons in order).
+///
+/// # Errors
+/// As [`Mission::validate`] and [`FencePolygon::validate`].
+pub fn write_plan_fenced(
+    mission: &Mission,
+    fence: &[FencePolygon],
+) -> Result<String, MissionError> {
     mission.validate()?;
+    for (i, polygon) in fence.iter().enumerate() {
+        polygon.validate(i)?;
+    }
     let items = mission
         .items
         .iter()
@@ -91,7 +160,10 @@ pub fn write_plan(mission: &Mission) -> Result<String, MissionError> {
             "geoFence",
             object(vec![
                 ("circles", Value::Array(vec![])),
-                ("polygons", Value::Array(vec![])),
+                (
+                    "polygons",
+                    Value::Array(fence.iter().map(FencePolygon::to_json).collect()),
+                ),
                 ("version", Value::from(2)),
             ]),
         ),
@@ -193,7 +265,8 @@ fn opt_speed(
 /// frame 3 (relative altitude) or frame 0 (altitude above mean sea level, converted to
 /// relative with the planned home's altitude). `params` are authoritative; the `Altitude`
 /// keys are not needed. Missing `cruiseSpeed` / `hoverSpeed` / `vehicleType` (optional in
-/// the format) take the [`MissionSettings`] defaults. The fence and rally points are not read.
+/// the format) take the [`MissionSettings`] defaults. The fence is [`parse_fence`]'s; rally
+/// points are not read.
 ///
 /// # Errors
 /// [`MissionError::Plan`] for invalid JSON or a missing or mistyped field (naming its path),
@@ -252,6 +325,58 @@ pub fn parse_plan(text: &str) -> Result<Mission, MissionError> {
     };
     m.validate()?;
     Ok(m)
+}
+
+/// Reads a `.plan` file's geofence polygons back (`geoFence.polygons`, version 2 of the
+/// fence; a file without `geoFence` has none). Circles are not read.
+///
+/// # Errors
+/// [`MissionError::Plan`] for invalid JSON or a missing or mistyped field (naming its path),
+/// and the errors of [`FencePolygon::validate`].
+pub fn parse_fence(text: &str) -> Result<Vec<FencePolygon>, MissionError> {
+    let doc: Value = serde_json::from_str(text).map_err(|e| err("", e.to_string()))?;
+    let root = as_obj(&doc, "")?;
+    let Some(fence) = root.get("geoFence") else {
+        return Ok(Vec::new());
+    };
+    let fp = "geoFence";
+    let fence = as_obj(fence, fp)?;
+    if as_int(get(fence, fp, "version")?, "geoFence.version")? != 2 {
+        return Err(err("geoFence.version", "only version 2 is read"));
+    }
+    let polygons = get(fence, fp, "polygons")?
+        .as_array()
+        .ok_or_else(|| err("geoFence.polygons", "expected an array"))?;
+    let mut out = Vec::with_capacity(polygons.len());
+    for (i, v) in polygons.iter().enumerate() {
+        let pp = format!("geoFence.polygons[{i}]");
+        let o = as_obj(v, &pp)?;
+        let inclusion = get(o, &pp, "inclusion")?
+            .as_bool()
+            .ok_or_else(|| err(&join(&pp, "inclusion"), "expected true or false"))?;
+        let vp = join(&pp, "polygon");
+        let vertices = get(o, &pp, "polygon")?
+            .as_array()
+            .ok_or_else(|| err(&vp, "expected an array of [latitude, longitude]"))?
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                let kp = format!("{vp}[{k}]");
+                let pair = v
+                    .as_array()
+                    .filter(|a| a.len() == 2)
+                    .ok_or_else(|| err(&kp, "expected [latitude, longitude]"))?;
+                Ok([as_f64(&pair[0], &kp)?, as_f64(&pair[1], &kp)?])
+            })
+            .collect::<Result<Vec<_>, MissionError>>()?;
+        let polygon = FencePolygon {
+            inclusion,
+            vertices,
+        };
+        polygon.validate(i)?;
+        out.push(polygon);
+    }
+    Ok(out)
 }
 
 /// One `SimpleItem` of `mission.items`.

@@ -908,3 +908,68 @@ fn the_descent_at_the_target_may_land_on_a_roof_but_not_pass_beside_a_wall() {
         ),
     }
 }
+
+/// The `.plan` of the small scene, byte for byte, with the scene's `[space]` as its geofence:
+/// one inclusion polygon at the space's x-y corners; the ceiling, which the format cannot
+/// hold, is in the report.
+#[test]
+#[allow(clippy::float_cmp)] // the shortest decimals read back to the same f64, exactly
+fn the_plan_file_of_a_small_scene_is_golden_and_fenced_by_its_space() {
+    let file = data().join("small.toml");
+    let (r, text) = export(
+        &file,
+        "qgc-plan",
+        &["--tolerance", "2", "--margin", "3", "--quiet"],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = text.expect("written");
+    golden(&data().join("small.plan"), &text);
+    let sc = apfplan::scenario::load(&file).expect("loads");
+    let fence = mission::qgc_plan::parse_fence(&text).expect("the fence reads back");
+    assert_eq!(fence.len(), 1, "one polygon");
+    assert!(fence[0].inclusion, "an inclusion fence");
+    let (lo, hi) = (sc.space.min, sc.space.max);
+    for (vertex, (x, y)) in
+        fence[0]
+            .vertices
+            .iter()
+            .zip([(lo.x, lo.y), (hi.x, lo.y), (hi.x, hi.y), (lo.x, hi.y)])
+    {
+        let g = frame(&sc)
+            .to_geodetic(&Vector3::new(x, y, 0.0))
+            .expect("geodetic");
+        // Shortest decimals read back to the same f64.
+        assert_eq!(*vertex, [g.lat_deg, g.lon_deg], "corner ({x}, {y})");
+    }
+    assert_eq!(fence[0].vertices.len(), 4);
+    // The mission reads back beside the fence, and nothing but the documented keys is there.
+    let m = mission::qgc_plan::parse_plan(&text).expect("the mission reads back");
+    assert_eq!(m.items.first().map(|i| i.command), Some(Command::Takeoff));
+    let doc: Value = serde_json::from_str(&text).expect("JSON");
+    let keys: Vec<&str> = doc["geoFence"]
+        .as_object()
+        .expect("geoFence")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(keys, ["circles", "polygons", "version"]);
+    // The ceiling: the space's max z above home (home on the ground at z = 0, so 60 m up to
+    // the tangent plane's drop over the start's 22 m from the origin, micrometres).
+    let plan =
+        planner::improved::plan(sc.field(), sc.mission.start, &sc.settings()).expect("plans");
+    let export = apfplan::export::export(&sc, &plan, &apfplan::export::ExportSettings::default())
+        .expect("exports");
+    let report = &export.report;
+    assert!(
+        (report.ceiling_above_home_m - hi.z).abs() < 1e-3,
+        "{}",
+        report.ceiling_above_home_m
+    );
+    assert!((report.ceiling_amsl_m - (report.home[2] + report.ceiling_above_home_m)).abs() < 1e-9);
+    assert!(
+        report.to_text().contains("has no fence altitude"),
+        "{}",
+        report.to_text()
+    );
+    assert!(report.to_json().contains("\"ceiling_above_home_m\""));
+}

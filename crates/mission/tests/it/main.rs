@@ -14,6 +14,7 @@
 )]
 
 mod common;
+mod fence;
 mod files;
 mod fuzz;
 mod geo;
