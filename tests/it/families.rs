@@ -77,3 +77,35 @@ fn every_generated_scene_loads_and_its_certificate_is_proven_clear() {
         }
     }
 }
+
+/// The guided plans whose last leg ended 1.5-2.3 m short of the target while it was planned
+/// with the automatic horizon alone (BENCHMARKS.md, "Generated scene families": the leg starts
+/// at the last subgoal with the velocity of the leg before) arrive, inside the space, now that
+/// such a leg is planned again with longer horizons.
+#[test]
+fn guided_last_legs_that_stopped_short_arrive() {
+    for (family, index) in [(Family::Trap, 6), (Family::Mixed, 3)] {
+        let g = generate(family, 2026, index);
+        let sc = load(&g);
+        let settings = sc.settings();
+        let guide = planner::guide::GuideSettings {
+            bounds: Some(apf_field::Bounds {
+                min: sc.space.min,
+                max: sc.space.max,
+            }),
+            ..planner::guide::GuideSettings::default()
+        };
+        let plan =
+            planner::guided::plan(sc.field(), sc.mission.start, &settings, &guide).expect("valid");
+        assert_eq!(
+            plan.status,
+            planner::Status::Arrived,
+            "{}: {}",
+            g.name,
+            plan.reason
+        );
+        assert!(plan.metrics.final_distance_m <= settings.arrive_tolerance);
+        assert!(plan.metrics.space_excursion_m <= 0.0, "{}", g.name);
+        assert!(plan.metrics.min_clearance_m > 0.0, "{}", g.name);
+    }
+}

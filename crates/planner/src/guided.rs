@@ -23,6 +23,18 @@
 //! the appendix theorem ([`crate::theorem::theorem_for`] on the real field) bounds the speed
 //! and the acceleration of a guided plan too.
 //!
+//! # The space
+//! With [`Settings::space`] the guide's lattice covers the space (its intersection with
+//! [`GuideSettings::bounds`] where they meet) and keeps the margin from its faces, so the
+//! guide lies in it. The legs are not bounded by it one by one (the last one is, so that its
+//! reason says where it left); the joined plan is checked as every plan is
+//! ([`crate::space`]): one that reaches the target with a sample outside is
+//! [`Status::LeftSpace`].
+//!
+//! # The last leg
+//! A last leg that stops short of the target is planned again with longer fixed horizons
+//! (1.5, 2 and 3 times its steps; see `last_leg`).
+//!
 //! # No path
 //! When the guide finds no path at any margin of its schedule ([`crate::guide`]), the plan is
 //! the start alone with status [`Status::Stuck`] and the guide's reason ("no path at margin
