@@ -19,7 +19,7 @@ fn round_the_slab(c: f64) -> f64 {
 }
 
 #[test]
-fn the_reference_round_a_slab_is_within_half_a_percent_of_the_shortest_path() {
+fn the_reference_round_a_slab_is_within_half_a_permille_of_the_shortest_path() {
     let slab = Obstacle::cuboid(
         Vector3::new(100.0, 0.0, 50.0),
         Vector3::new(5.0, 30.0, 80.0),
@@ -42,12 +42,11 @@ fn the_reference_round_a_slab_is_within_half_a_percent_of_the_shortest_path() {
         .expect("proven")
         .expect("a path");
     // The reference keeps 0.99 m (1 m less the proof's tolerance): no shorter than the
-    // shortest path at 0.99 m, and the tautened polyline comes within 0.5 % of the one at 1 m
-    // (measured: 0.14 %, 210.16 m against 209.87 m; the band stops where no move of its step
-    // set shortens it, a little outside the arcs round the corners).
+    // shortest path at 0.99 m, and the tautened polyline comes within 0.05 % of the one at 1 m
+    // (measured: 0.0015 %, 209.8735 m against 209.8704 m).
     let (lower, exact) = (round_the_slab(0.99), round_the_slab(1.0));
     assert!(r.length_m >= lower, "{} < {lower}", r.length_m);
-    assert!(r.length_m <= 1.005 * exact, "{} vs {exact}", r.length_m);
+    assert!(r.length_m <= 1.0005 * exact, "{} vs {exact}", r.length_m);
     // The string-pulled lattice path alone is longer: the lattice points keep 1 + 0.87 h.
     assert!(r.lattice_length_m > r.length_m, "{}", r.lattice_length_m);
     assert!(r.resolution > 0.0);

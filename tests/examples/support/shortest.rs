@@ -12,7 +12,10 @@
 //!    segments; rounds until a round gains less than 1e-5 of the
 //!    length (at most [`ROUNDS`]). The points slide along the obstacles as their neighbours
 //!    move, so the path wraps them at about `clearance` instead of at the lattice's
-//!    `clearance + 0.87 h`, and its corners move off the lattice's.
+//!    `clearance + 0.87 h`, and its corners move off the lattice's. The band is a greedy local
+//!    method whose end depends on its moves, so it is run three ways (midpoint moves of 1/2 to
+//!    1/8 only, of 1/2 to 1/64, and those with slides), the shortest kept, then cut into halves and quarters of the spacing and
+//!    tautened again, each result kept where shorter.
 //! 3. Proof: every segment is checked again with `segment_is_clear` at `clearance`, the first
 //!    and last at `min(clearance, clearance of the start or target)` (a start on a take-off pad
 //!    has clearance 0); a failure is an error, never a shorter number. `segment_is_clear`
@@ -79,70 +82,38 @@ pub fn shortest(
         Search::NoPath(_) => return Ok(None),
     };
     let own = |p: &Vector3<f64>| field.clearance(p).map_or(f64::INFINITY, |c| c.distance);
-    let end_margin = [
-        clearance.min(own(&start).max(0.0)),
-        clearance.min(own(&field.target()).max(0.0)),
-    ];
-    let mut points = vec![g.points[0]];
-    for w in g.points.windows(2) {
-        let pieces = (w[1] - w[0]).norm() / g.resolution;
-        // At least one piece; the cast is exact for any scene within the loader's limits.
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let n = pieces.ceil().clamp(1.0, 1e6) as usize;
-        points.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
-    }
-    // The margin a segment from point i to point j must keep: the ends' joins keep less.
-    let margin_of = |i: usize, j: usize, n: usize| {
-        let mut m = clearance;
-        if i == 0 {
-            m = m.min(end_margin[0]);
-        }
-        if j + 1 == n {
-            m = m.min(end_margin[1]);
-        }
-        m
+    let band = Band {
+        field,
+        clearance,
+        end_margin: [
+            clearance.min(own(&start).max(0.0)),
+            clearance.min(own(&field.target()).max(0.0)),
+        ],
     };
-    let clear = |a: &Vector3<f64>, b: &Vector3<f64>, m: f64| {
-        field
-            .segment_is_clear(a, b, m, TOLERANCE)
-            .map_err(|e| e.to_string())
-    };
-    let mut len = length(&points);
-    for _ in 0..ROUNDS {
-        let before = len;
-        let mut i = 1;
-        while i + 1 < points.len() {
-            let n = points.len();
-            let (a, p, c) = (points[i - 1], points[i], points[i + 1]);
-            if clear(&a, &c, margin_of(i - 1, i + 1, n))? {
-                points.remove(i);
-                continue;
-            }
-            let old = (p - a).norm() + (c - p).norm();
-            // Towards the neighbours' midpoint, then (for a point held against an obstacle)
-            // sliding along either segment.
-            'moves: for goal in [0.5 * (a + c), a, c] {
-                for t in STEPS {
-                    let q = p + t * (goal - p);
-                    if (q - a).norm() + (c - q).norm() < old * (1.0 - 1e-12)
-                        && clear(&a, &q, margin_of(i - 1, i, n))?
-                        && clear(&q, &c, margin_of(i, i + 1, n))?
-                    {
-                        points[i] = q;
-                        break 'moves;
-                    }
-                }
-            }
-            i += 1;
-        }
-        len = length(&points);
-        if before - len < 1e-5 * before {
-            break;
+    // Midpoint moves alone, and with slides; then the shorter, cut finer and tautened again.
+    let mut points = Vec::new();
+    for (slide, steps) in [
+        (false, &STEPS[..3]),
+        (false, &STEPS[..]),
+        (true, &STEPS[..]),
+    ] {
+        let mut band_points = subdivide(&g.points, g.resolution);
+        band.tauten(&mut band_points, slide, steps)?;
+        if points.is_empty() || length(&band_points) < length(&points) {
+            points = band_points;
         }
     }
+    for refine in [2.0, 4.0] {
+        let mut band_points = subdivide(&points, g.resolution / refine);
+        band.tauten(&mut band_points, true, &STEPS)?;
+        if length(&band_points) < length(&points) {
+            points = band_points;
+        }
+    }
+    let len = length(&points);
     let n = points.len();
     for (i, w) in points.windows(2).enumerate() {
-        if !clear(&w[0], &w[1], margin_of(i, i + 1, n))? {
+        if !band.clear(&w[0], &w[1], band.margin_of(i, i + 1, n))? {
             return Err(format!(
                 "segment {i} of the reference is not proven clear at its margin"
             ));
@@ -154,4 +125,95 @@ pub fn shortest(
         resolution: g.resolution,
         points,
     }))
+}
+
+/// `points` with every segment cut into equal pieces of at most `piece` m.
+fn subdivide(points: &[Vector3<f64>], piece: f64) -> Vec<Vector3<f64>> {
+    let mut out = vec![points[0]];
+    for w in points.windows(2) {
+        let pieces = (w[1] - w[0]).norm() / piece;
+        // At least one piece; the cast is exact for any scene within the loader's limits.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let n = pieces.ceil().clamp(1.0, 1e6) as usize;
+        out.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
+    }
+    out
+}
+
+/// The elastic band's proofs: the field, the clearance and what the two ends keep.
+struct Band<'f> {
+    field: &'f Field,
+    clearance: f64,
+    /// `min(clearance, clearance of the start)` and the same of the target.
+    end_margin: [f64; 2],
+}
+
+impl Band<'_> {
+    /// The margin a segment from point `i` to point `j` of `n` must keep: the joins to the
+    /// ends keep less.
+    fn margin_of(&self, i: usize, j: usize, n: usize) -> f64 {
+        let mut m = self.clearance;
+        if i == 0 {
+            m = m.min(self.end_margin[0]);
+        }
+        if j + 1 == n {
+            m = m.min(self.end_margin[1]);
+        }
+        m
+    }
+
+    fn clear(&self, a: &Vector3<f64>, b: &Vector3<f64>, m: f64) -> Result<bool, String> {
+        self.field
+            .segment_is_clear(a, b, m, TOLERANCE)
+            .map_err(|e| e.to_string())
+    }
+
+    /// Tautens `points` (see the module doc), with slides along the segments or without, by
+    /// the fractions `steps` of each move.
+    fn tauten(
+        &self,
+        points: &mut Vec<Vector3<f64>>,
+        slide: bool,
+        steps: &[f64],
+    ) -> Result<(), String> {
+        let mut len = length(points);
+        for _ in 0..ROUNDS {
+            let before = len;
+            let mut i = 1;
+            while i + 1 < points.len() {
+                let n = points.len();
+                let (a, p, c) = (points[i - 1], points[i], points[i + 1]);
+                if self.clear(&a, &c, self.margin_of(i - 1, i + 1, n))? {
+                    points.remove(i);
+                    continue;
+                }
+                let old = (p - a).norm() + (c - p).norm();
+                // Towards the neighbours' midpoint, then (for a point held against an
+                // obstacle) sliding along either segment.
+                let goals = if slide {
+                    &[0.5 * (a + c), a, c][..]
+                } else {
+                    &[0.5 * (a + c)][..]
+                };
+                'moves: for goal in goals {
+                    for &t in steps {
+                        let q = p + t * (goal - p);
+                        if (q - a).norm() + (c - q).norm() < old * (1.0 - 1e-12)
+                            && self.clear(&a, &q, self.margin_of(i - 1, i, n))?
+                            && self.clear(&q, &c, self.margin_of(i, i + 1, n))?
+                        {
+                            points[i] = q;
+                            break 'moves;
+                        }
+                    }
+                }
+                i += 1;
+            }
+            len = length(points);
+            if before - len < 1e-5 * before {
+                break;
+            }
+        }
+        Ok(())
+    }
 }
