@@ -8,7 +8,9 @@ mod guided_paper;
 mod improved_paper;
 mod loader;
 mod paper;
+mod reference;
 mod scenes;
+mod space;
 mod tidy;
 
 /// The planner tests' trap scenes and guided-plan checks, shared with this crate.

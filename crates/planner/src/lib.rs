@@ -24,6 +24,9 @@
 //! at the world time `Settings::start_time + k dt`, and [`online::Replanner`] replans over a
 //! fixed window from a measured state for the closed loop (docs/method.md section 13).
 //!
+//! No plan that leaves the operating space ([`Settings::space`]) is returned as arrived: every
+//! finished plan is checked against it ([`space`]).
+//!
 //! # Paths
 //! Every public item has one path. The plan, its settings and its figures are at the root
 //! ([`Plan`], [`Settings`], [`Status`], ...); the planners are functions of their modules
@@ -44,6 +47,7 @@ pub mod receding;
 mod result;
 mod runaway;
 mod settings;
+pub mod space;
 pub mod theorem;
 pub mod traditional;
 
