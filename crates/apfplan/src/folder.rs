@@ -60,6 +60,7 @@ pub const RUN_FILES: &[&str] = &[
     "plan-3d.svg",
     "profiles.svg",
     "track.svg",
+    "view.html",
 ];
 
 /// The default files of `export` (`out/<scenario name>/mission.*`): kept across a run's

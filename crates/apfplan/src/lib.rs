@@ -7,6 +7,7 @@
 //! * [`plot`]: the SVG plots.
 //! * [`flight`]: the reference and the default quadrotor that fly a plan.
 //! * [`export`]: an arriving plan as a mission file, with the margin checked on every flown leg.
+//! * [`view`]: `view.html`, the run in 3-D and in time in one self-contained page.
 //!
 //! The subcommands, their reports, `summary.json` and the writing of the output folder are the
 //! `apfplan` binary's own modules.
@@ -16,3 +17,4 @@ pub mod flight;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+pub mod view;

@@ -8,6 +8,7 @@ mod plan;
 mod probe;
 mod table;
 mod track;
+mod view;
 
 use std::path::{Path, PathBuf};
 
@@ -129,6 +130,15 @@ enum Command {
         after_help = "Examples:\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40\n  apfplan probe scenarios/paper-example1-b.toml --at 300,300,40 --velocity 2,1,0 --json"
     )]
     Probe(probe::ProbeArgs),
+    /// Write view.html into a run's folder: the scene, the plans and any flight in 3-D and in
+    /// time, one self-contained page that opens from disk in a browser.
+    ///
+    /// Reads summary.json and the CSV files of `plan` or `track` (and of a moving world,
+    /// fly.csv and obstacles.csv, where present). The scenario is needed for the scene.
+    #[command(
+        after_help = "Examples:\n  apfplan plan && apfplan view out/paper-example1-b\n  apfplan view out/ex2 --scenario scenarios/paper-example2.toml\n  apfplan plan scenarios/paper-example1-a.toml --view   # the same in one go"
+    )]
+    View(view::ViewArgs),
 }
 
 /// Runs the subcommand the command line names.
@@ -143,6 +153,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Table(args) => table::run(&args),
         Command::Probe(args) => probe::run(&args),
         Command::Export(args) => export::run(args),
+        Command::View(args) => view::run(&args),
     }
 }
 
@@ -157,7 +168,8 @@ pub struct InputError(pub String);
 pub enum ErrorClass {
     /// Anything else (exit 1): the system failed, not the input.
     Internal,
-    /// Invalid input (exit 2): a [`ScenarioError`], an [`InputError`], bad flags, an output
+    /// Invalid input (exit 2): a [`ScenarioError`], an [`InputError`], a run's folder whose
+    /// files `view` cannot read ([`apfplan::view::ViewError`]), bad flags, an output
     /// folder holding files apfplan did not write, a [`planner::PlanError`] other than an LQ
     /// solver failure.
     InvalidInput,
@@ -233,6 +245,7 @@ impl Cli {
             Command::Table(a) => a.common.json,
             Command::Probe(a) => a.common.json,
             Command::Export(a) => a.common.json,
+            Command::View(a) => a.common.json,
         }
     }
 }
@@ -241,6 +254,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.is::<ScenarioError>()
             || c.is::<InputError>()
+            || view::is_view_error(c)
             || c.downcast_ref::<crate::folder::OutputError>()
                 .is_some_and(crate::folder::OutputError::is_input)
             || c.downcast_ref::<planner::PlanError>()

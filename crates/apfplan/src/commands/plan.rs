@@ -25,6 +25,9 @@ pub struct PlanArgs {
     /// Output folder [default: out/<scenario name>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Also write view.html: the run in 3-D and in time, one page that opens from disk.
+    #[arg(long)]
+    view: bool,
     #[command(flatten)]
     pub(super) common: Common,
 }
@@ -64,6 +67,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
         scenario,
         method,
         out,
+        view,
         common,
     } = args;
     let sc = load(scenario.as_deref())?;
@@ -88,6 +92,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let json = summary.to_json();
     files.push(OutputFile::text("summary.json", json.clone()));
     files.extend(apfplan::plot::plan_plots(&sc, &plans)?);
+    if view {
+        files.push(apfplan::view::view_file(&sc, &files)?);
+    }
     folder::write_run(&dir, &files)?;
     warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));

@@ -21,6 +21,9 @@ pub struct TrackArgs {
     /// Output folder [default: out/<scenario name>].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Also write view.html: the run in 3-D and in time, one page that opens from disk.
+    #[arg(long)]
+    view: bool,
     #[command(flatten)]
     pub(super) common: Common,
 }
@@ -31,6 +34,7 @@ pub fn run(args: TrackArgs) -> Result<()> {
     let TrackArgs {
         scenario,
         out,
+        view,
         common,
     } = args;
     let sc = load(scenario.as_deref())?;
@@ -57,6 +61,9 @@ pub fn run(args: TrackArgs) -> Result<()> {
     ];
     files.extend(apfplan::plot::plan_plots(&sc, std::slice::from_ref(&plan))?);
     files.extend(apfplan::plot::track_plots(&sc, &plan, &flight.rows)?);
+    if view {
+        files.push(apfplan::view::view_file(&sc, &files)?);
+    }
     folder::write_run(&dir, &files)?;
     warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));

@@ -21,6 +21,7 @@ mod probe;
 mod readme;
 mod scenarios;
 mod terminal_zero;
+mod view;
 mod warnings;
 mod whole;
 mod wording;
