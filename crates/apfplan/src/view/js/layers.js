@@ -93,11 +93,17 @@ function buildPlans() {
   for (const plan of DATA.plans) {
     const pts = plan.p.map(v3);
     const sides = 8;
-    const mesh = new THREE.Mesh(tubeGeometry(pts, MARK * 0.35, sides),
+    const mesh = new THREE.Mesh(tubeGeometry(pts, MARK * 0.5, sides),
       new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.5 }));
     mesh.userData = { kind: 'plan', plan: plan.method, sides };
     mesh.name = 'plan:' + plan.method;
     world.add(mesh);
+    // Its shadow on the ground, straight below: where the path is, read in 3-D.
+    const below = plan.p.map((q) => new THREE.Vector3(q[0], q[1], groundBelow(q) + diagonal * 1e-3));
+    const shadow = new THREE.Line(new THREE.BufferGeometry().setFromPoints(below),
+      new THREE.LineBasicMaterial({ color: 0x1d2733, transparent: true, opacity: 0.35 }));
+    shadow.userData = { kind: 'plan-shadow', plan: plan.method };
+    world.add(shadow);
     const cursor = marker(COLOURS[plan.method] || 0x444444, MARK * 0.7, 'plan-cursor');
     cursor.userData.plan = plan.method;
     world.add(cursor);
@@ -214,6 +220,7 @@ function legendHtml(mode) {
   } else if (g) {
     row('#cfe3c0', 'ground plane z = ' + g.height + ' m');
   }
+  if (DATA.plans.length) { row('#8e949b', 'a path\'s shadow straight below it on the ground'); }
   row('transparent;border:1px dashed ' + hex(COLOURS.space), 'planning space');
   rows.push('<div class="note">drag: orbit, right-drag: pan, wheel: zoom; hover a path for its values</div>');
   return html + rows.join('');

@@ -8,9 +8,10 @@ container.appendChild(renderer.domElement);
 
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xf4f6f8);
-scene.add(new THREE.HemisphereLight(0xffffff, 0x8d7c6a, 1.6));
-const sun = new THREE.DirectionalLight(0xffffff, 1.8);
-sun.position.set(-0.5, -0.8, 1.2);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x8d7c6a, 1.0));
+// Light from the south-west, fairly low, so that slopes and faces read apart.
+const sun = new THREE.DirectionalLight(0xffffff, 2.4);
+sun.position.set(-0.8, -0.6, 0.7);
 scene.add(sun);
 scene.add(world);
 
