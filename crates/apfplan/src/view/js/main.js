@@ -51,7 +51,7 @@ function view(kind) {
     extent = Math.max(size.z, size.x / camera.aspect);
   } else {
     dir = new THREE.Vector3(-0.55, -1, 0.75);
-    extent = size.length() * 0.8;
+    extent = size.length() * 0.62;
   }
   const dist = (0.6 * extent) / Math.tan(fov / 2) + (kind === 'top' ? size.z : kind === 'side' ? size.y / 2 : 0);
   camera.position.copy(c).addScaledVector(dir.normalize(), dist);
@@ -139,6 +139,7 @@ function setTime(t) {
     const [i, s] = locate(m.data.t, now);
     const c = lerp3(m.data.centre, i, s);
     m.obj.position.set(c[0], c[1], c[2]);
+    m.obj.userData.position = c;
   }
   readout.textContent = lines.join('\n');
   requestRender();
@@ -231,6 +232,7 @@ const apfplan = {
   setTime(t) { setTime(t); renderer.render(scene, camera); return now; },
   time: () => now,
   uavPosition(name) { const u = uavs.find((x) => x.data.name === name); return u ? u.marker.userData.position.slice() : null; },
+  moverPosition(name) { const m = movers.find((x) => x.data.name === name); return m ? m.obj.userData.position.slice() : null; },
   planPosition(method) { const p = plans.find((x) => x.data.method === method); return p ? [p.cursor.position.x, p.cursor.position.y, p.cursor.position.z] : null; },
   setColour,
   view,
