@@ -164,6 +164,54 @@ fn keep_picture(png_bytes: &[u8], scenario: &str) {
     }
 }
 
+/// The pointer over the improved plan's middle sample (seen from above) shows that sample's
+/// time, position and values.
+fn hover_shows_the_sample(b: &mut Browser, s: &str, name: &str) {
+    let n = b
+        .eval(
+            s,
+            "window.apfplan.data.plans.find((p) => p.method === 'improved').t.length",
+        )
+        .as_u64()
+        .expect("a length");
+    let i = n / 2;
+    let [x, y]: [f64; 2] =
+        serde_json::from_value(b.eval(s, &format!("window.apfplan.screenOf('improved', {i})")))
+            .expect("a point");
+    b.call(
+        Some(s),
+        "Input.dispatchMouseEvent",
+        json!({"type": "mouseMoved", "x": x, "y": y}),
+    );
+    b.wait_for(
+        s,
+        "document.getElementById('hover').style.display === 'block'",
+        Duration::from_secs(10),
+    );
+    let text = b.eval(s, "document.getElementById('hover').textContent");
+    let text = text.as_str().expect("text");
+    let times: Vec<f64> = serde_json::from_value(b.eval(
+        s,
+        &format!(
+            "window.apfplan.data.plans.find((p) => p.method === 'improved').t.slice({}, {})",
+            i - 1,
+            i + 2
+        ),
+    ))
+    .expect("times");
+    // The tube is a few pixels wide: the sample under the pointer is the middle one or next to it.
+    let near = times.iter().any(|t| text.contains(&format!("t {t:.2} s")));
+    assert!(
+        text.starts_with("improved") && near && text.contains("|u|") && text.contains("clearance"),
+        "{name}: hover shows {text:?}, not one of t = {times:?}"
+    );
+    b.call(
+        Some(s),
+        "Input.dispatchMouseEvent",
+        json!({"type": "mouseMoved", "x": 5, "y": 5}),
+    );
+}
+
 /// A plan scene: `apfplan plan SCENARIO --view`, opened; the scene graph, the colour modes,
 /// the cameras and a screenshot.
 fn plan_scene(name: &str, expect_terrain: bool) {
@@ -219,9 +267,11 @@ fn plan_scene(name: &str, expect_terrain: bool) {
     for mode in ["speed", "control", "method"] {
         b.eval(s, &format!("window.apfplan.setColour('{mode}')"));
     }
-    for cam in ["top", "side", "free"] {
+    for cam in ["side", "free", "top"] {
         b.eval(s, &format!("window.apfplan.view('{cam}')"));
     }
+    hover_shows_the_sample(&mut b, s, name);
+    b.eval(s, "window.apfplan.view('free')");
     let [t0, t1]: [f64; 2] =
         serde_json::from_value(b.eval(s, "window.apfplan.timeRange")).expect("a range");
     b.eval(
@@ -312,6 +362,17 @@ fn the_time_slider_puts_the_flown_quadrotor_where_track_csv_has_it() {
         );
     }
     eprintln!("largest slider error {worst:e} m");
+    // The readout says the time and the quadrotor's position at it.
+    let t = rows[rows.len() / 2][0];
+    b.eval(s, &format!("window.apfplan.setTime({t:?})"));
+    let readout = b.eval(s, "document.getElementById('readout').textContent");
+    let p = interpolate(&rows, t);
+    let line = format!("quadrotor ({:.2}, {:.2}, {:.2})", p[0], p[1], p[2]);
+    let readout = readout.as_str().expect("text");
+    assert!(
+        readout.starts_with(&format!("t {t:.2} s")) && readout.contains(&line),
+        "{readout:?} lacks {line:?}"
+    );
     // The slider element moves the marker the same way.
     let t = rows[rows.len() / 3][0] + 0.05;
     let moved: [f64; 3] = serde_json::from_value(b.eval(
@@ -329,9 +390,11 @@ fn the_time_slider_puts_the_flown_quadrotor_where_track_csv_has_it() {
     );
     // Playing runs the clock forward.
     b.eval(s, "window.apfplan.setPlaying(true)");
-    std::thread::sleep(Duration::from_millis(400));
-    let now = b.eval(s, "window.apfplan.time()").as_f64().expect("a time");
-    assert!(now > t, "playing moved the clock from {t} to {now}");
+    b.wait_for(
+        s,
+        &format!("window.apfplan.time() > {t:?}"),
+        Duration::from_secs(10),
+    );
     b.eval(s, "window.apfplan.setPlaying(false)");
     let shot = b.screenshot(s);
     assert_not_blank(&shot, "track");

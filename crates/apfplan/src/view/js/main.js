@@ -234,6 +234,13 @@ const apfplan = {
   uavPosition(name) { const u = uavs.find((x) => x.data.name === name); return u ? u.marker.userData.position.slice() : null; },
   moverPosition(name) { const m = movers.find((x) => x.data.name === name); return m ? m.obj.userData.position.slice() : null; },
   planPosition(method) { const p = plans.find((x) => x.data.method === method); return p ? [p.cursor.position.x, p.cursor.position.y, p.cursor.position.z] : null; },
+  // Where sample i of a plan is drawn, in CSS pixels of the page.
+  screenOf(method, i) {
+    const p = plans.find((x) => x.data.method === method).data.p[i];
+    world.updateMatrixWorld();
+    const q = v3(p).applyMatrix4(world.matrixWorld).project(camera);
+    return [((q.x + 1) / 2) * window.innerWidth, ((1 - q.y) / 2) * window.innerHeight];
+  },
   setColour,
   view,
   setPlaying,
@@ -242,8 +249,9 @@ window.apfplan = apfplan;
 
 function frame(ts) {
   if (playing) {
-    const dt = (ts - last) / 1000;
-    last = ts;
+    // A frame's time stamp may precede the moment play was pressed.
+    const dt = Math.max(0, ts - last) / 1000;
+    last = Math.max(last, ts);
     const next = now + dt * Number(speedSelect.value);
     setTime(next);
     if (next >= tMax) { setPlaying(false); }
