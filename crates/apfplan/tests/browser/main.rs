@@ -1,16 +1,18 @@
 //! `view.html` in a real browser: Debian's headless Chromium opens the page from disk (no
-//! server, no network) for a static scene, a terrain scene and a flown track, and the test
-//! reads the scene back through the page's `window.apfplan` inspection object.
+//! server, no network) for every shipped scenario, a flown track, a 2000 x 2000 terrain, a
+//! moving world and a swarm (`moving.rs`), and the test reads the scene back through the page's
+//! `window.apfplan` inspection object.
 //!
 //! Chromium is driven over its DevTools pipe by the small client in `cdp.rs` (JSON through
 //! `serde_json`, no WebSocket, no port, nothing downloaded). Without `/usr/bin/chromium` each
 //! test says so loudly and passes, unless `CI` is set or `APFPLAN_REQUIRE_BROWSER=1`, when it
 //! fails. `.ci/run` installs Chromium where it is missing.
 //!
-//! With `APFPLAN_BLESS=1` the test also rewrites the screenshots of the shipped scenarios in
-//! `docs/pictures/` (`view-<scenario>.png`).
+//! With `APFPLAN_BLESS=1` the test also rewrites the screenshots of the shipped scenarios and
+//! of the track in `docs/pictures/` (`view-<scenario>.png`).
 
 mod cdp;
+mod moving;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -190,20 +192,29 @@ fn hover_shows_the_sample(b: &mut Browser, s: &str, name: &str) {
     );
     let text = b.eval(s, "document.getElementById('hover').textContent");
     let text = text.as_str().expect("text");
-    let times: Vec<f64> = serde_json::from_value(b.eval(
+    // The sample it names (by its time) is drawn under the pointer: where a path lingers,
+    // several are, and the nearest to the eye is shown.
+    let t = text
+        .lines()
+        .nth(1)
+        .and_then(|l| l.strip_prefix("t "))
+        .and_then(|l| l.strip_suffix(" s"))
+        .unwrap_or_else(|| panic!("{name}: hover shows {text:?}"));
+    let at: [f64; 2] = serde_json::from_value(b.eval(
         s,
         &format!(
-            "window.apfplan.data.plans.find((p) => p.method === 'improved').t.slice({}, {})",
-            i - 1,
-            i + 2
+            "(() => {{ const p = window.apfplan.data.plans.find((p) => p.method === 'improved'); \
+             return window.apfplan.screenOf('improved', p.t.findIndex((t) => t.toFixed(2) === '{t}')); }})()"
         ),
     ))
-    .expect("times");
-    // The tube is a few pixels wide: the sample under the pointer is the middle one or next to it.
-    let near = times.iter().any(|t| text.contains(&format!("t {t:.2} s")));
+    .expect("a point");
+    let off = (at[0] - x).hypot(at[1] - y);
     assert!(
-        text.starts_with("improved") && near && text.contains("|u|") && text.contains("clearance"),
-        "{name}: hover shows {text:?}, not one of t = {times:?}"
+        text.starts_with("improved")
+            && off < 12.0
+            && text.contains("|u|")
+            && text.contains("clearance"),
+        "{name}: hover shows {text:?}, drawn {off:.1} px from the pointer"
     );
     b.call(
         Some(s),
@@ -295,12 +306,8 @@ fn a_terrain_scene_shows_the_terrain_and_both_plans() {
     plan_scene("paper-example2", true);
 }
 
-/// The pictures of the other shipped scenarios, kept only when blessing.
 #[test]
 fn the_other_shipped_scenarios_open_cleanly() {
-    if std::env::var_os("APFPLAN_BLESS").is_none() {
-        return;
-    }
     plan_scene("paper-example1-a", false);
     plan_scene("paper-example2-escape", true);
 }
@@ -480,111 +487,4 @@ peaks = [
     }
     eprintln!("opened in {best:.0} ms (best of 3)");
     assert!(best < 2000.0, "the page took {best:.0} ms to open");
-}
-
-/// A scene with a ball that moves and a cuboid that does not.
-const MOVERS: &str = r#"name = "movers"
-[space]
-min = [0.0, 0.0, 0.0]
-max = [100.0, 100.0, 50.0]
-[mission]
-start = [5.0, 5.0, 10.0]
-target = [95.0, 95.0, 10.0]
-[ground]
-kind = "plane"
-height = 0.0
-[[obstacle]]
-name = "drone-b"
-kind = "ball"
-center = [50.0, 20.0, 10.0]
-radius = 4.0
-[[obstacle]]
-name = "block"
-kind = "cuboid"
-center = [50.0, 60.0, 10.0]
-half_extents = [8.0, 5.0, 10.0]
-rotation = [0.0, 0.0, 30.0]
-"#;
-
-/// A moving world's files (hand-written here until `fly` writes them): the UAV of `fly.csv`
-/// and the ball that `obstacles.csv` moves, both where the files have them at the slider's
-/// time; the ball leaves the static obstacles.
-#[test]
-fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let Some(mut b) = browser() else { return };
-    let dir = tempfile::tempdir().expect("tempdir");
-    let scenario = dir.path().join("movers.toml");
-    std::fs::write(&scenario, MOVERS).expect("write the scenario");
-    let out = dir.path().join("fly");
-    std::fs::create_dir(&out).expect("the run's folder");
-    std::fs::write(
-        out.join("summary.json"),
-        r#"{"scenario": "movers", "runs": []}"#,
-    )
-    .expect("summary");
-    let mut fly = String::from("t,x,y,z,vx,vy,vz,ux,uy,uz\n");
-    let mut obstacles = String::from("t,name,x,y,z\n");
-    for k in 0..=90u32 {
-        let t = f64::from(k) * 0.5;
-        let _ = writeln!(
-            fly,
-            "{t},{},{},10,2,2,0,0,0.01,0",
-            5.0 + 2.0 * t,
-            5.0 + 2.0 * t
-        );
-        let _ = writeln!(
-            obstacles,
-            "{t},drone-b,{},20,{}",
-            50.0 - 0.7 * t,
-            10.0 + 0.1 * t
-        );
-    }
-    std::fs::write(out.join("fly.csv"), &fly).expect("fly.csv");
-    std::fs::write(out.join("obstacles.csv"), &obstacles).expect("obstacles.csv");
-    apfplan(
-        dir.path(),
-        &[
-            "view",
-            out.to_str().expect("utf-8"),
-            "--scenario",
-            scenario.to_str().expect("utf-8"),
-            "--quiet",
-        ],
-    );
-    let page = open(&mut b, &out.join("view.html"));
-    let s = page.session.as_str();
-    let counts = b.eval(s, "window.apfplan.counts()");
-    assert_eq!(counts["uavs"], json!({"uav": 1}), "{counts}");
-    assert_eq!(counts["movers"], json!({"drone-b": 1}), "{counts}");
-    assert_eq!(counts["obstacles"], json!({"block": 1}), "{counts}");
-    let rows = |text: &str, cols: [usize; 4]| -> Vec<[f64; 4]> {
-        text.lines()
-            .skip(1)
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                cols.map(|c| f[c].parse().expect("a number"))
-            })
-            .collect()
-    };
-    let (uav, ball) = (rows(&fly, [0, 1, 2, 3]), rows(&obstacles, [0, 2, 3, 4]));
-    for t in [0.0, 0.25, 7.3, 22.5, 44.99, 45.0] {
-        b.eval(s, &format!("window.apfplan.setTime({t:?})"));
-        for (what, expected) in [
-            ("uavPosition('uav')", interpolate(&uav, t)),
-            ("moverPosition('drone-b')", interpolate(&ball, t)),
-        ] {
-            let shown: [f64; 3] =
-                serde_json::from_value(b.eval(s, &format!("window.apfplan.{what}")))
-                    .expect("a position");
-            assert!(
-                (0..3).all(|k| (shown[k] - expected[k]).abs() < 1e-6),
-                "t = {t}: {what} {shown:?}, the file {expected:?}"
-            );
-        }
-    }
-    assert_not_blank(&b.screenshot(s), "movers");
-    assert_clean(&mut b, s);
 }

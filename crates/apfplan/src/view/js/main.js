@@ -226,6 +226,8 @@ const apfplan = {
       stuck: countBy('stuck', 'plan'),
       uavs: countBy('uav-marker', 'uav'),
       movers: moverMeshes,
+      sensors: countBy('sensor', 'uav'),
+      approach: world.children.filter((o) => o.isMesh && o.userData.kind === 'closest-approach').length,
       terrain: world.children.filter((o) => o.userData.kind === 'terrain').length,
     };
   },

@@ -1,0 +1,204 @@
+//! A moving world and a swarm: the data model that `fly` fills, from hand-written files (the
+//! loaders of `fly.csv` and `obstacles.csv`) and, for several UAVs, built here in Rust.
+
+use std::fmt::Write as _;
+use std::time::Duration;
+
+use serde_json::json;
+
+use apfplan::output::OutputFile;
+use apfplan::view::{ViewData, series};
+
+use super::{ONE_AT_A_TIME, apfplan, assert_clean, assert_not_blank, browser, interpolate, open};
+
+/// A scene with a ball that moves and a cuboid that does not.
+const MOVERS: &str = r#"name = "movers"
+[space]
+min = [0.0, 0.0, 0.0]
+max = [100.0, 100.0, 50.0]
+[mission]
+start = [5.0, 5.0, 10.0]
+target = [95.0, 95.0, 10.0]
+[ground]
+kind = "plane"
+height = 0.0
+[[obstacle]]
+name = "drone-b"
+kind = "ball"
+center = [50.0, 20.0, 10.0]
+radius = 4.0
+[[obstacle]]
+name = "block"
+kind = "cuboid"
+center = [50.0, 60.0, 10.0]
+half_extents = [8.0, 5.0, 10.0]
+rotation = [0.0, 0.0, 30.0]
+"#;
+
+/// A moving world's files (hand-written here until `fly` writes them): the UAV of `fly.csv`
+/// and the ball that `obstacles.csv` moves, both where the files have them at the slider's
+/// time; the ball leaves the static obstacles.
+#[test]
+fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
+    let _one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let Some(mut b) = browser() else { return };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = dir.path().join("movers.toml");
+    std::fs::write(&scenario, MOVERS).expect("write the scenario");
+    let out = dir.path().join("fly");
+    std::fs::create_dir(&out).expect("the run's folder");
+    std::fs::write(
+        out.join("summary.json"),
+        r#"{"scenario": "movers", "runs": []}"#,
+    )
+    .expect("summary");
+    let mut fly = String::from("t,x,y,z,vx,vy,vz,ux,uy,uz\n");
+    let mut obstacles = String::from("t,name,x,y,z\n");
+    for k in 0..=90u32 {
+        let t = f64::from(k) * 0.5;
+        let _ = writeln!(
+            fly,
+            "{t},{},{},10,2,2,0,0,0.01,0",
+            5.0 + 2.0 * t,
+            5.0 + 2.0 * t
+        );
+        let _ = writeln!(
+            obstacles,
+            "{t},drone-b,{},20,{}",
+            50.0 - 0.7 * t,
+            10.0 + 0.1 * t
+        );
+    }
+    std::fs::write(out.join("fly.csv"), &fly).expect("fly.csv");
+    std::fs::write(out.join("obstacles.csv"), &obstacles).expect("obstacles.csv");
+    apfplan(
+        dir.path(),
+        &[
+            "view",
+            out.to_str().expect("utf-8"),
+            "--scenario",
+            scenario.to_str().expect("utf-8"),
+            "--quiet",
+        ],
+    );
+    let page = open(&mut b, &out.join("view.html"));
+    let s = page.session.as_str();
+    let counts = b.eval(s, "window.apfplan.counts()");
+    assert_eq!(counts["uavs"], json!({"uav": 1}), "{counts}");
+    assert_eq!(counts["movers"], json!({"drone-b": 1}), "{counts}");
+    assert_eq!(counts["obstacles"], json!({"block": 1}), "{counts}");
+    let rows = |text: &str, cols: [usize; 4]| -> Vec<[f64; 4]> {
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                cols.map(|c| f[c].parse().expect("a number"))
+            })
+            .collect()
+    };
+    let (uav, ball) = (rows(&fly, [0, 1, 2, 3]), rows(&obstacles, [0, 2, 3, 4]));
+    for t in [0.0, 0.25, 7.3, 22.5, 44.99, 45.0] {
+        b.eval(s, &format!("window.apfplan.setTime({t:?})"));
+        for (what, expected) in [
+            ("uavPosition('uav')", interpolate(&uav, t)),
+            ("moverPosition('drone-b')", interpolate(&ball, t)),
+        ] {
+            let shown: [f64; 3] =
+                serde_json::from_value(b.eval(s, &format!("window.apfplan.{what}")))
+                    .expect("a position");
+            assert!(
+                (0..3).all(|k| (shown[k] - expected[k]).abs() < 1e-6),
+                "t = {t}: {what} {shown:?}, the file {expected:?}"
+            );
+        }
+    }
+    assert_not_blank(&b.screenshot(s), "movers");
+    assert_clean(&mut b, s);
+}
+
+/// Two UAVs crossing 2 m apart: each its own marker and sensor sphere, both where their series
+/// put them, and the closest approach marked and named in the legend.
+#[test]
+fn a_swarm_shows_every_uav_its_sensor_range_and_the_closest_approach() {
+    let _one = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    let Some(mut b) = browser() else { return };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = dir.path().join("movers.toml");
+    std::fs::write(&scenario, MOVERS).expect("write the scenario");
+    let sc = apfplan::scenario::load(&scenario).expect("a valid scene");
+    let mut fly = String::from("t,x,y,z,vx,vy,vz\n");
+    for k in 0..=90u32 {
+        let t = f64::from(k) * 0.5;
+        let _ = writeln!(fly, "{t},{},{},10,2,2,0", 5.0 + 2.0 * t, 5.0 + 2.0 * t);
+    }
+    let files = [
+        OutputFile::text(
+            "summary.json",
+            r#"{"scenario": "movers", "runs": []}"#.to_owned(),
+        ),
+        OutputFile::text("fly.csv", fly),
+    ];
+    let mut data = ViewData::from_files(&sc, &files).expect("a moving world");
+    let mut wingman = data.uavs[0].clone();
+    wingman.name = "wingman".into();
+    wingman.p = wingman
+        .t
+        .iter()
+        .map(|t| [95.0 - 2.0 * t, 5.0 + 2.0 * t, 12.0])
+        .collect();
+    wingman.v = Some(vec![[-2.0, 2.0, 0.0]; wingman.t.len()]);
+    data.uavs.push(wingman);
+    data.sensor_range = Some(8.0);
+    data.closest_approach = series::closest_approach(&data.uavs);
+    let ca = data.closest_approach.clone().expect("two UAVs");
+    assert!(
+        (ca.t - 22.5).abs() < 1e-12 && (ca.distance - 2.0).abs() < 1e-12,
+        "{ca:?}"
+    );
+    let page = dir.path().join("swarm.html");
+    std::fs::write(&page, data.to_html()).expect("write the page");
+    let opened = open(&mut b, &page);
+    let s = opened.session.as_str();
+    let counts = b.eval(s, "window.apfplan.counts()");
+    assert_eq!(counts["uavs"], json!({"uav": 1, "wingman": 1}), "{counts}");
+    assert_eq!(
+        counts["sensors"],
+        json!({"uav": 1, "wingman": 1}),
+        "{counts}"
+    );
+    assert_eq!(counts["approach"], json!(1), "{counts}");
+    for t in [0.0, 10.25, 22.5, 44.0] {
+        b.eval(s, &format!("window.apfplan.setTime({t:?})"));
+        for u in &data.uavs {
+            let rows: Vec<[f64; 4]> =
+                u.t.iter()
+                    .zip(&u.p)
+                    .map(|(t, p)| [*t, p[0], p[1], p[2]])
+                    .collect();
+            let shown: [f64; 3] = serde_json::from_value(
+                b.eval(s, &format!("window.apfplan.uavPosition('{}')", u.name)),
+            )
+            .expect("a position");
+            let expected = interpolate(&rows, t);
+            assert!(
+                (0..3).all(|k| (shown[k] - expected[k]).abs() < 1e-6),
+                "{}: {shown:?} {expected:?}",
+                u.name
+            );
+        }
+    }
+    let legend = b.eval(s, "document.getElementById('legend').textContent");
+    assert!(
+        legend
+            .as_str()
+            .is_some_and(|l| l.contains("closest approach 2.00 m, uav and wingman at t = 22.5 s")),
+        "{legend}"
+    );
+    std::thread::sleep(Duration::from_millis(100));
+    assert_not_blank(&b.screenshot(s), "swarm");
+    assert_clean(&mut b, s);
+}
