@@ -75,6 +75,26 @@ fn browser() -> Option<Browser> {
     None
 }
 
+/// What a browser test starts with: its turn (one browser at a time), the browser and a
+/// scratch folder.
+struct Bench {
+    _turn: std::sync::MutexGuard<'static, ()>,
+    b: Browser,
+    dir: tempfile::TempDir,
+}
+
+/// The bench, or `None` when the browser is missing and not required ([`browser`]).
+fn bench() -> Option<Bench> {
+    let turn = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    Some(Bench {
+        _turn: turn,
+        b: browser()?,
+        dir: tempfile::tempdir().expect("tempdir"),
+    })
+}
+
 /// An opened page and what was measured while opening it.
 struct Opened {
     session: String,
@@ -226,11 +246,9 @@ fn hover_shows_the_sample(b: &mut Browser, s: &str, name: &str) {
 /// A plan scene: `apfplan plan SCENARIO --view`, opened; the scene graph, the colour modes,
 /// the cameras and a screenshot.
 fn plan_scene(name: &str, expect_terrain: bool) {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let Some(mut b) = browser() else { return };
-    let dir = tempfile::tempdir().expect("tempdir");
+    let Some(Bench { _turn, mut b, dir }) = bench() else {
+        return;
+    };
     let scenario = root().join(format!("scenarios/{name}.toml"));
     let out = dir.path().join(name);
     apfplan(
@@ -314,11 +332,9 @@ fn the_other_shipped_scenarios_open_cleanly() {
 
 #[test]
 fn the_time_slider_puts_the_flown_quadrotor_where_track_csv_has_it() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let Some(mut b) = browser() else { return };
-    let dir = tempfile::tempdir().expect("tempdir");
+    let Some(Bench { _turn, mut b, dir }) = bench() else {
+        return;
+    };
     let out = dir.path().join("track");
     apfplan(
         dir.path(),
@@ -414,11 +430,9 @@ fn the_time_slider_puts_the_flown_quadrotor_where_track_csv_has_it() {
 /// openings counts, so that a passing load on the machine does not decide.
 #[test]
 fn a_3000_step_plan_over_a_2000_by_2000_terrain_opens_in_under_2_s() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let Some(mut b) = browser() else { return };
-    let dir = tempfile::tempdir().expect("tempdir");
+    let Some(Bench { _turn, mut b, dir }) = bench() else {
+        return;
+    };
     let scenario = dir.path().join("big.toml");
     std::fs::write(
         &scenario,

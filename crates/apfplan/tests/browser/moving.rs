@@ -9,7 +9,7 @@ use serde_json::json;
 use apfplan::output::OutputFile;
 use apfplan::view::{ViewData, series};
 
-use super::{ONE_AT_A_TIME, apfplan, assert_clean, assert_not_blank, browser, interpolate, open};
+use super::{Bench, apfplan, assert_clean, assert_not_blank, bench, interpolate, open};
 
 /// A scene with a ball that moves and a cuboid that does not.
 const MOVERS: &str = r#"name = "movers"
@@ -35,16 +35,30 @@ half_extents = [8.0, 5.0, 10.0]
 rotation = [0.0, 0.0, 30.0]
 "#;
 
+/// `fly.csv` of a UAV flying the diagonal at 10 m, 2 m/s each way, every 0.5 s for 45 s,
+/// with `columns` added to the header and `values` to every row.
+fn diagonal_flight(columns: &str, values: &str) -> String {
+    let mut fly = format!("t,x,y,z,vx,vy,vz{columns}\n");
+    for k in 0..=90u32 {
+        let t = f64::from(k) * 0.5;
+        let _ = writeln!(
+            fly,
+            "{t},{},{},10,2,2,0{values}",
+            5.0 + 2.0 * t,
+            5.0 + 2.0 * t
+        );
+    }
+    fly
+}
+
 /// A moving world's files (hand-written here until `fly` writes them): the UAV of `fly.csv`
 /// and the ball that `obstacles.csv` moves, both where the files have them at the slider's
 /// time; the ball leaves the static obstacles.
 #[test]
 fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let Some(mut b) = browser() else { return };
-    let dir = tempfile::tempdir().expect("tempdir");
+    let Some(Bench { _turn, mut b, dir }) = bench() else {
+        return;
+    };
     let scenario = dir.path().join("movers.toml");
     std::fs::write(&scenario, MOVERS).expect("write the scenario");
     let out = dir.path().join("fly");
@@ -54,16 +68,10 @@ fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
         r#"{"scenario": "movers", "runs": []}"#,
     )
     .expect("summary");
-    let mut fly = String::from("t,x,y,z,vx,vy,vz,ux,uy,uz\n");
+    let fly = diagonal_flight(",ux,uy,uz", ",0,0.01,0");
     let mut obstacles = String::from("t,name,x,y,z\n");
     for k in 0..=90u32 {
         let t = f64::from(k) * 0.5;
-        let _ = writeln!(
-            fly,
-            "{t},{},{},10,2,2,0,0,0.01,0",
-            5.0 + 2.0 * t,
-            5.0 + 2.0 * t
-        );
         let _ = writeln!(
             obstacles,
             "{t},drone-b,{},20,{}",
@@ -122,19 +130,13 @@ fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
 /// put them, and the closest approach marked and named in the legend.
 #[test]
 fn a_swarm_shows_every_uav_its_sensor_range_and_the_closest_approach() {
-    let _one = ONE_AT_A_TIME
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner);
-    let Some(mut b) = browser() else { return };
-    let dir = tempfile::tempdir().expect("tempdir");
+    let Some(Bench { _turn, mut b, dir }) = bench() else {
+        return;
+    };
     let scenario = dir.path().join("movers.toml");
     std::fs::write(&scenario, MOVERS).expect("write the scenario");
     let sc = apfplan::scenario::load(&scenario).expect("a valid scene");
-    let mut fly = String::from("t,x,y,z,vx,vy,vz\n");
-    for k in 0..=90u32 {
-        let t = f64::from(k) * 0.5;
-        let _ = writeln!(fly, "{t},{},{},10,2,2,0", 5.0 + 2.0 * t, 5.0 + 2.0 * t);
-    }
+    let fly = diagonal_flight("", "");
     let files = [
         OutputFile::text(
             "summary.json",
