@@ -94,7 +94,10 @@ function buildPlans() {
     const pts = plan.p.map(v3);
     const sides = 8;
     const mesh = new THREE.Mesh(tubeGeometry(pts, MARK * 0.5, sides),
-      new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.5 }));
+      // With a flight, the plan is a pale band the flown path shows through.
+      new THREE.MeshStandardMaterial(DATA.uavs.length
+        ? { vertexColors: true, roughness: 0.5, transparent: true, opacity: 0.35, depthWrite: false }
+        : { vertexColors: true, roughness: 0.5 }));
     mesh.userData = { kind: 'plan', plan: plan.method, sides };
     mesh.name = 'plan:' + plan.method;
     world.add(mesh);
