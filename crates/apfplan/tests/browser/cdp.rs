@@ -13,6 +13,12 @@ use serde_json::{Value, json};
 /// Debian's Chromium.
 pub const CHROMIUM: &str = "/usr/bin/chromium";
 
+/// The browser to start: `APFPLAN_CHROMIUM` where set (another build, or a missing path to see
+/// the test skip), else [`CHROMIUM`].
+pub fn chromium() -> String {
+    std::env::var("APFPLAN_CHROMIUM").unwrap_or_else(|_| CHROMIUM.to_owned())
+}
+
 /// How long one command may take.
 const TIMEOUT: Duration = Duration::from_secs(60);
 
@@ -51,11 +57,12 @@ impl Browser {
     /// # Panics
     /// If it is installed but does not start.
     pub fn launch() -> Option<Browser> {
-        if !Path::new(CHROMIUM).exists() {
+        let chromium = chromium();
+        if !Path::new(&chromium).exists() {
             return None;
         }
         let profile = tempfile::tempdir().expect("a profile folder");
-        let mut cmd = format!("exec {CHROMIUM}");
+        let mut cmd = format!("exec '{chromium}'");
         for f in FLAGS {
             cmd.push(' ');
             cmd.push_str(f);

@@ -4,7 +4,8 @@
 //! `window.apfplan` inspection object.
 //!
 //! Chromium is driven over its DevTools pipe by the small client in `cdp.rs` (JSON through
-//! `serde_json`, no WebSocket, no port, nothing downloaded). Without `/usr/bin/chromium` each
+//! `serde_json`, no WebSocket, no port, nothing downloaded). Without `/usr/bin/chromium` (or
+//! the browser `APFPLAN_CHROMIUM` names) each
 //! test says so loudly and passes, unless `CI` is set or `APFPLAN_REQUIRE_BROWSER=1`, when it
 //! fails. `.ci/run` installs Chromium where it is missing.
 //!
@@ -65,13 +66,14 @@ fn browser() -> Option<Browser> {
     let message = format!(
         "\n!!!!!!!!\n!!!!!!!! NO BROWSER: {} is missing, so view.html is NOT tested in a browser.\n\
          !!!!!!!! Install it with `apt-get install -y chromium` (.ci/run does).\n!!!!!!!!\n",
-        cdp::CHROMIUM
+        cdp::chromium()
     );
     assert!(
         !required,
         "{message}(required: CI or APFPLAN_REQUIRE_BROWSER=1)"
     );
-    eprintln!("{message}");
+    // Straight to the process's stderr, past the test harness's capture, so that it shows.
+    let _ = std::io::Write::write_all(&mut std::io::stderr(), message.as_bytes());
     None
 }
 
@@ -300,6 +302,22 @@ fn plan_scene(name: &str, expect_terrain: bool) {
         b.eval(s, &format!("window.apfplan.view('{cam}')"));
     }
     hover_shows_the_sample(&mut b, s, name);
+    if expect_terrain {
+        // Heights stretched three times: a point of the plan above the ground moves on screen.
+        let before = b.eval(s, "window.apfplan.screenOf('improved', 1)");
+        b.eval(s, "(() => { const e = document.getElementById('exaggeration'); e.value = '3'; e.dispatchEvent(new Event('input')); })()");
+        let after = b.eval(s, "window.apfplan.screenOf('improved', 1)");
+        assert_ne!(
+            before, after,
+            "{name}: the height exaggeration moved nothing"
+        );
+        b.eval(s, "(() => { const e = document.getElementById('exaggeration'); e.value = '1'; e.dispatchEvent(new Event('input')); })()");
+        assert_eq!(
+            b.eval(s, "window.apfplan.screenOf('improved', 1)"),
+            before,
+            "{name}"
+        );
+    }
     b.eval(s, "window.apfplan.view('free')");
     let [t0, t1]: [f64; 2] =
         serde_json::from_value(b.eval(s, "window.apfplan.timeRange")).expect("a range");
