@@ -199,7 +199,7 @@ function legendHtml(mode) {
   if (mode === 'control') { rows.push('<div class="note">colour: |u| / u_m from 0 (dark) to 1 (yellow), u_m = ' + DATA.u_max + ' m/s&sup2;</div>'); }
   if (DATA.plans.some((p) => p.end)) { row(hex(COLOURS.stuck), 'where a plan that did not arrive ends'); }
   DATA.uavs.forEach((u, k) => row(hex(UAV_COLOURS[k % UAV_COLOURS.length]), esc(u.name) + ' (flown; marker at the slider\'s time)', true));
-  if (DATA.movers.length) { row(hex(COLOURS.building), DATA.movers.length + ' moving obstacle(s)'); }
+  if (DATA.movers.length) { row(hex(COLOURS.building), DATA.movers.length + ' moving obstacle(s), drawn where they are at the slider\'s time'); }
   if (DATA.sensor_range) { rows.push('<div class="note">sensor range ' + DATA.sensor_range + ' m (wire sphere)</div>'); }
   if (DATA.closest_approach) {
     const ca = DATA.closest_approach;

@@ -36,25 +36,29 @@ function centre() {
   c.z *= world.scale.z;
   return c;
 }
+// The camera looks at the space's centre from `dir`, just far enough that every corner of the
+// space (heights exaggerated as shown) is in view with a margin: for each corner, the distance
+// at which its offset across the view fits the half-angle, vertically and horizontally.
 function view(kind) {
   const c = centre();
   const size = spaceSize.clone();
   size.z *= world.scale.z;
-  const fov = (camera.fov * Math.PI) / 180;
-  let dir;
-  let extent;
-  if (kind === 'top') {
-    dir = new THREE.Vector3(0, -1e-3, 1);
-    extent = Math.max(size.y, size.x / camera.aspect);
-  } else if (kind === 'side') {
-    dir = new THREE.Vector3(0, -1, 0.02);
-    extent = Math.max(size.z, size.x / camera.aspect);
-  } else {
-    dir = new THREE.Vector3(-0.55, -1, 0.75);
-    extent = size.length() * 0.62;
+  const dir = (kind === 'top' ? new THREE.Vector3(0, -1e-3, 1)
+    : kind === 'side' ? new THREE.Vector3(0, -1, 0.02)
+      : new THREE.Vector3(-0.55, -1, 0.75)).normalize();
+  const right = new THREE.Vector3().crossVectors(camera.up, dir).normalize();
+  const up = new THREE.Vector3().crossVectors(dir, right);
+  const margin = 0.88;
+  const tanV = Math.tan((camera.fov * Math.PI) / 360) * margin;
+  const tanH = tanV * camera.aspect;
+  let dist = 0;
+  for (let i = 0; i < 8; i++) {
+    const o = new THREE.Vector3(
+      (i & 1 ? 0.5 : -0.5) * size.x, (i & 2 ? 0.5 : -0.5) * size.y, (i & 4 ? 0.5 : -0.5) * size.z);
+    const along = o.dot(dir);
+    dist = Math.max(dist, along + Math.abs(o.dot(up)) / tanV, along + Math.abs(o.dot(right)) / tanH);
   }
-  const dist = (0.6 * extent) / Math.tan(fov / 2) + (kind === 'top' ? size.z : kind === 'side' ? size.y / 2 : 0);
-  camera.position.copy(c).addScaledVector(dir.normalize(), dist);
+  camera.position.copy(c).addScaledVector(dir, dist);
   controls.target.copy(c);
   camera.lookAt(c);
   controls.update();
