@@ -10,6 +10,7 @@ mod plan;
 mod probe;
 mod table;
 mod track;
+mod view;
 
 use std::path::{Path, PathBuf};
 
@@ -155,6 +156,15 @@ enum Command {
         after_help = "Examples:\n  apfplan batch scenes/traps --method traditional,improved,guided,auto --sweep vehicle.u_max=0.1,1 --out out/study\n  apfplan batch scenes/traps --shard 0/4 --out out/shard0      # one task of a job array\n  apfplan batch --merge out/shard0 out/shard1 out/shard2 out/shard3 --out out/study"
     )]
     Batch(batch::BatchArgs),
+    /// Write view.html into a run's folder: the scene, the plans and any flight in 3-D and in
+    /// time, one self-contained page that opens from disk in a browser.
+    ///
+    /// Reads summary.json and the CSV files of `plan` or `track` (and of a moving world,
+    /// fly.csv and obstacles.csv, where present). The scenario is needed for the scene.
+    #[command(
+        after_help = "Examples:\n  apfplan plan && apfplan view out/paper-example1-b\n  apfplan view out/ex2 --scenario scenarios/paper-example2.toml\n  apfplan plan scenarios/paper-example1-a.toml --view   # the same in one go"
+    )]
+    View(view::ViewArgs),
 }
 
 /// Runs the subcommand the command line names.
@@ -171,6 +181,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Export(args) => export::run(args),
         Command::Generate(args) => generate::run(&args),
         Command::Batch(args) => batch::run(&args),
+        Command::View(args) => view::run(&args),
     }
 }
 
@@ -185,7 +196,8 @@ pub struct InputError(pub String);
 pub enum ErrorClass {
     /// Anything else (exit 1): the system failed, not the input.
     Internal,
-    /// Invalid input (exit 2): a [`ScenarioError`], an [`InputError`], bad flags, an output
+    /// Invalid input (exit 2): a [`ScenarioError`], an [`InputError`], a run's folder whose
+    /// files `view` cannot read ([`apfplan::view::ViewError`]), bad flags, an output
     /// folder holding files apfplan did not write, a [`planner::PlanError`] other than an LQ
     /// solver failure.
     InvalidInput,
@@ -273,6 +285,7 @@ impl Cli {
             Command::Export(a) => a.common.json,
             Command::Generate(a) => a.common.json,
             Command::Batch(a) => a.common.json,
+            Command::View(a) => a.common.json,
         }
     }
 }
@@ -281,6 +294,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.is::<ScenarioError>()
             || c.is::<InputError>()
+            || view::is_view_error(c)
             || c.downcast_ref::<crate::folder::OutputError>()
                 .is_some_and(crate::folder::OutputError::is_input)
             || c.downcast_ref::<planner::PlanError>()
