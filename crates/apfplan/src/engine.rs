@@ -61,14 +61,33 @@ pub fn plan(sc: &Scenario, run: Run, memory_budget: u64) -> Result<planner::Plan
         memory_budget,
         ..sc.settings()
     };
-    let (field, start) = (sc.field(), sc.mission.start);
-    let plan = match run {
-        Run::Traditional => planner::traditional::plan(field, start, &settings),
-        Run::Improved => planner::improved::plan(field, start, &settings),
-        Run::Guided => planner::guided::plan(field, start, &settings, &guide_settings(sc)),
-        Run::Auto => planner::guided::auto(field, start, &settings, &guide_settings(sc)),
-    };
-    Ok(plan?)
+    Ok(plan_on(
+        sc.field(),
+        sc.mission.start,
+        &settings,
+        run,
+        &guide_settings(sc),
+    )?)
+}
+
+/// Plans with `run` from `start` on `field` (not necessarily the scenario's: `fly` plans on
+/// the world it knows at each replan).
+///
+/// # Errors
+/// The planner's [`planner::PlanError`].
+pub fn plan_on(
+    field: &apf_field::Field,
+    start: nalgebra::Vector3<f64>,
+    settings: &planner::Settings,
+    run: Run,
+    guide: &planner::guide::GuideSettings,
+) -> Result<planner::Plan, planner::PlanError> {
+    match run {
+        Run::Traditional => planner::traditional::plan(field, start, settings),
+        Run::Improved => planner::improved::plan(field, start, settings),
+        Run::Guided => planner::guided::plan(field, start, settings, guide),
+        Run::Auto => planner::guided::auto(field, start, settings, guide),
+    }
 }
 
 /// Flies the default quadrotor ([`quadrotor::VehicleParams::default`], the 1 kg class, with its

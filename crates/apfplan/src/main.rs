@@ -14,6 +14,7 @@
 
 mod commands;
 mod engine;
+mod fly;
 mod folder;
 mod report;
 mod summary;

@@ -175,11 +175,132 @@ impl RunSummary {
 impl Summary {
     /// Pretty JSON with a final newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| {
-            // Serialising plain numbers and strings cannot fail; keep a valid document anyway.
-            format!("{{\"error\": \"{e}\"}}")
-        });
-        s.push('\n');
-        s
+        pretty_json(self)
+    }
+}
+
+/// `value` as pretty JSON with a final newline.
+fn pretty_json(value: &impl Serialize) -> String {
+    let mut s = serde_json::to_string_pretty(value).unwrap_or_else(|e| {
+        // Serialising plain numbers and strings cannot fail; keep a valid document anyway.
+        format!("{{\"error\": \"{e}\"}}")
+    });
+    s.push('\n');
+    s
+}
+
+/// `summary.json` of `apfplan fly` (docs/formats.md section 3.1): the first plan as a run,
+/// the flight's figures and the scene's warnings.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlyReport {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The first replan (the plan from the start), as `plan` reports it.
+    pub runs: Vec<RunSummary>,
+    /// The flight.
+    pub fly: FlySummary,
+    /// What the run found doubtful about the scene; absent when there is nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// `fly`: how the closed-loop flight went.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlySummary {
+    /// `arrived`, `collided`, `timeout` or `stuck`.
+    pub status: String,
+    /// Why, for a person.
+    pub reason: String,
+    /// The planner: `improved`, `traditional`, `guided` or `auto`.
+    pub method: String,
+    /// `online` (replanned every period) or `offline` (the first plan flown blind).
+    pub mode: String,
+    /// How each replan plans: `frozen-world` (the chosen method over the obstacles at
+    /// their predicted poses at the replan time).
+    pub replanner: String,
+    /// s.
+    pub replan_period_s: f64,
+    /// Hz.
+    pub physics_rate_hz: f64,
+    /// Simulated time, s.
+    pub flight_time_s: f64,
+    /// Distance from the target at the end, m.
+    pub final_distance_m: f64,
+    /// The certified lower bound of the vehicle's clearance (its centre's distance to the
+    /// surface less its radius) to every obstacle at its true pose, at every physics step and
+    /// on the segments between them, m; `null` with no obstacle.
+    pub min_clearance_m: Option<f64>,
+    /// The obstacle of `min_clearance_m`.
+    pub min_clearance_obstacle: Option<String>,
+    /// The smallest clearance at a physics step, m.
+    pub min_clearance_sampled_m: Option<f64>,
+    /// How the segments between steps are bounded: `lipschitz`.
+    pub clearance_check: String,
+    /// Exact distance queries the clearance check made (an obstacle far from the vehicle is
+    /// queried again only once its Lipschitz bound nears the minimum).
+    pub clearance_queries: u64,
+    /// The obstacle hit; `null` when none.
+    pub collided_with: Option<String>,
+    /// The first contact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collision: Option<CollisionSummary>,
+    /// Replans made (the first included).
+    pub replans: usize,
+    /// Replans the planner refused (the previous plan was kept).
+    pub replan_failures: usize,
+    /// The replans' compute times, ms.
+    pub replan_ms: Percentiles,
+    /// Simulated time over wall-clock time of the whole simulation.
+    pub real_time_factor: f64,
+}
+
+/// `fly.collision`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CollisionSummary {
+    /// The obstacle.
+    pub obstacle: String,
+    /// The first physics step inside it, s.
+    pub t_s: f64,
+    /// The deepest overlap of the vehicle's sphere with it, m.
+    pub depth_m: f64,
+}
+
+/// `median`, `p99` and `max` of a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Percentiles {
+    /// The median.
+    pub median: f64,
+    /// The 99th percentile (nearest rank).
+    pub p99: f64,
+    /// The largest.
+    pub max: f64,
+}
+
+impl Percentiles {
+    /// Of `xs` (zeros when empty).
+    pub fn of(xs: &[f64]) -> Self {
+        let mut v = xs.to_vec();
+        v.sort_by(f64::total_cmp);
+        let rank = |q: f64| {
+            if v.is_empty() {
+                return 0.0;
+            }
+            // The nearest rank, within [1, len].
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let r = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
+            v[r - 1]
+        };
+        Percentiles {
+            median: rank(0.5),
+            p99: rank(0.99),
+            max: v.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+impl FlyReport {
+    /// Pretty JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        pretty_json(self)
     }
 }

@@ -4,6 +4,7 @@
 mod check;
 mod console;
 mod export;
+mod fly;
 mod plan;
 mod probe;
 mod table;
@@ -121,6 +122,17 @@ enum Command {
         after_help = "Examples:\n  apfplan export scenarios/paper-example1-b.toml --format qgc-plan          # out/paper-example1-b/mission.plan\n  apfplan export scenarios/paper-example1-b.toml --format waypoints --out b.waypoints\n  apfplan export scenarios/paper-example1-a.toml --format geojson --tolerance 0.5 --margin 3\n  apfplan export scenarios/paper-example2.toml --format qgc-plan --method auto"
     )]
     Export(export::ExportArgs),
+    /// Fly the quadrotor in closed loop through a world that moves, replanning from its
+    /// measured state.
+    ///
+    /// Physics at the scenario's [fly] physics_rate; every replan period the planner replans
+    /// with what the [sensor] sees; the tracker follows the newest plan. Writes fly.csv,
+    /// obstacles.csv, summary.json and plots. A collision, a timeout or a stuck flight is a
+    /// result (exit 0).
+    #[command(
+        after_help = "Examples:\n  apfplan fly scenarios/moving-crossing.toml\n  apfplan fly scenarios/moving-crossing.toml --method traditional --out out/reactive\n  apfplan fly scenarios/moving-crossing.toml --offline\n  apfplan fly scenarios/moving-popup.toml --replan-period 0.1"
+    )]
+    Fly(fly::FlyArgs),
     /// Show the field at one point: attraction, each obstacle's repulsion, damping and total.
     ///
     /// Per obstacle (and the ground): its nearest point, the signed distance, whether the point
@@ -143,6 +155,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Table(args) => table::run(&args),
         Command::Probe(args) => probe::run(&args),
         Command::Export(args) => export::run(args),
+        Command::Fly(args) => fly::run(args),
     }
 }
 
@@ -233,6 +246,7 @@ impl Cli {
             Command::Table(a) => a.common.json,
             Command::Probe(a) => a.common.json,
             Command::Export(a) => a.common.json,
+            Command::Fly(a) => a.common.json,
         }
     }
 }

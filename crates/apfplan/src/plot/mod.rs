@@ -14,12 +14,17 @@
 //!   and control `|u|` against time, with the bound `u_max`;
 //! * after `track`, `track.svg`: the flown path (a thin line) on the plan (a pale band) from
 //!   above to scale with the legend beside the map, the altitude against time, and the tracking
-//!   error against time.
+//!   error against time;
+//! * after `fly`, `fly-top.svg`: the flight from above, the moving obstacles' tracks and
+//!   their footprints at five marked times (the vehicle marked at the same times), and
+//!   `fly-profiles.svg`: the clearance to the nearest obstacle with the safety distance, the
+//!   speed and the commanded acceleration against time.
 //!
 //! One file per figure; `scene` draws the obstacles and terrain of a top view, `legend`
 //! the legends, and `common` the pieces the figures share.
 
 mod common;
+mod fly;
 mod geometry;
 mod legend;
 mod plan_3d;
@@ -29,6 +34,7 @@ mod scene;
 mod track;
 
 pub use common::{FLOWN, IMPROVED, TRADITIONAL};
+pub use fly::{FlyPoint, FlyTrace};
 pub use geometry::{footprint, hull2, wireframe};
 
 use plotters::prelude::DrawingAreaErrorKind;
@@ -77,6 +83,17 @@ pub fn track_plots(
     rows: &[TrackRow],
 ) -> Result<Vec<OutputFile>, PlotError> {
     Ok(vec![named("track.svg", track::track_plot(sc, plan, rows))?])
+}
+
+/// The plots of `fly`: `fly-top.svg` and `fly-profiles.svg`.
+///
+/// # Errors
+/// [`PlotError`] if the backend fails.
+pub fn fly_plots(sc: &Scenario, trace: &FlyTrace<'_>) -> Result<Vec<OutputFile>, PlotError> {
+    Ok(vec![
+        named("fly-top.svg", fly::fly_top(sc, trace))?,
+        named("fly-profiles.svg", fly::fly_profiles(sc, trace))?,
+    ])
 }
 
 #[cfg(test)]

@@ -34,6 +34,7 @@ mod context;
 mod error;
 mod files;
 mod keys;
+mod moving;
 mod obj;
 mod obstacle;
 mod raw;
@@ -46,6 +47,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 pub use error::{ErrorKind, ScenarioError};
+pub use moving::{ATTITUDE_RATE_HZ, FlyKeys, SensorKeys, shape_centre, steps_of};
 pub use spans::Position;
 
 /// The largest scenario file read, bytes (128 MiB).
@@ -224,8 +226,13 @@ pub struct ObstacleSpec {
     pub name: String,
     /// Its repulsion (the `[field]` defaults unless overridden).
     pub repulsion: Repulsion,
-    /// Its shape.
+    /// Its shape, as written (at rest).
     pub shape: Shape,
+    /// How it moves and when it exists (`motion`, `appear`, `vanish`; still and permanent
+    /// without them): the obstacle at time `t` is its shape moved by
+    /// `motion.displacement(t)`. Only `apfplan fly` moves obstacles; every other command
+    /// sees each one where its shape is written.
+    pub motion: apf_field::Motion,
 }
 
 /// A terrain height grid: `heights[r * cols + c]` is the height at
@@ -369,6 +376,10 @@ pub struct Scenario {
     pub ground: Option<GroundSpec>,
     /// The obstacles in file order.
     pub obstacles: Vec<ObstacleSpec>,
+    /// `[sensor]`: `None` without the table (every obstacle is seen).
+    pub sensor: Option<SensorKeys>,
+    /// `[fly]`, at its defaults without the table.
+    pub fly: FlyKeys,
     /// Where it came from.
     pub source: Source,
     built: build::Built,
@@ -468,6 +479,8 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         geo,
         ground,
         obstacles,
+        sensor,
+        fly,
     } = checked;
     drop(doc);
     Ok(Scenario {
@@ -482,6 +495,8 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         geo,
         ground,
         obstacles,
+        sensor,
+        fly,
         source,
         built,
     })

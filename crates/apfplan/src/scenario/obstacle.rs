@@ -61,10 +61,12 @@ pub(crate) fn check_obstacle(
         _ => convex_shape(ctx, path, kind, &given)?,
     };
     check_place(ctx, path, o.name.as_deref(), &shape, &repulsion, space)?;
+    let motion = super::moving::check_motion(ctx, path, o, &shape)?;
     Ok(ObstacleSpec {
         name,
         repulsion,
         shape,
+        motion,
     })
 }
 
@@ -182,7 +184,7 @@ fn check_hull(ctx: &Ctx<'_>, path: &KeyPath, points: &[Vector3<f64>]) -> Result<
 
 /// The axis-aligned box holding `shape`
 /// lower and upper corners, m.
-fn bounds(shape: &Shape) -> (Vector3<f64>, Vector3<f64>) {
+pub(crate) fn bounds(shape: &Shape) -> (Vector3<f64>, Vector3<f64>) {
     let around = |c: &Vector3<f64>, h: Vector3<f64>| (c - h, c + h);
     let of_points = |points: &[Vector3<f64>]| {
         points.iter().fold(

@@ -31,6 +31,47 @@ pub(crate) struct RawScenario {
     pub ground: Option<RawGround>,
     #[serde(default)]
     pub obstacle: Vec<RawObstacle>,
+    #[serde(default)]
+    pub sensor: Option<RawSensor>,
+    #[serde(default)]
+    pub fly: RawFly,
+}
+
+/// `[sensor]`: what the planner of `apfplan fly` sees of the moving obstacles.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSensor {
+    pub range: Option<f64>,
+    pub rate: Option<f64>,
+    pub map: Option<bool>,
+}
+
+/// `[fly]`: the closed-loop simulation of `apfplan fly`.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawFly {
+    pub replan_period: Option<f64>,
+    pub physics_rate: Option<f64>,
+    pub max_time: Option<f64>,
+    pub window_steps: Option<i64>,
+}
+
+/// `motion = { velocity = [..] }` or `motion = { waypoints = [[t, x, y, z], ..], repeat }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMotion {
+    pub velocity: Option<[f64; 3]>,
+    pub waypoints: Option<Vec<[f64; 4]>>,
+    pub repeat: Option<RepeatName>,
+}
+
+/// `repeat = "stop" | "loop" | "bounce"`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RepeatName {
+    Stop,
+    Loop,
+    Bounce,
 }
 
 /// `[geo]`: where the local frame lies on the Earth.
@@ -261,6 +302,8 @@ pub(crate) struct RawGround {
     pub epsilon: Option<f64>,
     pub decay: Option<f64>,
     pub safety_distance: Option<f64>,
+    /// Read only to refuse it: the ground does not move.
+    pub motion: Option<toml::Value>,
 }
 
 impl RawGround {
@@ -363,6 +406,9 @@ pub(crate) struct RawObstacle {
     pub points: Option<Vec<[f64; 3]>>,
     pub parts: Option<Vec<RawPart>>,
     pub file: Option<String>,
+    pub motion: Option<RawMotion>,
+    pub appear: Option<f64>,
+    pub vanish: Option<f64>,
 }
 
 /// A part of a compound obstacle (a convex piece). Same keys as the convex obstacle kinds,

@@ -62,6 +62,8 @@ pub(crate) struct Checked {
     pub geo: Option<Geo>,
     pub ground: Option<GroundSpec>,
     pub obstacles: Vec<ObstacleSpec>,
+    pub sensor: Option<super::SensorKeys>,
+    pub fly: super::FlyKeys,
 }
 
 /// Checks every section, in file order; the ground's and the obstacles' files are read as
@@ -209,13 +211,10 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
 
     let ground = match &raw.ground {
         None => None,
-        Some(g) => Some(check_ground(
-            ctx,
-            g,
-            &space,
-            geo.as_ref(),
-            &field.repulsion,
-        )?),
+        Some(g) => Some({
+            super::moving::refuse_ground_motion(ctx, g)?;
+            check_ground(ctx, g, &space, geo.as_ref(), &field.repulsion)?
+        }),
     };
 
     if raw.obstacle.len() > MAX_OBSTACLES {
@@ -237,6 +236,16 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         )?);
     }
 
+    let sensor = super::moving::check_sensor(ctx, raw.sensor.as_ref())?;
+    let cruise = field.attraction_gain / field.damping;
+    let straight_s = if cruise > 0.0 {
+        (mission.target - mission.start).norm() / cruise
+    } else {
+        0.0
+    };
+    let fly =
+        super::moving::check_fly(ctx, &raw.fly, sensor.as_ref(), planner_keys.dt, straight_s)?;
+
     Ok(Checked {
         name,
         description: raw.description.unwrap_or_default(),
@@ -249,6 +258,8 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         geo,
         ground,
         obstacles,
+        sensor,
+        fly,
     })
 }
 

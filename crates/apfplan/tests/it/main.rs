@@ -16,6 +16,7 @@ mod fuzz;
 mod guide_keys;
 mod guided;
 mod json_errors;
+mod moving_keys;
 mod numbers;
 mod probe;
 mod readme;

@@ -1,0 +1,212 @@
+//! `apfplan fly`: the quadrotor flown in closed loop through a world that moves, replanning
+//! from its measured state.
+
+use std::path::PathBuf;
+
+use anyhow::{Context as _, Result};
+use clap::{Args, ValueEnum};
+
+use apfplan::output::{self, OutputFile};
+use apfplan::plot::{FlyPoint, FlyTrace};
+use apfplan::scenario::steps_of;
+
+use super::console::{say, spinner, warn, wrote};
+use super::{Common, InputError, load, out_dir};
+use crate::engine::Run;
+use crate::fly::{self, FlyOptions, Outcome};
+use crate::folder;
+use crate::summary::{CollisionSummary, FlyReport, FlySummary, Percentiles, RunSummary};
+
+/// The flags of `apfplan fly`.
+#[derive(Debug, Args)]
+pub struct FlyArgs {
+    /// Scenario file (TOML); without it, the built-in paper example 1 from start B.
+    scenario: Option<PathBuf>,
+    /// The planner of every replan (traditional: the reactive APF).
+    #[arg(long, value_enum, default_value_t = FlyMethod::Improved)]
+    method: FlyMethod,
+    /// Output folder [default: out/<scenario name>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Replan period, s [default: the scenario's `[fly] replan_period`, else its `dt`]; a
+    /// whole multiple of the physics step.
+    #[arg(long, value_name = "S")]
+    replan_period: Option<f64>,
+    /// Fly the first plan blind: no replan after the start.
+    #[arg(long)]
+    offline: bool,
+    #[command(flatten)]
+    pub(super) common: Common,
+}
+
+/// `--method` of `fly`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FlyMethod {
+    /// The improved method (optimal additional control).
+    Improved,
+    /// The traditional APF (u = 0): the reactive field.
+    Traditional,
+    /// The improved method along a global guide through free space.
+    Guided,
+    /// The improved method, falling back to guided when it does not arrive.
+    Auto,
+}
+
+impl FlyMethod {
+    fn run(self) -> Run {
+        match self {
+            FlyMethod::Improved => Run::Improved,
+            FlyMethod::Traditional => Run::Traditional,
+            FlyMethod::Guided => Run::Guided,
+            FlyMethod::Auto => Run::Auto,
+        }
+    }
+}
+
+/// Flies, then writes `fly.csv`, `obstacles.csv`, `summary.json`, the first plan's CSV and
+/// the flight's plots.
+pub fn run(args: FlyArgs) -> Result<()> {
+    let FlyArgs {
+        scenario,
+        method,
+        out,
+        replan_period,
+        offline,
+        common,
+    } = args;
+    let sc = load(scenario.as_deref())?;
+    if let Some(p) = replan_period
+        && (!p.is_finite() || p <= 0.0 || steps_of(p, sc.fly.physics_rate).is_none())
+    {
+        return Err(InputError(format!(
+            "--replan-period {p}: must be a whole multiple of the physics step 1/{} s",
+            sc.fly.physics_rate
+        ))
+        .into());
+    }
+    let dir = out_dir(out, &sc);
+    let opts = FlyOptions {
+        run: method.run(),
+        replan_period,
+        offline,
+        memory_budget: common.memory_budget_bytes(),
+    };
+    let pb = spinner(common, &format!("flying ({})", opts.run));
+    let flown = fly::fly(&sc, &opts);
+    pb.finish_and_clear();
+    let flown = flown.with_context(|| format!("the {} flight failed", opts.run))?;
+    let world = fly::world::World::new(&sc);
+    let report = FlyReport {
+        scenario: sc.name.clone(),
+        runs: vec![RunSummary::of(&flown.first.plan)],
+        fly: summary_of(&world, &sc, &opts, &flown),
+        warnings: crate::report::warnings(&sc),
+    };
+    let json = report.to_json();
+    let mut files = vec![
+        OutputFile::text("fly.csv", fly::csv::fly_csv(&world, &flown.rows)),
+        OutputFile::text(
+            "obstacles.csv",
+            fly::csv::obstacles_csv(&world, &flown.rows),
+        ),
+        OutputFile::text(
+            format!("{}.csv", flown.first.plan.method),
+            output::plan_csv(&flown.first.plan),
+        ),
+        OutputFile::text("summary.json", json.clone()),
+    ];
+    let points: Vec<FlyPoint> = flown
+        .rows
+        .iter()
+        .map(|r| FlyPoint {
+            t: r.t,
+            p: r.p,
+            v: r.v,
+            v_ref: r.v_ref,
+            a_cmd: r.a_cmd,
+            clearance: r.nearest.map(|(_, c)| c),
+        })
+        .collect();
+    let displacement = |i: usize, t: f64| {
+        let m = world.motions[i];
+        m.present(t).then(|| m.displacement(t))
+    };
+    let trace = FlyTrace {
+        points: &points,
+        plan: &flown.first.plan,
+        moving: &world.moving,
+        displacement: &displacement,
+        label: format!(
+            "{} {}",
+            if offline { "offline" } else { "online" },
+            opts.run
+        ),
+    };
+    files.extend(apfplan::plot::fly_plots(&sc, &trace)?);
+    folder::write_run(&dir, &files)?;
+    warn(common, &report.warnings);
+    say(common, &table(&report.fly));
+    wrote(common, files.len(), &dir, &json)
+}
+
+/// The flight's figures for `summary.json`.
+fn summary_of(
+    world: &fly::world::World<'_>,
+    sc: &apfplan::scenario::Scenario,
+    opts: &FlyOptions,
+    f: &Outcome,
+) -> FlySummary {
+    let name = |i: usize| world.name(i).to_owned();
+    let last = f.rows.last().map_or(sc.mission.start, |r| r.p);
+    FlySummary {
+        status: f.status.as_str().into(),
+        reason: f.reason.clone(),
+        method: opts.run.to_string(),
+        mode: if opts.offline { "offline" } else { "online" }.into(),
+        replanner: "frozen-world".into(),
+        replan_period_s: f.replan_period,
+        physics_rate_hz: sc.fly.physics_rate,
+        flight_time_s: f.duration,
+        final_distance_m: (sc.mission.target - last).norm(),
+        min_clearance_m: f.min_clearance.map(|(c, _)| c),
+        min_clearance_obstacle: f.min_clearance.and_then(|(_, i)| i).map(name),
+        min_clearance_sampled_m: f.min_sampled,
+        clearance_check: "lipschitz".into(),
+        clearance_queries: f.queries,
+        collided_with: f.contact.as_ref().map(|c| name(c.index)),
+        collision: f.contact.as_ref().map(|c| CollisionSummary {
+            obstacle: name(c.index),
+            t_s: c.t,
+            depth_m: c.depth,
+        }),
+        replans: f.replans,
+        replan_failures: f.replan_failures,
+        replan_ms: Percentiles::of(&f.replan_ms),
+        real_time_factor: if f.wall_s > 0.0 {
+            f.duration / f.wall_s
+        } else {
+            f64::INFINITY
+        },
+    }
+}
+
+/// The flight for a person.
+fn table(s: &FlySummary) -> String {
+    let clearance = s
+        .min_clearance_m
+        .map_or_else(|| "-".to_owned(), |c| format!("{c:.2} m"));
+    format!(
+        "fly ({} {}, replan every {} s): {} after {:.1} s, {}; min clearance {clearance}; {} \
+         replans, median {:.2} ms, max {:.2} ms; {:.0}x real time",
+        s.mode,
+        s.method,
+        s.replan_period_s,
+        s.status,
+        s.flight_time_s,
+        s.reason,
+        s.replans,
+        s.replan_ms.median,
+        s.replan_ms.max,
+        s.real_time_factor
+    )
+}
