@@ -16,6 +16,9 @@
 //!   start inside, and walls with a gap;
 //! * `mixed`: rolling terrain, buildings on it and threat balls.
 //!
+//! [`traffic`] generates moving scenes for `apfplan fly` (10 to 200 movers in a city or in open
+//! space), a family of its own beside these.
+//!
 //! About half the scenes vary `[vehicle]` (`mass`, `u_max`, `control_bound`, `v_max`,
 //! `a_max`), `[field]` (`attraction_gain`, `damping`) and `[planner]` (`dt`) within ranges a
 //! user would write.
@@ -33,6 +36,7 @@ mod mixed;
 mod model;
 mod rng;
 mod terrain;
+pub mod traffic;
 mod trap;
 
 pub use model::{CONSTRUCTION_CLEARANCE, STATED_CLEARANCE};

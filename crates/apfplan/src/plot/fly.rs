@@ -185,7 +185,7 @@ fn draw_movers(
     }
     if any {
         entries.push((
-            "moving obstacle: track, and where it is at the marked times".into(),
+            "moving obstacle: track, footprint at a marked time".into(),
             Swatch::Line(THREAT.mix(0.7), 1, false),
         ));
     }
@@ -256,7 +256,7 @@ pub(super) fn fly_profiles(sc: &Scenario, tr: &FlyTrace<'_>) -> Res<String> {
         )?;
         time_panel(
             &panels[2],
-            "control: the acceleration the position loop commands",
+            "control: the commanded thrust acceleration beyond gravity (drag included)",
             "m/s^2",
             &[(
                 "|a_cmd|".into(),

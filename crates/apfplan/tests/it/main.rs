@@ -22,6 +22,7 @@ mod probe;
 mod readme;
 mod scenarios;
 mod terminal_zero;
+mod traffic;
 mod warnings;
 mod whole;
 mod wording;
