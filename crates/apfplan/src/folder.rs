@@ -48,7 +48,7 @@ use std::path::{Path, PathBuf};
 
 use apfplan::output::OutputFile;
 
-/// The files a run of `plan` or `track` writes: a folder holding only these (and
+/// The files a run of `plan`, `track` or `fly` writes: a folder holding only these (and
 /// [`MISSION_FILES`]) is apfplan's to replace.
 pub const RUN_FILES: &[&str] = &[
     "traditional.csv",
@@ -60,6 +60,11 @@ pub const RUN_FILES: &[&str] = &[
     "plan-3d.svg",
     "profiles.svg",
     "track.svg",
+    "fly.csv",
+    "obstacles.csv",
+    "first-window.csv",
+    "fly-top.svg",
+    "fly-profiles.svg",
 ];
 
 /// The default files of `export` (`out/<scenario name>/mission.*`): kept across a run's

@@ -189,13 +189,14 @@ fn pretty_json(value: &impl Serialize) -> String {
     s
 }
 
-/// `summary.json` of `apfplan fly` (docs/formats.md section 3.1): the first plan as a run,
-/// the flight's figures and the scene's warnings.
+/// `summary.json` of `apfplan fly` (docs/formats.md section 3.1): the first plan as a run
+/// (for whole replans), the flight's figures and the scene's warnings.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FlyReport {
     /// The scenario's name.
     pub scenario: String,
-    /// The first replan (the plan from the start), as `plan` reports it.
+    /// The first replan (the plan from the start) as `plan` reports it, for whole replans;
+    /// empty for windows.
     pub runs: Vec<RunSummary>,
     /// The flight.
     pub fly: FlySummary,
@@ -215,9 +216,12 @@ pub struct FlySummary {
     pub method: String,
     /// `online` (replanned every period) or `offline` (the first plan flown blind).
     pub mode: String,
-    /// How each replan plans: `frozen-world` (the chosen method over the obstacles at
-    /// their predicted poses at the replan time).
+    /// How each replan plans: `window` (the online replanner over a window in the
+    /// predicted world) or `whole` (the method to the target over the world frozen at the
+    /// replan).
     pub replanner: String,
+    /// The first replan.
+    pub first_window: FirstWindow,
     /// s.
     pub replan_period_s: f64,
     /// Hz.
@@ -248,10 +252,25 @@ pub struct FlySummary {
     pub replans: usize,
     /// Replans the planner refused (the previous plan was kept).
     pub replan_failures: usize,
+    /// Whole replans skipped as nothing was new (the known world the one planned on, the
+    /// vehicle within 2 m of its reference): the plan was kept.
+    pub replans_kept: usize,
     /// The replans' compute times, ms.
     pub replan_ms: Percentiles,
     /// Simulated time over wall-clock time of the whole simulation.
     pub real_time_factor: f64,
+}
+
+/// `fly.first_window`: the first replan (for a whole replan, the plan `runs` reports).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FirstWindow {
+    /// A plan's status (`arrived`, `stuck`, ...) or a window's (`arrived`, `underway`,
+    /// `blocked`).
+    pub status: String,
+    /// Why.
+    pub reason: String,
+    /// Its steps.
+    pub steps: usize,
 }
 
 /// `fly.collision`.

@@ -13,9 +13,12 @@ use apfplan::scenario::steps_of;
 use super::console::{say, spinner, warn, wrote};
 use super::{Common, InputError, load, out_dir};
 use crate::engine::Run;
+use crate::fly::replan::Mode;
 use crate::fly::{self, FlyOptions, Outcome};
 use crate::folder;
-use crate::summary::{CollisionSummary, FlyReport, FlySummary, Percentiles, RunSummary};
+use crate::summary::{
+    CollisionSummary, FirstWindow, FlyReport, FlySummary, Percentiles, RunSummary,
+};
 
 /// The flags of `apfplan fly`.
 #[derive(Debug, Args)]
@@ -35,6 +38,12 @@ pub struct FlyArgs {
     /// Fly the first plan blind: no replan after the start.
     #[arg(long)]
     offline: bool,
+    /// How each replan plans: `window` (the improved method, or the reactive APF, over a
+    /// window in the predicted world), `whole` (the method all the way to the target over
+    /// the world frozen at the replan), `auto` (whole when nothing moves and no sensor
+    /// limits what is known, and for guided and auto; window otherwise).
+    #[arg(long, value_enum, default_value_t = ReplannerArg::Auto)]
+    replanner: ReplannerArg,
     #[command(flatten)]
     pub(super) common: Common,
 }
@@ -50,6 +59,17 @@ pub enum FlyMethod {
     Guided,
     /// The improved method, falling back to guided when it does not arrive.
     Auto,
+}
+
+/// `--replanner`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ReplannerArg {
+    /// Whole plans in a still, wholly known world; windows otherwise.
+    Auto,
+    /// The window replanner.
+    Window,
+    /// Whole plans over the frozen world.
+    Whole,
 }
 
 impl FlyMethod {
@@ -72,6 +92,7 @@ pub fn run(args: FlyArgs) -> Result<()> {
         out,
         replan_period,
         offline,
+        replanner,
         common,
     } = args;
     let sc = load(scenario.as_deref())?;
@@ -90,6 +111,11 @@ pub fn run(args: FlyArgs) -> Result<()> {
         replan_period,
         offline,
         memory_budget: common.memory_budget_bytes(),
+        mode: match replanner {
+            ReplannerArg::Auto => Mode::Auto,
+            ReplannerArg::Window => Mode::Window,
+            ReplannerArg::Whole => Mode::Whole,
+        },
     };
     let pb = spinner(common, &format!("flying ({})", opts.run));
     let flown = fly::fly(&sc, &opts);
@@ -98,7 +124,7 @@ pub fn run(args: FlyArgs) -> Result<()> {
     let world = fly::world::World::new(&sc);
     let report = FlyReport {
         scenario: sc.name.clone(),
-        runs: vec![RunSummary::of(&flown.first.plan)],
+        runs: flown.first.plan.iter().map(RunSummary::of).collect(),
         fly: summary_of(&world, &sc, &opts, &flown),
         warnings: crate::report::warnings(&sc),
     };
@@ -109,12 +135,15 @@ pub fn run(args: FlyArgs) -> Result<()> {
             "obstacles.csv",
             fly::csv::obstacles_csv(&world, &flown.rows),
         ),
-        OutputFile::text(
-            format!("{}.csv", flown.first.plan.method),
-            output::plan_csv(&flown.first.plan),
-        ),
         OutputFile::text("summary.json", json.clone()),
     ];
+    files.push(match &flown.first.plan {
+        Some(plan) => OutputFile::text(format!("{}.csv", plan.method), output::plan_csv(plan)),
+        None => OutputFile::text(
+            "first-window.csv",
+            fly::csv::window_csv(&flown.first.samples),
+        ),
+    });
     let points: Vec<FlyPoint> = flown
         .rows
         .iter()
@@ -133,7 +162,7 @@ pub fn run(args: FlyArgs) -> Result<()> {
     };
     let trace = FlyTrace {
         points: &points,
-        plan: &flown.first.plan,
+        plan: &flown.first.samples,
         moving: &world.moving,
         displacement: &displacement,
         label: format!(
@@ -163,7 +192,12 @@ fn summary_of(
         reason: f.reason.clone(),
         method: opts.run.to_string(),
         mode: if opts.offline { "offline" } else { "online" }.into(),
-        replanner: "frozen-world".into(),
+        replanner: f.replanner.into(),
+        first_window: FirstWindow {
+            status: f.first.status.clone(),
+            reason: f.first.reason.clone(),
+            steps: f.first.samples.len().saturating_sub(1),
+        },
         replan_period_s: f.replan_period,
         physics_rate_hz: sc.fly.physics_rate,
         flight_time_s: f.duration,
@@ -181,6 +215,7 @@ fn summary_of(
         }),
         replans: f.replans,
         replan_failures: f.replan_failures,
+        replans_kept: f.replans_kept,
         replan_ms: Percentiles::of(&f.replan_ms),
         real_time_factor: if f.wall_s > 0.0 {
             f.duration / f.wall_s

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use quadrotor::{Controller, ControllerSettings, State, VehicleParams};
 
 use super::clearance::{Contact, Monitor};
-use super::replan::{Replanned, Replanner};
+use super::replan::{Mode, Replanned, Replanner, TRACKING_MARGIN};
 use super::world::{Seen, World};
 use crate::engine::Run;
 use apfplan::scenario::{Scenario, steps_of};
@@ -30,6 +30,8 @@ pub struct FlyOptions {
     pub offline: bool,
     /// The planner's memory budget, bytes.
     pub memory_budget: u64,
+    /// Which replanner.
+    pub mode: Mode,
 }
 
 /// How a flight ended (a result, not an error).
@@ -100,6 +102,9 @@ pub struct Outcome {
     pub replans: usize,
     /// Replans the planner refused (the previous reference was kept).
     pub replan_failures: usize,
+    /// Whole replans skipped because nothing was new: the known world the one planned on,
+    /// the vehicle within [`TRACKING_MARGIN`] of the reference.
+    pub replans_kept: usize,
     /// Each replan's compute time, ms.
     pub replan_ms: Vec<f64>,
     /// Simulated time, s.
@@ -108,6 +113,8 @@ pub struct Outcome {
     pub wall_s: f64,
     /// The replan period, s.
     pub replan_period: f64,
+    /// The replanner: `window` or `whole`.
+    pub replanner: &'static str,
     /// Exact distance queries of the clearance check.
     pub queries: u64,
 }
@@ -157,10 +164,18 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
     let model = quadrotor::Model::new(vehicle.clone())?;
     let mixer = quadrotor::Mixer::new(&model)?;
     let range = sc.sensor.and_then(|s| s.range);
-    let replanner = Replanner::new(&world, opts.run, opts.memory_budget);
+    let mut replanner = Replanner::new(
+        &world,
+        opts.run,
+        opts.mode,
+        opts.offline,
+        opts.memory_budget,
+    )?;
     let (start, target) = (sc.mission.start, sc.mission.target);
 
     let mut seen: Vec<Seen> = world.look(0.0, &start, range);
+    let mut planned_on = seen.clone();
+    let mut kept = 0usize;
     let first = replanner
         .replan(&world, 0.0, start, sc.mission.start_velocity, &seen)
         .context("the first plan failed")?;
@@ -303,15 +318,25 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
             if st.sense.is_none() {
                 seen = world.look(t1, &p, range);
             }
-            match replanner.replan(&world, t1, p, state.velocity, &seen) {
-                Ok(r) => {
-                    replan_ms.push(r.compute_ms);
-                    *pending_ms.get_or_insert(0.0) += r.compute_ms;
-                    pending = Some((k1, r));
+            // A whole replan learns nothing when the known world is the one planned on and
+            // the vehicle is where the plan said: it keeps the plan (a fresh one would only
+            // choose another trade-off, its route not being time-consistent).
+            let current = pending.as_ref().map_or(&reference, |(_, r)| &r.reference);
+            let on_plan = (current.eval(t1).position - p).norm() <= TRACKING_MARGIN;
+            if replanner.name() == "whole" && on_plan && seen == planned_on {
+                kept += 1;
+            } else {
+                match replanner.replan(&world, t1, p, state.velocity, &seen) {
+                    Ok(r) => {
+                        replan_ms.push(r.compute_ms);
+                        *pending_ms.get_or_insert(0.0) += r.compute_ms;
+                        pending = Some((k1, r));
+                        planned_on.clone_from(&seen);
+                    }
+                    Err(_) => failures += 1,
                 }
-                Err(_) => failures += 1,
+                replans += 1;
             }
-            replans += 1;
         }
     }
     let duration = k_end as f64 * st.h;
@@ -343,10 +368,12 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
         first,
         replans,
         replan_failures: failures,
+        replans_kept: kept,
         replan_ms,
         duration,
         wall_s: clock.elapsed().as_secs_f64(),
         replan_period: period,
+        replanner: replanner.name(),
         queries: monitor.queries,
     })
 }

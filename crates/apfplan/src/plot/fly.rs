@@ -37,8 +37,8 @@ pub struct FlyPoint {
 pub struct FlyTrace<'a> {
     /// The flight's points in time order.
     pub points: &'a [FlyPoint],
-    /// The first plan (times from 0).
-    pub plan: &'a planner::Plan,
+    /// The first plan's samples (times from 0).
+    pub plan: &'a [planner::Sample],
     /// Which obstacles move, appear or vanish (scenario order).
     pub moving: &'a [bool],
     /// The true displacement of obstacle `i` at `t`, `None` while it does not exist.
@@ -71,7 +71,7 @@ fn marks(points: &[FlyPoint]) -> Vec<usize> {
 /// `fly-top.svg`.
 pub(super) fn fly_top(sc: &Scenario, tr: &FlyTrace<'_>) -> Res<String> {
     let flown: Vec<(f64, f64)> = tr.points.iter().map(|p| (p.p.x, p.p.y)).collect();
-    let plan: Vec<(f64, f64)> = tr.plan.samples.iter().map(|s| (s.p.x, s.p.y)).collect();
+    let plan: Vec<(f64, f64)> = tr.plan.iter().map(|s| (s.p.x, s.p.y)).collect();
     let extent = xy_extent(sc, &[&flown, &plan]);
     let (x0, x1, y0, y1) = extent;
     let (pw, ph) = equal_aspect(x0, x1, y0, y1, 760);

@@ -12,6 +12,7 @@ mod args;
 mod common;
 mod corpus;
 mod export;
+mod fly;
 mod fuzz;
 mod guide_keys;
 mod guided;
