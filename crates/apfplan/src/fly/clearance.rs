@@ -192,3 +192,76 @@ impl Monitor {
             .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scene with a still tower and a ball crossing the straight line of the flight.
+    const SCENE: &str = r#"name = "cross"
+[space]
+min = [-20.0, -80.0, 0.0]
+max = [220.0, 80.0, 60.0]
+[mission]
+start = [0.0, 0.0, 20.0]
+target = [200.0, 0.0, 20.0]
+[[obstacle]]
+name = "tower"
+kind = "cuboid"
+center = [60.0, 14.0, 20.0]
+half_extents = [5.0, 5.0, 20.0]
+[[obstacle]]
+name = "car"
+kind = "ball"
+center = [100.0, -60.0, 22.0]
+radius = 4.0
+motion = { velocity = [0.0, 6.0, 0.0] }
+"#;
+
+    /// The monitor's bound against the moving segment query of `apf-field` on every step of
+    /// a straight flight at 10 m/s: never above what the query finds (it is a lower bound),
+    /// and within one step's relative travel of it (it is tight).
+    #[test]
+    fn the_bound_is_below_the_moving_segment_minimum_and_within_a_step_of_it() {
+        let sc = apfplan::scenario::from_source(apfplan::scenario::Source {
+            file: "cross.toml".into(),
+            dir: ".".into(),
+            text: SCENE.into(),
+        })
+        .expect("the scene loads");
+        let world = World::new(&sc);
+        let moving = sc
+            .field()
+            .clone()
+            .with_motions(world.motions.iter().map(|m| (*m).clone()).collect())
+            .expect("the moving field");
+        let (h, radius, speed) = (0.01, 0.5, 10.0);
+        let at = |t: f64| Vector3::new(speed * t, 0.0, 20.0);
+        let mut m = Monitor::new(&world, radius, 0.0, &at(0.0));
+        let mut found = f64::INFINITY;
+        for k in 0..2000 {
+            let (t0, t1) = (f64::from(k) * h, f64::from(k + 1) * h);
+            m.step(&world, t1, h, &at(t1));
+            let seg = moving
+                .segment_clearance_moving(&at(t0), &at(t1), t0, t1, 1e-4, 200)
+                .expect("a query")
+                .expect("obstacles");
+            found = found.min(seg.clearance.distance);
+        }
+        let step = (speed + 6.0) * h;
+        assert!(
+            m.min_clearance <= found - radius + 1e-9,
+            "{} {found}",
+            m.min_clearance
+        );
+        assert!(
+            m.min_clearance >= found - radius - step,
+            "{} {found}",
+            m.min_clearance
+        );
+        // The car crosses the line where the vehicle is: the minimum is its, and the tower
+        // (14 m aside) is not queried at every step.
+        assert_eq!(m.min_obstacle, Some(1));
+        assert!(m.queries < 2 * 2001, "{} queries", m.queries);
+    }
+}
