@@ -248,3 +248,22 @@ fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle() {
         }
     });
 }
+
+#[test]
+fn a_sensor_that_looked_only_at_take_off_never_sees_the_pop_up() {
+    let text = std::fs::read_to_string(root().join("scenarios/moving-popup.toml"))
+        .expect("the shipped scene");
+    let a = tempfile::tempdir().expect("a temporary folder");
+    let b = tempfile::tempdir().expect("a temporary folder");
+    // Looking at every replan, the reactive flight sees the balloon appear and passes it.
+    let seen = fly_in(a.path(), &text, &["--method", "traditional"]);
+    assert_eq!(seen["fly"]["status"], "arrived", "{seen}");
+    // Looking once every 1000 s, the only look is at take-off, before the balloon exists.
+    let once = fly_in(
+        b.path(),
+        &format!("{text}\n[sensor]\nrate = 0.001\n"),
+        &["--method", "traditional"],
+    );
+    assert_eq!(once["fly"]["status"], "collided", "{once}");
+    assert_eq!(once["fly"]["collided_with"], "pop-up");
+}
