@@ -16,6 +16,7 @@
 mod batch;
 mod commands;
 mod engine;
+mod fly;
 mod folder;
 mod report;
 mod summary;
