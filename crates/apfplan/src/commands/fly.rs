@@ -38,6 +38,10 @@ pub struct FlyArgs {
     /// Fly the first plan blind: no replan after the start.
     #[arg(long)]
     offline: bool,
+    /// Also write view.html: the flight, the moving obstacles and the sensor range in 3-D and
+    /// in time, one page that opens from disk.
+    #[arg(long)]
+    view: bool,
     /// How each replan plans: `window` (the improved method, or the reactive APF, over a
     /// window in the predicted world), `whole` (the method all the way to the target over
     /// the world frozen at the replan), `auto` (whole when nothing moves and no sensor
@@ -92,6 +96,7 @@ pub fn run(args: FlyArgs) -> Result<()> {
         out,
         replan_period,
         offline,
+        view,
         replanner,
         common,
     } = args;
@@ -172,6 +177,9 @@ pub fn run(args: FlyArgs) -> Result<()> {
         ),
     };
     files.extend(apfplan::plot::fly_plots(&sc, &trace)?);
+    if view {
+        files.push(apfplan::view::view_file(&sc, &files)?);
+    }
     folder::write_run(&dir, &files)?;
     warn(common, &report.warnings);
     say(common, &table(&report.fly));

@@ -132,7 +132,12 @@ impl ViewData {
             plans,
             uavs,
             movers,
-            sensor_range: None,
+            // Drawn round the UAV of a flight, where the sensor limits what it sees.
+            sensor_range: if find("fly.csv").is_some() {
+                sc.sensor.as_ref().and_then(|s| s.range)
+            } else {
+                None
+            },
             closest_approach,
         })
     }

@@ -127,8 +127,8 @@ fn assert_clean(b: &mut Browser, s: &str) {
 }
 
 /// Pixel statistics of a screenshot's middle (clear of the panels at the edges): several
-/// distinct colours, and most pixels not the background.
-fn assert_not_blank(png_bytes: &[u8], what: &str) {
+/// distinct colours, and more than `min_share` of the pixels not the background.
+fn assert_not_blank(png_bytes: &[u8], what: &str, min_share: f64) {
     let decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
     let mut reader = decoder.read_info().expect("a PNG");
     let mut buf = vec![0; reader.output_buffer_size().expect("a size")];
@@ -150,7 +150,7 @@ fn assert_not_blank(png_bytes: &[u8], what: &str) {
     }
     let share = drawn as f64 / total as f64;
     assert!(
-        colours.len() >= 24 && share > 0.15,
+        colours.len() >= 24 && share > min_share,
         "{what}: the screenshot looks blank: {} colours, {:.1} % drawn",
         colours.len(),
         100.0 * share
@@ -327,7 +327,7 @@ fn plan_scene(name: &str, expect_terrain: bool) {
     );
     std::thread::sleep(Duration::from_millis(200));
     let shot = b.screenshot(s);
-    assert_not_blank(&shot, name);
+    assert_not_blank(&shot, name, 0.15);
     keep_picture(&shot, name);
     assert_clean(&mut b, s);
 }
@@ -438,7 +438,7 @@ fn the_time_slider_puts_the_flown_quadrotor_where_track_csv_has_it() {
     );
     b.eval(s, "window.apfplan.setPlaying(false)");
     let shot = b.screenshot(s);
-    assert_not_blank(&shot, "track");
+    assert_not_blank(&shot, "track", 0.15);
     keep_picture(&shot, "track-paper-example1-b");
     assert_clean(&mut b, s);
 }

@@ -122,7 +122,7 @@ fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
             );
         }
     }
-    assert_not_blank(&b.screenshot(s), "movers");
+    assert_not_blank(&b.screenshot(s), "movers", 0.15);
     assert_clean(&mut b, s);
 }
 
@@ -201,6 +201,101 @@ fn a_swarm_shows_every_uav_its_sensor_range_and_the_closest_approach() {
         "{legend}"
     );
     std::thread::sleep(Duration::from_millis(100));
-    assert_not_blank(&b.screenshot(s), "swarm");
+    assert_not_blank(&b.screenshot(s), "swarm", 0.15);
+    assert_clean(&mut b, s);
+}
+
+/// A real flight: `apfplan fly --view` on the shipped crossing-traffic scene writes a page whose
+/// UAV and truck sit, at every slider time, where `fly.csv` and `obstacles.csv` put them, with
+/// the truck drawn as a mover and not as a static obstacle.
+#[test]
+fn a_real_flight_through_traffic_plays_back_from_its_files() {
+    let Some(Bench { _turn, mut b, dir }) = bench() else {
+        return;
+    };
+    let scenario = super::root().join("scenarios/moving-crossing.toml");
+    let out = dir.path().join("fly");
+    apfplan(
+        dir.path(),
+        &[
+            "fly",
+            scenario.to_str().expect("utf-8"),
+            "--view",
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--quiet",
+        ],
+    );
+    let fly = std::fs::read_to_string(out.join("fly.csv")).expect("fly.csv");
+    let obstacles = std::fs::read_to_string(out.join("obstacles.csv")).expect("obstacles.csv");
+    let uav: Vec<[f64; 4]> = fly
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            [0, 1, 2, 3].map(|c| f[c].parse().expect("a number"))
+        })
+        .collect();
+    let names: std::collections::BTreeSet<&str> = obstacles
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(1))
+        .collect();
+    assert!(!names.is_empty(), "the scene has movers");
+    let page = open(&mut b, &out.join("view.html"));
+    let s = page.session.as_str();
+    let counts = b.eval(s, "window.apfplan.counts()");
+    assert_eq!(
+        counts["uavs"].as_object().map(serde_json::Map::len),
+        Some(1),
+        "{counts}"
+    );
+    for name in &names {
+        assert_eq!(counts["movers"][name], json!(1), "{counts}");
+        assert!(counts["obstacles"].get(*name).is_none(), "{counts}");
+    }
+    let uav_name = counts["uavs"]
+        .as_object()
+        .and_then(|m| m.keys().next().cloned())
+        .expect("one UAV");
+    let (first, last) = (uav[0][0], uav[uav.len() - 1][0]);
+    for k in 0..=20 {
+        let t = first + (last - first) * f64::from(k) / 20.0;
+        b.eval(s, &format!("window.apfplan.setTime({t:?})"));
+        let shown: [f64; 3] =
+            serde_json::from_value(b.eval(s, &format!("window.apfplan.uavPosition({uav_name:?})")))
+                .expect("a position");
+        let expected = interpolate(&uav, t);
+        assert!(
+            (0..3).all(|c| (shown[c] - expected[c]).abs() < 1e-6),
+            "t = {t}: the page shows {shown:?}, fly.csv {expected:?}"
+        );
+        for name in &names {
+            let rows: Vec<[f64; 4]> = obstacles
+                .lines()
+                .skip(1)
+                .filter(|l| l.split(',').nth(1) == Some(name))
+                .map(|l| {
+                    let f: Vec<&str> = l.split(',').collect();
+                    [0, 2, 3, 4].map(|c| f[c].parse().expect("a number"))
+                })
+                .collect();
+            let shown: [f64; 3] = serde_json::from_value(
+                b.eval(s, &format!("window.apfplan.moverPosition({name:?})")),
+            )
+            .expect("a position");
+            let expected = interpolate(&rows, t);
+            assert!(
+                (0..3).all(|c| (shown[c] - expected[c]).abs() < 1e-6),
+                "t = {t}: {name} at {shown:?}, obstacles.csv {expected:?}"
+            );
+        }
+    }
+    // The moment the truck crosses the UAV's line; the scene has no ground, so most of the
+    // picture is the background: a lower share of drawn pixels than a scene with a ground.
+    b.eval(s, "window.apfplan.setTime(48.0)");
+    let png = b.screenshot(s);
+    super::keep_picture(&png, "fly-moving-crossing");
+    assert_not_blank(&png, "moving-crossing flight", 0.01);
     assert_clean(&mut b, s);
 }
