@@ -37,14 +37,69 @@ pub(crate) struct ForceParts {
 /// [`Model::collision_on_segment`] wherever the clearance is 1-Lipschitz (everywhere but
 /// beside the border wall of a terrain grid, where `Field::segment_is_clear`, which that
 /// check uses, relies on the same bound).
+///
+/// The end of a step is where the rollout evaluates the field next: without the
+/// velocity-aware repulsion the check takes the field force there in the same query as the
+/// clearance (`Field::field_force_and_clearance_at`, one search of the ground for both), and
+/// [`StepCheck::force`] and [`StepCheck::acceleration`] return it, bit for bit what
+/// `Field::field_force_at` and [`Model::acceleration`] give.
 #[derive(Default)]
 pub(crate) struct StepCheck {
-    /// The end of the last step checked, its time and its clearance (`None`: no obstacle, no
-    /// ground).
-    last: Option<(Vector3<f64>, f64, Option<f64>)>,
+    /// The end of the last step checked.
+    last: Option<StepEnd>,
+}
+
+/// The end of a checked step: what [`StepCheck`] keeps of it.
+#[derive(Clone, Copy)]
+struct StepEnd {
+    /// The position.
+    p: Vector3<f64>,
+    /// The world time, s.
+    t: f64,
+    /// The clearance (`None`: no obstacle, no ground), m.
+    clearance: Option<f64>,
+    /// The field force there, if found with the clearance, N.
+    force: Option<Vector3<f64>>,
+}
+
+/// Whether `(a, s)` and `(b, t)` are the same point and time, bit for bit.
+fn same(a: &Vector3<f64>, s: f64, b: &Vector3<f64>, t: f64) -> bool {
+    s.to_bits() == t.to_bits()
+        && a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 impl StepCheck {
+    /// The field force found by the last check, if `(p, t)` is the end of its step.
+    fn cached(&self, p: &Vector3<f64>, t: f64) -> Option<Vector3<f64>> {
+        self.last
+            .filter(|end| same(&end.p, end.t, p, t))
+            .and_then(|end| end.force)
+    }
+
+    /// The field force `F_y + sum F_c` at `p` at time `t` (`Field::field_force_at`), from the
+    /// last check when `(p, t)` is the end of its step.
+    pub fn force(&self, model: &Model<'_>, p: Vector3<f64>, t: f64) -> Vector3<f64> {
+        self.cached(&p, t)
+            .unwrap_or_else(|| model.field.field_force_at(&p, t))
+    }
+
+    /// [`Model::acceleration`]`(p, v, t)`, from the field force found by the last check when
+    /// `(p, t)` is the end of its step.
+    pub fn acceleration(
+        &self,
+        model: &Model<'_>,
+        p: Vector3<f64>,
+        v: Vector3<f64>,
+        t: f64,
+    ) -> Vector3<f64> {
+        match self.cached(&p, t) {
+            Some(f) => f / model.mass - (model.damping / model.mass) * v,
+            None => model.acceleration(p, v, t),
+        }
+    }
+
     /// [`Model::collision_on_segment`]`(a, b, t0, t1)`.
     pub fn check(
         &mut self,
@@ -57,11 +112,21 @@ impl StepCheck {
         let clearance =
             |p: &Vector3<f64>, t: f64| model.field.clearance_at(p, t).map(|c| c.distance);
         let ca = match self.last {
-            Some((p, t, c)) if p == a && t.to_bits() == t0.to_bits() => c,
+            Some(end) if end.p == a && end.t.to_bits() == t0.to_bits() => end.clearance,
             _ => clearance(&a, t0),
         };
-        let cb = clearance(&b, t1);
-        self.last = Some((b, t1, cb));
+        let (cb, fb) = if model.field.velocity_repulsion().is_none() {
+            let (f, c) = model.field.field_force_and_clearance_at(&b, t1);
+            (c.map(|c| c.distance), Some(f))
+        } else {
+            (clearance(&b, t1), None)
+        };
+        self.last = Some(StepEnd {
+            p: b,
+            t: t1,
+            clearance: cb,
+            force: fb,
+        });
         let finite = a.iter().chain(b.iter()).all(|v| v.is_finite());
         let covered = match (ca, cb) {
             (Some(x), Some(y)) => {
@@ -239,9 +304,9 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// The attraction `F_y = k_a (p_t - p)/|p_t - p|` and the total repulsion at `p` at time
-    /// `t`, N.
-    pub fn force_parts(&self, p: Vector3<f64>, t: f64) -> ForceParts {
+    /// The field force `total` at `p` (`F_y + sum F_c`, N) split into the attraction and
+    /// the total repulsion.
+    pub fn split_force(&self, p: Vector3<f64>, total: Vector3<f64>) -> ForceParts {
         let e = self.target - p;
         let r = e.norm();
         let attraction = if r > 0.0 {
@@ -249,7 +314,6 @@ impl<'a> Model<'a> {
         } else {
             Vector3::zeros()
         };
-        let total = self.field.field_force_at(&p, t);
         ForceParts {
             attraction,
             repulsion: total - attraction,

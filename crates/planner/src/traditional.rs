@@ -125,8 +125,8 @@ fn rollout(
     let mut closest = (p - model.target()).norm();
     let mut closest_step = 0;
     for k in 0..settings.max_steps {
-        let parts = model.force_parts(p, model.time(k));
-        let a = model.acceleration(p, v, model.time(k));
+        let parts = model.split_force(p, steps.force(model, p, model.time(k)));
+        let a = steps.acceleration(model, p, v, model.time(k));
         samples.push(Sample {
             k,
             t: k as f64 * dt,

@@ -318,6 +318,23 @@ impl Field {
         p: &Vector3<f64>,
         poses: &impl moving::Poses,
         jacobian: bool,
+        f: impl FnMut(Source, &Repulsion, &Proximity, &Vector3<f64>),
+    ) {
+        let ground = self
+            .ground
+            .as_ref()
+            .and_then(|g| g.proximity_within(p, g.repulsion().safety_distance));
+        self.for_each_active_given(p, poses, jacobian, ground, f);
+    }
+
+    /// [`Field::for_each_active_with`] with the ground's nearest point within its `d0` (or
+    /// holding `p`) given: `ground` is what `proximity_within(p, d0)` returns.
+    fn for_each_active_given(
+        &self,
+        p: &Vector3<f64>,
+        poses: &impl moving::Poses,
+        jacobian: bool,
+        ground: Option<Proximity>,
         mut f: impl FnMut(Source, &Repulsion, &Proximity, &Vector3<f64>),
     ) {
         let still = Vector3::zeros();
@@ -352,9 +369,7 @@ impl Field {
         }
         self.movers
             .for_each_active(&self.obstacles, p, poses, jacobian, &mut f);
-        if let Some(g) = &self.ground
-            && let Some(prox) = g.proximity_within(p, g.repulsion().safety_distance)
-        {
+        if let (Some(g), Some(prox)) = (&self.ground, ground) {
             f(Source::Ground, g.repulsion(), &prox, &still);
         }
     }
@@ -529,15 +544,48 @@ impl Field {
         self.clearance_with(p, &moving::AtTime::new(&self.motions, t))
     }
 
+    /// [`Field::field_force_at`] and [`Field::clearance_at`] at one point and time, bit for
+    /// bit the values of the two calls, the ground's nearest point searched once (on a
+    /// terrain the larger part of each: a rollout asks both at every step's end).
+    ///
+    /// The field takes the ground's term when the nearest point lies within its `d0` (or
+    /// holds `p`); the search within `d0` finds the same point as the unbounded one then (a
+    /// tighter bound only prunes blocks farther than the nearest), so one search serves both.
+    pub fn field_force_and_clearance_at(
+        &self,
+        p: &Vector3<f64>,
+        t: f64,
+    ) -> (Vector3<f64>, Option<Clearance>) {
+        let poses = moving::AtTime::new(&self.motions, t);
+        let nearest = self.ground.as_ref().map(|g| g.proximity(p));
+        let active = self.ground.as_ref().zip(nearest).and_then(|(g, prox)| {
+            (prox.signed_distance <= g.repulsion().safety_distance).then_some(prox)
+        });
+        let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
+        self.for_each_active_given(p, &poses, false, active, |_, rep, prox, _| {
+            f += repulsion_term(self.law, &self.target, p, rep, prox, false).0;
+        });
+        (f, self.clearance_given(p, &poses, nearest))
+    }
+
     /// [`Field::clearance_at`] with the movers at the poses `poses` gives.
     fn clearance_with(&self, p: &Vector3<f64>, poses: &impl moving::Poses) -> Option<Clearance> {
-        let mut best: Option<Clearance> = self.ground.as_ref().map(|g| {
-            let prox = g.proximity(p);
-            Clearance {
-                distance: prox.signed_distance,
-                source: Source::Ground,
-                point: prox.point,
-            }
+        let ground = self.ground.as_ref().map(|g| g.proximity(p));
+        self.clearance_given(p, poses, ground)
+    }
+
+    /// [`Field::clearance_with`] with the ground's nearest point `ground` given (what
+    /// `Ground::proximity(p)` returns; `None` without a ground).
+    fn clearance_given(
+        &self,
+        p: &Vector3<f64>,
+        poses: &impl moving::Poses,
+        ground: Option<Proximity>,
+    ) -> Option<Clearance> {
+        let mut best: Option<Clearance> = ground.map(|prox| Clearance {
+            distance: prox.signed_distance,
+            source: Source::Ground,
+            point: prox.point,
         });
         let pp = to_parry(p);
         // Best-first over the tight boxes for the nearest obstacle nearer than the ground.

@@ -156,14 +156,19 @@ fn beyond_the_grid_there_is_no_ground_and_the_border_is_the_nearest() {
     assert!(c.distance.is_finite() && c.distance > 400.0);
 }
 
-#[test]
-fn terrain_force_is_minus_the_potential_gradient() {
+/// A wavy terrain over 203 m x 203 m from the origin (7 m cells), its repulsion reaching `d0`.
+fn wavy_ground(d0: f64) -> Ground {
     let g = grid(30, 30, (0.0, 0.0), 7.0, |x, y| {
         15.0 * (x / 40.0).sin() * (y / 55.0).cos() + 0.1 * x
     });
-    let ground = Ground::height_field(&g)
+    Ground::height_field(&g)
         .unwrap()
-        .with_repulsion(Repulsion::new(30.0, 0.1, 40.0).unwrap());
+        .with_repulsion(Repulsion::new(30.0, 0.1, d0).unwrap())
+}
+
+#[test]
+fn terrain_force_is_minus_the_potential_gradient() {
+    let ground = wavy_ground(40.0);
     let field = Field::new(
         FieldParams::default(),
         v(100.0, 100.0, 80.0),
@@ -201,4 +206,54 @@ fn terrain_force_is_minus_the_potential_gradient() {
         );
     }
     assert!(checked > 150, "{checked} smooth points checked");
+}
+
+/// The bits of a vector.
+fn bits(p: &nalgebra::Vector3<f64>) -> [u64; 3] {
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+}
+
+#[test]
+fn force_and_clearance_together_equal_the_two_queries_bit_for_bit() {
+    let terrain = wavy_ground(20.0);
+    let plane = Ground::plane(3.0)
+        .unwrap()
+        .with_repulsion(Repulsion::new(30.0, 0.1, 20.0).unwrap());
+    let obstacles = vec![
+        apf_field::Obstacle::ball(v(60.0, 80.0, 30.0), 12.0).unwrap(),
+        apf_field::Obstacle::cuboid(
+            v(140.0, 120.0, 20.0),
+            v(10.0, 25.0, 30.0),
+            nalgebra::UnitQuaternion::identity(),
+        )
+        .unwrap(),
+    ];
+    let mut rng = Lcg(29);
+    for ground in [Some(terrain), Some(plane), None] {
+        let field = Field::new(
+            FieldParams::default(),
+            v(100.0, 100.0, 40.0),
+            obstacles.clone(),
+            ground,
+        )
+        .unwrap();
+        for k in 0..400 {
+            // Below the surface, within the ground's d0, beyond it, and beyond the grid.
+            let p = v(
+                rng.range(-30.0, 240.0),
+                rng.range(-30.0, 240.0),
+                rng.range(-20.0, 90.0),
+            );
+            let t = 0.25 * f64::from(k);
+            let (f, c) = field.field_force_and_clearance_at(&p, t);
+            assert_eq!(bits(&f), bits(&field.field_force_at(&p, t)), "{p:?}");
+            let alone = field.clearance_at(&p, t);
+            assert_eq!(c.is_some(), alone.is_some(), "{p:?}");
+            if let (Some(c), Some(alone)) = (c, alone) {
+                assert_eq!(c.distance.to_bits(), alone.distance.to_bits(), "{p:?}");
+                assert_eq!(bits(&c.point), bits(&alone.point), "{p:?}");
+                assert_eq!(c.source, alone.source, "{p:?}");
+            }
+        }
+    }
 }

@@ -178,7 +178,7 @@ impl Engine<'_, '_> {
             let planned = pol.gains[k] * xbar[k] + pol.offsets[k];
             let raw = ubar[k] + s * (planned - ubar[k]) + pol.gains[k] * (xk - xbar[k]);
             let u = self.settings.project(raw);
-            let a = model.acceleration(p, v, model.time(k)) + u;
+            let a = steps.acceleration(model, p, v, model.time(k)) + u;
             let (p1, v1) = step(p, v, a, dt);
             if arrival.is_none()
                 && let Some(tau) = model.arrival_on_step(p, v, a, dt)

@@ -319,7 +319,7 @@ impl Engine<'_, '_> {
             } else {
                 Vector3::zeros()
             };
-            let a = model.acceleration(p, v, model.time(k)) + u;
+            let a = steps.acceleration(model, p, v, model.time(k)) + u;
             self.stats.field_evaluations += 1;
             controls.push(u);
             let arrived = model.arrival_on_step(p, v, a, settings.dt).is_some();

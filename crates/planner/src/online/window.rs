@@ -110,7 +110,7 @@ impl Window<'_, '_> {
             let raw = ubar[k] + s * (planned - ubar[k]) + pol.gains[k] * (xk - xbar[k]);
             let u = settings.project(raw);
             let (t, t1) = (model.time(k), model.time(k + 1));
-            let a = model.acceleration(p, v, t) + u;
+            let a = steps.acceleration(model, p, v, t) + u;
             us.push(u);
             acc.push(a);
             if let Some(tau) = model.arrival_on_step(p, v, a, dt) {
