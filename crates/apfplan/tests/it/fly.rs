@@ -224,7 +224,7 @@ fn offline_flies_the_first_plan_blind_into_crossing_traffic() {
 }
 
 #[test]
-fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle() {
+fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle_and_all_but_one_arrive() {
     let mut scenes: Vec<_> = crate::common::shipped()
         .into_iter()
         .filter(|p| {
@@ -241,9 +241,22 @@ fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle() {
                 let text = std::fs::read_to_string(file).expect("readable");
                 let j = fly_in(dir.path(), &text, &[]);
                 let f = &j["fly"];
-                assert_eq!(f["status"], "arrived", "{}: {f}", file.display());
+                // The U-building seen only 50 m ahead: the online improved method, a local
+                // planner over a 100-step window, enters the U before it sees it and stays
+                // stuck there, clear of it; the guide over what it has seen gets it out.
+                let trapped = file.ends_with("moving-sensor-u.toml");
+                let expected = if trapped { "stuck" } else { "arrived" };
+                assert_eq!(f["status"], expected, "{}: {f}", file.display());
                 let c = f["min_clearance_m"].as_f64().expect("a clearance");
                 assert!(c > 0.0, "{}: {f}", file.display());
+                if trapped {
+                    let guided = tempfile::tempdir().expect("a temporary folder");
+                    let j = fly_in(guided.path(), &text, &["--method", "guided"]);
+                    let f = &j["fly"];
+                    assert_eq!(f["status"], "arrived", "{}: {f}", file.display());
+                    let c = f["min_clearance_m"].as_f64().expect("a clearance");
+                    assert!(c > 0.0, "{}: {f}", file.display());
+                }
             });
         }
     });
