@@ -140,7 +140,23 @@ pub fn generate(traffic: Traffic, seed: u64, index: u64) -> MovingScene {
     };
     let mut s = String::new();
     let _ = writeln!(s, "# Generated moving traffic: {} movers.", movers.len());
+    let _ = writeln!(
+        s,
+        "# What is certain: the start and the target keep {FREE_RADIUS} m plus its radius from \
+         every mover's path for the whole flight{}.",
+        if traffic == Traffic::Platoon {
+            format!("; {PLATOON_CONDITION}")
+        } else {
+            String::new()
+        }
+    );
     let _ = writeln!(s, "name = \"{name}\"");
+    let _ = writeln!(
+        s,
+        "description = \"generated moving traffic, {} movers: the start and the target keep \
+         {FREE_RADIUS} m plus its radius from every mover's path for the whole flight\"",
+        movers.len()
+    );
     let _ = writeln!(
         s,
         "[space]\nmin = [{}, {}, {}]\nmax = [{}, {}, {}]",

@@ -13,8 +13,10 @@ use crate::folder;
 /// The flags of `apfplan generate`.
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
-    /// The family: city, forest, terrain, trap or mixed.
-    family: scenes::Family,
+    /// The family: city, forest, terrain, trap or mixed (static scenes with a certificate), or
+    /// traffic-city, traffic-open, traffic-platoon (moving traffic for `apfplan fly`).
+    #[arg(value_parser = parse_kind)]
+    family: Kind,
     /// The seed: the same seed, the same files, byte for byte.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -31,18 +33,53 @@ pub struct GenerateArgs {
     pub(super) common: Common,
 }
 
+/// A static family or a kind of moving traffic.
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    Static(scenes::Family),
+    Traffic(scenes::traffic::Traffic),
+}
+
+fn parse_kind(s: &str) -> Result<Kind, String> {
+    if let Some(t) = scenes::traffic::Traffic::ALL
+        .into_iter()
+        .find(|t| t.name() == s)
+    {
+        return Ok(Kind::Traffic(t));
+    }
+    s.parse().map(Kind::Static).map_err(|_| {
+        format!(
+            "unknown family {s:?}: city, forest, terrain, trap, mixed, traffic-city, \
+             traffic-open or traffic-platoon"
+        )
+    })
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Static(f) => f.name(),
+            Kind::Traffic(t) => t.name(),
+        }
+    }
+}
+
 /// One written file, printed with `--json`.
 #[derive(serde::Serialize)]
 struct Written {
     file: String,
     name: String,
-    certificate_points: usize,
-    certificate_length_m: f64,
-    certificate_clearance_m: f64,
+    /// The certificate of a static scene (none for moving traffic, whose guarantee is its
+    /// start and target kept clear of every mover's path).
+    certificate_points: Option<usize>,
+    certificate_length_m: Option<f64>,
+    certificate_clearance_m: Option<f64>,
+    /// The movers of a traffic scene.
+    movers: Option<usize>,
 }
 
 /// The file name of scene `index`: `<family>-s<seed>-<index, 3 digits at least>.toml`.
-pub fn file_name(family: scenes::Family, seed: u64, index: u64) -> String {
+fn file_name(family: Kind, seed: u64, index: u64) -> String {
     format!("{}-s{seed}-{index:03}.toml", family.name())
 }
 
@@ -50,16 +87,35 @@ pub fn file_name(family: scenes::Family, seed: u64, index: u64) -> String {
 pub fn run(args: &GenerateArgs) -> Result<()> {
     let mut written = Vec::new();
     for index in args.first..args.first + args.count {
-        let g = scenes::generate(args.family, args.seed, index);
         let path = args.out.join(file_name(args.family, args.seed, index));
-        folder::write_file(&path, g.toml.as_bytes())?;
-        written.push(Written {
-            file: path.display().to_string(),
-            name: g.name,
-            certificate_points: g.certificate.points.len(),
-            certificate_length_m: g.certificate.length(),
-            certificate_clearance_m: g.certificate.clearance,
-        });
+        let file = path.display().to_string();
+        let w = match args.family {
+            Kind::Static(family) => {
+                let g = scenes::generate(family, args.seed, index);
+                folder::write_file(&path, g.toml.as_bytes())?;
+                Written {
+                    file,
+                    name: g.name,
+                    certificate_points: Some(g.certificate.points.len()),
+                    certificate_length_m: Some(g.certificate.length()),
+                    certificate_clearance_m: Some(g.certificate.clearance),
+                    movers: None,
+                }
+            }
+            Kind::Traffic(traffic) => {
+                let g = scenes::traffic::generate(traffic, args.seed, index);
+                folder::write_file(&path, g.toml.as_bytes())?;
+                Written {
+                    file,
+                    name: g.name,
+                    certificate_points: None,
+                    certificate_length_m: None,
+                    certificate_clearance_m: None,
+                    movers: Some(g.movers),
+                }
+            }
+        };
+        written.push(w);
     }
     say(
         args.common,

@@ -366,6 +366,10 @@ pub fn fly_series(bytes: &[u8]) -> Result<UavSeries, ViewError> {
 /// [`ViewError::UnknownMover`] for a name the scenario lacks.
 pub fn movers(sc: &Scenario, bytes: &[u8]) -> Result<Vec<Mover>, ViewError> {
     const FILE: &str = "obstacles.csv";
+    // A flight where nothing moves (what it hides, its sensor hides) writes the header alone.
+    if std::str::from_utf8(bytes).is_ok_and(|s| s.lines().skip(1).all(|l| l.trim().is_empty())) {
+        return Ok(Vec::new());
+    }
     let csv = Csv::parse(FILE, bytes)?;
     let [ct, cn, cx, cy, cz] = ["t", "name", "x", "y", "z"].map(|n| csv.column(n));
     let (ct, cn, cx, cy, cz) = (ct?, cn?, cx?, cy?, cz?);

@@ -110,6 +110,23 @@ fn fly_csv_without_controls_has_none_and_missing_velocity_is_named() {
 }
 
 #[test]
+fn an_obstacles_csv_of_a_world_where_nothing_moves_has_no_mover() {
+    let sc = scene();
+    let fly = "t,x,y,z,vx,vy,vz\n0,1,2,3,0,0,0\n1,2,2,3,1,0,0\n";
+    let v = ViewData::from_files(
+        &sc,
+        &[
+            file("summary.json", SUMMARY),
+            file("fly.csv", fly),
+            file("obstacles.csv", "t,name,x,y,z\n"),
+        ],
+    )
+    .expect("valid");
+    assert!(v.movers.is_empty());
+    assert_eq!(v.uavs.len(), 1);
+}
+
+#[test]
 fn malformed_files_are_named_with_their_line() {
     let sc = scene();
     let cases = [

@@ -205,18 +205,37 @@ fn a_swarm_shows_every_uav_its_sensor_range_and_the_closest_approach() {
     assert_clean(&mut b, s);
 }
 
-/// A real flight: `apfplan fly --view` on the shipped crossing-traffic scene writes a page whose
-/// UAV and truck sit, at every slider time, where `fly.csv` and `obstacles.csv` put them, with
-/// the truck drawn as a mover and not as a static obstacle.
+/// Real flights: `apfplan fly --view` on every shipped moving scene writes a page whose UAV
+/// and movers sit, at every slider time, where `fly.csv` and `obstacles.csv` put them, with the
+/// movers drawn as movers and not as static obstacles; each page's picture is kept.
 #[test]
-fn a_real_flight_through_traffic_plays_back_from_its_files() {
+fn every_shipped_flight_plays_back_from_its_files() {
     let Some(Bench { _turn, mut b, dir }) = bench() else {
         return;
     };
-    let scenario = super::root().join("scenarios/moving-crossing.toml");
-    let out = dir.path().join("fly");
+    let mut scenes: Vec<String> = std::fs::read_dir(super::root().join("scenarios"))
+        .expect("scenarios/")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| {
+            n.starts_with("moving-")
+                && std::path::Path::new(n)
+                    .extension()
+                    .is_some_and(|e| e == "toml")
+        })
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 7, "{scenes:?}");
+    for scene in &scenes {
+        plays_back(&mut b, dir.path(), scene.trim_end_matches(".toml"));
+    }
+}
+
+/// One shipped moving scene flown with `--view`, its page checked against its files.
+fn plays_back(b: &mut super::cdp::Browser, dir: &std::path::Path, name: &str) {
+    let scenario = super::root().join(format!("scenarios/{name}.toml"));
+    let out = dir.join(name);
     apfplan(
-        dir.path(),
+        dir,
         &[
             "fly",
             scenario.to_str().expect("utf-8"),
@@ -241,8 +260,8 @@ fn a_real_flight_through_traffic_plays_back_from_its_files() {
         .skip(1)
         .filter_map(|l| l.split(',').nth(1))
         .collect();
-    assert!(!names.is_empty(), "the scene has movers");
-    let page = open(&mut b, &out.join("view.html"));
+    // (`moving-sensor-u` moves nothing: what it hides, it hides by the sensor's range.)
+    let page = open(b, &out.join("view.html"));
     let s = page.session.as_str();
     let counts = b.eval(s, "window.apfplan.counts()");
     assert_eq!(
@@ -250,9 +269,13 @@ fn a_real_flight_through_traffic_plays_back_from_its_files() {
         Some(1),
         "{counts}"
     );
-    for name in &names {
-        assert_eq!(counts["movers"][name], json!(1), "{counts}");
-        assert!(counts["obstacles"].get(*name).is_none(), "{counts}");
+    let meshes = super::expected_meshes(&scenario);
+    for mover in &names {
+        assert_eq!(counts["movers"][mover], meshes[mover], "{name}: {counts}");
+        assert!(
+            counts["obstacles"].get(*mover).is_none(),
+            "{name}: {counts}"
+        );
     }
     let uav_name = counts["uavs"]
         .as_object()
@@ -268,34 +291,37 @@ fn a_real_flight_through_traffic_plays_back_from_its_files() {
         let expected = interpolate(&uav, t);
         assert!(
             (0..3).all(|c| (shown[c] - expected[c]).abs() < 1e-6),
-            "t = {t}: the page shows {shown:?}, fly.csv {expected:?}"
+            "{name}, t = {t}: the page shows {shown:?}, fly.csv {expected:?}"
         );
-        for name in &names {
+        for mover in &names {
             let rows: Vec<[f64; 4]> = obstacles
                 .lines()
                 .skip(1)
-                .filter(|l| l.split(',').nth(1) == Some(name))
+                .filter(|l| l.split(',').nth(1) == Some(mover))
                 .map(|l| {
                     let f: Vec<&str> = l.split(',').collect();
                     [0, 2, 3, 4].map(|c| f[c].parse().expect("a number"))
                 })
                 .collect();
             let shown: [f64; 3] = serde_json::from_value(
-                b.eval(s, &format!("window.apfplan.moverPosition({name:?})")),
+                b.eval(s, &format!("window.apfplan.moverPosition({mover:?})")),
             )
             .expect("a position");
             let expected = interpolate(&rows, t);
             assert!(
                 (0..3).all(|c| (shown[c] - expected[c]).abs() < 1e-6),
-                "t = {t}: {name} at {shown:?}, obstacles.csv {expected:?}"
+                "t = {t}: {mover} at {shown:?}, obstacles.csv {expected:?}"
             );
         }
     }
-    // The moment the truck crosses the UAV's line; the scene has no ground, so most of the
-    // picture is the background: a lower share of drawn pixels than a scene with a ground.
-    b.eval(s, "window.apfplan.setTime(48.0)");
+    // Mid-flight; scenes without a ground are mostly background: a lower share of drawn
+    // pixels than a scene with a ground.
+    b.eval(
+        s,
+        &format!("window.apfplan.setTime({:?})", 0.5 * (first + last)),
+    );
     let png = b.screenshot(s);
-    super::keep_picture(&png, "fly-moving-crossing");
-    assert_not_blank(&png, "moving-crossing flight", 0.01);
-    assert_clean(&mut b, s);
+    super::keep_picture(&png, &format!("fly-{name}"));
+    assert_not_blank(&png, &format!("{name} flight"), 0.01);
+    assert_clean(b, s);
 }

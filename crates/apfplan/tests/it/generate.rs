@@ -99,3 +99,33 @@ fn first_extends_a_set_with_the_same_files() {
     let bad = run(tmp.path(), &["generate", "swamp", "--out", "x"]);
     assert_eq!(bad.code, 2, "{}", bad.stderr);
 }
+
+/// Moving traffic for `apfplan fly`: the same seed gives the same bytes, every file loads,
+/// states its guarantee in `description`, and holds moving obstacles.
+#[test]
+fn traffic_kinds_write_moving_scenes_that_load() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    for kind in ["traffic-city", "traffic-open", "traffic-platoon"] {
+        generate(tmp.path(), kind, "3", "2", kind);
+        generate(tmp.path(), kind, "3", "2", &format!("{kind}-again"));
+        let written = files(&tmp.path().join(kind));
+        assert_eq!(written, files(&tmp.path().join(format!("{kind}-again"))));
+        assert_eq!(written.len(), 2, "{kind}");
+        for (name, bytes) in written {
+            assert!(name.starts_with(&format!("{kind}-s3-")), "{name}");
+            let text = String::from_utf8(bytes).expect("UTF-8");
+            let description = text
+                .lines()
+                .find(|l| l.starts_with("description = "))
+                .expect("a description");
+            assert!(
+                description.contains("keep 15 m plus its radius from every mover's path"),
+                "{name}: {description}"
+            );
+            assert!(text.contains("motion = {"), "{name}: no mover");
+            let path = format!("{kind}/{name}");
+            let r = run(tmp.path(), &["check", &path, "--json", "-q"]);
+            assert_eq!(r.code, 0, "{path} does not load: {}", r.stdout);
+        }
+    }
+}
