@@ -40,6 +40,7 @@ pub mod receding;
 mod result;
 mod runaway;
 mod settings;
+pub mod swarm;
 pub mod theorem;
 pub mod traditional;
 

@@ -148,16 +148,21 @@ pub(crate) fn build(ctx: &Ctx<'_>, c: &Checked) -> Result<Built, ScenarioError> 
         };
         return Err(ctx.invalid(&root.key(section).key(name), reason));
     }
-    let mp = root.key("mission");
-    for (key, p) in [("start", c.mission.start), ("target", c.mission.target)] {
-        check_point(ctx, &mp.key(key), key, &p, &field, c)?;
+    match &c.swarm {
+        None => {
+            let mp = root.key("mission");
+            for (key, p) in [("start", c.mission.start), ("target", c.mission.target)] {
+                check_point(ctx, &mp.key(key), key, &p, &field, c)?;
+            }
+        }
+        Some(s) => super::swarm::check_points(ctx, s, &field, c)?,
     }
     Ok(Built { field })
 }
 
 /// A start or target may touch an obstacle or the ground (a take-off pad, a landing spot) but
 /// not lie inside one or below the ground.
-fn check_point(
+pub(crate) fn check_point(
     ctx: &Ctx<'_>,
     path: &KeyPath,
     what: &str,

@@ -39,6 +39,7 @@ mod obj;
 mod obstacle;
 mod raw;
 mod spans;
+mod swarm;
 mod terrain;
 mod validate;
 
@@ -49,6 +50,7 @@ use nalgebra::Vector3;
 pub use error::{ErrorKind, ScenarioError};
 pub use moving::{ATTITUDE_RATE_HZ, FlyKeys, SensorKeys, shape_centre, steps_of};
 pub use spans::Position;
+pub use swarm::{Coordination, MAX_UAVS, SwarmKeys, Uav};
 
 /// The largest scenario file read, bytes (128 MiB).
 const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;
@@ -380,6 +382,9 @@ pub struct Scenario {
     pub sensor: Option<SensorKeys>,
     /// `[fly]`, at its defaults without the table.
     pub fly: FlyKeys,
+    /// `[[uav]]` and `[swarm]`: `None` for a one-UAV scenario (`[mission]`); for a swarm,
+    /// `mission` is its first UAV's.
+    pub swarm: Option<SwarmKeys>,
     /// Where it came from.
     pub source: Source,
     built: build::Built,
@@ -483,6 +488,7 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         obstacles,
         sensor,
         fly,
+        swarm,
     } = checked;
     drop(doc);
     Ok(Scenario {
@@ -499,6 +505,7 @@ pub fn from_source(source: Source) -> Result<Scenario, ScenarioError> {
         obstacles,
         sensor,
         fly,
+        swarm,
         source,
         built,
     })

@@ -18,7 +18,9 @@ pub(crate) struct RawScenario {
     pub space: RawSpace,
     #[serde(default)]
     pub vehicle: RawVehicle,
-    pub mission: RawMission,
+    /// Required unless the file has `[[uav]]` tables (`swarm`).
+    #[serde(default)]
+    pub mission: Option<RawMission>,
     #[serde(default)]
     pub field: RawField,
     #[serde(default)]
@@ -35,6 +37,10 @@ pub(crate) struct RawScenario {
     pub sensor: Option<RawSensor>,
     #[serde(default)]
     pub fly: RawFly,
+    #[serde(default)]
+    pub uav: Vec<super::swarm::RawUav>,
+    #[serde(default)]
+    pub swarm: Option<super::swarm::RawSwarm>,
 }
 
 /// `[sensor]`: what the planner of `apfplan fly` sees of the moving obstacles.
@@ -152,7 +158,7 @@ pub(crate) enum ControlBoundName {
 }
 
 /// `[mission]`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawMission {
     pub start: [f64; 3],
@@ -165,7 +171,7 @@ pub(crate) struct RawMission {
     pub terminal_velocity: TerminalVelocityName,
 }
 
-fn one() -> f64 {
+pub(crate) fn one() -> f64 {
     1.0
 }
 

@@ -8,7 +8,7 @@ use super::context::{AXES, Ctx};
 use super::obstacle::check_obstacle;
 use super::raw::{
     ControlBoundName, GroundKind, LinearisationName, RawGeo, RawGround, RawGuide, RawHorizon,
-    RawScenario, RawVoids, RepulsionName, TerminalVelocityName,
+    RawMission, RawScenario, RawVoids, RepulsionName, TerminalVelocityName,
 };
 use super::spans::{KeyPath, Position};
 use super::{
@@ -64,6 +64,7 @@ pub(crate) struct Checked {
     pub obstacles: Vec<ObstacleSpec>,
     pub sensor: Option<super::SensorKeys>,
     pub fly: super::FlyKeys,
+    pub swarm: Option<super::SwarmKeys>,
 }
 
 /// Checks every section, in file order; the ground's and the obstacles' files are read as
@@ -122,42 +123,8 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
     };
     let guide = check_guide(ctx, &raw.guide, vehicle.radius, rv.radius.is_some())?;
 
-    let mp = root.key("mission");
-    let rm = &raw.mission;
-    let start = ctx.vec3(&mp.key("start"), rm.start)?;
-    let target = ctx.vec3(&mp.key("target"), rm.target)?;
-    for (key, p) in [("start", start), ("target", target)] {
-        if !space.contains(&p) {
-            return Err(ctx.invalid(
-                &mp.key(key),
-                format!(
-                    "{} ({}, {}, {}) is outside the space [{}, {}] x [{}, {}] x [{}, {}]",
-                    key, p.x, p.y, p.z, min.x, max.x, min.y, max.y, min.z, max.z
-                ),
-            ));
-        }
-    }
-    let start_velocity = ctx.vec3(&mp.key("start_velocity"), rm.start_velocity)?;
-    if start_velocity.norm() > MAX_START_SPEED {
-        return Err(ctx.invalid(
-            &mp.key("start_velocity"),
-            format!(
-                "|start_velocity| = {:e} m/s is beyond {MAX_START_SPEED:e} m/s, far above any \
-                 rotary-wing UAV",
-                start_velocity.norm()
-            ),
-        ));
-    }
-    let mission = Mission {
-        start,
-        target,
-        start_velocity,
-        arrive_tolerance: ctx.positive(&mp.key("arrive_tolerance"), rm.arrive_tolerance)?,
-        terminal_velocity: match rm.terminal_velocity {
-            TerminalVelocityName::Free => planner::TerminalVelocity::Free,
-            TerminalVelocityName::Zero => planner::TerminalVelocity::Zero,
-        },
-    };
+    let (mp, rm) = super::swarm::mission_source(ctx, &raw)?;
+    let mission = check_mission(ctx, &mp, &rm, &space)?;
 
     let fp = root.key("field");
     let rf = &raw.field;
@@ -236,6 +203,7 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         )?);
     }
 
+    let swarm = super::swarm::check_swarm(ctx, &raw, &space, &vehicle, &field)?;
     let sensor = super::moving::check_sensor(ctx, raw.sensor.as_ref())?;
     let cruise = field.attraction_gain / field.damping;
     let straight_s = if cruise > 0.0 {
@@ -260,6 +228,52 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
         obstacles,
         sensor,
         fly,
+        swarm,
+    })
+}
+
+/// `[mission]` (or one `[[uav]]` read as a mission) at `mp`: start and target in the space,
+/// the start speed bounded, the arrival radius positive.
+pub(crate) fn check_mission(
+    ctx: &Ctx<'_>,
+    mp: &KeyPath,
+    rm: &RawMission,
+    space: &Space,
+) -> Result<Mission, ScenarioError> {
+    let (min, max) = (space.min, space.max);
+    let start = ctx.vec3(&mp.key("start"), rm.start)?;
+    let target = ctx.vec3(&mp.key("target"), rm.target)?;
+    for (key, p) in [("start", start), ("target", target)] {
+        if !space.contains(&p) {
+            return Err(ctx.invalid(
+                &mp.key(key),
+                format!(
+                    "{} ({}, {}, {}) is outside the space [{}, {}] x [{}, {}] x [{}, {}]",
+                    key, p.x, p.y, p.z, min.x, max.x, min.y, max.y, min.z, max.z
+                ),
+            ));
+        }
+    }
+    let start_velocity = ctx.vec3(&mp.key("start_velocity"), rm.start_velocity)?;
+    if start_velocity.norm() > MAX_START_SPEED {
+        return Err(ctx.invalid(
+            &mp.key("start_velocity"),
+            format!(
+                "|start_velocity| = {:e} m/s is beyond {MAX_START_SPEED:e} m/s, far above any \
+                 rotary-wing UAV",
+                start_velocity.norm()
+            ),
+        ));
+    }
+    Ok(Mission {
+        start,
+        target,
+        start_velocity,
+        arrive_tolerance: ctx.positive(&mp.key("arrive_tolerance"), rm.arrive_tolerance)?,
+        terminal_velocity: match rm.terminal_velocity {
+            TerminalVelocityName::Free => planner::TerminalVelocity::Free,
+            TerminalVelocityName::Zero => planner::TerminalVelocity::Zero,
+        },
     })
 }
 
@@ -332,16 +346,20 @@ fn check_geo(ctx: &Ctx<'_>, g: &RawGeo) -> Result<Geo, ScenarioError> {
     Ok(Geo { origin, frame })
 }
 
-/// A name is used as a folder name (`out/<name>`): letters, digits, `-`, `_`, `.`, not `.`/`..`.
-fn check_name(ctx: &Ctx<'_>, name: &str) -> Result<String, ScenarioError> {
-    let ok = !name.is_empty()
+/// True for a name usable as a folder name: 1 to 100 of `A-Z a-z 0-9 - _ .`, not `.`/`..`.
+pub(crate) fn is_usable_name(name: &str) -> bool {
+    !name.is_empty()
         && name.len() <= 100
         && name != "."
         && name != ".."
         && name
             .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
-    if ok {
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+}
+
+/// A name is used as a folder name (`out/<name>`): letters, digits, `-`, `_`, `.`, not `.`/`..`.
+fn check_name(ctx: &Ctx<'_>, name: &str) -> Result<String, ScenarioError> {
+    if is_usable_name(name) {
         Ok(name.to_owned())
     } else {
         Err(ctx.invalid(

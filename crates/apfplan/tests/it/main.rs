@@ -21,6 +21,7 @@ mod numbers;
 mod probe;
 mod readme;
 mod scenarios;
+mod swarm_keys;
 mod terminal_zero;
 mod traffic;
 mod warnings;

@@ -10,6 +10,7 @@ mod methods;
 mod narrow;
 mod online;
 mod sdc;
+mod swarm;
 mod terminal;
 mod theorem;
 mod traps;

@@ -1,0 +1,206 @@
+//! The swarm module: the exact closest approach against its closed form and against dense
+//! sampling, the deadlock test, and priority planning of the antipodal swap.
+
+use apf_field::{Field, FieldParams};
+use nalgebra::Vector3;
+use planner::Settings;
+use planner::swarm::{
+    Agent, SwarmSettings, Track, closest_approach, deadlock, min_separation, pair_approaches,
+    plan_priority,
+};
+
+use crate::common::v3;
+
+fn track(points: &[(f64, Vector3<f64>)]) -> Track {
+    Track::new(
+        points.iter().map(|p| p.0).collect(),
+        points.iter().map(|p| p.1).collect(),
+    )
+    .expect("valid track")
+}
+
+/// Two straight crossings, the second one second later: `|r(t)|^2 = (10 t - 10)^2 +
+/// (10 t - 20)^2 + 1`, least at `t = 1.5` with `|r| = sqrt(51)`.
+#[test]
+fn crossing_lines_meet_the_closed_form() {
+    let a = track(&[(0.0, v3(-10.0, 0.0, 0.0)), (2.0, v3(10.0, 0.0, 0.0))]);
+    let b = track(&[(1.0, v3(0.0, -10.0, 1.0)), (3.0, v3(0.0, 10.0, 1.0))]);
+    let c = closest_approach(&a, &b);
+    assert!((c.distance - 51f64.sqrt()).abs() < 1e-12, "{c:?}");
+    assert!((c.t - 1.5).abs() < 1e-12, "{c:?}");
+    // Symmetric in its arguments.
+    let d = closest_approach(&b, &a);
+    assert!((d.distance - c.distance).abs() < 1e-12);
+}
+
+/// A UAV holding at its start is met by one passing over it before it starts.
+#[test]
+fn holds_count_before_the_start_and_after_the_end() {
+    let waiting = track(&[(10.0, v3(0.0, 0.0, 0.0)), (20.0, v3(100.0, 0.0, 0.0))]);
+    let passing = track(&[(0.0, v3(-5.0, 3.0, 0.0)), (2.0, v3(5.0, 3.0, 0.0))]);
+    let c = closest_approach(&waiting, &passing);
+    assert!((c.distance - 3.0).abs() < 1e-12, "{c:?}");
+    assert!((c.t - 1.0).abs() < 1e-12, "{c:?}");
+    // And one that arrived stays at its end for ever.
+    let parked = track(&[(0.0, v3(50.0, 0.0, 0.0)), (1.0, v3(60.0, 0.0, 0.0))]);
+    let later = track(&[(30.0, v3(60.0, -10.0, 2.0)), (40.0, v3(60.0, 10.0, 2.0))]);
+    let c = closest_approach(&parked, &later);
+    assert!((c.distance - 2.0).abs() < 1e-12, "{c:?}");
+    assert!((c.t - 35.0).abs() < 1e-12, "{c:?}");
+}
+
+/// On seeded random tracks the exact minimum is never above the minimum sampled every 1 ms,
+/// and no more than the relative speed times half a millisecond below it; the distance at
+/// the reported time is the reported distance.
+#[test]
+fn exact_minimum_brackets_dense_sampling() {
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..40 {
+        let mut make = |t0: f64| {
+            let mut t = t0;
+            let mut pts = Vec::new();
+            for _ in 0..6 {
+                pts.push((
+                    t,
+                    v3(40.0 * next() - 20.0, 40.0 * next() - 20.0, 10.0 * next()),
+                ));
+                t += 0.5 + 2.0 * next();
+            }
+            pts
+        };
+        let (pa, pb) = (make(0.0), make(1.0));
+        let (a, b) = (track(&pa), track(&pb));
+        let c = closest_approach(&a, &b);
+        let speed = |p: &[(f64, Vector3<f64>)]| {
+            p.windows(2)
+                .map(|w| (w[1].1 - w[0].1).norm() / (w[1].0 - w[0].0))
+                .fold(0.0, f64::max)
+        };
+        let bound = (speed(&pa) + speed(&pb)) * 0.5e-3;
+        let mut sampled = f64::INFINITY;
+        let mut t = -1.0;
+        while t < 20.0 {
+            sampled = sampled.min((a.at(t) - b.at(t)).norm());
+            t += 1e-3;
+        }
+        assert!(c.distance <= sampled + 1e-9, "{} > {sampled}", c.distance);
+        assert!(
+            c.distance >= sampled - bound - 1e-9,
+            "{} < {sampled} - {bound}",
+            c.distance
+        );
+        assert!(((a.at(c.t) - b.at(c.t)).norm() - c.distance).abs() < 1e-9);
+    }
+}
+
+/// A UAV that stops short of its target next to another is in a deadlock with it; one that
+/// keeps going, or one stopped far from every other, is not.
+#[test]
+fn deadlock_names_the_blocker() {
+    let target = v3(100.0, 0.0, 0.0);
+    let stuck = track(&[
+        (0.0, v3(0.0, 0.0, 0.0)),
+        (20.0, v3(40.0, 0.0, 0.0)),
+        (60.0, v3(40.2, 0.0, 0.0)),
+    ]);
+    let far = Track::still(v3(-500.0, 0.0, 0.0));
+    let blocker = Track::still(v3(45.0, 0.0, 0.0));
+    let d = deadlock(
+        &[far.clone(), stuck.clone(), blocker],
+        1,
+        &target,
+        30.0,
+        1.0,
+        10.0,
+    )
+    .expect("a deadlock");
+    assert_eq!((d.uav, d.blocker), (1, 2));
+    assert!((d.t - 60.0).abs() < 1e-12);
+    assert!(deadlock(&[far.clone(), stuck], 1, &target, 30.0, 1.0, 10.0).is_none());
+    let going = track(&[(0.0, v3(0.0, 0.0, 0.0)), (60.0, v3(99.5, 0.0, 0.0))]);
+    let near = Track::still(v3(50.0, 3.0, 0.0));
+    assert!(deadlock(&[going, near], 0, &target, 30.0, 1.0, 10.0).is_none());
+}
+
+/// `n` UAVs on a circle of radius 100 m at 50 m height, each flying to the opposite point.
+fn antipodal(n: usize) -> Vec<Agent> {
+    (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let p = v3(100.0 * a.cos(), 100.0 * a.sin(), 50.0);
+            Agent {
+                start: p,
+                target: v3(-p.x, -p.y, 50.0),
+                settings: Settings::default(),
+                mass: 1.0,
+            }
+        })
+        .collect()
+}
+
+fn open_field() -> Field {
+    Field::new(FieldParams::default(), v3(0.0, 0.0, 50.0), Vec::new(), None).expect("field")
+}
+
+/// The antipodal swap of 8: every UAV arrives, the exact minimum separation over continuous
+/// time is at least the separation, and the plan is the same with 1 or 4 checking threads.
+#[test]
+fn antipodal_swap_of_8_keeps_the_separation() {
+    let agents = antipodal(8);
+    let settings = SwarmSettings::new(2.0);
+    let plan = plan_priority(&open_field(), &agents, &settings).expect("plans");
+    for (i, o) in plan.outcomes.iter().enumerate() {
+        assert!(o.arrived, "uav {i}: {} ({})", o.plan.status, o.plan.reason);
+    }
+    let closest = plan.closest.expect("pairs");
+    assert!(closest.approach.distance >= 2.0, "{closest:?}");
+    let again = plan_priority(
+        &open_field(),
+        &agents,
+        &SwarmSettings {
+            threads: 4,
+            ..settings
+        },
+    )
+    .expect("plans");
+    let tracks = |p: &planner::swarm::SwarmPlan| -> Vec<Track> {
+        p.outcomes.iter().map(|o| o.track.clone()).collect()
+    };
+    assert_eq!(tracks(&plan), tracks(&again));
+    assert_eq!(plan.approaches, again.approaches);
+    let recomputed = min_separation(&pair_approaches(&tracks(&plan), 3)).expect("pairs");
+    assert_eq!(recomputed, closest);
+}
+
+/// The antipodal swaps of 16 and 32: every UAV arrives and the exact minimum separation is at
+/// least the separation.
+#[test]
+fn antipodal_swaps_of_16_and_32_keep_the_separation() {
+    for n in [16, 32] {
+        let plan =
+            plan_priority(&open_field(), &antipodal(n), &SwarmSettings::new(2.0)).expect("plans");
+        let late: Vec<f64> = plan.outcomes.iter().map(|o| o.delay_s).collect();
+        eprintln!(
+            "{n}: arrived {} in {:.0} ms, closest {:?}, delays {late:?}, reorders {}",
+            plan.arrived(),
+            plan.plan_ms,
+            plan.closest,
+            plan.reorders.len()
+        );
+        for (i, o) in plan.outcomes.iter().enumerate() {
+            assert!(
+                o.arrived,
+                "{n}: uav {i}: {} ({})",
+                o.plan.status, o.plan.reason
+            );
+        }
+        let closest = plan.closest.expect("pairs");
+        assert!(closest.approach.distance >= 2.0, "{n}: {closest:?}");
+    }
+}
