@@ -18,6 +18,7 @@ mod fly;
 mod folder;
 mod report;
 mod summary;
+mod swarm;
 
 use std::io::Write as _;
 use std::process::ExitCode;

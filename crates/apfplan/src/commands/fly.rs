@@ -75,6 +75,14 @@ pub fn run(args: FlyArgs) -> Result<()> {
         common,
     } = args;
     let sc = load(scenario.as_deref())?;
+    if sc.swarm.is_some() {
+        return Err(InputError(
+            "a swarm scenario ([[uav]] tables) is planned with `apfplan plan`; `fly` flies one \
+             UAV ([mission])"
+                .into(),
+        )
+        .into());
+    }
     if let Some(p) = replan_period
         && (!p.is_finite() || p <= 0.0 || steps_of(p, sc.fly.physics_rate).is_none())
     {

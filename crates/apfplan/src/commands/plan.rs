@@ -68,6 +68,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
     } = args;
     let sc = load(scenario.as_deref())?;
     let dir = out_dir(out, &sc);
+    if sc.swarm.is_some() {
+        return run_swarm(&sc, &dir, common);
+    }
     let mut plans = Vec::new();
     for m in method.methods() {
         let pb = spinner(common, &format!("planning ({m})"));
@@ -92,4 +95,36 @@ pub fn run(args: PlanArgs) -> Result<()> {
     warn(common, &summary.warnings);
     say(common, &crate::report::runs_table(&sc, &summary));
     wrote(common, files.len(), &dir, &json)
+}
+
+/// A swarm scenario: every UAV planned by priority (the improved method, guided where it does
+/// not arrive, whatever `--method` says), each UAV's files in `OUT/<uav>/`, the swarm's
+/// summary in `OUT/swarm/`.
+fn run_swarm(
+    sc: &apfplan::scenario::Scenario,
+    dir: &std::path::Path,
+    common: Common,
+) -> Result<()> {
+    let pb = spinner(common, "planning the swarm (priority)");
+    let plan = crate::swarm::plan(sc, common.memory_budget_bytes());
+    pb.finish_and_clear();
+    let plan = plan.context("the swarm planner failed")?;
+    let report = crate::swarm::report(sc, &plan);
+    let count = crate::swarm::write(dir, sc, &plan, &report)?;
+    let s = &report.swarm;
+    say(
+        common,
+        &format!(
+            "swarm: {} of {} arrived, min separation {} (required {} m), makespan {:.1} s, \
+             planned in {:.0} ms",
+            s.arrived,
+            s.of,
+            s.min_separation_m
+                .map_or_else(|| "-".to_owned(), |d| format!("{d:.3} m")),
+            s.separation_m,
+            s.makespan_s,
+            s.plan_ms
+        ),
+    );
+    wrote(common, count, dir, &report.to_json())
 }

@@ -8,7 +8,7 @@ use clap::Args;
 use apfplan::scenario;
 
 use super::Common;
-use super::console::{emit_json, spinner};
+use super::console::{emit_json, say, spinner};
 use super::plan::MethodArg;
 use crate::engine;
 use crate::summary::{RunSummary, Summary};
@@ -29,6 +29,16 @@ pub fn run(args: &TableArgs) -> Result<()> {
     let mut summaries = Vec::with_capacity(args.scenarios.len());
     for path in &args.scenarios {
         let sc = scenario::load(path)?;
+        if sc.swarm.is_some() {
+            say(
+                common,
+                &format!(
+                    "{}: a swarm, not tabulated (`apfplan plan` summarises it)",
+                    sc.name
+                ),
+            );
+            continue;
+        }
         let mut runs = Vec::new();
         for m in MethodArg::Both.methods() {
             let pb = spinner(common, &format!("planning {} ({m})", sc.name));

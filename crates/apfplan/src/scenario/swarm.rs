@@ -260,6 +260,12 @@ fn check_uav(
             ),
         ));
     }
+    if u.name == "swarm" {
+        return Err(ctx.invalid(
+            &np,
+            "`swarm` names the folder of the swarm's own files: choose another name",
+        ));
+    }
     if let Some(j) = earlier.iter().position(|e| e.name == u.name) {
         return Err(ctx.invalid(
             &np,

@@ -22,6 +22,7 @@ mod probe;
 mod readme;
 mod scenarios;
 mod swarm_keys;
+mod swarm_plan;
 mod terminal_zero;
 mod traffic;
 mod warnings;
