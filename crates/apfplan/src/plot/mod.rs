@@ -20,6 +20,10 @@
 //!   `fly-profiles.svg`: the clearance to the nearest obstacle with the safety distance, the
 //!   speed and the commanded acceleration against time.
 //!
+//! * for a swarm, in `OUT/swarm/`: `plan-top.svg`, every UAV's path from above in a colour
+//!   of its own with the closest approach marked, and `profiles.svg`, the distance of the
+//!   closest pairs against time with the separation ([`swarm_plots`]).
+//!
 //! One file per figure; `scene` draws the obstacles and terrain of a top view, `legend`
 //! the legends, and `common` the pieces the figures share.
 
@@ -31,6 +35,7 @@ mod plan_3d;
 mod plan_top;
 mod profiles;
 mod scene;
+mod swarm;
 mod track;
 
 pub use common::{FLOWN, IMPROVED, TRADITIONAL};
@@ -70,6 +75,31 @@ pub fn plan_plots(sc: &Scenario, plans: &[planner::Plan]) -> Result<Vec<OutputFi
         named("plan-top.svg", plan_top::plan_top(sc, plans))?,
         named("plan-3d.svg", plan_3d::plan_3d(sc, plans))?,
         named("profiles.svg", profiles::profiles(sc, plans))?,
+    ])
+}
+
+/// The plots of a swarm planned by priority: `plan-top.svg` and `profiles.svg` (module doc).
+/// `names[i]` names `tracks[i]`.
+///
+/// # Errors
+/// [`PlotError`] if the backend fails.
+pub fn swarm_plots(
+    sc: &Scenario,
+    names: &[String],
+    plan: &planner::swarm::SwarmPlan,
+    separation: f64,
+) -> Result<Vec<OutputFile>, PlotError> {
+    let tracks: Vec<planner::swarm::Track> =
+        plan.outcomes.iter().map(|o| o.track.clone()).collect();
+    Ok(vec![
+        named(
+            "plan-top.svg",
+            swarm::swarm_top(sc, names, &tracks, plan.closest.as_ref()),
+        )?,
+        named(
+            "profiles.svg",
+            swarm::separation_profiles(sc, names, &tracks, &plan.approaches, separation),
+        )?,
     ])
 }
 

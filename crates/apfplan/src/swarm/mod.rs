@@ -3,7 +3,7 @@
 //!
 //! Each UAV's files are those of a single plan, in `OUT/<uav>/` (`<method>.csv` and a
 //! `summary.json` of its one run); the swarm's summary is `OUT/swarm/summary.json`
-//! ([`SwarmReport`]). Each of these folders is written whole by the run writer, one after the
+//! ([`SwarmReport`]), beside its plots `plan-top.svg` and `profiles.svg`. Each of these folders is written whole by the run writer, one after the
 //! other (a killed run can leave some UAVs' folders from the previous run).
 
 use std::path::Path;
@@ -223,7 +223,14 @@ pub fn write(dir: &Path, sc: &Scenario, plan: &SwarmPlan, report: &SwarmReport) 
         count += files.len();
         crate::folder::write_run(&dir.join(&line.name), &files)?;
     }
-    let files = vec![OutputFile::text("summary.json", report.to_json())];
+    let names: Vec<String> = report.uavs.iter().map(|u| u.name.clone()).collect();
+    let mut files = vec![OutputFile::text("summary.json", report.to_json())];
+    files.extend(apfplan::plot::swarm_plots(
+        sc,
+        &names,
+        plan,
+        report.swarm.separation_m,
+    )?);
     count += files.len();
     crate::folder::write_run(&dir.join(SWARM_FOLDER), &files)?;
     Ok(count)
