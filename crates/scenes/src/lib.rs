@@ -17,7 +17,8 @@
 //! * `mixed`: rolling terrain, buildings on it and threat balls.
 //!
 //! [`traffic`] generates moving scenes for `apfplan fly` (10 to 200 movers in a city or in open
-//! space), a family of its own beside these.
+//! space), a family of its own beside these; [`swarm`] generates swarms for `apfplan plan`
+//! (4 to 64 UAVs crossing a city or flying over hills).
 //!
 //! About half the scenes vary `[vehicle]` (`mass`, `u_max`, `control_bound`, `v_max`,
 //! `a_max`), `[field]` (`attraction_gain`, `damping`) and `[planner]` (`dt`) within ranges a
@@ -35,6 +36,7 @@ mod forest;
 mod mixed;
 mod model;
 mod rng;
+pub mod swarm;
 mod terrain;
 pub mod traffic;
 mod trap;

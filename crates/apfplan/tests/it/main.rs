@@ -24,6 +24,7 @@ mod readme;
 mod scenarios;
 mod swarm_keys;
 mod swarm_plan;
+mod swarm_scenes;
 mod terminal_zero;
 mod traffic;
 mod warnings;

@@ -1,0 +1,244 @@
+//! Seeded swarm scenes for `apfplan plan`: 4 to 64 UAVs with random starts and targets in a
+//! city or over terrain (`[[uav]]` tables, docs/formats.md section 2.13).
+//!
+//! * [`SwarmKind::City`]: cuboid buildings 20 to 60 m tall on a street grid of 3 to 5 blocks
+//!   a side; every start and target lies in the free ring round the grid (no building there),
+//!   at 10 to 50 m height, the starts on one side of the grid and the targets on the other
+//!   sides, so every UAV crosses the city;
+//! * [`SwarmKind::Terrain`]: a `peaks` ground of 2 to 6 hills at most 120 m high each; every
+//!   start and target at random over the whole area, 40 to 60 m above the ground there.
+//!
+//! Every two starts, and every two targets, lie at least [`SEPARATION`] `+ 8` m apart, so the
+//! loader accepts them; every start and target is free of every building by construction.
+//! Like every family, the same `(kind, seed, index)` gives the same bytes.
+
+use std::fmt::Write as _;
+
+use crate::emit::num;
+use crate::rng::Rng;
+
+/// The separation of every generated swarm, m.
+pub const SEPARATION: f64 = 2.0;
+
+/// The least distance between two starts (or two targets) of a generated swarm, m.
+const SPREAD: f64 = SEPARATION + 8.0;
+
+/// Where a swarm flies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SwarmKind {
+    /// Buildings on a street grid, the UAVs crossing it.
+    City,
+    /// Hills of a `peaks` ground, the UAVs above them.
+    Terrain,
+}
+
+impl SwarmKind {
+    /// Both kinds, in a fixed order.
+    pub const ALL: [SwarmKind; 2] = [SwarmKind::City, SwarmKind::Terrain];
+
+    /// `swarm-city` or `swarm-terrain`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SwarmKind::City => "swarm-city",
+            SwarmKind::Terrain => "swarm-terrain",
+        }
+    }
+}
+
+/// One generated swarm scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SwarmScene {
+    /// Its kind.
+    pub kind: SwarmKind,
+    /// Its `name`: `{kind}-s{seed}-i{index}`.
+    pub name: String,
+    /// The TOML text.
+    pub toml: String,
+    /// How many UAVs it holds (4 to 64).
+    pub uavs: usize,
+}
+
+/// The scene of `kind` for `(seed, index)`.
+pub fn generate(kind: SwarmKind, seed: u64, index: u64) -> SwarmScene {
+    let family = match kind {
+        SwarmKind::City => 101,
+        SwarmKind::Terrain => 102,
+    };
+    let mut rng = Rng::new(family, seed, index);
+    let name = format!("{}-s{seed}-i{index}", kind.name());
+    let n = rng.int(4, 64);
+    let mut toml = String::new();
+    let (starts, targets) = match kind {
+        SwarmKind::City => city(&mut rng, n, &name, &mut toml),
+        SwarmKind::Terrain => terrain(&mut rng, n, &name, &mut toml),
+    };
+    let _ = writeln!(toml, "\n[swarm]\nseparation = {}", num(SEPARATION));
+    for (i, (s, t)) in starts.iter().zip(&targets).enumerate() {
+        let _ = writeln!(
+            toml,
+            "\n[[uav]]\nname = \"u{i:02}\"\nstart = {}\ntarget = {}",
+            v3(*s),
+            v3(*t)
+        );
+    }
+    SwarmScene {
+        kind,
+        name,
+        toml,
+        uavs: starts.len(),
+    }
+}
+
+fn v3(v: [f64; 3]) -> String {
+    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
+}
+
+fn r3(x: f64) -> f64 {
+    crate::model::r3(x)
+}
+
+/// `n` points drawn by `draw`, each at least [`SPREAD`] from the others (drawn again when
+/// not; after 1000 tries the point is left out, so a crowded side holds fewer).
+fn spread(rng: &mut Rng, n: usize, mut draw: impl FnMut(&mut Rng) -> [f64; 3]) -> Vec<[f64; 3]> {
+    let mut out: Vec<[f64; 3]> = Vec::with_capacity(n);
+    for _ in 0..n {
+        for _ in 0..1000 {
+            let p = draw(rng);
+            let p = [r3(p[0]), r3(p[1]), r3(p[2])];
+            let far = out.iter().all(|q| {
+                let d = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() >= SPREAD
+            });
+            if far {
+                out.push(p);
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// The header: name, space and ground.
+fn header(toml: &mut String, name: &str, half: f64, top: f64) {
+    let _ = writeln!(
+        toml,
+        "name = \"{name}\"\ndescription = \"a generated swarm\"\n\n[space]\nmin = [{m}, {m}, 0.0]\n\
+         max = [{p}, {p}, {}]",
+        num(top),
+        m = num(-half),
+        p = num(half)
+    );
+}
+
+/// A street grid; starts west or south of it, targets across it.
+fn city(rng: &mut Rng, n: usize, name: &str, toml: &mut String) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let blocks = rng.int(3, 5);
+    let block = rng.uniform(30.0, 50.0);
+    let street = rng.uniform(20.0, 30.0);
+    let pitch = block + street;
+    #[allow(clippy::cast_precision_loss, reason = "a few blocks")]
+    let grid = blocks as f64 * pitch - street;
+    let ring = 40.0;
+    let half = r3(grid / 2.0 + ring + 20.0);
+    header(toml, name, half, 100.0);
+    let _ = writeln!(
+        toml,
+        "\n[ground]\nkind = \"plane\"\nheight = 0.0\nepsilon = 10.0\ndecay = 0.2\nsafety_distance = 15.0"
+    );
+    for i in 0..blocks {
+        for j in 0..blocks {
+            #[allow(clippy::cast_precision_loss, reason = "a few blocks")]
+            let (x, y) = (
+                -grid / 2.0 + block / 2.0 + i as f64 * pitch,
+                -grid / 2.0 + block / 2.0 + j as f64 * pitch,
+            );
+            let h = r3(rng.uniform(20.0, 60.0) / 2.0);
+            let _ = writeln!(
+                toml,
+                "\n[[obstacle]]\nname = \"b{i}{j}\"\nkind = \"cuboid\"\ncenter = {}\nhalf_extents = {}",
+                v3([r3(x), r3(y), h]),
+                v3([r3(block / 2.0), r3(block / 2.0), h])
+            );
+        }
+    }
+    // A point in the ring beyond the grid's `side` edge: 0 west, 1 south, 2 east, 3 north.
+    let edge = grid / 2.0 + ring / 2.0;
+    let on = |rng: &mut Rng, side: usize| {
+        let along = rng.uniform(-grid / 2.0, grid / 2.0);
+        let across = edge + rng.uniform(-ring / 3.0, ring / 3.0);
+        let z = rng.uniform(10.0, 50.0);
+        match side {
+            0 => [-across, along, z],
+            1 => [along, -across, z],
+            2 => [across, along, z],
+            _ => [along, across, z],
+        }
+    };
+    let starts = spread(rng, n, |r| {
+        let side = r.int(0, 1);
+        on(r, side)
+    });
+    let targets = spread(rng, starts.len(), |r| {
+        let side = r.int(2, 3);
+        on(r, side)
+    });
+    let k = starts.len().min(targets.len());
+    (starts[..k].to_vec(), targets[..k].to_vec())
+}
+
+/// Hills; starts and targets anywhere above them.
+fn terrain(
+    rng: &mut Rng,
+    n: usize,
+    name: &str,
+    toml: &mut String,
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let half = r3(rng.uniform(300.0, 600.0));
+    let hills = rng.int(2, 6);
+    // The hills sum to at most 6 x 120 m; the space holds that and the flight above it.
+    header(toml, name, half, 840.0);
+    let mut peaks = Vec::new();
+    let mut centres = Vec::new();
+    for _ in 0..hills {
+        let h = r3(rng.uniform(30.0, 120.0));
+        let c = [r3(rng.uniform(-half, half)), r3(rng.uniform(-half, half))];
+        let s = r3(rng.uniform(60.0, 150.0));
+        centres.push((c, h, s));
+        peaks.push(format!(
+            "  {{ center = [{}, {}], height = {}, sigma = [{}, {}] }},",
+            num(c[0]),
+            num(c[1]),
+            num(h),
+            num(s),
+            num(s)
+        ));
+    }
+    let _ = writeln!(
+        toml,
+        "\n[ground]\nkind = \"peaks\"\nbase = 0.0\nresolution = 20.0\nepsilon = 30.0\n\
+         decay = 0.1\nsafety_distance = 30.0\npeaks = [\n{}\n]",
+        peaks.join("\n")
+    );
+    let hill = |x: f64, y: f64| -> f64 { hills_at(&centres, x, y) };
+    let inner = half - 20.0;
+    let draw = |r: &mut Rng| {
+        let (x, y) = (r.uniform(-inner, inner), r.uniform(-inner, inner));
+        [x, y, hill(x, y) + r.uniform(40.0, 60.0)]
+    };
+    let starts = spread(rng, n, draw);
+    let targets = spread(rng, starts.len(), draw);
+    let k = starts.len().min(targets.len());
+    (starts[..k].to_vec(), targets[..k].to_vec())
+}
+
+/// The height of the `peaks` ground at `(x, y)`: the sum of the Gaussian hills
+/// `(centre, height, sigma)`.
+fn hills_at(hills: &[([f64; 2], f64, f64)], x: f64, y: f64) -> f64 {
+    hills
+        .iter()
+        .map(|(c, h, s)| {
+            let d2 = (x - c[0]).powi(2) + (y - c[1]).powi(2);
+            h * (-0.5 * d2 / (s * s)).exp()
+        })
+        .sum()
+}
