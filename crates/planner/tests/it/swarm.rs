@@ -204,3 +204,37 @@ fn antipodal_swaps_of_16_and_32_keep_the_separation() {
         assert!(closest.approach.distance >= 2.0, "{n}: {closest:?}");
     }
 }
+
+/// The benchmark of BENCHMARKS.md ("Many UAVs"): priority planning of the antipodal swap of
+/// 8, 32 and 128 UAVs, against the baseline of the same UAVs each planned alone, in the same
+/// run. Every swap must keep the separation.
+///
+/// ```sh
+/// cargo test --release -p planner --test it swarm::antipodal_benchmark -- --ignored --nocapture
+/// ```
+#[test]
+#[ignore = "minutes at 128 UAVs: run on the release build"]
+fn antipodal_benchmark() {
+    println!(
+        "| UAVs | arrived | least separation (m) | priority, all (ms) | per UAV (ms) | alone, all (ms) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for n in [8, 32, 128] {
+        let agents = antipodal(n);
+        let settings = SwarmSettings::new(2.0);
+        let clock = std::time::Instant::now();
+        for a in &agents {
+            plan_priority(&open_field(), std::slice::from_ref(a), &settings).expect("plans");
+        }
+        let alone = clock.elapsed().as_secs_f64() * 1e3;
+        let plan = plan_priority(&open_field(), &agents, &settings).expect("plans");
+        let least = plan.closest.expect("pairs").approach.distance;
+        println!(
+            "| {n} | {} | {least:.3} | {:.0} | {:.1} | {alone:.0} |",
+            plan.arrived(),
+            plan.plan_ms,
+            plan.plan_ms / n as f64
+        );
+        assert!(least >= 2.0, "{n}: {least}");
+    }
+}
