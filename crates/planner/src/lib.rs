@@ -48,6 +48,7 @@ mod result;
 mod runaway;
 mod settings;
 pub mod space;
+pub mod swarm;
 pub mod theorem;
 pub mod traditional;
 
