@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 
 use apfplan::output::{self, OutputFile};
 use apfplan::plot::{FlyPoint, FlyTrace};
-use apfplan::scenario::steps_of;
+use apfplan::scenario::{Scenario, steps_of};
 
 use super::console::{say, spinner, warn, wrote};
 use super::{Common, InputError, load, out_dir};
@@ -87,20 +87,9 @@ impl FlyMethod {
     }
 }
 
-/// Flies, then writes `fly.csv`, `obstacles.csv`, `summary.json`, the first plan's CSV and
-/// the flight's plots.
-pub fn run(args: FlyArgs) -> Result<()> {
-    let FlyArgs {
-        scenario,
-        method,
-        out,
-        replan_period,
-        offline,
-        view,
-        replanner,
-        common,
-    } = args;
-    let sc = load(scenario.as_deref())?;
+/// What `fly` refuses before it flies: a swarm, and a replan period that is not a whole
+/// multiple of the physics step.
+fn check_input(sc: &Scenario, replan_period: Option<f64>) -> Result<()> {
     if sc.swarm.is_some() {
         return Err(InputError(
             "a swarm scenario ([[uav]] tables) is planned with `apfplan plan`; `fly` flies one \
@@ -118,6 +107,24 @@ pub fn run(args: FlyArgs) -> Result<()> {
         ))
         .into());
     }
+    Ok(())
+}
+
+/// Flies, then writes `fly.csv`, `obstacles.csv`, `summary.json`, the first plan's CSV and
+/// the flight's plots.
+pub fn run(args: FlyArgs) -> Result<()> {
+    let FlyArgs {
+        scenario,
+        method,
+        out,
+        replan_period,
+        offline,
+        view,
+        replanner,
+        common,
+    } = args;
+    let sc = load(scenario.as_deref())?;
+    check_input(&sc, replan_period)?;
     let dir = out_dir(out, &sc);
     let opts = FlyOptions {
         run: method.run(),
@@ -197,7 +204,7 @@ pub fn run(args: FlyArgs) -> Result<()> {
 /// The flight's figures for `summary.json`.
 fn summary_of(
     world: &fly::world::World<'_>,
-    sc: &apfplan::scenario::Scenario,
+    sc: &Scenario,
     opts: &FlyOptions,
     f: &Outcome,
 ) -> FlySummary {
