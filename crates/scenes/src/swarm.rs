@@ -122,9 +122,11 @@ fn spread(rng: &mut Rng, n: usize, mut draw: impl FnMut(&mut Rng) -> [f64; 3]) -
 fn header(toml: &mut String, name: &str, half: f64, top: f64) {
     let _ = writeln!(
         toml,
-        "name = \"{name}\"\ndescription = \"a generated swarm\"\n\n[space]\nmin = [{m}, {m}, 0.0]\n\
-         max = [{p}, {p}, {}]",
+        "name = \"{name}\"\ndescription = \"a generated swarm: every two starts and every two \
+         targets at least {spread} m apart, every start and target free of every building by \
+         construction\"\n\n[space]\nmin = [{m}, {m}, 0.0]\nmax = [{p}, {p}, {}]",
         num(top),
+        spread = num(SPREAD),
         m = num(-half),
         p = num(half)
     );

@@ -14,7 +14,8 @@ use crate::folder;
 #[derive(Debug, Args)]
 pub struct GenerateArgs {
     /// The family: city, forest, terrain, trap or mixed (static scenes with a certificate), or
-    /// traffic-city, traffic-open, traffic-platoon (moving traffic for `apfplan fly`).
+    /// traffic-city, traffic-open, traffic-platoon (moving traffic for `apfplan fly`), or
+    /// swarm-city, swarm-terrain (4 to 64 UAVs for `apfplan plan`).
     #[arg(value_parser = parse_kind)]
     family: Kind,
     /// The seed: the same seed, the same files, byte for byte.
@@ -38,6 +39,7 @@ pub struct GenerateArgs {
 enum Kind {
     Static(scenes::Family),
     Traffic(scenes::traffic::Traffic),
+    Swarm(scenes::swarm::SwarmKind),
 }
 
 fn parse_kind(s: &str) -> Result<Kind, String> {
@@ -47,10 +49,16 @@ fn parse_kind(s: &str) -> Result<Kind, String> {
     {
         return Ok(Kind::Traffic(t));
     }
+    if let Some(k) = scenes::swarm::SwarmKind::ALL
+        .into_iter()
+        .find(|k| k.name() == s)
+    {
+        return Ok(Kind::Swarm(k));
+    }
     s.parse().map(Kind::Static).map_err(|_| {
         format!(
             "unknown family {s:?}: city, forest, terrain, trap, mixed, traffic-city, \
-             traffic-open or traffic-platoon"
+             traffic-open, traffic-platoon, swarm-city or swarm-terrain"
         )
     })
 }
@@ -60,6 +68,7 @@ impl Kind {
         match self {
             Kind::Static(f) => f.name(),
             Kind::Traffic(t) => t.name(),
+            Kind::Swarm(k) => k.name(),
         }
     }
 }
@@ -76,6 +85,8 @@ struct Written {
     certificate_clearance_m: Option<f64>,
     /// The movers of a traffic scene.
     movers: Option<usize>,
+    /// The UAVs of a swarm scene.
+    uavs: Option<usize>,
 }
 
 /// The file name of scene `index`: `<family>-s<seed>-<index, 3 digits at least>.toml`.
@@ -100,6 +111,7 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                     certificate_length_m: Some(g.certificate.length()),
                     certificate_clearance_m: Some(g.certificate.clearance),
                     movers: None,
+                    uavs: None,
                 }
             }
             Kind::Traffic(traffic) => {
@@ -112,6 +124,20 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                     certificate_length_m: None,
                     certificate_clearance_m: None,
                     movers: Some(g.movers),
+                    uavs: None,
+                }
+            }
+            Kind::Swarm(kind) => {
+                let g = scenes::swarm::generate(kind, args.seed, index);
+                folder::write_file(&path, g.toml.as_bytes())?;
+                Written {
+                    file,
+                    name: g.name,
+                    certificate_points: None,
+                    certificate_length_m: None,
+                    certificate_clearance_m: None,
+                    movers: None,
+                    uavs: Some(g.uavs),
                 }
             }
         };

@@ -129,3 +129,23 @@ fn traffic_kinds_write_moving_scenes_that_load() {
         }
     }
 }
+
+/// Swarms for `apfplan plan`: the same seed gives the same bytes, and every file loads.
+#[test]
+fn swarm_kinds_write_swarms_that_load() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    for kind in ["swarm-city", "swarm-terrain"] {
+        generate(tmp.path(), kind, "4", "2", kind);
+        generate(tmp.path(), kind, "4", "2", &format!("{kind}-again"));
+        let written = files(&tmp.path().join(kind));
+        assert_eq!(written, files(&tmp.path().join(format!("{kind}-again"))));
+        assert_eq!(written.len(), 2, "{kind}");
+        for (name, bytes) in written {
+            let text = String::from_utf8(bytes).expect("UTF-8");
+            assert!(text.contains("[[uav]]"), "{name}: no UAV");
+            let path = format!("{kind}/{name}");
+            let r = run(tmp.path(), &["check", &path, "--json", "-q"]);
+            assert_eq!(r.code, 0, "{path} does not load: {}", r.stdout);
+        }
+    }
+}
