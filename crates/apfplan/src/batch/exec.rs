@@ -2,10 +2,9 @@
 //! the plans written under `plans/` with `--keep`.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context as _, Result};
-use rayon::prelude::*;
 
 use super::job::{self, Input};
 use super::results::Journal;
@@ -59,18 +58,36 @@ impl Exec<'_> {
         let keep = self.keep.as_deref();
         std::thread::scope(|scope| {
             scope.spawn(|| {
-                pool.install(|| {
-                    todo.par_iter().for_each_with(tx, |tx, &job| {
-                        if stop.load(Ordering::Relaxed) {
-                            return;
-                        }
-                        let (row, plan) =
-                            job::run(self.plan, job, &self.inputs[job.file], self.memory_budget);
-                        let plan = plan.filter(|_| keep.is_some());
-                        // The receiver is gone only after a write failed: nothing to do.
-                        let _ = tx.send((row, plan, job));
-                    });
+                // The likely long jobs first, then the short ones fill the threads' last
+                // moments: one thread left alone with a long plan at the end is what costs a
+                // pool its speed-up. The caller puts the rows back in job order.
+                let mut order = todo.to_vec();
+                order.sort_by_key(|job| std::cmp::Reverse(expected_cost(job.method)));
+                let next = AtomicUsize::new(0);
+                pool.scope(|s| {
+                    for _ in 0..self.threads {
+                        let tx = tx.clone();
+                        let (order, next, stop) = (&order, &next, &stop);
+                        s.spawn(move |_| {
+                            while !stop.load(Ordering::Relaxed) {
+                                let Some(&job) = order.get(next.fetch_add(1, Ordering::Relaxed))
+                                else {
+                                    break;
+                                };
+                                let (row, plan) = job::run(
+                                    self.plan,
+                                    job,
+                                    &self.inputs[job.file],
+                                    self.memory_budget,
+                                );
+                                let plan = plan.filter(|_| keep.is_some());
+                                // The receiver is gone only after a write failed: nothing to do.
+                                let _ = tx.send((row, plan, job));
+                            }
+                        });
+                    }
                 });
+                drop(tx);
             });
             let mut rows = Vec::with_capacity(todo.len());
             let result = (|| -> Result<()> {
@@ -90,6 +107,19 @@ impl Exec<'_> {
             drop(rx);
             result.map(|()| rows)
         })
+    }
+}
+
+/// A rank of how long a method's plan usually takes: `auto` runs the improved method and may
+/// then run the guided one, the improved method solves LQ problems, the guided one fewer along
+/// its guide, the traditional APF none.
+fn expected_cost(method: super::spec::Method) -> u8 {
+    use super::spec::Method;
+    match method {
+        Method::Auto => 3,
+        Method::Improved => 2,
+        Method::Guided => 1,
+        Method::Traditional => 0,
     }
 }
 
