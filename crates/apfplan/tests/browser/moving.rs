@@ -51,6 +51,27 @@ fn diagonal_flight(columns: &str, values: &str) -> String {
     fly
 }
 
+/// The columns `cols` of a CSV text's rows (the header skipped) that `keep` accepts.
+fn csv_rows(text: &str, cols: [usize; 4], keep: impl Fn(&[&str]) -> bool) -> Vec<[f64; 4]> {
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<&str>>())
+        .filter(|f| keep(f))
+        .map(|f| cols.map(|c| f[c].parse().expect("a number")))
+        .collect()
+}
+
+/// The position the page answers to `query` (a `window.apfplan` call) is `expected`, to
+/// 1e-6 m.
+fn assert_shown(b: &mut super::cdp::Browser, s: &str, query: &str, expected: [f64; 3], what: &str) {
+    let shown: [f64; 3] =
+        serde_json::from_value(b.eval(s, &format!("window.apfplan.{query}"))).expect("a position");
+    assert!(
+        (0..3).all(|k| (shown[k] - expected[k]).abs() < 1e-6),
+        "{what}: {query} is {shown:?}, the file {expected:?}"
+    );
+}
+
 /// A moving world's files (hand-written here until `fly` writes them): the UAV of `fly.csv`
 /// and the ball that `obstacles.csv` moves, both where the files have them at the slider's
 /// time; the ball leaves the static obstacles.
@@ -97,30 +118,19 @@ fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
     assert_eq!(counts["uavs"], json!({"uav": 1}), "{counts}");
     assert_eq!(counts["movers"], json!({"drone-b": 1}), "{counts}");
     assert_eq!(counts["obstacles"], json!({"block": 1}), "{counts}");
-    let rows = |text: &str, cols: [usize; 4]| -> Vec<[f64; 4]> {
-        text.lines()
-            .skip(1)
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                cols.map(|c| f[c].parse().expect("a number"))
-            })
-            .collect()
-    };
-    let (uav, ball) = (rows(&fly, [0, 1, 2, 3]), rows(&obstacles, [0, 2, 3, 4]));
+    let uav = csv_rows(&fly, [0, 1, 2, 3], |_| true);
+    let ball = csv_rows(&obstacles, [0, 2, 3, 4], |_| true);
     for t in [0.0, 0.25, 7.3, 22.5, 44.99, 45.0] {
         b.eval(s, &format!("window.apfplan.setTime({t:?})"));
-        for (what, expected) in [
-            ("uavPosition('uav')", interpolate(&uav, t)),
-            ("moverPosition('drone-b')", interpolate(&ball, t)),
-        ] {
-            let shown: [f64; 3] =
-                serde_json::from_value(b.eval(s, &format!("window.apfplan.{what}")))
-                    .expect("a position");
-            assert!(
-                (0..3).all(|k| (shown[k] - expected[k]).abs() < 1e-6),
-                "t = {t}: {what} {shown:?}, the file {expected:?}"
-            );
-        }
+        let what = format!("t = {t}");
+        assert_shown(&mut b, s, "uavPosition('uav')", interpolate(&uav, t), &what);
+        assert_shown(
+            &mut b,
+            s,
+            "moverPosition('drone-b')",
+            interpolate(&ball, t),
+            &what,
+        );
     }
     assert_not_blank(&b.screenshot(s), "movers", 0.15);
     assert_clean(&mut b, s);
@@ -247,14 +257,7 @@ fn plays_back(b: &mut super::cdp::Browser, dir: &std::path::Path, name: &str) {
     );
     let fly = std::fs::read_to_string(out.join("fly.csv")).expect("fly.csv");
     let obstacles = std::fs::read_to_string(out.join("obstacles.csv")).expect("obstacles.csv");
-    let uav: Vec<[f64; 4]> = fly
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            [0, 1, 2, 3].map(|c| f[c].parse().expect("a number"))
-        })
-        .collect();
+    let uav = csv_rows(&fly, [0, 1, 2, 3], |_| true);
     let names: std::collections::BTreeSet<&str> = obstacles
         .lines()
         .skip(1)
@@ -281,37 +284,20 @@ fn plays_back(b: &mut super::cdp::Browser, dir: &std::path::Path, name: &str) {
         .as_object()
         .and_then(|m| m.keys().next().cloned())
         .expect("one UAV");
+    let movers: Vec<(&str, Vec<[f64; 4]>)> = names
+        .iter()
+        .map(|&m| (m, csv_rows(&obstacles, [0, 2, 3, 4], |f| f[1] == m)))
+        .collect();
     let (first, last) = (uav[0][0], uav[uav.len() - 1][0]);
     for k in 0..=20 {
         let t = first + (last - first) * f64::from(k) / 20.0;
         b.eval(s, &format!("window.apfplan.setTime({t:?})"));
-        let shown: [f64; 3] =
-            serde_json::from_value(b.eval(s, &format!("window.apfplan.uavPosition({uav_name:?})")))
-                .expect("a position");
-        let expected = interpolate(&uav, t);
-        assert!(
-            (0..3).all(|c| (shown[c] - expected[c]).abs() < 1e-6),
-            "{name}, t = {t}: the page shows {shown:?}, fly.csv {expected:?}"
-        );
-        for mover in &names {
-            let rows: Vec<[f64; 4]> = obstacles
-                .lines()
-                .skip(1)
-                .filter(|l| l.split(',').nth(1) == Some(mover))
-                .map(|l| {
-                    let f: Vec<&str> = l.split(',').collect();
-                    [0, 2, 3, 4].map(|c| f[c].parse().expect("a number"))
-                })
-                .collect();
-            let shown: [f64; 3] = serde_json::from_value(
-                b.eval(s, &format!("window.apfplan.moverPosition({mover:?})")),
-            )
-            .expect("a position");
-            let expected = interpolate(&rows, t);
-            assert!(
-                (0..3).all(|c| (shown[c] - expected[c]).abs() < 1e-6),
-                "t = {t}: {mover} at {shown:?}, obstacles.csv {expected:?}"
-            );
+        let what = format!("{name}, t = {t}");
+        let query = format!("uavPosition({uav_name:?})");
+        assert_shown(b, s, &query, interpolate(&uav, t), &what);
+        for (mover, rows) in &movers {
+            let query = format!("moverPosition({mover:?})");
+            assert_shown(b, s, &query, interpolate(rows, t), &what);
         }
     }
     // Mid-flight; scenes without a ground are mostly background: a lower share of drawn
