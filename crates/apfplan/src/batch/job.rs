@@ -7,7 +7,6 @@ use apfplan::scenario::{self, Scenario, Source};
 
 use super::row::{ERROR, Row, content_hash};
 use super::spec::{Job, Method, Plan, Point, Sweep, shown};
-use crate::engine::Run;
 use crate::summary::RunSummary;
 
 /// The largest scenario file read, bytes (the loader's own limit, 128 MiB).
@@ -222,14 +221,13 @@ fn plan_serial(
         parallel: false,
         ..sc.settings()
     };
-    let (field, start) = (sc.field(), sc.mission.start);
-    let guide = || crate::engine::guide_settings(sc);
-    match method.run() {
-        Run::Traditional => planner::traditional::plan(field, start, &settings),
-        Run::Improved => planner::improved::plan(field, start, &settings),
-        Run::Guided => planner::guided::plan(field, start, &settings, &guide()),
-        Run::Auto => planner::guided::auto(field, start, &settings, &guide()),
-    }
+    crate::engine::plan_on(
+        sc.field(),
+        sc.mission.start,
+        &settings,
+        method.run(),
+        &crate::engine::guide_settings(sc),
+    )
 }
 
 /// The error and its causes on one line: the first line of each (a scenario error's snippet
