@@ -31,10 +31,15 @@ impl OutputFile {
 /// `<method>.csv`: the header [`PLAN_CSV_HEADER`] and one row per sample of the plan
 /// (`k = 0..=steps`, so `steps + 1` rows). Numbers in Rust's shortest round-trip form.
 pub fn plan_csv(plan: &planner::Plan) -> String {
-    let mut s = String::with_capacity(64 + plan.samples.len() * 160);
+    samples_csv(&plan.samples)
+}
+
+/// Samples in the format of [`plan_csv`] (the first window of a flight, say).
+pub fn samples_csv(samples: &[planner::Sample]) -> String {
+    let mut s = String::with_capacity(64 + samples.len() * 160);
     s.push_str(PLAN_CSV_HEADER);
     s.push('\n');
-    for x in &plan.samples {
+    for x in samples {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",

@@ -161,7 +161,7 @@ pub fn run(args: FlyArgs) -> Result<()> {
         Some(plan) => OutputFile::text(format!("{}.csv", plan.method), output::plan_csv(plan)),
         None => OutputFile::text(
             "first-window.csv",
-            fly::csv::window_csv(&flown.first.samples),
+            output::samples_csv(&flown.first.samples),
         ),
     });
     let points: Vec<FlyPoint> = flown

@@ -71,18 +71,3 @@ fn quoted(name: &str) -> String {
         name.to_owned()
     }
 }
-
-/// `first-window.csv`: the first window's samples, in the columns of `<method>.csv`
-/// (`k,t,x,y,z,vx,vy,vz,ax,ay,az,ux,uy,uz`).
-pub fn window_csv(samples: &[planner::Sample]) -> String {
-    let mut s = String::from(apfplan::output::PLAN_CSV_HEADER);
-    s.push('\n');
-    for x in samples {
-        let _ = write!(s, "{},{}", x.k, x.t);
-        for v in [x.p, x.v, x.a, x.u] {
-            let _ = write!(s, ",{},{},{}", v.x, v.y, v.z);
-        }
-        s.push('\n');
-    }
-    s
-}
