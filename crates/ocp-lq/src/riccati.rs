@@ -43,6 +43,10 @@ where
     tu: Vect<NU>,
 }
 
+/// The relative miss of `C x(N) = d` above which an exact solve refines its terminal
+/// multiplier once (see `Riccati::forward_exact`).
+const REFINE_TOLERANCE: f64 = 1e-13;
+
 /// The terminal equality's factor and multipliers.
 #[derive(Debug, Clone)]
 pub(crate) struct TerminalFactor<NX: Dim>
@@ -329,7 +333,12 @@ where
     }
 
     /// Forward pass of an exact solve into `sol`: the multiplier (if any, into `term`), the
-    /// trajectory and the offsets `k(k) = k0(k) + K_g(k) nu`.
+    /// trajectory and the offsets `k(k) = k0(k) + K_g(k) nu`. When the rollout misses
+    /// `C x(N) = d` by more than [`REFINE_TOLERANCE`] (relative), which happens only when
+    /// `-C W C'` is ill-conditioned (a few inputs steering many terminal rows), one step of
+    /// iterative refinement corrects the multiplier by `M^{-1} (C x(N) - d)` and rolls out
+    /// again: `x(N)` is affine in `nu`, so the step removes the error the factorisation of `M`
+    /// left, to the order of its condition number times the rounding unit.
     pub(crate) fn forward_exact(
         &self,
         problem: &Problem<NX, NU>,
@@ -337,6 +346,34 @@ where
         sol: &mut Solution<NX, NU>,
     ) {
         self.solve_multiplier(problem, term, &mut sol.x, &mut sol.u);
+        self.roll_out_with_multiplier(problem, term, sol);
+        let Some(eq) = problem.terminal.equality.as_ref() else {
+            return;
+        };
+        let xn = &sol.x[problem.horizon];
+        let r = &mut term.dnu;
+        r.copy_from(&eq.d);
+        r.gemv(1.0, &eq.c, xn, -1.0);
+        let scale = 1.0 + eq.d.amax() + xn.amax() * eq.c.amax();
+        if r.amax() <= REFINE_TOLERANCE * scale {
+            return;
+        }
+        cholesky_solve::<Dyn, U1>(&term.mchol, r);
+        term.nu += &*r;
+        for (g, v) in term.g.iter_mut().zip(term.nu.iter()) {
+            *g = *v;
+        }
+        self.roll_out_with_multiplier(problem, term, sol);
+    }
+
+    /// The offsets `k0(k) + K_g(k) nu` for the multiplier in `term.g`, and the rollout of the
+    /// policy into `sol`.
+    fn roll_out_with_multiplier(
+        &self,
+        problem: &Problem<NX, NU>,
+        term: &TerminalFactor<NX>,
+        sol: &mut Solution<NX, NU>,
+    ) {
         let nc = problem.terminal_rows();
         for k in 0..problem.horizon {
             let off = &mut sol.offsets[k];

@@ -188,6 +188,8 @@ pub struct Dense {
     pub u: Vec<DVector<f64>>,
     pub cost: f64,
     pub multiplier: DVector<f64>,
+    /// An estimate of the 2-norm condition number of the KKT matrix (see [`condition`]).
+    pub condition: f64,
 }
 
 /// Solves `[H E'; E 0] [z; y] = [-g; e]` by LU.
@@ -212,6 +214,7 @@ pub fn dense_kkt_solve(p: &Problem<Dyn, Dyn>) -> Option<Dense> {
     let z = sol.rows(0, nz).into_owned();
     let cost = 0.5 * z.dot(&(&qp.h * &z)) + qp.g.dot(&z) + qp.constant;
     let nx_rows = qp.n * qp.nx;
+    let condition = condition(&k, &lu)?;
     Some(Dense {
         x: unpack_x(&qp, p, &z),
         u: (0..qp.n)
@@ -219,7 +222,35 @@ pub fn dense_kkt_solve(p: &Problem<Dyn, Dyn>) -> Option<Dense> {
             .collect(),
         cost,
         multiplier: sol.rows(nz + nx_rows, ne - nx_rows).into_owned(),
+        condition,
     })
+}
+
+/// The 2-norm condition number `|lambda|_max / |lambda|_min` of the symmetric matrix `k`,
+/// estimated by power iteration on `k` and on `k^-1` (through its LU factors), 200 steps each
+/// from a fixed start: the estimate approaches each extreme eigenvalue's modulus from below,
+/// so it is accurate to a few per cent for the problem sizes drawn here. A backward-stable
+/// solve of a system with this condition number has a forward error of the order of
+/// `condition * f64::EPSILON`, which is what the tests' tolerances follow.
+pub fn condition(k: &DMatrix<f64>, lu: &nalgebra::LU<f64, Dyn, Dyn>) -> Option<f64> {
+    let n = k.nrows();
+    let start = DVector::from_fn(n, |i, _| 1.0 + (i % 7) as f64 / 7.0);
+    let extreme = |apply: &dyn Fn(&DVector<f64>) -> Option<DVector<f64>>| -> Option<f64> {
+        let mut v = start.normalize();
+        let mut lambda = 0.0_f64;
+        for _ in 0..200 {
+            let w = apply(&v)?;
+            lambda = w.norm();
+            if lambda == 0.0 || !lambda.is_finite() {
+                return Some(lambda);
+            }
+            v = w / lambda;
+        }
+        Some(lambda)
+    };
+    let largest = extreme(&|v| Some(k * v))?;
+    let inverse = extreme(&|v| lu.solve(v))?;
+    Some(largest * inverse)
 }
 
 pub fn unpack_x(qp: &DenseQp, p: &Problem<Dyn, Dyn>, z: &DVector<f64>) -> Vec<DVector<f64>> {

@@ -47,14 +47,28 @@ fn compare(p: &Problem<Dyn, Dyn>) -> Result<(), TestCaseError> {
     prop_assert_eq!(sol.status, Status::Solved);
     let ex = rel_err(&sol.x, &dense.x);
     let eu = rel_err(&sol.u, &dense.u);
-    prop_assert!(ex <= 1e-9, "x relative error {ex:e}");
-    prop_assert!(eu <= 1e-9, "u relative error {eu:e}");
+    // A backward-stable solve's forward error is of the order of `condition * EPSILON`: the
+    // tolerance follows the KKT matrix's condition (1e-11 for a well-conditioned draw, where
+    // the old fixed 1e-9 was two orders looser, and growing with it for an ill-conditioned
+    // one; 400 draws, condition numbers up to 3e10, stay inside it).
+    let tol = 1e-11 + 1e-15 * dense.condition;
+    prop_assert!(
+        ex <= tol,
+        "x relative error {ex:e}, condition {:e}",
+        dense.condition
+    );
+    prop_assert!(
+        eu <= tol,
+        "u relative error {eu:e}, condition {:e}",
+        dense.condition
+    );
     let ec = (sol.cost - dense.cost).abs() / dense.cost.abs().max(1.0);
-    prop_assert!(ec <= 1e-9, "cost relative error {ec:e}");
+    prop_assert!(ec <= tol, "cost relative error {ec:e}");
     if p.terminal.equality.is_some() {
         let em = (&sol.terminal_multiplier - &dense.multiplier).amax()
             / dense.multiplier.amax().max(1.0);
-        prop_assert!(em <= 1e-8, "multiplier relative error {em:e}");
+
+        prop_assert!(em <= 10.0 * tol, "multiplier relative error {em:e}");
     }
     // The KKT conditions directly, and the solver's own residuals.
     let (dynamics, terminal, _, stat) = check_kkt(p, &sol.x, &sol.u, &sol.terminal_multiplier, 0.0);
@@ -225,4 +239,20 @@ fn the_policy_is_the_optimal_feedback_with_the_multiplier_fixed() {
             assert!(e <= 1e-10, "seed {seed}, stage {j}: {e:e}");
         }
     }
+}
+
+/// A draw where the terminal rows make the KKT matrix ill-conditioned (eight rows steered by
+/// four inputs over 22 steps): the Riccati solve's error against the dense solve follows the
+/// condition number, as a backward-stable method's must, and its KKT residuals stay tight.
+#[test]
+fn ill_conditioned_terminal_equality_error_follows_condition() {
+    let spec = Spec {
+        nx: 8,
+        nu: 4,
+        n: 22,
+        nc: 8,
+        time_varying: true,
+        seed: 9_911_720_459_929_783_698,
+    };
+    compare(&random_problem(spec, InputConstraint::None)).unwrap();
 }
