@@ -13,10 +13,12 @@
     clippy::unreadable_literal
 )]
 
+mod build;
 mod common;
 mod fence;
 mod files;
 mod fuzz;
 mod geo;
+mod readers;
 mod simplify;
 mod srtm;
