@@ -73,7 +73,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     let sc = load(scenario.as_deref())?;
     let dir = out_dir(out, &sc);
     if sc.swarm.is_some() {
-        return run_swarm(&sc, &dir, common);
+        return run_swarm(&sc, &dir, view, common);
     }
     let mut plans = Vec::new();
     for m in method.methods() {
@@ -106,10 +106,12 @@ pub fn run(args: PlanArgs) -> Result<()> {
 
 /// A swarm scenario: every UAV planned by priority (the improved method, guided where it does
 /// not arrive, whatever `--method` says), each UAV's files in `OUT/<uav>/`, the swarm's
-/// summary in `OUT/swarm/`.
+/// summary in `OUT/swarm/` (with `--view`, the page read back from them:
+/// `OUT/swarm/view.html`).
 fn run_swarm(
     sc: &apfplan::scenario::Scenario,
     dir: &std::path::Path,
+    view: bool,
     common: Common,
 ) -> Result<()> {
     let pb = spinner(common, "planning the swarm (priority)");
@@ -117,7 +119,11 @@ fn run_swarm(
     pb.finish_and_clear();
     let plan = plan.context("the swarm planner failed")?;
     let report = crate::swarm::report(sc, &plan);
-    let count = crate::swarm::write(dir, sc, &plan, &report)?;
+    let mut count = crate::swarm::write(dir, sc, &plan, &report)?;
+    if view {
+        super::view::write_swarm_view(dir, sc)?;
+        count += 1;
+    }
     let s = &report.swarm;
     say(
         common,

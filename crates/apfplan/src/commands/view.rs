@@ -16,7 +16,8 @@ use crate::folder;
 /// The flags of `apfplan view`.
 #[derive(Debug, Args)]
 pub struct ViewArgs {
-    /// The run's folder (written by `plan` or `track`).
+    /// The run's folder (written by `plan`, `track` or `fly`; for a swarm, the output folder
+    /// holding `swarm/` and a folder per UAV, or its `swarm/` folder).
     dir: PathBuf,
     /// The scenario the run planned [default: the built-in paper example 1 from start B, when
     /// summary.json names it; else required, since summary.json records only the name].
@@ -37,14 +38,15 @@ const INPUTS: &[&str] = &[
     "obstacles.csv",
 ];
 
-/// The files of `INPUTS` that `dir` holds.
-fn read_inputs(dir: &Path) -> Result<Vec<OutputFile>> {
+/// The files of `names` (paths inside `dir`) that `dir` holds.
+fn read_inputs<S: AsRef<str>>(dir: &Path, names: &[S]) -> Result<Vec<OutputFile>> {
     let mut files = Vec::new();
-    for name in INPUTS {
+    for name in names {
+        let name = name.as_ref();
         let path = dir.join(name);
         match std::fs::read(&path) {
             Ok(bytes) => files.push(OutputFile {
-                name: (*name).to_owned(),
+                name: name.to_owned(),
                 bytes,
             }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -82,23 +84,67 @@ fn scenario_of(path: Option<&Path>, recorded: &str) -> Result<Scenario> {
     Ok(sc)
 }
 
-/// Reads the run's files, builds the page and writes `DIR/view.html` atomically.
-pub fn run(args: &ViewArgs) -> Result<()> {
-    let files = read_inputs(&args.dir)?;
-    let summary = files
-        .iter()
-        .find(|f| f.name == "summary.json")
-        .ok_or_else(|| {
-            InputError(format!(
-                "`{}` holds no summary.json: not the folder of a run of apfplan plan or track",
-                args.dir.display()
-            ))
-        })?;
-    let recorded = view::series::summary_scenario(&summary.bytes)?;
-    let sc = scenario_of(args.scenario.as_deref(), &recorded)?;
-    let data = ViewData::from_files(&sc, &files)?;
-    let path = args.dir.join(view::VIEW_FILE);
+/// The output folder of a swarm's run when `dir` is one (it holds `swarm/summary.json`) or is
+/// its `swarm/` folder; else `None`.
+fn swarm_root(dir: &Path) -> Option<PathBuf> {
+    if dir.join(view::swarm::SWARM_SUMMARY).is_file() {
+        return Some(dir.to_path_buf());
+    }
+    let parent = dir.parent()?;
+    (dir.file_name()? == view::swarm::SWARM_FOLDER
+        && parent.join(view::swarm::SWARM_SUMMARY).is_file())
+    .then(|| parent.to_path_buf())
+}
+
+/// The page of a swarm's run in `out` (`sc` its scenario), read back from the folders `plan`
+/// or `fly` wrote, as `out/swarm/view.html`; its path and data.
+///
+/// # Errors
+/// A file that cannot be read, a [`ViewError`], or a page that cannot be written.
+pub fn write_swarm_view(out: &Path, sc: &Scenario) -> Result<(PathBuf, ViewData)> {
+    let files = read_inputs(out, &view::swarm::input_names(sc))?;
+    let data = ViewData::from_swarm_files(sc, &files)?;
+    let path = out.join(view::swarm::SWARM_FOLDER).join(view::VIEW_FILE);
     folder::write_file(&path, data.to_html().as_bytes())?;
+    Ok((path, data))
+}
+
+/// The recorded scenario name of a summary's bytes.
+fn recorded_name(files: &[OutputFile], name: &str, dir: &Path) -> Result<String> {
+    let summary = files.iter().find(|f| f.name == name).ok_or_else(|| {
+        InputError(format!(
+            "`{}` holds no {name}: not the folder of a run of apfplan plan, track or fly",
+            dir.display()
+        ))
+    })?;
+    Ok(view::series::summary_scenario(&summary.bytes)?)
+}
+
+/// Reads the run's files, builds the page and writes `DIR/view.html` atomically (for a swarm,
+/// `OUT/swarm/view.html`).
+pub fn run(args: &ViewArgs) -> Result<()> {
+    let (path, data) = if let Some(out) = swarm_root(&args.dir) {
+        let files = read_inputs(&out, &[view::swarm::SWARM_SUMMARY])?;
+        let recorded = recorded_name(&files, view::swarm::SWARM_SUMMARY, &out)?;
+        let sc = scenario_of(args.scenario.as_deref(), &recorded)?;
+        if sc.swarm.is_none() {
+            return Err(InputError(format!(
+                "the scenario `{}` has no [[uav]] tables, and `{}` is a swarm's run",
+                sc.name,
+                out.display()
+            ))
+            .into());
+        }
+        write_swarm_view(&out, &sc)?
+    } else {
+        let files = read_inputs(&args.dir, INPUTS)?;
+        let recorded = recorded_name(&files, "summary.json", &args.dir)?;
+        let sc = scenario_of(args.scenario.as_deref(), &recorded)?;
+        let data = ViewData::from_files(&sc, &files)?;
+        let path = args.dir.join(view::VIEW_FILE);
+        folder::write_file(&path, data.to_html().as_bytes())?;
+        (path, data)
+    };
     let common = args.common;
     say(
         common,

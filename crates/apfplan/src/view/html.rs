@@ -141,6 +141,7 @@ mod tests {
             movers: Vec::new(),
             sensor_range: None,
             closest_approach: None,
+            swarm: None,
         };
         let text = script_safe_json(&data);
         assert!(!text.contains("</"), "{text}");

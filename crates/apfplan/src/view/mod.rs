@@ -1,5 +1,5 @@
 //! `view.html`: one self-contained page that shows a run in 3-D and in time (docs/formats.md
-//! section 4.1), written by `apfplan view` and by `--view` on `plan` and `track`.
+//! section 4.1), written by `apfplan view` and by `--view` on `plan`, `track` and `fly`.
 //!
 //! The page holds everything it needs: the scene and the run as one JSON document ([`ViewData`],
 //! built here from the scenario and the run's output files, the same whether they are still in
@@ -12,11 +12,13 @@
 //! * [`series`]: the time series read from the run's CSV files: the plans, the flown path of
 //!   `track` (`track.csv`), and a moving world's `fly.csv` and `obstacles.csv` when present;
 //!   the closest approach between UAVs.
+//! * [`swarm`]: a swarm's output folder (every UAV's series, the closest approach).
 //! * [`html`]: the page itself.
 
 pub mod html;
 pub mod scene;
 pub mod series;
+pub mod swarm;
 
 use serde::Serialize;
 
@@ -25,6 +27,7 @@ use crate::scenario::Scenario;
 
 pub use scene::{GroundView, ObstacleView, ShapeView, TerrainView};
 pub use series::{Approach, Mover, PlanView, UavSeries};
+pub use swarm::SwarmView;
 
 /// The name of the page in a run's folder.
 pub const VIEW_FILE: &str = "view.html";
@@ -82,6 +85,9 @@ pub struct ViewData {
     pub sensor_range: Option<f64>,
     /// The closest approach between two UAVs, when there are several.
     pub closest_approach: Option<Approach>,
+    /// A swarm's run: how it deconflicted and the closest approach the view computes over its
+    /// files; `None` for one UAV's run.
+    pub swarm: Option<SwarmView>,
 }
 
 impl ViewData {
@@ -93,7 +99,7 @@ impl ViewData {
     /// [`ViewError`] for a missing or malformed file, or a mover the scenario lacks.
     pub fn from_files(sc: &Scenario, files: &[OutputFile]) -> Result<Self, ViewError> {
         let find = |name: &str| files.iter().find(|f| f.name == name).map(|f| &f.bytes[..]);
-        let runs = series::summary_runs(find("summary.json"))?;
+        let runs = series::summary_runs("summary.json", find("summary.json"))?;
         let mut plans = Vec::with_capacity(runs.len());
         for run in runs {
             let file = format!("{}.csv", run.method);
@@ -105,12 +111,40 @@ impl ViewData {
             uavs.push(series::track_series(sc, bytes)?);
         }
         if let Some(bytes) = find("fly.csv") {
-            uavs.push(series::fly_series(bytes)?);
+            uavs.push(series::fly_series("fly.csv", "uav", bytes)?);
         }
         let movers = match find("obstacles.csv") {
             Some(bytes) => series::movers(sc, bytes)?,
             None => Vec::new(),
         };
+        let closest_approach = series::closest_approach(&uavs);
+        Ok(Self::assemble(
+            sc,
+            plans,
+            uavs,
+            movers,
+            // Drawn round the UAV of a flight, where the sensor limits what it sees.
+            if find("fly.csv").is_some() {
+                sc.sensor.as_ref().and_then(|s| s.range)
+            } else {
+                None
+            },
+            closest_approach,
+            None,
+        ))
+    }
+
+    /// The view of the scenario's scene with these series: every obstacle that no mover moves
+    /// drawn static.
+    fn assemble(
+        sc: &Scenario,
+        plans: Vec<PlanView>,
+        uavs: Vec<UavSeries>,
+        movers: Vec<Mover>,
+        sensor_range: Option<f64>,
+        closest_approach: Option<Approach>,
+        swarm: Option<SwarmView>,
+    ) -> Self {
         let moving = |name: &str| movers.iter().any(|m| m.name == name);
         let obstacles = sc
             .obstacles
@@ -118,8 +152,7 @@ impl ViewData {
             .filter(|o| !moving(&o.name))
             .map(scene::obstacle_view)
             .collect();
-        let closest_approach = series::closest_approach(&uavs);
-        Ok(ViewData {
+        ViewData {
             version: 1,
             scenario: sc.name.clone(),
             description: sc.description.clone(),
@@ -132,14 +165,10 @@ impl ViewData {
             plans,
             uavs,
             movers,
-            // Drawn round the UAV of a flight, where the sensor limits what it sees.
-            sensor_range: if find("fly.csv").is_some() {
-                sc.sensor.as_ref().and_then(|s| s.range)
-            } else {
-                None
-            },
+            sensor_range,
             closest_approach,
-        })
+            swarm,
+        }
     }
 
     /// The page: [`html::page`] of this data.

@@ -53,6 +53,13 @@ pub struct UavSeries {
     /// The clearance of each sample from the static scene, m (to 1 mm), where known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<Vec<f64>>,
+    /// A swarm's UAV: its status in the swarm's summary (`arrived`, `stuck`, `separation`,
+    /// ...); `None` outside a swarm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub status: Option<String>,
+    /// A swarm's UAV: its target, m; `None` outside a swarm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target: Option<[f64; 3]>,
 }
 
 /// A moving obstacle along time.
@@ -104,19 +111,18 @@ fn malformed(file: &str, line: usize, message: impl Into<String>) -> ViewError {
     }
 }
 
-/// The runs of `summary.json`, in the order run.
+/// The runs of a run's `summary.json` (named `file` in messages), in the order run.
 ///
 /// # Errors
 /// [`ViewError::Missing`] without the file, [`ViewError::Malformed`] if it is not a summary.
-pub fn summary_runs(bytes: Option<&[u8]>) -> Result<Vec<RunInfo>, ViewError> {
-    const FILE: &str = "summary.json";
-    let bytes = bytes.ok_or_else(|| ViewError::Missing(FILE.into()))?;
+pub fn summary_runs(file: &str, bytes: Option<&[u8]>) -> Result<Vec<RunInfo>, ViewError> {
+    let bytes = bytes.ok_or_else(|| ViewError::Missing(file.into()))?;
     let v: serde_json::Value =
-        serde_json::from_slice(bytes).map_err(|e| malformed(FILE, e.line(), e.to_string()))?;
+        serde_json::from_slice(bytes).map_err(|e| malformed(file, e.line(), e.to_string()))?;
     let runs = v
         .get("runs")
         .and_then(serde_json::Value::as_array)
-        .ok_or_else(|| malformed(FILE, 0, "no list `runs`"))?;
+        .ok_or_else(|| malformed(file, 0, "no list `runs`"))?;
     let text = |run: &serde_json::Value, key: &str| {
         run.get(key)
             .and_then(serde_json::Value::as_str)
@@ -127,7 +133,7 @@ pub fn summary_runs(bytes: Option<&[u8]>) -> Result<Vec<RunInfo>, ViewError> {
         .map(|(i, run)| {
             let method = text(run, "method")
                 .filter(|m| matches!(m.as_str(), "traditional" | "improved" | "guided"))
-                .ok_or_else(|| malformed(FILE, 0, format!("runs[{i}] has no known `method`")))?;
+                .ok_or_else(|| malformed(file, 0, format!("runs[{i}] has no known `method`")))?;
             Ok(RunInfo {
                 method,
                 status: text(run, "status").unwrap_or_default(),
@@ -334,27 +340,62 @@ pub fn track_series(sc: &Scenario, bytes: &[u8]) -> Result<UavSeries, ViewError>
         p,
         v: None,
         u: None,
+        status: None,
+        target: None,
     })
 }
 
-/// The UAV of a moving world from `fly.csv` (`t,x,y,z,vx,vy,vz`, then any further columns;
-/// `ux,uy,uz` where present). No clearance: the world moves, so the static scene's would
-/// mislead.
+/// The UAV `name` of a moving world from its `fly.csv` (`file`: `t,x,y,z,vx,vy,vz`, then any
+/// further columns; `ux,uy,uz` where present). No clearance: the world moves, so the static
+/// scene's would mislead.
 ///
 /// # Errors
 /// [`ViewError::Malformed`] for a file without those columns.
-pub fn fly_series(bytes: &[u8]) -> Result<UavSeries, ViewError> {
-    let csv = Csv::parse("fly.csv", bytes)?;
+pub fn fly_series(file: &str, name: &str, bytes: &[u8]) -> Result<UavSeries, ViewError> {
+    let csv = Csv::parse(file, bytes)?;
     let rows = csv.columns(["t", "x", "y", "z", "vx", "vy", "vz"])?;
     let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    check_times("fly.csv", &t)?;
+    check_times(file, &t)?;
     Ok(UavSeries {
-        name: "uav".into(),
+        name: name.into(),
         t,
         p: rows.iter().map(|r| [r[1], r[2], r[3]]).collect(),
         v: Some(rows.iter().map(|r| [r[4], r[5], r[6]]).collect()),
         u: csv.optional(["ux", "uy", "uz"])?,
         clearance: None,
+        status: None,
+        target: None,
+    })
+}
+
+/// A swarm's UAV `name` along world time from its plan CSV (`file`, the plan format): the
+/// plan's sample times are relative to its start, so world time is `start + t` (`start` the
+/// UAV's start time and delay). The velocity, the additional control and the clearance from
+/// the static scene at every sample.
+///
+/// # Errors
+/// [`ViewError::Malformed`] for a file that is not a plan CSV.
+pub fn plan_series(
+    sc: &Scenario,
+    name: &str,
+    file: &str,
+    bytes: &[u8],
+    start: f64,
+) -> Result<UavSeries, ViewError> {
+    let csv = Csv::parse(file, bytes)?;
+    let rows = csv.columns(["t", "x", "y", "z", "vx", "vy", "vz", "ux", "uy", "uz"])?;
+    let t: Vec<f64> = rows.iter().map(|r| start + r[0]).collect();
+    check_times(file, &t)?;
+    let p: Vec<[f64; 3]> = rows.iter().map(|r| [r[1], r[2], r[3]]).collect();
+    Ok(UavSeries {
+        name: name.into(),
+        clearance: clearances(sc, &p),
+        t,
+        p,
+        v: Some(rows.iter().map(|r| [r[4], r[5], r[6]]).collect()),
+        u: Some(rows.iter().map(|r| [r[7], r[8], r[9]]).collect()),
+        status: None,
+        target: None,
     })
 }
 

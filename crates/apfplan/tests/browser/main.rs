@@ -1,7 +1,7 @@
 //! `view.html` in a real browser: Debian's headless Chromium opens the page from disk (no
 //! server, no network) for every shipped scenario, a flown track, a 2000 x 2000 terrain, a
-//! moving world and a swarm (`moving.rs`), and the test reads the scene back through the page's
-//! `window.apfplan` inspection object.
+//! moving world (`moving.rs`) and shipped swarms (`swarm.rs`), and the test reads the scene back
+//! through the page's `window.apfplan` inspection object.
 //!
 //! Chromium is driven over its DevTools pipe by the small client in `cdp.rs` (JSON through
 //! `serde_json`, no WebSocket, no port, nothing downloaded). Without `/usr/bin/chromium` (or
@@ -9,11 +9,12 @@
 //! test says so loudly and passes, unless `CI` is set or `APFPLAN_REQUIRE_BROWSER=1`, when it
 //! fails. `.ci/run` installs Chromium where it is missing.
 //!
-//! With `APFPLAN_BLESS=1` the test also rewrites the screenshots of the shipped scenarios and
-//! of the track in `docs/pictures/` (`view-<scenario>.png`).
+//! With `APFPLAN_BLESS=1` the test also rewrites the screenshots of the shipped scenarios, the
+//! track, the flights and every shipped swarm in `docs/pictures/` (`view-<scenario>.png`).
 
 mod cdp;
 mod moving;
+mod swarm;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -50,6 +51,21 @@ fn apfplan(dir: &Path, args: &[&str]) {
         out.status.success(),
         "apfplan {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Runs `apfplan COMMAND SCENARIO --view --out OUT --quiet` in `dir`; panics unless it exits 0.
+fn run_with_view(dir: &Path, command: &str, scenario: &Path, out: &Path) {
+    apfplan(
+        dir,
+        &[
+            command,
+            scenario.to_str().expect("utf-8"),
+            "--view",
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--quiet",
+        ],
     );
 }
 
@@ -253,17 +269,7 @@ fn plan_scene(name: &str, expect_terrain: bool) {
     };
     let scenario = root().join(format!("scenarios/{name}.toml"));
     let out = dir.path().join(name);
-    apfplan(
-        dir.path(),
-        &[
-            "plan",
-            scenario.to_str().expect("utf-8"),
-            "--view",
-            "--out",
-            out.to_str().expect("utf-8"),
-            "--quiet",
-        ],
-    );
+    run_with_view(dir.path(), "plan", &scenario, &out);
     let page = open(&mut b, &out.join("view.html"));
     let s = page.session.as_str();
     let counts = b.eval(s, "window.apfplan.counts()");
@@ -377,6 +383,7 @@ fn the_time_slider_puts_the_flown_quadrotor_where_track_csv_has_it() {
     let s = page.session.as_str();
     let counts = b.eval(s, "window.apfplan.counts()");
     assert_eq!(counts["uavs"], json!({"quadrotor": 1}), "{counts}");
+    assert_eq!(counts["paths"], json!({"quadrotor": 1}), "{counts}");
     assert_eq!(counts["plans"], json!({"improved": 1}), "{counts}");
     let (first, last) = (rows[0][0], rows[rows.len() - 1][0]);
     // Row times, times between rows, the ends.

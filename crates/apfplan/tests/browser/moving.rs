@@ -116,6 +116,7 @@ fn a_moving_worlds_uav_and_obstacle_follow_their_csv_files() {
     let s = page.session.as_str();
     let counts = b.eval(s, "window.apfplan.counts()");
     assert_eq!(counts["uavs"], json!({"uav": 1}), "{counts}");
+    assert_eq!(counts["paths"], json!({"uav": 1}), "{counts}");
     assert_eq!(counts["movers"], json!({"drone-b": 1}), "{counts}");
     assert_eq!(counts["obstacles"], json!({"block": 1}), "{counts}");
     let uav = csv_rows(&fly, [0, 1, 2, 3], |_| true);
@@ -177,6 +178,7 @@ fn a_swarm_shows_every_uav_its_sensor_range_and_the_closest_approach() {
     let s = opened.session.as_str();
     let counts = b.eval(s, "window.apfplan.counts()");
     assert_eq!(counts["uavs"], json!({"uav": 1, "wingman": 1}), "{counts}");
+    assert_eq!(counts["paths"], json!({"uav": 1, "wingman": 1}), "{counts}");
     assert_eq!(
         counts["sensors"],
         json!({"uav": 1, "wingman": 1}),
@@ -244,17 +246,7 @@ fn every_shipped_flight_plays_back_from_its_files() {
 fn plays_back(b: &mut super::cdp::Browser, dir: &std::path::Path, name: &str) {
     let scenario = super::root().join(format!("scenarios/{name}.toml"));
     let out = dir.join(name);
-    apfplan(
-        dir,
-        &[
-            "fly",
-            scenario.to_str().expect("utf-8"),
-            "--view",
-            "--out",
-            out.to_str().expect("utf-8"),
-            "--quiet",
-        ],
-    );
+    super::run_with_view(dir, "fly", &scenario, &out);
     let fly = std::fs::read_to_string(out.join("fly.csv")).expect("fly.csv");
     let obstacles = std::fs::read_to_string(out.join("obstacles.csv")).expect("obstacles.csv");
     let uav = csv_rows(&fly, [0, 1, 2, 3], |_| true);

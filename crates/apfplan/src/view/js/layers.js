@@ -78,6 +78,7 @@ function groundBelow(p) {
 }
 
 function buildMission() {
+  if (DATA.swarm) { return; } // each UAV's start and target are drawn with it
   const s = marker(COLOURS.start, MARK * 1.3, 'start');
   s.position.copy(v3(DATA.start));
   world.add(s, pole(DATA.start, groundBelow(DATA.start), COLOURS.start));
@@ -140,22 +141,42 @@ function colourPlans(mode) {
   }
 }
 
-// UAVs: a marker each, the whole path faint, the trail of the last seconds bold, the sensor
-// range as a sphere. Movers: their shape moved to their centre.
+// UAVs: a marker each; the whole path as a tube in the UAV's colour (for a swarm, its plan),
+// with a faint line drawn over everything so that what buildings hide still shows; the trail
+// of the last seconds a bolder tube; the sensor range as a sphere; for a swarm each UAV's start
+// and target. Movers: their shape moved to their centre.
 const uavs = [];
 const movers = [];
+const PATH_SIDES = 8;
 function buildTimeSeries() {
   DATA.uavs.forEach((u, k) => {
-    const colour = UAV_COLOURS[k % UAV_COLOURS.length];
-    const m = marker(colour, MARK * 1.1, 'uav-marker');
+    const colour = uavColour(k);
+    // In a swarm, many markers among many paths: larger, so that each is seen.
+    const m = marker(colour, MARK * (DATA.swarm ? 1.5 : 1.1), 'uav-marker');
     m.userData.uav = u.name;
     const pts = u.p.map(v3);
-    const path = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
-      new THREE.LineBasicMaterial({ color: colour, transparent: true, opacity: 0.45 }));
-    path.userData = { kind: 'uav-path', uav: u.name };
-    const trail = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts), new THREE.LineBasicMaterial({ color: colour }));
+    const material = new THREE.MeshStandardMaterial({ color: colour, roughness: 0.5 });
+    const path = new THREE.Mesh(tubeGeometry(pts, MARK * 0.32, PATH_SIDES), material);
+    path.userData = { kind: 'uav-path', uav: u.name, sides: PATH_SIDES };
+    const xray = new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
+      new THREE.LineBasicMaterial({ color: colour, transparent: true, opacity: 0.45, depthTest: false, depthWrite: false }));
+    xray.renderOrder = 10;
+    xray.userData = { kind: 'uav-xray', uav: u.name };
+    const trail = new THREE.Mesh(tubeGeometry(pts, MARK * 0.55, PATH_SIDES), material);
     trail.userData = { kind: 'uav-trail', uav: u.name };
-    world.add(m, path, trail);
+    world.add(m, path, xray, trail);
+    if (DATA.swarm) {
+      const start = marker(colour, MARK * 0.6, 'uav-start');
+      start.position.copy(pts[0]);
+      start.userData.uav = u.name;
+      world.add(start);
+      if (u.target) {
+        const t = new THREE.Mesh(new THREE.OctahedronGeometry(MARK * 0.9), new THREE.MeshStandardMaterial({ color: colour, roughness: 0.4 }));
+        t.position.copy(v3(u.target));
+        t.userData = { kind: 'uav-target', uav: u.name };
+        world.add(t);
+      }
+    }
     let sensor = null;
     if (DATA.sensor_range) {
       sensor = new THREE.Mesh(new THREE.SphereGeometry(DATA.sensor_range, 32, 16),
@@ -174,12 +195,32 @@ function buildTimeSeries() {
   }
   const ca = DATA.closest_approach;
   if (ca) {
+    // The segment between the two UAVs then, a small ball at each end and a translucent halo
+    // round the middle, large enough to find among many UAVs.
+    const colour = 0xd6336c;
     const g = new THREE.BufferGeometry().setFromPoints([v3(ca.pa), v3(ca.pb)]);
-    const l = new THREE.Line(g, new THREE.LineBasicMaterial({ color: 0xd6336c }));
-    l.userData = { kind: 'closest-approach' };
-    const mid = marker(0xd6336c, MARK * 0.8, 'closest-approach');
-    mid.position.copy(v3(ca.pa).add(v3(ca.pb)).multiplyScalar(0.5));
-    world.add(l, mid);
+    const l = new THREE.Line(g, new THREE.LineBasicMaterial({ color: colour, depthTest: false }));
+    l.renderOrder = 11;
+    l.userData = { kind: 'closest-approach-segment' };
+    const mid = v3(ca.pa).add(v3(ca.pb)).multiplyScalar(0.5);
+    const r = Math.max(MARK * 3, ca.distance);
+    const halo = new THREE.Mesh(new THREE.SphereGeometry(r, 32, 16),
+      new THREE.MeshStandardMaterial({ color: colour, transparent: true, opacity: 0.3, depthWrite: false }));
+    halo.position.copy(mid);
+    halo.userData = { kind: 'closest-approach' };
+    // A level ring round it, drawn over everything: found at a glance from any camera.
+    const ring = new THREE.Mesh(new THREE.TorusGeometry(Math.max(MARK * 5, r * 1.5), MARK * 0.35, 8, 64),
+      new THREE.MeshBasicMaterial({ color: colour, depthTest: false, transparent: true, opacity: 0.9 }));
+    ring.renderOrder = 12;
+    ring.position.copy(mid);
+    ring.userData = { kind: 'closest-approach-ring' };
+    world.add(l, halo, ring);
+    for (const [end, p] of [['a', ca.pa], ['b', ca.pb]]) {
+      const e = marker(colour, MARK * 0.45, 'closest-approach-end');
+      e.position.copy(v3(p));
+      e.userData.end = end;
+      world.add(e);
+    }
   }
 }
 
@@ -198,15 +239,31 @@ function legendHtml(mode) {
   if (mode === 'speed') { rows.push('<div class="note">colour: |v| from 0 (dark) to ' + fmt(speedTop, 2) + ' m/s (yellow)</div>'); }
   if (mode === 'control') { rows.push('<div class="note">colour: |u| / u_m from 0 (dark) to 1 (yellow), u_m = ' + DATA.u_max + ' m/s&sup2;</div>'); }
   if (DATA.plans.some((p) => p.end)) { row(hex(COLOURS.stuck), 'where a plan that did not arrive ends'); }
-  DATA.uavs.forEach((u, k) => row(hex(UAV_COLOURS[k % UAV_COLOURS.length]), esc(u.name) + ' (flown; marker at the slider\'s time)', true));
+  if (DATA.swarm) {
+    const sw = DATA.swarm;
+    rows.push('<div class="note">' + DATA.uavs.length + ' UAVs, ' + esc(sw.coordination) + ' coordination' +
+      (sw.arrived === null || sw.arrived === undefined ? '' : ', ' + sw.arrived + ' arrived') + ', separation ' + fmt(sw.separation_m, 2) + ' m; ' +
+      (sw.flown ? 'flown' : 'planned') +
+      ' paths, a ball at each start, a diamond at each target, the marker where the slider\'s time puts it</div>');
+    rows.push('<div class="chips">' + DATA.uavs.map((u, k) => '<span class="chip" title="' + esc(u.name) + ': ' + esc(u.status || '') + '"><span class="sw" style="background:' +
+      hex(uavColour(k)) + ';width:10px"></span>' + esc(u.name) + (u.status && u.status !== 'arrived' ? ' (' + esc(u.status) + ')' : '') + '</span>').join('') + '</div>');
+  } else {
+    DATA.uavs.forEach((u, k) => row(hex(uavColour(k)), esc(u.name) + ' (flown; marker at the slider\'s time)', true));
+  }
   if (DATA.movers.length) { row(hex(COLOURS.building), DATA.movers.length + ' moving obstacle(s), drawn where they are at the slider\'s time'); }
   if (DATA.sensor_range) { rows.push('<div class="note">sensor range ' + DATA.sensor_range + ' m (wire sphere)</div>'); }
   if (DATA.closest_approach) {
     const ca = DATA.closest_approach;
-    row('#d6336c', 'closest approach ' + fmt(ca.distance, 2) + ' m, ' + esc(ca.a) + ' and ' + esc(ca.b) + ' at t = ' + fmt(ca.t, 1) + ' s');
+    row('#d6336c', 'closest approach ' + fmt(ca.distance, 2) + ' m, ' + esc(ca.a) + ' and ' + esc(ca.b) + ' at t = ' + fmt(ca.t, 1) + ' s', true);
+    const c = DATA.swarm && DATA.swarm.computed;
+    if (c && (c.a !== ca.a || c.b !== ca.b || Math.abs(c.distance - ca.distance) > 1e-3)) {
+      rows.push('<div class="note">the files\' tracks come closer: ' + fmt(c.distance, 3) + ' m, ' + esc(c.a) + ' and ' + esc(c.b) + ' at t = ' + fmt(c.t, 2) + ' s</div>');
+    }
   }
-  row(hex(COLOURS.start), 'start ' + fmt3(DATA.start), true);
-  row(hex(COLOURS.target), 'target ' + fmt3(DATA.target), true);
+  if (!DATA.swarm) {
+    row(hex(COLOURS.start), 'start ' + fmt3(DATA.start), true);
+    row(hex(COLOURS.target), 'target ' + fmt3(DATA.target), true);
+  }
   const solids = DATA.obstacles.filter((o) => o.shape.kind !== 'ball').length;
   const balls = DATA.obstacles.length - solids;
   if (solids) { row(hex(COLOURS.building), solids + ' obstacle(s)'); }
@@ -224,6 +281,7 @@ function legendHtml(mode) {
     row('#cfe3c0', 'ground plane z = ' + g.height + ' m');
   }
   if (DATA.plans.length) { row('#8e949b', 'a path\'s shadow straight below it on the ground'); }
+  if (DATA.uavs.length) { rows.push('<div class="note">a flown path is a tube; where something hides it, a faint line drawn over it shows it</div>'); }
   row('transparent;border:1px dashed ' + hex(COLOURS.space), 'planning space');
   rows.push('<div class="note">drag: orbit, right-drag: pan, wheel: zoom; hover a path for its values</div>');
   return html + rows.join('');

@@ -97,6 +97,8 @@ slider.min = String(tMin);
 slider.max = String(tMax);
 slider.step = 'any';
 const readout = document.getElementById('readout');
+// Many UAVs: the readout takes a row of its own below the slider, in columns.
+if (DATA.uavs.length > 3) { document.getElementById('timebar').classList.add('wide'); }
 let now = tMin;
 
 function speedOf(series, i, s) {
@@ -125,8 +127,16 @@ function setTime(t) {
     u.marker.position.set(p[0], p[1], p[2]);
     u.marker.userData.position = p;
     if (u.sensor) { u.sensor.position.copy(u.marker.position); }
+    // The trail: the tube's segments from the sample TRAIL_S ago to the marker.
     const from = locate(d.t, now - TRAIL_S)[0];
-    u.trail.geometry.setDrawRange(from, Math.max(0, i + 1 - from + (s > 0 ? 1 : 0)));
+    const per = PATH_SIDES * 6;
+    u.trail.geometry.setDrawRange(from * per, Math.max(0, i - from + (s > 0 ? 1 : 0)) * per);
+    // Before its first sample a UAV waits at its start, after its last it holds at its end.
+    const held = now < d.t[0] ? 'waits at its start' : now > d.t[d.t.length - 1] ? 'at its end' + (d.status ? ' (' + d.status + ')' : '') : null;
+    if (held) {
+      lines.push(d.name + ' ' + fmt3(p) + ' ' + held + (d.clearance ? ' clear ' + fmt(lerp1(d.clearance, i, s), 1) + ' m' : ''));
+      continue;
+    }
     const c = controlOf(d, i, s);
     lines.push(d.name + ' ' + fmt3(p) + ' |v| ' + fmt(speedOf(d, i, s), 2) + ' m/s' + (c === null ? '' : ' |u| ' + fmt(c, 3)) +
       (d.clearance ? ' clear ' + fmt(lerp1(d.clearance, i, s), 1) + ' m' : ''));
@@ -149,6 +159,10 @@ function setTime(t) {
   requestRender();
 }
 slider.addEventListener('input', () => setTime(slider.value));
+// The closest approach's time, one click away.
+const approachButton = document.getElementById('goto-approach');
+if (DATA.closest_approach) { approachButton.addEventListener('click', () => setTime(DATA.closest_approach.t)); }
+else { document.getElementById('approach-group').style.display = 'none'; }
 
 // Play: the clock runs at `speed` simulated seconds per second.
 const speedSelect = document.getElementById('speed');
@@ -185,11 +199,11 @@ function updateHover() {
   let i;
   if (hit.object.userData.kind === 'plan') {
     series = plans.find((p) => p.mesh === hit.object).data;
-    i = Math.floor(hit.face.a / hit.object.userData.sides);
   } else {
     series = DATA.uavs.find((u) => u.name === hit.object.userData.uav);
-    i = hit.index;
   }
+  // Both are tubes: ring i belongs to sample i.
+  i = Math.floor(hit.face.a / hit.object.userData.sides);
   i = Math.min(Math.max(0, i), series.p.length - 1);
   const c = controlOf(series, i, 0);
   hover.textContent = (series.method || series.name) + '\nt ' + fmt(series.t[i], 2) + ' s\n' + fmt3(series.p[i]) + '\n|v| ' + fmt(speedOf(series, i, 0), 2) + ' m/s' +
@@ -231,7 +245,9 @@ const apfplan = {
       uavs: countBy('uav-marker', 'uav'),
       movers: moverMeshes,
       sensors: countBy('sensor', 'uav'),
+      paths: countBy('uav-path', 'uav'),
       approach: world.children.filter((o) => o.isMesh && o.userData.kind === 'closest-approach').length,
+      approachEnds: world.children.filter((o) => o.isMesh && o.userData.kind === 'closest-approach-end').length,
       terrain: world.children.filter((o) => o.userData.kind === 'terrain').length,
     };
   },
@@ -239,6 +255,13 @@ const apfplan = {
   time: () => now,
   uavPosition(name) { const u = uavs.find((x) => x.data.name === name); return u ? u.marker.userData.position.slice() : null; },
   moverPosition(name) { const m = movers.find((x) => x.data.name === name); return m ? m.obj.userData.position.slice() : null; },
+  // The closest approach as drawn: its pair, time, and where its two end markers are.
+  approach() {
+    const ca = DATA.closest_approach;
+    if (!ca) { return null; }
+    const end = (e) => { const o = world.children.find((x) => x.userData.kind === 'closest-approach-end' && x.userData.end === e); return [o.position.x, o.position.y, o.position.z]; };
+    return { a: ca.a, b: ca.b, t: ca.t, distance: ca.distance, pa: end('a'), pb: end('b') };
+  },
   planPosition(method) { const p = plans.find((x) => x.data.method === method); return p ? [p.cursor.position.x, p.cursor.position.y, p.cursor.position.z] : null; },
   // Where sample i of a plan is drawn, in CSS pixels of the page.
   screenOf(method, i) {

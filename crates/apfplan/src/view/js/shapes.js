@@ -18,8 +18,14 @@ const COLOURS = {
   stuck: 0xe8590c,
   space: 0x5c6773,
 };
-// UAV colours, one per UAV in order.
+// UAV colours, one per UAV in order; beyond these, hues a golden angle apart, so that every UAV
+// of a large swarm has its own and neighbours in file order differ most.
 const UAV_COLOURS = [0x212529, 0xf08c00, 0x0ca678, 0xc2255c, 0x1098ad, 0x5f3dc4, 0x74b816, 0x862e9c];
+function uavColour(k) {
+  if (k < UAV_COLOURS.length) { return UAV_COLOURS[k]; }
+  const c = new THREE.Color().setHSL(((k - UAV_COLOURS.length) * 0.381966 + 0.05) % 1, 0.8, k % 2 ? 0.38 : 0.5);
+  return c.getHex();
+}
 
 const v3 = (p) => new THREE.Vector3(p[0], p[1], p[2]);
 
