@@ -94,11 +94,33 @@ fn assert_near(shown: [f64; 3], expected: [f64; 3], what: &str) {
     );
 }
 
+/// `apfplan view OUT` and `apfplan view OUT/swarm` write the page `--view` wrote, byte for byte.
+fn views_the_same_page(dir: &Path, scenario: &Path, out: &Path) {
+    let page = out.join("swarm/view.html");
+    let written = std::fs::read(&page).expect("the page --view wrote");
+    for folder in [out.to_path_buf(), out.join("swarm")] {
+        std::fs::remove_file(&page).expect("remove the page");
+        super::apfplan(
+            dir,
+            &[
+                "view",
+                folder.to_str().expect("utf-8"),
+                "--scenario",
+                scenario.to_str().expect("utf-8"),
+                "--quiet",
+            ],
+        );
+        let again = std::fs::read(&page).expect("the page view wrote");
+        assert!(again == written, "{}: another page", folder.display());
+    }
+}
+
 /// One shipped swarm planned with `--view`, its page checked against its files.
 fn swarm_plays_back(b: &mut Browser, dir: &Path, name: &str) {
     let scenario = root().join(format!("scenarios/swarm/{name}.toml"));
     let out = dir.join(name);
     super::run_with_view(dir, "plan", &scenario, &out);
+    views_the_same_page(dir, &scenario, &out);
     let summary: Value = serde_json::from_slice(
         &std::fs::read(out.join("swarm/summary.json")).expect("the swarm's summary"),
     )
