@@ -3,17 +3,20 @@
 
 use crate::common::{Parts, flat_ground, keeps_clear, lift, single};
 use crate::model::{Shape, count, r3};
+use crate::options::Options;
 use crate::rng::Rng;
 
-/// The most buildings of a city.
+/// The most buildings of a city by default.
 pub const MAX_BUILDINGS: usize = 500;
 
-/// A city of 0.3 to 3 km on a side, up to [`MAX_BUILDINGS`] buildings of 8 to 200 m.
-pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
-    let block = rng.uniform(60.0, 160.0);
-    let street = rng.uniform(26.0, 44.0);
+/// A city of 0.3 to 3 km on a side, up to [`MAX_BUILDINGS`] buildings of 8 to 200 m (the
+/// defaults of `options`: `size`, `block`, `street`, `buildings`, `height`, `ground`).
+pub fn parts(rng: &mut Rng, id: (u64, u64), o: &Options) -> Parts {
+    let block = rng.uniform_in(o.range("block"));
+    let street = rng.uniform_in(o.range("street"));
     let pitch = block + street;
-    let cells = |rng: &mut Rng| count((rng.uniform(300.0, 3000.0) / pitch).floor()).max(2);
+    let side = o.range("size");
+    let cells = |rng: &mut Rng| count((rng.uniform_in(side) / pitch).floor()).max(2);
     let (nx, ny) = (cells(rng), cells(rng));
     let size = |n: usize| r3(n as f64 * pitch + street);
     let (lx, ly) = (size(nx), size(ny));
@@ -45,7 +48,9 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
     let certificate = lift(&plan, start_z, target_z, cruise);
 
     let blocks = nx * ny;
-    let keep = (MAX_BUILDINGS as f64 / blocks as f64).min(1.0);
+    let most = count(o.value("buildings"));
+    let keep = (most as f64 / blocks as f64).min(1.0);
+    let (low, high) = o.range("height");
     let mut obstacles = Vec::new();
     'blocks: for bx in 0..nx {
         for by in 0..ny {
@@ -56,7 +61,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
             let (wx, wy) = (block / sx as f64, block / sy as f64);
             for cx in 0..sx {
                 for cy in 0..sy {
-                    if obstacles.len() == MAX_BUILDINGS {
+                    if obstacles.len() == most {
                         break 'blocks;
                     }
                     let x0 = bx as f64 * pitch + street + cx as f64 * wx;
@@ -64,7 +69,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
                     let hx = rng.uniform(0.25, 0.45) * wx;
                     let hy = rng.uniform(0.25, 0.45) * wy;
                     let u = rng.unit();
-                    let height = 8.0 + 192.0 * u * u * u;
+                    let height = low + (high - low) * u * u * u;
                     let shape = Shape::building(
                         [x0 + wx / 2.0, y0 + wy / 2.0],
                         [hx, hy],
@@ -84,7 +89,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
         .flat_map(|o| &o.parts)
         .map(Shape::top)
         .fold(cruise, f64::max);
-    let ground = flat_ground(rng, 0.6);
+    let ground = flat_ground(rng, o.value("ground"));
     Parts {
         family: "city",
         id,

@@ -6,6 +6,7 @@ use crate::model::{
     CONSTRUCTION_CLEARANCE, Ground, Obstacle, STATED_CLEARANCE, Scene, Shape, length,
     polyline_distance, r3,
 };
+use crate::options::Options;
 use crate::rng::Rng;
 
 /// The certificate from plan-view waypoints (start first, target last): a vertical leg from
@@ -27,17 +28,19 @@ pub fn keeps_clear(certificate: &[[f64; 3]], shape: &Shape) -> bool {
     polyline_distance(certificate, shape) >= CONSTRUCTION_CLEARANCE
 }
 
-/// Settings a user might write: half the scenes keep every default; the others vary the
-/// vehicle (`mass`, `u_max`, `control_bound`, `v_max`, `a_max`), the field (`attraction_gain`,
-/// `damping`) and the planner (`dt`). Every scene sets `max_steps` to four times the steps a
+/// Settings a user might write: half the scenes (the share `varied`) keep every default; the
+/// others vary the
+/// vehicle (`mass`, `u_max`, `control_bound`, `v_max`, `a_max`), the field
+/// (`attraction_gain`, `damping`) and the planner (`dt`). Every scene sets `max_steps` to four times the steps a
 /// flight along the certificate at the cruise speed `k_a / mu` takes (at least 5000).
 pub fn settings(
     rng: &mut Rng,
+    varied: f64,
     certificate_m: f64,
 ) -> Vec<(&'static str, Vec<(&'static str, String)>)> {
     let (mut vehicle, mut field, mut planner) = (Vec::new(), Vec::new(), Vec::new());
     let (mut gain, mut damping, mut dt) = (1.0, 0.2, 1.0);
-    if rng.chance(0.5) {
+    if rng.chance(varied) {
         vehicle.push(("mass", num(rng.pick(&[0.8, 1.0, 1.5, 2.0, 2.5]))));
         vehicle.push(("u_max", num(rng.pick(&[0.05, 0.1, 0.2, 0.3, 0.5]))));
         vehicle.push((
@@ -77,8 +80,9 @@ pub struct Parts {
     pub certificate: Vec<[f64; 3]>,
 }
 
-/// The scene: name, description (with the certificate's proof), comment and settings.
-pub fn assemble(rng: &mut Rng, p: Parts) -> Scene {
+/// The scene: name, description (with the certificate's proof and any options set), comment
+/// and settings.
+pub fn assemble(rng: &mut Rng, p: Parts, o: &Options) -> Scene {
     let name = format!("{}-s{}-i{}", p.family, p.id.0, p.id.1);
     let proof = format!(
         "Certificate free by construction: every obstacle keeps at least {c} m in plan view \
@@ -89,17 +93,28 @@ pub fn assemble(rng: &mut Rng, p: Parts) -> Scene {
         c = num(CONSTRUCTION_CLEARANCE),
         s = num(STATED_CLEARANCE)
     );
+    let flags = o.flags();
     let description = format!(
-        "Generated {} scene (seed {}, index {}): {}. {proof}",
-        p.family, p.id.0, p.id.1, p.layout
+        "Generated {} scene (seed {}, index {}{}): {}. {proof}",
+        p.family,
+        p.id.0,
+        p.id.1,
+        flags
+            .as_ref()
+            .map_or(String::new(), |f| format!(", options {f}")),
+        p.layout
     );
-    let tables = settings(rng, length(&p.certificate));
+    let tables = settings(rng, o.value("varied"), length(&p.certificate));
     let (first, last) = (p.certificate[0], p.certificate[p.certificate.len() - 1]);
+    let mut comment = vec![
+        format!("A generated `{}` scene: {}.", p.family, p.layout),
+        "The certificate below is not the shortest path; it is a path proven free.".into(),
+    ];
+    if let Some(f) = flags {
+        comment.push(regenerate(p.family, p.id, &f));
+    }
     Scene {
-        comment: vec![
-            format!("A generated `{}` scene: {}.", p.family, p.layout),
-            "The certificate below is not the shortest path; it is a path proven free.".into(),
-        ],
+        comment,
         name,
         description,
         min: p.space.0,
@@ -111,6 +126,15 @@ pub fn assemble(rng: &mut Rng, p: Parts) -> Scene {
         obstacles: p.obstacles,
         certificate: p.certificate,
     }
+}
+
+/// The comment line that says how to regenerate a scene made with options: the command with
+/// the seed, the index and the options `flags`.
+pub fn regenerate(family: &str, (seed, index): (u64, u64), flags: &str) -> String {
+    format!(
+        "Options: {flags} (regenerate: apfplan generate {family} --seed {seed} --first {index} \
+         --count 1 {flags})."
+    )
 }
 
 /// A single-shape obstacle.

@@ -3,15 +3,18 @@
 
 use crate::common::{Parts, flat_ground, keeps_clear, lift, scatter, single};
 use crate::model::{Shape, r3};
+use crate::options::Options;
 use crate::rng::Rng;
 
 /// A stand of 0.3 to 1.5 km with 50 to 500 trees; the first few are aimed at the straight line
-/// from the start to the target, so that it is blocked.
-pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
-    let lx = r3(rng.uniform(300.0, 1500.0));
-    let ly = r3(rng.uniform(300.0, lx));
+/// from the start to the target, so that it is blocked (the defaults of `options`: `size`,
+/// `trees`, `turns`, `ground`).
+pub fn parts(rng: &mut Rng, id: (u64, u64), o: &Options) -> Parts {
+    let (low, high) = o.range("size");
+    let lx = r3(rng.uniform(low, high));
+    let ly = r3(rng.uniform(low, lx));
     let mut plan = vec![[0.05 * lx, rng.uniform(0.1, 0.9) * ly]];
-    let turns = rng.int(1, 3);
+    let turns = rng.int_in(o.counts("turns"));
     for k in 1..=turns {
         let x = lx * (0.05 + 0.9 * k as f64 / (turns + 1) as f64);
         plan.push([x, rng.uniform(0.1, 0.9) * ly]);
@@ -21,7 +24,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
     let certificate = lift(&plan, start_z, target_z, rng.uniform(15.0, 50.0));
     let ends = (certificate[0], certificate[certificate.len() - 1], [lx, ly]);
 
-    let want = rng.int(50, 500);
+    let want = rng.int_in(o.counts("trees"));
     let mut obstacles = Vec::new();
     let tree = |rng: &mut Rng, [x, y]: [f64; 2], k: usize| {
         let shape = if rng.chance(0.7) {
@@ -49,7 +52,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
              {turns} waypoints"
         ),
         space: ([0.0, 0.0, 0.0], [lx, ly, r3(rng.uniform(120.0, 200.0))]),
-        ground: flat_ground(rng, 0.7),
+        ground: flat_ground(rng, o.value("ground")),
         obstacles,
         certificate,
     }

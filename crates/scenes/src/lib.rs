@@ -20,6 +20,11 @@
 //! space), a family of its own beside these; [`swarm`] generates swarms for `apfplan plan`
 //! (4 to 64 UAVs crossing a city or flying over hills).
 //!
+//! Every family takes [`Options`] (the area's size, the obstacle counts, the movers' speeds,
+//! the UAVs: `options::FAMILIES` lists them with their defaults and ranges);
+//! [`generate_with`] draws from them, and [`generate`] from the defaults, which give the bytes
+//! the generators wrote before they took options.
+//!
 //! About half the scenes vary `[vehicle]` (`mass`, `u_max`, `control_bound`, `v_max`,
 //! `a_max`), `[field]` (`attraction_gain`, `damping`) and `[planner]` (`dt`) within ranges a
 //! user would write.
@@ -35,6 +40,7 @@ mod emit;
 mod forest;
 mod mixed;
 mod model;
+pub mod options;
 mod rng;
 pub mod swarm;
 mod terrain;
@@ -42,6 +48,7 @@ pub mod traffic;
 mod trap;
 
 pub use model::{CONSTRUCTION_CLEARANCE, STATED_CLEARANCE};
+pub use options::{OptionError, Options};
 
 /// A family of scenes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,29 +128,50 @@ pub struct GeneratedScene {
     pub certificate: Certificate,
 }
 
-/// The scene `index` of `family` under `seed`: the same three numbers, the same bytes.
+/// The scene `index` of `family` under `seed` with the default options: the same three
+/// numbers, the same bytes.
 ///
 /// # Panics
 /// Never for a correct generator: it asserts the construction's invariant (the certificate
-/// keeps [`CONSTRUCTION_CLEARANCE`] by the conservative bounds), a failure being a defect.
+/// keeps [`CONSTRUCTION_CLEARANCE`] by the conservative bounds), a failure being a defect;
+/// the default options always fit.
 pub fn generate(family: Family, seed: u64, index: u64) -> GeneratedScene {
+    generate_with(family, seed, index, &Options::of(family.name()))
+        .unwrap_or_else(|e| panic!("the default options fit: {e}"))
+}
+
+/// The scene `index` of `family` under `seed` with the options `o` (from
+/// [`Options::of`]`(family.name())`); with the defaults, [`generate`].
+///
+/// # Errors
+/// [`OptionError::NoFit`] when no draw fits the space with these options (a trap only).
+///
+/// # Panics
+/// As [`generate`]; also for options of another family (a caller's defect).
+pub fn generate_with(
+    family: Family,
+    seed: u64,
+    index: u64,
+    o: &Options,
+) -> Result<GeneratedScene, OptionError> {
+    assert_eq!(o.family(), family.name(), "options of another family");
     let mut rng = rng::Rng::new(family as u64, seed, index);
     let id = (seed, index);
     let parts = match family {
-        Family::City => city::parts(&mut rng, id),
-        Family::Forest => forest::parts(&mut rng, id),
-        Family::Terrain => terrain::parts(&mut rng, id),
-        Family::Trap => trap::parts(&mut rng, id),
-        Family::Mixed => mixed::parts(&mut rng, id),
+        Family::City => city::parts(&mut rng, id, o),
+        Family::Forest => forest::parts(&mut rng, id, o),
+        Family::Terrain => terrain::parts(&mut rng, id, o),
+        Family::Trap => trap::parts(&mut rng, id, o)?,
+        Family::Mixed => mixed::parts(&mut rng, id, o),
     };
-    let scene = common::assemble(&mut rng, parts);
+    let scene = common::assemble(&mut rng, parts, o);
     let bound = model::certificate_bound(&scene);
     assert!(
         bound >= CONSTRUCTION_CLEARANCE,
         "{}: the certificate keeps only {bound} m",
         scene.name
     );
-    GeneratedScene {
+    Ok(GeneratedScene {
         family,
         name: scene.name.clone(),
         toml: emit::toml(&scene),
@@ -151,8 +179,10 @@ pub fn generate(family: Family, seed: u64, index: u64) -> GeneratedScene {
             points: scene.certificate.clone(),
             clearance: STATED_CLEARANCE,
         },
-    }
+    })
 }
 
+#[cfg(test)]
+mod pinned;
 #[cfg(test)]
 mod tests;

@@ -3,12 +3,14 @@
 
 use crate::common::{Parts, keeps_clear, scatter, single};
 use crate::model::{Obstacle, Shape, r3};
+use crate::options::Options;
 use crate::rng::Rng;
 use crate::terrain::{Relief, terrain_parts};
 
-/// Rolling terrain of 0.5 to 3 km with 20 to 200 buildings and 3 to 15 threat balls.
-pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
-    let mut p = terrain_parts(rng, id, Relief::Rolling, "mixed");
+/// Rolling terrain of 0.5 to 3 km with 20 to 200 buildings and 3 to 15 threat balls (the
+/// defaults of `options`: `size`, `hills`, `buildings`, `threats`).
+pub fn parts(rng: &mut Rng, id: (u64, u64), o: &Options) -> Parts {
+    let mut p = terrain_parts(rng, id, o, Relief::Rolling, "mixed");
     let cruise = p.certificate[1][2];
     let ends = (
         p.certificate[0],
@@ -23,7 +25,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
         let shape = Shape::building([x, y], half, floor, top, rng.uniform(-90.0, 90.0));
         keeps_clear(certificate, &shape).then(|| single(format!("building-{k}"), shape))
     };
-    let want = rng.int(20, 200);
+    let want = rng.int_in(o.counts("buildings"));
     let buildings = scatter(rng, (want, want * 20, 10), ends, building, &mut obstacles);
     let threat = |rng: &mut Rng, [x, y]: [f64; 2], k: usize| {
         let radius = r3(rng.uniform(20.0, 80.0));
@@ -36,7 +38,7 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
             ..single(format!("threat-{k}"), shape)
         })
     };
-    let want = rng.int(3, 15);
+    let want = rng.int_in(o.counts("threats"));
     let threats = scatter(rng, (want, want * 50, 3), ends, threat, &mut obstacles);
     p.obstacles = obstacles;
     let top = p.obstacles.iter().flat_map(|o| &o.parts).map(Shape::top);

@@ -36,6 +36,16 @@ impl Rng {
         a + (b - a) * self.unit()
     }
 
+    /// Uniform in `[lo, hi)` of an option's range (`lo` itself when `lo == hi`).
+    pub fn uniform_in(&mut self, (lo, hi): (f64, f64)) -> f64 {
+        self.uniform(lo, hi)
+    }
+
+    /// Uniform integer in `lo..=hi` of a count option's range.
+    pub fn int_in(&mut self, (lo, hi): (usize, usize)) -> usize {
+        self.int(lo, hi)
+    }
+
     /// Uniform integer in `a..=b` (`a <= b`).
     pub fn int(&mut self, a: usize, b: usize) -> usize {
         let span = (b - a + 1) as u64;

@@ -14,7 +14,9 @@
 
 use std::fmt::Write as _;
 
+use crate::common::regenerate;
 use crate::emit::num;
+use crate::options::Options;
 use crate::rng::Rng;
 
 /// The separation of every generated swarm, m.
@@ -58,19 +60,35 @@ pub struct SwarmScene {
     pub uavs: usize,
 }
 
-/// The scene of `kind` for `(seed, index)`.
+/// The scene of `kind` for `(seed, index)` with the default options.
 pub fn generate(kind: SwarmKind, seed: u64, index: u64) -> SwarmScene {
+    generate_with(kind, seed, index, &Options::of(kind.name()))
+}
+
+/// The scene of `kind` for `(seed, index)` with the options `o` (`uavs`; `blocks` and `height`
+/// in a city, `size`, `hills` and `hill-height` over terrain; from
+/// [`Options::of`]`(kind.name())`).
+///
+/// # Panics
+/// For options of another kind (a caller's defect).
+pub fn generate_with(kind: SwarmKind, seed: u64, index: u64, o: &Options) -> SwarmScene {
+    assert_eq!(o.family(), kind.name(), "options of another kind");
     let family = match kind {
         SwarmKind::City => 101,
         SwarmKind::Terrain => 102,
     };
     let mut rng = Rng::new(family, seed, index);
     let name = format!("{}-s{seed}-i{index}", kind.name());
-    let n = rng.int(4, 64);
+    let n = rng.int_in(o.counts("uavs"));
     let mut toml = String::new();
+    let scene = Named {
+        name: &name,
+        id: (seed, index),
+        options: o,
+    };
     let (starts, targets) = match kind {
-        SwarmKind::City => city(&mut rng, n, &name, &mut toml),
-        SwarmKind::Terrain => terrain(&mut rng, n, &name, &mut toml),
+        SwarmKind::City => city(&mut rng, n, &scene, &mut toml),
+        SwarmKind::Terrain => terrain(&mut rng, n, &scene, &mut toml),
     };
     let _ = writeln!(toml, "\n[swarm]\nseparation = {}", num(SEPARATION));
     for (i, (s, t)) in starts.iter().zip(&targets).enumerate() {
@@ -87,6 +105,13 @@ pub fn generate(kind: SwarmKind, seed: u64, index: u64) -> SwarmScene {
         toml,
         uavs: starts.len(),
     }
+}
+
+/// What names a scene: its `name`, `(seed, index)` and options.
+struct Named<'a> {
+    name: &'a str,
+    id: (u64, u64),
+    options: &'a Options,
 }
 
 fn v3(v: [f64; 3]) -> String {
@@ -118,13 +143,22 @@ fn spread(rng: &mut Rng, n: usize, mut draw: impl FnMut(&mut Rng) -> [f64; 3]) -
     out
 }
 
-/// The header: name, space and ground.
-fn header(toml: &mut String, name: &str, half: f64, top: f64) {
+/// The header: a comment with the options set, name, space and ground.
+fn header(toml: &mut String, scene: &Named<'_>, half: f64, top: f64) {
+    let (name, flags) = (scene.name, scene.options.flags());
+    if let Some(f) = &flags {
+        let _ = writeln!(
+            toml,
+            "# {}",
+            regenerate(scene.options.family(), scene.id, f)
+        );
+    }
     let _ = writeln!(
         toml,
-        "name = \"{name}\"\ndescription = \"a generated swarm: every two starts and every two \
+        "name = \"{name}\"\ndescription = \"a generated swarm{}: every two starts and every two \
          targets at least {spread} m apart, every start and target free of every building by \
          construction\"\n\n[space]\nmin = [{m}, {m}, 0.0]\nmax = [{p}, {p}, {}]",
+        flags.map_or(String::new(), |f| format!(" (options {f})")),
         num(top),
         spread = num(SPREAD),
         m = num(-half),
@@ -133,8 +167,14 @@ fn header(toml: &mut String, name: &str, half: f64, top: f64) {
 }
 
 /// A street grid; starts west or south of it, targets across it.
-fn city(rng: &mut Rng, n: usize, name: &str, toml: &mut String) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let blocks = rng.int(3, 5);
+fn city(
+    rng: &mut Rng,
+    n: usize,
+    scene: &Named<'_>,
+    toml: &mut String,
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let o = scene.options;
+    let blocks = rng.int_in(o.counts("blocks"));
     let block = rng.uniform(30.0, 50.0);
     let street = rng.uniform(20.0, 30.0);
     let pitch = block + street;
@@ -142,7 +182,7 @@ fn city(rng: &mut Rng, n: usize, name: &str, toml: &mut String) -> (Vec<[f64; 3]
     let grid = blocks as f64 * pitch - street;
     let ring = 40.0;
     let half = r3(grid / 2.0 + ring + 20.0);
-    header(toml, name, half, 100.0);
+    header(toml, scene, half, 100.0);
     let _ = writeln!(
         toml,
         "\n[ground]\nkind = \"plane\"\nheight = 0.0\nepsilon = 10.0\ndecay = 0.2\nsafety_distance = 15.0"
@@ -154,7 +194,7 @@ fn city(rng: &mut Rng, n: usize, name: &str, toml: &mut String) -> (Vec<[f64; 3]
                 -grid / 2.0 + block / 2.0 + i as f64 * pitch,
                 -grid / 2.0 + block / 2.0 + j as f64 * pitch,
             );
-            let h = r3(rng.uniform(20.0, 60.0) / 2.0);
+            let h = r3(rng.uniform_in(o.range("height")) / 2.0);
             let _ = writeln!(
                 toml,
                 "\n[[obstacle]]\nname = \"b{i}{j}\"\nkind = \"cuboid\"\ncenter = {}\nhalf_extents = {}",
@@ -192,17 +232,24 @@ fn city(rng: &mut Rng, n: usize, name: &str, toml: &mut String) -> (Vec<[f64; 3]
 fn terrain(
     rng: &mut Rng,
     n: usize,
-    name: &str,
+    scene: &Named<'_>,
     toml: &mut String,
 ) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let half = r3(rng.uniform(300.0, 600.0));
-    let hills = rng.int(2, 6);
-    // The hills sum to at most 6 x 120 m; the space holds that and the flight above it.
-    header(toml, name, half, 840.0);
+    let o = scene.options;
+    let (side_lo, side_hi) = o.range("size");
+    let half = r3(rng.uniform(side_lo / 2.0, side_hi / 2.0));
+    let (fewest, most) = o.counts("hills");
+    let hills = rng.int(fewest, most);
+    let tallest = o.range("hill-height");
+    // The hills sum to at most `most` x the tallest (6 x 120 m by default); the space holds
+    // that and the flight above it.
+    #[allow(clippy::cast_precision_loss, reason = "a few hills")]
+    let top = most as f64 * tallest.1 + 120.0;
+    header(toml, scene, half, top);
     let mut peaks = Vec::new();
     let mut centres = Vec::new();
     for _ in 0..hills {
-        let h = r3(rng.uniform(30.0, 120.0));
+        let h = r3(rng.uniform_in(tallest));
         let c = [r3(rng.uniform(-half, half)), r3(rng.uniform(-half, half))];
         let s = r3(rng.uniform(60.0, 150.0));
         centres.push((c, h, s));

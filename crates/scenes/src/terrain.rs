@@ -4,11 +4,13 @@
 
 use crate::common::{Parts, lift};
 use crate::model::{CONSTRUCTION_CLEARANCE, Ground, Peak, r3};
+use crate::options::Options;
 use crate::rng::Rng;
 
-/// Gaussian ridges, valleys and basins over 0.5 to 3 km.
-pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
-    terrain_parts(rng, id, Relief::Rugged, "terrain")
+/// Gaussian ridges, valleys and basins over 0.5 to 3 km (the defaults of `options`: `size`,
+/// `ridges`, `ridge-height`, `hills`).
+pub fn parts(rng: &mut Rng, id: (u64, u64), o: &Options) -> Parts {
+    terrain_parts(rng, id, o, Relief::Rugged, "terrain")
 }
 
 /// How rough a terrain is.
@@ -20,10 +22,17 @@ pub enum Relief {
     Rolling,
 }
 
-/// A terrain with its start, target and certificate; `mixed` adds obstacles to it.
-pub fn terrain_parts(rng: &mut Rng, id: (u64, u64), relief: Relief, family: &'static str) -> Parts {
+/// A terrain with its start, target and certificate; `mixed` adds obstacles to it. `o` holds
+/// `size` and `hills`, and for [`Relief::Rugged`] `ridges` and `ridge-height`.
+pub fn terrain_parts(
+    rng: &mut Rng,
+    id: (u64, u64),
+    o: &Options,
+    relief: Relief,
+    family: &'static str,
+) -> Parts {
     // Built along u (the way from the start to the target) and v; u is x or y.
-    let lu = r3(rng.uniform(500.0, 3000.0));
+    let lu = r3(rng.uniform_in(o.range("size")));
     let lv = r3(rng.uniform(0.7, 1.0) * lu);
     let swap = rng.chance(0.5);
     let base = r3(rng.uniform(0.0, 100.0));
@@ -38,10 +47,11 @@ pub fn terrain_parts(rng: &mut Rng, id: (u64, u64), relief: Relief, family: &'st
         },
     };
     if relief == Relief::Rugged {
-        let ridges = rng.int(1, 3);
+        let ridges = rng.int_in(o.counts("ridges"));
+        let ridge_height = o.range("ridge-height");
         for k in 0..ridges {
             let u = lu * (0.3 + 0.4 * (k as f64 + rng.unit()) / ridges as f64);
-            let (v, h) = (rng.uniform(0.2, 0.8) * lv, rng.uniform(100.0, 600.0));
+            let (v, h) = (rng.uniform(0.2, 0.8) * lv, rng.uniform_in(ridge_height));
             let (su, sv) = (rng.uniform(0.04, 0.1) * lu, rng.uniform(0.3, 0.8) * lv);
             peaks.push(peak(u, v, h, su, sv));
         }
@@ -56,11 +66,7 @@ pub fn terrain_parts(rng: &mut Rng, id: (u64, u64), relief: Relief, family: &'st
             peaks.push(peak(u, v, -rng.uniform(20.0, 60.0), s, s));
         }
     }
-    let hills = if relief == Relief::Rugged {
-        rng.int(0, 4)
-    } else {
-        rng.int(2, 6)
-    };
+    let hills = rng.int_in(o.counts("hills"));
     for _ in 0..hills {
         let (u, v) = (rng.uniform(0.0, 1.0) * lu, rng.uniform(0.0, 1.0) * lv);
         let h = if relief == Relief::Rugged {

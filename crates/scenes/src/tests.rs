@@ -117,3 +117,70 @@ fn every_single_shape_key_is_one_whole_line() {
         assert_eq!(brackets('{'), brackets('}'));
     }
 }
+
+#[test]
+fn options_set_what_they_name_and_are_written_into_the_file() {
+    let with = |family: Family, pairs: &[(&str, &str)]| {
+        let mut o = crate::Options::of(family.name());
+        for (k, v) in pairs {
+            o.set(k, v).expect("a valid option");
+        }
+        crate::generate_with(family, 5, 1, &o).expect("fits")
+    };
+    let obstacles = |g: &crate::GeneratedScene| g.toml.matches("[[obstacle]]").count();
+    let city = with(Family::City, &[("buildings", "7"), ("size", "400..600")]);
+    assert!(obstacles(&city) <= 7, "{}", obstacles(&city));
+    let max = vec3_after(&city.toml, "max = ");
+    assert!(max[0] <= 600.0 + 200.0 && max[1] <= 800.0, "{max:?}");
+    assert!(
+        city.toml
+            .contains("# Options: --size 400..600 --buildings 7 (regenerate:")
+    );
+    let d = city
+        .toml
+        .lines()
+        .find(|l| l.starts_with("description"))
+        .expect("one");
+    assert!(d.contains("options --size 400..600 --buildings 7"), "{d}");
+    let forest = with(Family::Forest, &[("trees", "120")]);
+    assert!(obstacles(&forest) <= 120 && obstacles(&forest) > 60);
+    let terrain = with(Family::Terrain, &[("ridges", "0"), ("hills", "0")]);
+    assert!(terrain.toml.contains("kind = \"peaks\""));
+    let trap = with(Family::Trap, &[("buildings", "0")]);
+    assert_eq!(obstacles(&trap), 1, "the trap alone");
+    let mixed = with(Family::Mixed, &[("threats", "0"), ("buildings", "0")]);
+    assert_eq!(obstacles(&mixed), 0);
+    let plain = with(Family::Mixed, &[]);
+    assert_eq!(
+        plain,
+        generate(Family::Mixed, 5, 1),
+        "no option set: the default bytes"
+    );
+}
+
+#[test]
+fn traffic_and_swarm_options_set_what_they_name() {
+    use crate::swarm::{self, SwarmKind};
+    use crate::traffic::{self, Traffic};
+    for t in Traffic::ALL {
+        let mut o = crate::Options::of(t.name());
+        o.set("movers", "12").expect("valid");
+        o.set("radius", "3").expect("valid");
+        let g = traffic::generate_with(t, 2, 0, &o);
+        assert!(g.movers <= 12, "{}", g.movers);
+        assert_eq!(
+            g.toml.matches("radius = 3\n").count(),
+            g.movers,
+            "{}",
+            g.name
+        );
+        assert!(g.toml.contains("--movers 12 --radius 3"), "{}", g.toml);
+    }
+    for k in SwarmKind::ALL {
+        let mut o = crate::Options::of(k.name());
+        o.set("uavs", "6").expect("valid");
+        let g = swarm::generate_with(k, 2, 0, &o);
+        assert_eq!(g.uavs, 6, "{}", g.name);
+        assert!(g.toml.contains("(options --uavs 6)"), "{}", g.name);
+    }
+}

@@ -16,6 +16,8 @@
 
 use std::fmt::Write as _;
 
+use crate::common::regenerate;
+use crate::options::Options;
 use crate::rng::Rng;
 
 /// The longest flight of a traffic scene, s (its `[fly] max_time`).
@@ -128,18 +130,32 @@ impl Mover {
     }
 }
 
-/// The scene `index` of `traffic` under `seed`.
+/// The scene `index` of `traffic` under `seed` with the default options.
 pub fn generate(traffic: Traffic, seed: u64, index: u64) -> MovingScene {
+    generate_with(traffic, seed, index, &Options::of(traffic.name()))
+}
+
+/// The scene `index` of `traffic` under `seed` with the options `o` (`movers`, `speed`,
+/// `radius`, `altitude`; from [`Options::of`]`(traffic.name())`).
+///
+/// # Panics
+/// For options of another kind (a caller's defect).
+pub fn generate_with(traffic: Traffic, seed: u64, index: u64, o: &Options) -> MovingScene {
+    assert_eq!(o.family(), traffic.name(), "options of another kind");
     let mut rng = Rng::new(100 + traffic as u64, seed, index);
-    let n = rng.int(10, 200);
+    let n = rng.int_in(o.counts("movers"));
     let name = format!("{}-s{seed}-i{index}", traffic.name());
     let (space, start, target, buildings, movers) = match traffic {
-        Traffic::City => city(&mut rng, n),
-        Traffic::Open => open(&mut rng, n, false),
-        Traffic::Platoon => open(&mut rng, n, true),
+        Traffic::City => city(&mut rng, n, o),
+        Traffic::Open => open(&mut rng, n, o, false),
+        Traffic::Platoon => open(&mut rng, n, o, true),
     };
     let mut s = String::new();
     let _ = writeln!(s, "# Generated moving traffic: {} movers.", movers.len());
+    let flags = o.flags();
+    if let Some(f) = &flags {
+        let _ = writeln!(s, "# {}", regenerate(traffic.name(), (seed, index), f));
+    }
     let _ = writeln!(
         s,
         "# What is certain: the start and the target keep {FREE_RADIUS} m plus its radius from \
@@ -153,9 +169,10 @@ pub fn generate(traffic: Traffic, seed: u64, index: u64) -> MovingScene {
     let _ = writeln!(s, "name = \"{name}\"");
     let _ = writeln!(
         s,
-        "description = \"generated moving traffic, {} movers: the start and the target keep \
+        "description = \"generated moving traffic, {} movers{}: the start and the target keep \
          {FREE_RADIUS} m plus its radius from every mover's path for the whole flight\"",
-        movers.len()
+        movers.len(),
+        flags.map_or(String::new(), |f| format!(", options {f}"))
     );
     let _ = writeln!(
         s,
@@ -209,7 +226,7 @@ type Layout = (
 
 /// A 4 x 4 grid of 60 m blocks with 40 m streets; the UAV from one corner crossing to the
 /// other at 30 m; movers on the streets.
-fn city(rng: &mut Rng, n: usize) -> Layout {
+fn city(rng: &mut Rng, n: usize, o: &Options) -> Layout {
     let (block, street) = (60.0, 40.0);
     let pitch = block + street;
     let cells = 4;
@@ -236,7 +253,7 @@ fn city(rng: &mut Rng, n: usize) -> Layout {
         let along_x = rng.chance(0.5);
         let lane = road(rng.int(0, cells)) + rng.uniform(-8.0, 8.0);
         let (a, b) = (rng.uniform(0.0, size), rng.uniform(0.0, size));
-        let z = rng.uniform(12.0, 50.0);
+        let z = rng.uniform_in(o.range("altitude"));
         let (from, to) = if along_x {
             ([a, lane, z], [b, lane, z])
         } else {
@@ -247,10 +264,10 @@ fn city(rng: &mut Rng, n: usize) -> Layout {
         if length < 20.0 {
             continue;
         }
-        let speed = rng.uniform(1.0, 8.0);
+        let speed = rng.uniform_in(o.range("speed"));
         let m = Mover {
             centre: from,
-            radius: mm(rng.uniform(2.0, 5.0)),
+            radius: mm(rng.uniform_in(o.range("radius"))),
             motion: Motion::Bounce {
                 to,
                 leg: mm(length / speed),
@@ -271,11 +288,17 @@ fn city(rng: &mut Rng, n: usize) -> Layout {
 
 /// Open space 600 m x 400 m; the UAV from x = 0 to x = 500 at 40 m; movers anywhere, at
 /// constant horizontal velocity (one common slow one for a platoon).
-fn open(rng: &mut Rng, n: usize, platoon: bool) -> Layout {
+fn open(rng: &mut Rng, n: usize, o: &Options, platoon: bool) -> Layout {
     let start = [0.0, 0.0, 40.0];
     let target = [500.0, mm(rng.uniform(-50.0, 50.0)), 40.0];
     let heading = rng.uniform(0.0, std::f64::consts::TAU);
-    let common = [0.25 * 5.0 * heading.cos(), 0.25 * 5.0 * heading.sin(), 0.0].map(mm);
+    // The common speed of a platoon, a quarter of the cruise speed 5 m/s by default.
+    let slow = if platoon {
+        o.value("speed")
+    } else {
+        0.25 * 5.0
+    };
+    let common = [slow * heading.cos(), slow * heading.sin(), 0.0].map(mm);
     let mut movers: Vec<Mover> = Vec::new();
     let mut tries = 0;
     while movers.len() < n && tries < 50 * n {
@@ -283,15 +306,15 @@ fn open(rng: &mut Rng, n: usize, platoon: bool) -> Layout {
         let centre = [
             rng.uniform(-50.0, 550.0),
             rng.uniform(-200.0, 200.0),
-            rng.uniform(15.0, 70.0),
+            rng.uniform_in(o.range("altitude")),
         ]
         .map(mm);
-        let radius = mm(rng.uniform(2.0, 6.0));
+        let radius = mm(rng.uniform_in(o.range("radius")));
         let w = if platoon {
             common
         } else {
             let a = rng.uniform(0.0, std::f64::consts::TAU);
-            let v = rng.uniform(0.5, 8.0);
+            let v = rng.uniform_in(o.range("speed"));
             [v * a.cos(), v * a.sin(), 0.0].map(mm)
         };
         let m = Mover {

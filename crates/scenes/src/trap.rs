@@ -6,6 +6,7 @@ use crate::common::{Parts, flat_ground, keeps_clear, lift, single};
 use crate::model::{
     CONSTRUCTION_CLEARANCE as C, Ground, Obstacle, Scene, Shape, certificate_bound, r3,
 };
+use crate::options::{OptionError, Options};
 use crate::rng::Rng;
 
 /// The kinds of trap, chosen by the scene's index.
@@ -16,10 +17,17 @@ const KINDS: [&str; 4] = [
     "wall with a gap",
 ];
 
+/// The top of a trap scene's space: 200 m, or 50 m above the tallest wall the options allow.
+fn space_top(o: &Options) -> f64 {
+    200.0_f64.max(r3(o.range("wall-height").1 + 50.0))
+}
+
 /// The frame of the trap: the start `s`, the unit vector `u` towards the target and `n`
 /// across; local `(a, b)` is the world point `s + a u + b n`. Walls are `height` tall and
 /// `th` thick; `side` (+-1) picks the side the certificate goes round.
 struct Frame {
+    /// The range of a courtyard's (or an L's side wall's) depth, m.
+    depth: (f64, f64),
     s: [f64; 2],
     u: [f64; 2],
     yaw: f64,
@@ -47,7 +55,7 @@ impl Frame {
     fn courtyard(&self, rng: &mut Rng, lips: bool) -> Layout {
         let th = self.th;
         let w = rng.uniform(70.0, 140.0);
-        let depth = rng.uniform(50.0, 110.0);
+        let depth = rng.uniform_in(self.depth);
         let a = rng.uniform(C + 5.0, (0.6 * depth).max(C + 6.0));
         let back = a - depth;
         let mut walls = vec![self.wall(a + th / 2.0, 0.0, th / 2.0, w / 2.0 + th)];
@@ -83,7 +91,7 @@ impl Frame {
         let w = rng.uniform(30.0, 80.0);
         let ahead = rng.uniform(C + 5.0, 40.0);
         let reach = rng.uniform(30.0, 80.0);
-        let depth = rng.uniform(50.0, 110.0);
+        let depth = rng.uniform_in(self.depth);
         let (lo, hi) = (-reach, w + th);
         let walls = vec![
             self.wall(
@@ -142,15 +150,17 @@ fn certified(certificate: &[[f64; 3]], obstacles: &[Obstacle], ground: &Ground) 
     certificate_bound(&probe) >= C
 }
 
-/// Up to 40 plain buildings over `lx x ly` m, each kept clear of the certificate.
+/// Up to 40 plain buildings (`most`, the option `buildings`) over `lx x ly` m, each kept
+/// clear of the certificate.
 fn fillers(
     rng: &mut Rng,
+    most: (usize, usize),
     certificate: &[[f64; 3]],
     lx: f64,
     ly: f64,
     obstacles: &mut Vec<Obstacle>,
 ) {
-    for _ in 0..rng.int(0, 40) {
+    for _ in 0..rng.int_in(most) {
         let u = rng.unit();
         let shape = Shape::building(
             [rng.uniform(20.0, lx - 20.0), rng.uniform(20.0, ly - 20.0)],
@@ -166,16 +176,22 @@ fn fillers(
     }
 }
 
-/// One trap scene of 0.5 to 1.5 km; the kind is `index % 4`.
+/// The draws a trap scene may take before its options are found not to fit.
+const TRAP_DRAWS: usize = 1000;
+
+/// One trap scene of 0.5 to 1.5 km (the defaults of `options`: `length`, `width`, `depth`,
+/// `wall-height`, `buildings`, `ground`); the kind is `index % 4`.
 ///
-/// # Panics
-/// If no draw of 1000 fits the space (a generator defect; a draw fits almost always).
-pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
+/// # Errors
+/// [`OptionError::NoFit`] if no draw of [`TRAP_DRAWS`] fits the space (with the default
+/// options a draw fits within a few).
+pub fn parts(rng: &mut Rng, id: (u64, u64), o: &Options) -> Result<Parts, OptionError> {
     let kind = usize::try_from(id.1 % 4).unwrap_or(0);
+    let top = space_top(o);
     // Redrawn until the certificate and the trap fit the space (a few draws at most).
-    for _ in 0..1000 {
-        let lx = r3(rng.uniform(500.0, 1500.0));
-        let ly = r3(rng.uniform(400.0, 1200.0));
+    for _ in 0..TRAP_DRAWS {
+        let lx = r3(rng.uniform_in(o.range("length")));
+        let ly = r3(rng.uniform_in(o.range("width")));
         let s = [r3(0.3 * lx), r3(rng.uniform(0.3, 0.7) * ly)];
         let t = [
             r3(rng.uniform(0.75, 0.92) * lx),
@@ -185,11 +201,12 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
         let yaw = r3(d[1].atan2(d[0]).to_degrees());
         let (sin, cos) = yaw.to_radians().sin_cos();
         let f = Frame {
+            depth: o.range("depth"),
             s,
             u: [cos, sin],
             yaw,
             side: if rng.chance(0.5) { 1.0 } else { -1.0 },
-            height: rng.uniform(30.0, 120.0),
+            height: rng.uniform_in(o.range("wall-height")),
             th: rng.uniform(6.0, 15.0),
         };
         let (walls, local) = match kind {
@@ -213,12 +230,19 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
             parts: walls,
             epsilon: None,
         }];
-        let ground = flat_ground(rng, 0.6);
+        let ground = flat_ground(rng, o.value("ground"));
         if !certificate.iter().all(inside) || !certified(&certificate, &obstacles, &ground) {
             continue;
         }
-        fillers(rng, &certificate, lx, ly, &mut obstacles);
-        return Parts {
+        fillers(
+            rng,
+            o.counts("buildings"),
+            &certificate,
+            lx,
+            ly,
+            &mut obstacles,
+        );
+        return Ok(Parts {
             family: "trap",
             id,
             layout: format!(
@@ -226,11 +250,15 @@ pub fn parts(rng: &mut Rng, id: (u64, u64)) -> Parts {
                 KINDS[kind],
                 obstacles.len() - 1
             ),
-            space: ([0.0, 0.0, 0.0], [lx, ly, 200.0]),
+            space: ([0.0, 0.0, 0.0], [lx, ly, top]),
             ground,
             obstacles,
             certificate,
-        };
+        });
     }
-    panic!("no trap of 1000 draws fits the space")
+    Err(OptionError::NoFit {
+        family: "trap".into(),
+        draws: TRAP_DRAWS,
+        flags: o.flags().unwrap_or_default(),
+    })
 }

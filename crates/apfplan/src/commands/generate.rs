@@ -1,13 +1,15 @@
 //! `apfplan generate`: seeded scenario files of a scene family, each with its certificate
 //! (docs/formats.md section 7.1).
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context as _, Result};
-use clap::Args;
+use clap::{Arg, ArgMatches, Args};
+use scenes::options::{FAMILIES, Options, Spec};
 
-use super::Common;
 use super::console::{emit_json, say};
+use super::{Common, InputError};
 use crate::folder;
 
 /// The flags of `apfplan generate`.
@@ -31,7 +33,131 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "DIR", default_value = "out/scenes")]
     out: PathBuf,
     #[command(flatten)]
+    options: FamilyFlags,
+    #[command(flatten)]
     pub(super) common: Common,
+}
+
+/// The family options given, `(name, text)`: one flag `--NAME V|LO..HI` for every option
+/// name of any family (`scenes::options::FAMILIES`), checked against the chosen family when
+/// the scenes are made.
+#[derive(Debug, Default)]
+struct FamilyFlags(Vec<(&'static str, String)>);
+
+/// Every option name of any family, once, in the order of first appearance.
+fn option_names() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = Vec::new();
+    for s in FAMILIES.iter().flat_map(|(_, specs)| specs.iter()) {
+        if !names.contains(&s.name) {
+            names.push(s.name);
+        }
+    }
+    names
+}
+
+/// The short help of the flag `--name`: the families that have it with their default and
+/// range.
+fn flag_help(name: &str) -> String {
+    let per: Vec<String> = FAMILIES
+        .iter()
+        .filter_map(|(family, specs)| {
+            let s = specs.iter().find(|s| s.name == name)?;
+            Some(format!(
+                "{family} {} (within {})",
+                s.default_text(),
+                s.allowed_text()
+            ))
+        })
+        .collect();
+    let what = FAMILIES
+        .iter()
+        .flat_map(|(_, specs)| specs.iter())
+        .find(|s| s.name == name)
+        .map_or("", |s| s.help);
+    format!("{what}; default per family: {}", per.join(", "))
+}
+
+/// The long help's table: every family with every option, its default and its range.
+fn options_table() -> String {
+    let mut out = String::from(
+        "Family options (V: that value for every scene; LO..HI: drawn in that range per \
+         scene, a count among the integers). A value outside the range, or an option the \
+         family does not have, is an error (exit 2), never clamped. The options set are \
+         written into each file's comment and description.\n",
+    );
+    for (family, specs) in FAMILIES {
+        let _ = write!(out, "\n  {family}:\n");
+        for s in specs {
+            let _ = writeln!(out, "    {}", option_line(s));
+        }
+    }
+    out.push_str(
+        "\nExamples:\n  apfplan generate trap --seed 2026 --count 100 --out scenes/traps\n  \
+         apfplan generate city --seed 1 --count 50 --size 500..800 --buildings 100 --out scenes/city\n  \
+         apfplan generate traffic-open --seed 3 --count 20 --movers 50 --speed 2..4 --out scenes/open\n  \
+         apfplan generate swarm-terrain --seed 4 --count 10 --uavs 16 --out scenes/swarm",
+    );
+    out
+}
+
+/// One option's line: `--size 300..3000 (within 200..5000 m): side of the area`.
+fn option_line(s: &Spec) -> String {
+    let form = if s.range { "" } else { ", one value" };
+    format!(
+        "--{} {} (within {}{form}): {}",
+        s.name,
+        s.default_text(),
+        s.allowed_text(),
+        s.help
+    )
+}
+
+impl clap::FromArgMatches for FamilyFlags {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        Ok(FamilyFlags(
+            option_names()
+                .into_iter()
+                .filter_map(|name| m.get_one::<String>(name).map(|v| (name, v.clone())))
+                .collect(),
+        ))
+    }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for FamilyFlags {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        option_names()
+            .into_iter()
+            .fold(cmd, |cmd, name| {
+                cmd.arg(
+                    Arg::new(name)
+                        .long(name)
+                        .value_name("V|LO..HI")
+                        .help(flag_help(name))
+                        .help_heading("Family options"),
+                )
+            })
+            .after_long_help(options_table())
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
+impl FamilyFlags {
+    /// The options of `family` with the flags given set.
+    fn options(&self, family: Kind) -> Result<Options, InputError> {
+        let mut o = Options::of(family.name());
+        for (name, text) in &self.0 {
+            o.set(name, text).map_err(|e| InputError(e.to_string()))?;
+        }
+        Ok(o)
+    }
 }
 
 /// A static family or a kind of moving traffic.
@@ -87,6 +213,8 @@ struct Written {
     movers: Option<usize>,
     /// The UAVs of a swarm scene.
     uavs: Option<usize>,
+    /// The family options set, as flags (none: every default).
+    options: Option<String>,
 }
 
 /// The file name of scene `index`: `<family>-s<seed>-<index, 3 digits at least>.toml`.
@@ -96,13 +224,16 @@ fn file_name(family: Kind, seed: u64, index: u64) -> String {
 
 /// Writes the scenes, each file replaced atomically.
 pub fn run(args: &GenerateArgs) -> Result<()> {
+    let o = args.options.options(args.family)?;
+    let flags = o.flags();
     let mut written = Vec::new();
     for index in args.first..args.first + args.count {
         let path = args.out.join(file_name(args.family, args.seed, index));
         let file = path.display().to_string();
         let w = match args.family {
             Kind::Static(family) => {
-                let g = scenes::generate(family, args.seed, index);
+                let g = scenes::generate_with(family, args.seed, index, &o)
+                    .map_err(|e| InputError(e.to_string()))?;
                 folder::write_file(&path, g.toml.as_bytes())?;
                 Written {
                     file,
@@ -112,10 +243,11 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                     certificate_clearance_m: Some(g.certificate.clearance),
                     movers: None,
                     uavs: None,
+                    options: flags.clone(),
                 }
             }
             Kind::Traffic(traffic) => {
-                let g = scenes::traffic::generate(traffic, args.seed, index);
+                let g = scenes::traffic::generate_with(traffic, args.seed, index, &o);
                 folder::write_file(&path, g.toml.as_bytes())?;
                 Written {
                     file,
@@ -125,10 +257,11 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                     certificate_clearance_m: None,
                     movers: Some(g.movers),
                     uavs: None,
+                    options: flags.clone(),
                 }
             }
             Kind::Swarm(kind) => {
-                let g = scenes::swarm::generate(kind, args.seed, index);
+                let g = scenes::swarm::generate_with(kind, args.seed, index, &o);
                 folder::write_file(&path, g.toml.as_bytes())?;
                 Written {
                     file,
@@ -138,6 +271,7 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                     certificate_clearance_m: None,
                     movers: None,
                     uavs: Some(g.uavs),
+                    options: flags.clone(),
                 }
             }
         };

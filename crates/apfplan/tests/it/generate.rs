@@ -149,3 +149,77 @@ fn swarm_kinds_write_swarms_that_load() {
         }
     }
 }
+
+/// Family options: a value sets what it names and is written into the file; a value outside
+/// its range or an option of another family is exit 2 naming the option, the family and the
+/// range.
+#[test]
+fn family_options_are_checked_and_written_into_each_file() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let r = run(
+        tmp.path(),
+        &[
+            "generate", "forest", "--seed", "3", "--count", "1", "--trees", "60", "--size",
+            "400..500", "--out", "f", "-q",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = fs::read_to_string(tmp.path().join("f/forest-s3-000.toml")).expect("written");
+    assert!(
+        text.contains("# Options: --size 400..500 --trees 60"),
+        "{text}"
+    );
+    assert!(text.matches("[[obstacle]]").count() <= 60);
+    let check = run(tmp.path(), &["check", "f/forest-s3-000.toml", "-q"]);
+    assert_eq!(check.code, 0, "{}", check.stderr);
+    for (args, says) in [
+        (
+            &["generate", "city", "--size", "100", "--out", "x"][..],
+            "--size 100 is outside the range of city's --size: 200..5000 m",
+        ),
+        (
+            &["generate", "swarm-city", "--uavs", "65", "--out", "x"][..],
+            "--uavs 65 is outside the range of swarm-city's --uavs: 2..64",
+        ),
+        (
+            &["generate", "city", "--trees", "100", "--out", "x"][..],
+            "--trees is not an option of city",
+        ),
+        (
+            &["generate", "forest", "--trees", "1.5", "--out", "x"][..],
+            "not a whole number",
+        ),
+    ] {
+        let r = run(tmp.path(), args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert!(r.stderr.contains(says), "{args:?}: {}", r.stderr);
+    }
+    assert!(
+        !tmp.path().join("x").exists(),
+        "nothing written on a bad option"
+    );
+}
+
+/// `apfplan generate --help` lists every option of every family with its default and range.
+#[test]
+fn generate_help_lists_every_option_of_every_family() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let r = run(tmp.path(), &["generate", "--help"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    for (family, specs) in scenes::options::FAMILIES {
+        let at = r
+            .stdout
+            .find(&format!("\n  {family}:\n"))
+            .unwrap_or_else(|| panic!("{family} not listed"));
+        let block = &r.stdout[at..];
+        for s in specs {
+            let line = format!(
+                "--{} {} (within {}",
+                s.name,
+                s.default_text(),
+                s.allowed_text()
+            );
+            assert!(block.contains(&line), "{family}: {line}");
+        }
+    }
+}
