@@ -166,7 +166,7 @@ fn traffic_and_swarm_options_set_what_they_name() {
         let mut o = crate::Options::of(t.name());
         o.set("movers", "12").expect("valid");
         o.set("radius", "3").expect("valid");
-        let g = traffic::generate_with(t, 2, 0, &o);
+        let g = traffic::generate_with(t, 2, 0, &o).expect("a certified draw");
         assert!(g.movers <= 12, "{}", g.movers);
         assert_eq!(
             g.toml.matches("radius = 3\n").count(),

@@ -17,8 +17,10 @@
 use std::fmt::Write as _;
 
 use crate::common::regenerate;
-use crate::options::Options;
+use crate::model::{CONSTRUCTION_CLEARANCE, STATED_CLEARANCE, Shape};
+use crate::options::{OptionError, Options};
 use crate::rng::Rng;
+use crate::spacetime::{self, Ball, Path, SPEED, Waypoint};
 
 /// The longest flight of a traffic scene, s (its `[fly] max_time`).
 pub const MAX_TIME: f64 = 300.0;
@@ -73,6 +75,9 @@ pub struct MovingScene {
     pub toml: String,
     /// How many movers it holds.
     pub movers: usize,
+    /// The certificate: a space-time path `[t, x, y, z]` from the start at 0 s to the target
+    /// (module `spacetime`), keeping [`STATED_CLEARANCE`] from every mover and building.
+    pub certificate: Vec<Waypoint>,
 }
 
 /// A mover: a ball, where it is at `t = 0`, and its motion.
@@ -131,25 +136,176 @@ impl Mover {
 }
 
 /// The scene `index` of `traffic` under `seed` with the default options.
+///
+/// # Panics
+/// Never for a correct generator: the default options always give a certified draw.
 pub fn generate(traffic: Traffic, seed: u64, index: u64) -> MovingScene {
     generate_with(traffic, seed, index, &Options::of(traffic.name()))
+        .unwrap_or_else(|e| panic!("the default options fit: {e}"))
 }
 
+/// The draws a traffic scene may take before its options are found not to fit.
+const DRAWS: usize = 100;
+
 /// The scene `index` of `traffic` under `seed` with the options `o` (`movers`, `speed`,
-/// `radius`, `altitude`; from [`Options::of`]`(traffic.name())`).
+/// `radius`, `altitude`; from [`Options::of`]`(traffic.name())`). A draw whose certificate
+/// (`spacetime`) cannot be built is drawn again from the same stream.
+///
+/// # Errors
+/// [`OptionError::NoFit`] when no draw of [`DRAWS`] has a certificate.
 ///
 /// # Panics
 /// For options of another kind (a caller's defect).
-pub fn generate_with(traffic: Traffic, seed: u64, index: u64, o: &Options) -> MovingScene {
+pub fn generate_with(
+    traffic: Traffic,
+    seed: u64,
+    index: u64,
+    o: &Options,
+) -> Result<MovingScene, OptionError> {
     assert_eq!(o.family(), traffic.name(), "options of another kind");
     let mut rng = Rng::new(100 + traffic as u64, seed, index);
-    let n = rng.int_in(o.counts("movers"));
     let name = format!("{}-s{seed}-i{index}", traffic.name());
-    let (space, start, target, buildings, movers) = match traffic {
-        Traffic::City => city(&mut rng, n, o),
-        Traffic::Open => open(&mut rng, n, o, false),
-        Traffic::Platoon => open(&mut rng, n, o, true),
-    };
+    for draw in 0..DRAWS {
+        let n = rng.int_in(o.counts("movers"));
+        let mut layout = match traffic {
+            Traffic::City => city(&mut rng, n, o),
+            Traffic::Open => open(&mut rng, n, o, false),
+            Traffic::Platoon => open(&mut rng, n, o, true),
+        };
+        if let Some(certificate) = layout.certify() {
+            let id = (seed, index, draw);
+            return Ok(text(traffic, &name, id, o, layout, &certificate));
+        }
+    }
+    Err(OptionError::NoFit {
+        family: traffic.name().into(),
+        draws: DRAWS,
+        flags: o.flags().unwrap_or_default(),
+    })
+}
+
+/// A drawn scene: space corners, start, target, buildings (centre, half extents), movers and
+/// the certificate's plan-view route (the first point above the start, the last above the
+/// target).
+struct Layout {
+    space: ([f64; 3], [f64; 3]),
+    start: [f64; 3],
+    target: [f64; 3],
+    buildings: Vec<([f64; 3], [f64; 3])>,
+    movers: Vec<Mover>,
+    route: Vec<[f64; 2]>,
+}
+
+impl Layout {
+    /// The movers as the certificate's check sees them.
+    fn balls(&self) -> Vec<Ball> {
+        self.movers
+            .iter()
+            .map(|m| Ball {
+                radius: m.radius,
+                path: match m.motion {
+                    Motion::Velocity(w) => Path::Velocity { from: m.centre, w },
+                    Motion::Bounce { to, leg } => Path::Bounce {
+                        from: m.centre,
+                        to,
+                        leg,
+                    },
+                },
+            })
+            .collect()
+    }
+
+    /// The certificate: a cruise level [`CONSTRUCTION_CLEARANCE`] above the highest point any
+    /// mover reaches (the space raised to hold it 10 m below its top where needed), and the
+    /// space-time path of [`spacetime::construct`]; `None` when that finds none.
+    fn certify(&mut self) -> Option<Certificate> {
+        let balls = self.balls();
+        let highest = balls
+            .iter()
+            .map(|b| b.top(MAX_TIME))
+            .fold(self.start[2].max(self.target[2]), f64::max);
+        let cruise = (highest + CONSTRUCTION_CLEARANCE + 1.0).ceil();
+        self.space.1[2] = self.space.1[2].max(cruise + 10.0);
+        let buildings: Vec<Shape> = self
+            .buildings
+            .iter()
+            .map(|&(center, half)| Shape::Cuboid {
+                center,
+                half,
+                yaw: 0.0,
+            })
+            .collect();
+        let path = spacetime::construct(
+            self.start,
+            self.target,
+            &self.route,
+            cruise,
+            &balls,
+            &buildings,
+            MAX_TIME,
+        )?;
+        Some(Certificate { cruise, path })
+    }
+}
+
+/// The certificate of a traffic scene.
+struct Certificate {
+    /// The cruise level, m.
+    cruise: f64,
+    /// The space-time path.
+    path: Vec<Waypoint>,
+}
+
+/// The certificate's sentence (comment and `description`): what it is and how it was found.
+fn proof(certificate: &Certificate, streets: bool, draw: usize) -> String {
+    let path = &certificate.path;
+    format!(
+        "a space-time path of {} waypoints [t, x, y, z] (s, m; in the comments) at most {} m/s, \
+         keeping at least {} m from every mover at its pose at each time and from every \
+         building: it leaves the start at {} s, climbs to {} m (at least {} m above the \
+         highest point of every mover), cruises{}, descends over the target from {} s and \
+         lands at {} s (every leg checked by the exact closest approach of linear motions at \
+         {} m){}",
+        path.len(),
+        SPEED,
+        STATED_CLEARANCE,
+        path[usize::from(path[1][1..] == path[0][1..])][0],
+        certificate.cruise,
+        CONSTRUCTION_CLEARANCE,
+        if streets { " along the streets" } else { "" },
+        path[path.len() - 2][0],
+        path[path.len() - 1][0],
+        CONSTRUCTION_CLEARANCE,
+        if draw > 0 {
+            format!(
+                "; draw {} of the stream, the first {draw} had no certificate",
+                draw + 1
+            )
+        } else {
+            String::new()
+        }
+    )
+}
+
+/// The TOML text of a certified draw; `id` is `(seed, index, draw)`.
+fn text(
+    traffic: Traffic,
+    name: &str,
+    (seed, index, draw): (u64, u64, usize),
+    o: &Options,
+    layout: Layout,
+    certificate: &Certificate,
+) -> MovingScene {
+    let Layout {
+        space,
+        start,
+        target,
+        buildings,
+        movers,
+        ..
+    } = layout;
+    let path = &certificate.path;
+    let proof = proof(certificate, !buildings.is_empty(), draw);
     let mut s = String::new();
     let _ = writeln!(s, "# Generated moving traffic: {} movers.", movers.len());
     let flags = o.flags();
@@ -166,11 +322,20 @@ pub fn generate_with(traffic: Traffic, seed: u64, index: u64, o: &Options) -> Mo
             String::new()
         }
     );
+    let _ = writeln!(s, "#\n# Certificate: {proof}.");
+    for w in path {
+        let _ = writeln!(
+            s,
+            "# certificate = [{}, {}, {}, {}]",
+            w[0], w[1], w[2], w[3]
+        );
+    }
     let _ = writeln!(s, "name = \"{name}\"");
     let _ = writeln!(
         s,
         "description = \"generated moving traffic, {} movers{}: the start and the target keep \
-         {FREE_RADIUS} m plus its radius from every mover's path for the whole flight\"",
+         {FREE_RADIUS} m plus its radius from every mover's path for the whole flight; \
+         certificate: {proof}\"",
         movers.len(),
         flags.map_or(String::new(), |f| format!(", options {f}"))
     );
@@ -209,20 +374,12 @@ pub fn generate_with(traffic: Traffic, seed: u64, index: u64, o: &Options) -> Mo
     }
     MovingScene {
         traffic,
-        name,
+        name: name.to_owned(),
         toml: s,
         movers: movers.len(),
+        certificate: path.clone(),
     }
 }
-
-/// Space corners, start, target, buildings (centre, half extents) and movers.
-type Layout = (
-    ([f64; 3], [f64; 3]),
-    [f64; 3],
-    [f64; 3],
-    Vec<([f64; 3], [f64; 3])>,
-    Vec<Mover>,
-);
 
 /// A 4 x 4 grid of 60 m blocks with 40 m streets; the UAV from one corner crossing to the
 /// other at 30 m; movers on the streets.
@@ -277,13 +434,18 @@ fn city(rng: &mut Rng, n: usize, o: &Options) -> Layout {
             movers.push(m);
         }
     }
-    (
-        ([0.0, 0.0, 0.0], [size, size, 100.0]),
+    Layout {
+        space: ([0.0, 0.0, 0.0], [size, size, 100.0]),
         start,
         target,
         buildings,
         movers,
-    )
+        route: vec![
+            [start[0], start[1]],
+            [target[0], start[1]],
+            [target[0], target[1]],
+        ],
+    }
 }
 
 /// Open space 600 m x 400 m; the UAV from x = 0 to x = 500 at 40 m; movers anywhere, at
@@ -334,13 +496,14 @@ fn open(rng: &mut Rng, n: usize, o: &Options, platoon: bool) -> Layout {
             movers.push(m);
         }
     }
-    (
-        ([-50.0, -200.0, 0.0], [550.0, 200.0, 100.0]),
+    Layout {
+        space: ([-50.0, -200.0, 0.0], [550.0, 200.0, 100.0]),
         start,
         target,
-        Vec::new(),
+        buildings: Vec::new(),
         movers,
-    )
+        route: vec![[start[0], start[1]], [target[0], target[1]]],
+    }
 }
 
 #[cfg(test)]
@@ -356,6 +519,51 @@ mod tests {
                 assert_ne!(a.toml, generate(t, 4, i).toml);
                 assert!(a.movers >= 10 && a.movers <= 200, "{}", a.movers);
                 assert_eq!(a.toml.matches("motion = ").count(), a.movers);
+            }
+        }
+    }
+
+    #[test]
+    // Exact: the path starts at the time 0 it states.
+    #[allow(clippy::float_cmp)]
+    fn every_certificate_flies_from_the_start_to_the_target_in_time_clear_of_every_mover() {
+        for t in Traffic::ALL {
+            for i in 0..8 {
+                let g = generate(t, 11, i);
+                let path = &g.certificate;
+                let (first, last) = (path[0], path[path.len() - 1]);
+                assert_eq!(first[0], 0.0, "{}", g.name);
+                assert!(last[0] <= MAX_TIME, "{}", g.name);
+                let start = g
+                    .toml
+                    .lines()
+                    .find(|l| l.starts_with("start = "))
+                    .expect("start");
+                assert_eq!(
+                    start,
+                    format!("start = [{}, {}, {}]", first[1], first[2], first[3])
+                );
+                for w in path.windows(2) {
+                    let dt = w[1][0] - w[0][0];
+                    let d = (1..4)
+                        .map(|k| (w[1][k] - w[0][k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    assert!(dt > 0.0 && d <= SPEED * dt + 1e-9, "{}: {w:?}", g.name);
+                }
+                let mut copy = String::new();
+                for w in path {
+                    let _ = writeln!(
+                        copy,
+                        "# certificate = [{}, {}, {}, {}]",
+                        w[0], w[1], w[2], w[3]
+                    );
+                }
+                assert!(
+                    g.toml.contains(&copy),
+                    "{}: the path in the comments",
+                    g.name
+                );
             }
         }
     }

@@ -204,8 +204,8 @@ impl Kind {
 struct Written {
     file: String,
     name: String,
-    /// The certificate of a static scene (none for moving traffic, whose guarantee is its
-    /// start and target kept clear of every mover's path).
+    /// The certificate: a static scene's polyline, a traffic scene's space-time path (its
+    /// waypoints, its length in space; none for a swarm, whose certificate is one path per UAV).
     certificate_points: Option<usize>,
     certificate_length_m: Option<f64>,
     certificate_clearance_m: Option<f64>,
@@ -215,6 +215,18 @@ struct Written {
     uavs: Option<usize>,
     /// The family options set, as flags (none: every default).
     options: Option<String>,
+}
+
+/// The length in space of a space-time path `[t, x, y, z]`, m.
+fn spacetime_length(path: &[[f64; 4]]) -> f64 {
+    path.windows(2)
+        .map(|w| {
+            (1..4)
+                .map(|k| (w[1][k] - w[0][k]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .sum()
 }
 
 /// The file name of scene `index`: `<family>-s<seed>-<index, 3 digits at least>.toml`.
@@ -247,14 +259,15 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                 }
             }
             Kind::Traffic(traffic) => {
-                let g = scenes::traffic::generate_with(traffic, args.seed, index, &o);
+                let g = scenes::traffic::generate_with(traffic, args.seed, index, &o)
+                    .map_err(|e| InputError(e.to_string()))?;
                 folder::write_file(&path, g.toml.as_bytes())?;
                 Written {
                     file,
                     name: g.name,
-                    certificate_points: None,
-                    certificate_length_m: None,
-                    certificate_clearance_m: None,
+                    certificate_points: Some(g.certificate.len()),
+                    certificate_length_m: Some(spacetime_length(&g.certificate)),
+                    certificate_clearance_m: Some(scenes::STATED_CLEARANCE),
                     movers: Some(g.movers),
                     uavs: None,
                     options: flags.clone(),
