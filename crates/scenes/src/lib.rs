@@ -42,6 +42,7 @@ mod mixed;
 mod model;
 pub mod options;
 mod rng;
+pub mod schedule;
 mod spacetime;
 pub mod swarm;
 mod terrain;

@@ -248,9 +248,14 @@ pub const STATED_CLEARANCE: f64 = 5.0;
 /// (`R` the construction clearance) about it — a ground point within `R` horizontally is no
 /// higher than `H`; for any other segment, `z_low` less the ground's bound over everything.
 pub fn ground_bound(ground: &Ground, a: [f64; 3], b: [f64; 3]) -> f64 {
+    ground_bound_within(ground, a, b, CONSTRUCTION_CLEARANCE)
+}
+
+/// [`ground_bound`] with the square of half side `r` below a vertical segment: at most `r`
+/// there.
+pub fn ground_bound_within(ground: &Ground, a: [f64; 3], b: [f64; 3], r: f64) -> f64 {
     let low = a[2].min(b[2]);
     if (a[0] - b[0]).abs() < 1e-9 && (a[1] - b[1]).abs() < 1e-9 {
-        let r = CONSTRUCTION_CLEARANCE;
         (low - ground.upper(a[0], a[1], r)).min(r)
     } else {
         low - ground.upper(a[0], a[1], f64::INFINITY)

@@ -16,8 +16,13 @@ use std::fmt::Write as _;
 
 use crate::common::regenerate;
 use crate::emit::num;
-use crate::options::Options;
+use crate::model::{Ground, Peak, STATED_CLEARANCE, Shape};
+use crate::options::{OptionError, Options};
 use crate::rng::Rng;
+use crate::schedule::{self, Schedule, WAIT_CLEARANCE, World};
+
+/// The `resolution` of a swarm's terrain, m (written `20.0`).
+const RESOLUTION: f64 = 20.0;
 
 /// The separation of every generated swarm, m.
 pub const SEPARATION: f64 = 2.0;
@@ -58,20 +63,38 @@ pub struct SwarmScene {
     pub toml: String,
     /// How many UAVs it holds (4 to 64).
     pub uavs: usize,
+    /// The certificate: the order the UAVs fly in one at a time and each one's path.
+    pub schedule: Schedule,
 }
 
 /// The scene of `kind` for `(seed, index)` with the default options.
+///
+/// # Panics
+/// Never for a correct generator: the default options always give a certified draw.
 pub fn generate(kind: SwarmKind, seed: u64, index: u64) -> SwarmScene {
     generate_with(kind, seed, index, &Options::of(kind.name()))
+        .unwrap_or_else(|e| panic!("the default options fit: {e}"))
 }
+
+/// The draws a swarm may take before its options are found not to fit.
+const DRAWS: usize = 100;
 
 /// The scene of `kind` for `(seed, index)` with the options `o` (`uavs`; `blocks` and `height`
 /// in a city, `size`, `hills` and `hill-height` over terrain; from
-/// [`Options::of`]`(kind.name())`).
+/// [`Options::of`]`(kind.name())`). A draw without a sequential schedule (`schedule`) is
+/// drawn again from the same stream.
+///
+/// # Errors
+/// [`OptionError::NoFit`] when no draw of [`DRAWS`] has a schedule.
 ///
 /// # Panics
 /// For options of another kind (a caller's defect).
-pub fn generate_with(kind: SwarmKind, seed: u64, index: u64, o: &Options) -> SwarmScene {
+pub fn generate_with(
+    kind: SwarmKind,
+    seed: u64,
+    index: u64,
+    o: &Options,
+) -> Result<SwarmScene, OptionError> {
     assert_eq!(o.family(), kind.name(), "options of another kind");
     let family = match kind {
         SwarmKind::City => 101,
@@ -79,19 +102,99 @@ pub fn generate_with(kind: SwarmKind, seed: u64, index: u64, o: &Options) -> Swa
     };
     let mut rng = Rng::new(family, seed, index);
     let name = format!("{}-s{seed}-i{index}", kind.name());
-    let n = rng.int_in(o.counts("uavs"));
+    for draw in 0..DRAWS {
+        let n = rng.int_in(o.counts("uavs"));
+        let mut body = String::new();
+        let d = match kind {
+            SwarmKind::City => city(&mut rng, n, o, &mut body),
+            SwarmKind::Terrain => terrain(&mut rng, n, o, &mut body),
+        };
+        let Some(schedule) = schedule::certify(&d.starts, &d.targets, &d.world, d.ceiling) else {
+            continue;
+        };
+        let named = Named {
+            name: &name,
+            id: (seed, index),
+            options: o,
+        };
+        return Ok(text(kind, &named, draw, &d, &body, schedule));
+    }
+    Err(OptionError::NoFit {
+        family: kind.name().into(),
+        draws: DRAWS,
+        flags: o.flags().unwrap_or_default(),
+    })
+}
+
+/// A drawn swarm: starts, targets (as many), the world and the highest the cruise may be.
+struct Drawn {
+    starts: Vec<[f64; 3]>,
+    targets: Vec<[f64; 3]>,
+    world: World,
+    ceiling: f64,
+}
+
+/// The scene's text: the certificate in comments, name, description, the drawn `body`
+/// (space, ground, buildings), `[swarm]` and the UAVs.
+fn text(
+    kind: SwarmKind,
+    named: &Named<'_>,
+    draw: usize,
+    d: &Drawn,
+    body: &str,
+    schedule: Schedule,
+) -> SwarmScene {
     let mut toml = String::new();
-    let scene = Named {
-        name: &name,
-        id: (seed, index),
-        options: o,
-    };
-    let (starts, targets) = match kind {
-        SwarmKind::City => city(&mut rng, n, &scene, &mut toml),
-        SwarmKind::Terrain => terrain(&mut rng, n, &scene, &mut toml),
-    };
+    let flags = named.options.flags();
+    if let Some(f) = &flags {
+        let _ = writeln!(
+            toml,
+            "# {}",
+            regenerate(named.options.family(), named.id, f)
+        );
+    }
+    let proof = format!(
+        "a sequential schedule: the UAVs fly one at a time in the order of `# schedule`, each \
+         along its path of `# certificate` (up from its start to {} m, across, down to its \
+         target) while the others wait at their starts (those yet to fly) or their targets \
+         (those flown); every path keeps at least {} m from every building and the ground and \
+         at least {} m (more than the separation) from every waiting UAV, and every waiting \
+         start that from every occupied target{}",
+        num(schedule.cruise),
+        num(STATED_CLEARANCE),
+        num(WAIT_CLEARANCE),
+        if draw > 0 {
+            format!(
+                "; draw {} of the stream, the first {draw} had none",
+                draw + 1
+            )
+        } else {
+            String::new()
+        }
+    );
+    let _ = writeln!(toml, "# Certificate: {proof}.");
+    let names: Vec<String> = schedule
+        .order
+        .iter()
+        .map(|i| format!("\"u{i:02}\""))
+        .collect();
+    let _ = writeln!(toml, "# schedule = [{}]", names.join(", "));
+    for (i, p) in schedule.paths.iter().enumerate() {
+        let pts: Vec<String> = p.iter().map(|q| v3(*q)).collect();
+        let _ = writeln!(toml, "# certificate u{i:02} = [{}]", pts.join(", "));
+    }
+    let _ = writeln!(
+        toml,
+        "name = \"{}\"\ndescription = \"a generated swarm{}: every two starts and every two \
+         targets at least {spread} m apart, every start and target free of every building by \
+         construction; certificate: {proof}\"\n",
+        named.name,
+        flags.map_or(String::new(), |f| format!(" (options {f})")),
+        spread = num(SPREAD),
+    );
+    toml.push_str(body);
     let _ = writeln!(toml, "\n[swarm]\nseparation = {}", num(SEPARATION));
-    for (i, (s, t)) in starts.iter().zip(&targets).enumerate() {
+    for (i, (s, t)) in d.starts.iter().zip(&d.targets).enumerate() {
         let _ = writeln!(
             toml,
             "\n[[uav]]\nname = \"u{i:02}\"\nstart = {}\ntarget = {}",
@@ -101,9 +204,10 @@ pub fn generate_with(kind: SwarmKind, seed: u64, index: u64, o: &Options) -> Swa
     }
     SwarmScene {
         kind,
-        name,
+        name: named.name.to_owned(),
         toml,
-        uavs: starts.len(),
+        uavs: d.starts.len(),
+        schedule,
     }
 }
 
@@ -143,37 +247,19 @@ fn spread(rng: &mut Rng, n: usize, mut draw: impl FnMut(&mut Rng) -> [f64; 3]) -
     out
 }
 
-/// The header: a comment with the options set, name, space and ground.
-fn header(toml: &mut String, scene: &Named<'_>, half: f64, top: f64) {
-    let (name, flags) = (scene.name, scene.options.flags());
-    if let Some(f) = &flags {
-        let _ = writeln!(
-            toml,
-            "# {}",
-            regenerate(scene.options.family(), scene.id, f)
-        );
-    }
+/// The space.
+fn header(toml: &mut String, half: f64, top: f64) {
     let _ = writeln!(
         toml,
-        "name = \"{name}\"\ndescription = \"a generated swarm{}: every two starts and every two \
-         targets at least {spread} m apart, every start and target free of every building by \
-         construction\"\n\n[space]\nmin = [{m}, {m}, 0.0]\nmax = [{p}, {p}, {}]",
-        flags.map_or(String::new(), |f| format!(" (options {f})")),
+        "[space]\nmin = [{m}, {m}, 0.0]\nmax = [{p}, {p}, {}]",
         num(top),
-        spread = num(SPREAD),
         m = num(-half),
         p = num(half)
     );
 }
 
 /// A street grid; starts west or south of it, targets across it.
-fn city(
-    rng: &mut Rng,
-    n: usize,
-    scene: &Named<'_>,
-    toml: &mut String,
-) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let o = scene.options;
+fn city(rng: &mut Rng, n: usize, o: &Options, toml: &mut String) -> Drawn {
     let blocks = rng.int_in(o.counts("blocks"));
     let block = rng.uniform(30.0, 50.0);
     let street = rng.uniform(20.0, 30.0);
@@ -182,7 +268,10 @@ fn city(
     let grid = blocks as f64 * pitch - street;
     let ring = 40.0;
     let half = r3(grid / 2.0 + ring + 20.0);
-    header(toml, scene, half, 100.0);
+    // 100 m, or 30 m above the tallest building the options allow.
+    let top = 100.0_f64.max(r3(o.range("height").1 + 30.0));
+    header(toml, half, top);
+    let mut buildings = Vec::new();
     let _ = writeln!(
         toml,
         "\n[ground]\nkind = \"plane\"\nheight = 0.0\nepsilon = 10.0\ndecay = 0.2\nsafety_distance = 15.0"
@@ -195,12 +284,18 @@ fn city(
                 -grid / 2.0 + block / 2.0 + j as f64 * pitch,
             );
             let h = r3(rng.uniform_in(o.range("height")) / 2.0);
+            let (center, half) = ([r3(x), r3(y), h], [r3(block / 2.0), r3(block / 2.0), h]);
             let _ = writeln!(
                 toml,
                 "\n[[obstacle]]\nname = \"b{i}{j}\"\nkind = \"cuboid\"\ncenter = {}\nhalf_extents = {}",
-                v3([r3(x), r3(y), h]),
-                v3([r3(block / 2.0), r3(block / 2.0), h])
+                v3(center),
+                v3(half)
             );
+            buildings.push(Shape::Cuboid {
+                center,
+                half,
+                yaw: 0.0,
+            });
         }
     }
     // A point in the ring beyond the grid's `side` edge: 0 west, 1 south, 2 east, 3 north.
@@ -225,17 +320,19 @@ fn city(
         on(r, side)
     });
     let k = starts.len().min(targets.len());
-    (starts[..k].to_vec(), targets[..k].to_vec())
+    Drawn {
+        starts: starts[..k].to_vec(),
+        targets: targets[..k].to_vec(),
+        world: World {
+            buildings,
+            ground: Ground::Plane(0.0),
+        },
+        ceiling: top - 5.0,
+    }
 }
 
 /// Hills; starts and targets anywhere above them.
-fn terrain(
-    rng: &mut Rng,
-    n: usize,
-    scene: &Named<'_>,
-    toml: &mut String,
-) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let o = scene.options;
+fn terrain(rng: &mut Rng, n: usize, o: &Options, toml: &mut String) -> Drawn {
     let (side_lo, side_hi) = o.range("size");
     let half = r3(rng.uniform(side_lo / 2.0, side_hi / 2.0));
     let (fewest, most) = o.counts("hills");
@@ -245,7 +342,8 @@ fn terrain(
     // that and the flight above it.
     #[allow(clippy::cast_precision_loss, reason = "a few hills")]
     let top = most as f64 * tallest.1 + 120.0;
-    header(toml, scene, half, top);
+    header(toml, half, top);
+    let mut model_peaks = Vec::new();
     let mut peaks = Vec::new();
     let mut centres = Vec::new();
     for _ in 0..hills {
@@ -253,6 +351,11 @@ fn terrain(
         let c = [r3(rng.uniform(-half, half)), r3(rng.uniform(-half, half))];
         let s = r3(rng.uniform(60.0, 150.0));
         centres.push((c, h, s));
+        model_peaks.push(Peak {
+            center: c,
+            height: h,
+            sigma: [s, s],
+        });
         peaks.push(format!(
             "  {{ center = [{}, {}], height = {}, sigma = [{}, {}] }},",
             num(c[0]),
@@ -277,7 +380,16 @@ fn terrain(
     let starts = spread(rng, n, draw);
     let targets = spread(rng, starts.len(), draw);
     let k = starts.len().min(targets.len());
-    (starts[..k].to_vec(), targets[..k].to_vec())
+    let ground = Ground::peaks(0.0, model_peaks, [-half, -half], [half, half], RESOLUTION);
+    Drawn {
+        starts: starts[..k].to_vec(),
+        targets: targets[..k].to_vec(),
+        world: World {
+            buildings: Vec::new(),
+            ground,
+        },
+        ceiling: top - 5.0,
+    }
 }
 
 /// The height of the `peaks` ground at `(x, y)`: the sum of the Gaussian hills

@@ -179,7 +179,7 @@ fn traffic_and_swarm_options_set_what_they_name() {
     for k in SwarmKind::ALL {
         let mut o = crate::Options::of(k.name());
         o.set("uavs", "6").expect("valid");
-        let g = swarm::generate_with(k, 2, 0, &o);
+        let g = swarm::generate_with(k, 2, 0, &o).expect("a certified draw");
         assert_eq!(g.uavs, 6, "{}", g.name);
         assert!(g.toml.contains("(options --uavs 6)"), "{}", g.name);
     }

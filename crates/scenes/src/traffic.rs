@@ -20,6 +20,7 @@ use crate::common::regenerate;
 use crate::model::{CONSTRUCTION_CLEARANCE, STATED_CLEARANCE, Shape};
 use crate::options::{OptionError, Options};
 use crate::rng::Rng;
+use crate::schedule::point_segment;
 use crate::spacetime::{self, Ball, Path, SPEED, Waypoint};
 
 /// The longest flight of a traffic scene, s (its `[fly] max_time`).
@@ -98,22 +99,6 @@ fn mm(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }
 
-/// The distance from `p` to the segment `a`-`b`.
-fn to_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
-    let ab: Vec<f64> = (0..3).map(|i| b[i] - a[i]).collect();
-    let ap: Vec<f64> = (0..3).map(|i| p[i] - a[i]).collect();
-    let len2: f64 = ab.iter().map(|x| x * x).sum();
-    let s = if len2 > 0.0 {
-        (ab.iter().zip(&ap).map(|(x, y)| x * y).sum::<f64>() / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (0..3)
-        .map(|i| (ap[i] - s * ab[i]).powi(2))
-        .sum::<f64>()
-        .sqrt()
-}
-
 impl Mover {
     /// The segment its centre sweeps over `[0, MAX_TIME]`.
     fn sweep(&self) -> ([f64; 3], [f64; 3]) {
@@ -131,7 +116,7 @@ impl Mover {
         let (a, b) = self.sweep();
         points
             .iter()
-            .all(|&p| to_segment(p, a, b) >= self.radius + FREE_RADIUS)
+            .all(|&p| point_segment(p, a, b) >= self.radius + FREE_RADIUS)
     }
 }
 

@@ -274,7 +274,8 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
                 }
             }
             Kind::Swarm(kind) => {
-                let g = scenes::swarm::generate_with(kind, args.seed, index, &o);
+                let g = scenes::swarm::generate_with(kind, args.seed, index, &o)
+                    .map_err(|e| InputError(e.to_string()))?;
                 folder::write_file(&path, g.toml.as_bytes())?;
                 Written {
                     file,
