@@ -22,7 +22,7 @@ fn load(g: &GeneratedScene) -> scenario::Scenario {
 
 /// Whether `a -> b` is proven clear at `margin`, splitting it in halves (to depth 8) where a
 /// proof does not fit `segment_is_clear`'s query budget.
-fn proven(
+pub(crate) fn proven(
     field: &apf_field::Field,
     a: Vector3<f64>,
     b: Vector3<f64>,

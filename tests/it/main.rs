@@ -3,6 +3,7 @@
 //! the `apfplan` binary live in `crates/apfplan/tests/it/`, where Cargo provides the executable.)
 
 mod bench_scenes;
+mod certificates;
 mod families;
 mod guided_paper;
 mod improved_paper;
