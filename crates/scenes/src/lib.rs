@@ -17,8 +17,10 @@
 //! * `mixed`: rolling terrain, buildings on it and threat balls.
 //!
 //! [`traffic`] generates moving scenes for `apfplan fly` (10 to 200 movers in a city or in open
-//! space), a family of its own beside these; [`swarm`] generates swarms for `apfplan plan`
-//! (4 to 64 UAVs crossing a city or flying over hills).
+//! space), a family of its own beside these, each certified by a space-time path clear of
+//! every mover at its true pose (`spacetime`); [`swarm`] generates swarms for `apfplan plan`
+//! (4 to 64 UAVs crossing a city or flying over hills), each certified by a sequential
+//! schedule ([`schedule`]).
 //!
 //! Every family takes [`Options`] (the area's size, the obstacle counts, the movers' speeds,
 //! the UAVs: `options::FAMILIES` lists them with their defaults and ranges);

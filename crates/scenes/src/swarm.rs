@@ -10,6 +10,8 @@
 //!
 //! Every two starts, and every two targets, lie at least [`SEPARATION`] `+ 8` m apart, so the
 //! loader accepts them; every start and target is free of every building by construction.
+//! Every scene carries a certificate that a joint collision-free flight exists, a sequential
+//! schedule ([`crate::schedule`]; a draw without one is drawn again).
 //! Like every family, the same `(kind, seed, index)` gives the same bytes.
 
 use std::fmt::Write as _;
@@ -85,7 +87,7 @@ const DRAWS: usize = 100;
 /// drawn again from the same stream.
 ///
 /// # Errors
-/// [`OptionError::NoFit`] when no draw of [`DRAWS`] has a schedule.
+/// [`OptionError::NoFit`] when no draw of 100 has a schedule.
 ///
 /// # Panics
 /// For options of another kind (a caller's defect).

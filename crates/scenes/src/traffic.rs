@@ -11,8 +11,10 @@
 //!   of the UAV's cruise speed, and neighbours keep gaps of at least [`PLATOON_GAP`] m.
 //!
 //! Every mover's whole path over the flight's time ([`MAX_TIME`]) keeps its surface at least
-//! [`FREE_RADIUS`] m from the start and the target. Like every family, the same
-//! `(kind, seed, index)` gives the same bytes.
+//! [`FREE_RADIUS`] m from the start and the target, and every scene carries a certificate: a
+//! space-time path from the start to the target that keeps [`STATED_CLEARANCE`] from every
+//! mover at its pose at each time and from every building (module `spacetime`; a draw without
+//! one is drawn again). Like every family, the same `(kind, seed, index)` gives the same bytes.
 
 use std::fmt::Write as _;
 
@@ -137,7 +139,7 @@ const DRAWS: usize = 100;
 /// (`spacetime`) cannot be built is drawn again from the same stream.
 ///
 /// # Errors
-/// [`OptionError::NoFit`] when no draw of [`DRAWS`] has a certificate.
+/// [`OptionError::NoFit`] when no draw of 100 has a certificate.
 ///
 /// # Panics
 /// For options of another kind (a caller's defect).

@@ -119,9 +119,11 @@ fn traffic_kinds_write_moving_scenes_that_load() {
                 .find(|l| l.starts_with("description = "))
                 .expect("a description");
             assert!(
-                description.contains("keep 15 m plus its radius from every mover's path"),
+                description.contains("keep 15 m plus its radius from every mover's path")
+                    && description.contains("certificate: a space-time path"),
                 "{name}: {description}"
             );
+            assert!(text.contains("# certificate = [0, "), "{name}: no path");
             assert!(text.contains("motion = {"), "{name}: no mover");
             let path = format!("{kind}/{name}");
             let r = run(tmp.path(), &["check", &path, "--json", "-q"]);
@@ -143,6 +145,10 @@ fn swarm_kinds_write_swarms_that_load() {
         for (name, bytes) in written {
             let text = String::from_utf8(bytes).expect("UTF-8");
             assert!(text.contains("[[uav]]"), "{name}: no UAV");
+            assert!(
+                text.contains("# schedule = [") && text.contains("certificate: a sequential"),
+                "{name}: no schedule"
+            );
             let path = format!("{kind}/{name}");
             let r = run(tmp.path(), &["check", &path, "--json", "-q"]);
             assert_eq!(r.code, 0, "{path} does not load: {}", r.stdout);
