@@ -394,6 +394,18 @@ fn generate_and_check(family: &str, seed: u64, index: u64, o: &Options) {
     }
 }
 
+#[test]
+fn every_option_at_both_ends_of_its_range_gives_certificates_that_hold() {
+    for (family, specs) in scenes::options::FAMILIES {
+        for (choice, _) in specs.iter().enumerate() {
+            for fraction in [0.0, 1.0] {
+                let o = options(family, choice, fraction);
+                generate_and_check(family, 7, 1, &o);
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(60))]
 
