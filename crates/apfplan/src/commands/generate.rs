@@ -69,11 +69,19 @@ fn flag_help(name: &str) -> String {
             ))
         })
         .collect();
-    let what = FAMILIES
+    // The sentence where every family means the same by the name, else a pointer to the
+    // table of the long help.
+    let mut helps = FAMILIES
         .iter()
         .flat_map(|(_, specs)| specs.iter())
-        .find(|s| s.name == name)
-        .map_or("", |s| s.help);
+        .filter(|s| s.name == name)
+        .map(|s| s.help);
+    let first = helps.next().unwrap_or_default();
+    let what = if helps.all(|h| h == first) {
+        first
+    } else {
+        "what it sets differs by family (--help)"
+    };
     format!("{what}; default per family: {}", per.join(", "))
 }
 
