@@ -170,6 +170,13 @@ const TERRAIN: &[Spec] = &[
 ];
 
 const TRAP: &[Spec] = &[
+    count(
+        "kind",
+        "the trap kinds, taken in turn by the scene's index (not drawn): 0 U-shaped courtyard, \
+         1 C-shaped courtyard, 2 L-shaped corner, 3 wall with a gap",
+        (0.0, 3.0),
+        (0.0, 3.0),
+    ),
     spec(
         "length",
         "side of the area along x",

@@ -148,6 +148,8 @@ fn options_set_what_they_name_and_are_written_into_the_file() {
     assert!(terrain.toml.contains("kind = \"peaks\""));
     let trap = with(Family::Trap, &[("buildings", "0")]);
     assert_eq!(obstacles(&trap), 1, "the trap alone");
+    let corner = with(Family::Trap, &[("kind", "2")]);
+    assert!(corner.toml.contains("a L-shaped corner"), "index 1, kind 2");
     let mixed = with(Family::Mixed, &[("threats", "0"), ("buildings", "0")]);
     assert_eq!(obstacles(&mixed), 0);
     let plain = with(Family::Mixed, &[]);

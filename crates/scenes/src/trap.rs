@@ -180,13 +180,15 @@ fn fillers(
 const TRAP_DRAWS: usize = 1000;
 
 /// One trap scene of 0.5 to 1.5 km (the defaults of `options`: `length`, `width`, `depth`,
-/// `wall-height`, `buildings`, `ground`); the kind is `index % 4`.
+/// `wall-height`, `buildings`, `ground`); the kind is `index % 4` (the option `kind`).
 ///
 /// # Errors
 /// [`OptionError::NoFit`] if no draw of [`TRAP_DRAWS`] fits the space (with the default
 /// options a draw fits within a few).
 pub fn parts(rng: &mut Rng, id: (u64, u64), o: &Options) -> Result<Parts, OptionError> {
-    let kind = usize::try_from(id.1 % 4).unwrap_or(0);
+    // The kinds `lo..=hi` in turn by index (all four, `index % 4`, by default).
+    let (lo, hi) = o.counts("kind");
+    let kind = lo + usize::try_from(id.1 % (hi - lo + 1) as u64).unwrap_or(0);
     let top = space_top(o);
     // Redrawn until the certificate and the trap fit the space (a few draws at most).
     for _ in 0..TRAP_DRAWS {
