@@ -147,9 +147,12 @@ enum Command {
     /// Write seeded scenario files of a scene family, each with a certificate that a free path
     /// exists.
     ///
-    /// The certificate (a polyline from the start to the target, free by construction) is in
-    /// the file's comments and its proof in `description`. The same family and seed give the
-    /// same bytes.
+    /// The certificate is in the file's comments and what it proves in `description`: for a
+    /// static family a polyline from the start to the target, clear by construction; for
+    /// traffic a timed path clear of every mover at its true pose; for a swarm a schedule
+    /// that flies the UAVs one at a time, each clear of the others waiting. Family options
+    /// (`--size`, `--buildings`, `--movers`, `--uavs`, ...) are listed below. The same
+    /// family, seed and options give the same bytes.
     #[command(
         after_help = "Examples:\n  apfplan generate trap --seed 2026 --count 100 --out scenes/traps\n  apfplan generate city --seed 1 --count 5 --first 5 --out scenes/city"
     )]
