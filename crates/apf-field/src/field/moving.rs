@@ -217,18 +217,58 @@ impl Movers {
         };
         if let Some(win) = self.window_at(poses.time()) {
             let pp = to_parry(p);
-            // The distance to a swept box is a lower bound at every time of the window.
-            let limit = || best.get().map_or(f64::INFINITY, |b| b.distance.max(0.0));
-            for leaf in win
-                .tight
-                .leaves(|node| node.aabb().distance_to_local_point(pp, true) <= limit())
+            // Best-first over the swept boxes (the distance to a swept box is a lower bound
+            // at every time of the window) for a mover nearer than `best`.
+            let limit = best.get().map_or(f64::INFINITY, |b| b.distance.max(0.0));
+            let found = win.tight.find_best(
+                limit,
+                |node, _| node.aabb().distance_to_local_point(pp, true),
+                |leaf, bound| self.moved_distance(obstacles, leaf as usize, p, poses, bound),
+            );
+            if let Some((leaf, (distance, point))) = found
+                && best.get().is_none_or(|b| distance < b.distance)
             {
-                visit(&self.list[leaf as usize]);
+                best.set(Some(Clearance {
+                    distance,
+                    source: Source::Obstacle(self.list[leaf as usize].index),
+                    point,
+                }));
+            }
+            // Inside (or touching) something: the best-first search stops at the first solid
+            // holding the point; look at every mover whose swept box holds it for the deepest.
+            if best.get().is_some_and(|b| b.distance <= 0.0) {
+                for leaf in win
+                    .tight
+                    .leaves(|node| node.aabb().contains_local_point(pp))
+                {
+                    visit(&self.list[leaf as usize]);
+                }
             }
         } else {
             self.list.iter().for_each(visit);
         }
         best.get()
+    }
+
+    /// The signed distance from `p` to mover `slot` at its pose and its nearest point (a
+    /// leaf's cost in a best-first search), if
+    /// it is present and its bounding sphere does not rule out a distance below `bound`.
+    fn moved_distance(
+        &self,
+        obstacles: &[Obstacle],
+        slot: usize,
+        p: &Vector3<f64>,
+        poses: &impl Poses,
+        bound: f64,
+    ) -> Option<(f64, Vector3<f64>)> {
+        let m = &self.list[slot];
+        let (d, _) = poses.pose(m.index)?;
+        let q = p - d;
+        if (q - m.center).norm() - m.radius >= bound {
+            return None;
+        }
+        let prox = obstacles[m.index].proximity_opt(&q, false);
+        Some((prox.signed_distance, prox.point + d))
     }
 
     /// The obstacle indices of the movers, increasing.
@@ -270,7 +310,9 @@ impl Field {
             if self.slots.is_some() {
                 self.rebuild_static(None)?;
             }
-        } else {
+        } else if self.slots.as_deref() != Some(&statics[..]) {
+            // The static broad phase is rebuilt only when its obstacles change: a field that
+            // gets new motions for its movers keeps it (the known world of every replan).
             self.rebuild_static(Some(statics))?;
         }
         self.movers = Movers::new(

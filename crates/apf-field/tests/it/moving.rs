@@ -547,3 +547,48 @@ fn the_map_another_target_and_continuity() {
     let open = Motion::keyframes(&[(0.0, V::zeros()), (1.0, v(1.0, 0.0, 0.0))], Repeat::Loop);
     assert!(!open.unwrap().is_continuous());
 }
+
+#[test]
+fn new_motions_for_the_movers_answer_as_a_field_built_with_them() {
+    // The field of every replan: the movers' motions replaced (one absent, the others
+    // predicted), the static obstacle the same, so its broad phase is kept, not rebuilt.
+    let mut next = motions();
+    next[1] = Motion::absent();
+    next[2] = Motion::linear(1.0, v(4.0, -3.0, 0.0), v(0.5, 2.0, 0.0)).unwrap();
+    next[3] = Motion::still().with_window(Some(2.0), None).unwrap();
+    let replaced = moving_field().with_motions(next.clone()).unwrap();
+    let fresh = mixed_field().with_motions(next).unwrap();
+    // A static obstacle that starts to move changes the static set: rebuilt.
+    let mut all = motions();
+    all[0] = Motion::constant_velocity(v(0.0, 1.0, 0.0)).unwrap();
+    let regrouped = moving_field().with_motions(all.clone()).unwrap();
+    let regrouped_fresh = mixed_field().with_motions(all).unwrap();
+    let mut rng = Lcg(11);
+    for t in [0.0, 1.5, 2.5, 6.0, 13.0] {
+        for _ in 0..100 {
+            let p = scene_point(&mut rng);
+            for (a, b) in [(&replaced, &fresh), (&regrouped, &regrouped_fresh)] {
+                assert_eq!(
+                    a.field_and_jacobian_at(&p, t),
+                    b.field_and_jacobian_at(&p, t)
+                );
+                assert_eq!(
+                    a.clearance_at(&p, t),
+                    b.clearance_at(&p, t),
+                    "t = {t}, p = {p}"
+                );
+            }
+        }
+    }
+    assert_eq!(replaced.moving_obstacles(), vec![2, 3, 4, 5]);
+    assert_eq!(regrouped.moving_obstacles(), vec![0, 1, 2, 3, 4, 5]);
+}
+
+/// A point of the scene of [`mixed_field`] and a little around it.
+fn scene_point(rng: &mut Lcg) -> V {
+    v(
+        rng.range(-20.0, 320.0),
+        rng.range(-20.0, 320.0),
+        rng.range(1.0, 90.0),
+    )
+}
