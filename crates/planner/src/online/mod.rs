@@ -32,7 +32,11 @@
 //! The iteration starts from the previous plan's controls shifted to `t0` (padded with
 //! zeros), or from the field's own flight (`u = 0`) without a previous plan or when the
 //! shifted one collides and the field's own flight is better (by merit); the LQ's interior
-//! point starts from the previous solution shifted likewise. When the result still collides in the
+//! point starts from the previous solution shifted likewise, its inputs padded with the last
+//! one and its multipliers with the last stage's (the bound is usually active at the end of
+//! a window: a zero input there is a point deep inside the ball that the interior point
+//! spends iterations leaving; the optimum is the same, to the solver's tolerance, from any
+//! start). When the result still collides in the
 //! predicted world, it starts again from evasive rollouts (the full `u_m` left, right, up,
 //! down, braking, speeding up), iterates the best of them and keeps the better. A window in which every start collides is
 //! [`WindowStatus::Blocked`]; its plan is the one that collides latest.
@@ -387,15 +391,16 @@ impl Replanner {
 
 impl Previous {
     /// The controls and LQ warm start shifted to start at `t0` (by the whole steps between
-    /// the two starts), padded with zeros (and the last stage's multipliers) to `n` stages.
+    /// the two starts), padded to `n` stages: the controls with zeros, the LQ's inputs with
+    /// its last input and its multipliers with the last stage's (module doc, "Starts").
     fn shifted(&self, t0: f64, dt: f64, n: usize) -> Shifted {
         let steps = ((t0 - self.t0) / dt).round().max(0.0);
         // A shift beyond the window keeps nothing.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let s = steps.min(n as f64) as usize;
-        let shift = |u: &[Vector3<f64>]| {
+        let shift = |u: &[Vector3<f64>], pad: Option<Vector3<f64>>| {
             let mut out: Vec<Vector3<f64>> = u.iter().skip(s).copied().collect();
-            out.resize(n, Vector3::zeros());
+            out.resize(n, pad.unwrap_or_else(Vector3::zeros));
             out
         };
         let lq = self
@@ -410,9 +415,9 @@ impl Previous {
                     zs.extend_from_slice(&tail);
                 }
                 zs.truncate(n * m);
-                (shift(u), zs)
+                (shift(u, u.last().copied()), zs)
             });
-        (shift(&self.u), lq)
+        (shift(&self.u, None), lq)
     }
 }
 
