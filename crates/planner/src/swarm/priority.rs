@@ -1,5 +1,15 @@
 //! Priority planning of a swarm: one UAV after the other, each against the earlier UAVs'
 //! tracks as known moving obstacles (docs/method.md, "Many UAVs").
+//!
+//! Holding first ([`SwarmSettings::hold_first`]): where the earlier UAVs block a UAV's
+//! traditional rollout at its start time, the improved method would leave it only by its
+//! detours and iterate every one of them, ten times the work of a plan seeded by an arriving
+//! rollout (the antipodal swap of 32: 14 of its UAVs took 95 to 800 ms each that way, the
+//! others 3 to 65 ms). A UAV is therefore first held at its start (later starts, `delay_step_s`
+//! apart) until its traditional rollout arrives clear of the earlier tracks, a ground delay,
+//! and planned from there; its plan is checked exactly as every plan is. Only when no start up
+//! to `max_delays` clears it is it planned at its own start time with the detours and the
+//! guide, then at the later starts.
 
 use std::time::Instant;
 
@@ -53,6 +63,14 @@ pub struct SwarmSettings {
     pub delay_step_s: f64,
     /// See `delay_step_s`.
     pub max_delays: usize,
+    /// Hold at the start before detouring (default true): a UAV whose traditional rollout
+    /// (the cheap first trajectory of the improved method) does not arrive clear of the
+    /// earlier UAVs at its own start time is first tried at the later starts of
+    /// `delay_step_s` by that rollout alone, and planned from the first start where it
+    /// arrives clear (a ground delay, as air traffic is deconflicted); only when no start
+    /// clears it is it planned at its own start time by the improved method's detours and
+    /// the guide. Off: every UAV is planned at its own start time first.
+    pub hold_first: bool,
 }
 
 impl SwarmSettings {
@@ -70,6 +88,7 @@ impl SwarmSettings {
             threads: 1,
             delay_step_s: 5.0,
             max_delays: 12,
+            hold_first: true,
         }
     }
 }
@@ -236,8 +255,86 @@ pub fn plan_priority(
     })
 }
 
+/// The agent at its start time delayed by `k` steps of [`SwarmSettings::delay_step_s`].
+fn delayed(agent: &Agent, k: usize, settings: &SwarmSettings) -> (Agent, f64) {
+    #[allow(clippy::cast_precision_loss, reason = "k <= max_delays, a small count")]
+    let delay = k as f64 * settings.delay_step_s;
+    let mut agent = agent.clone();
+    agent.settings.start_time += delay;
+    (agent, delay)
+}
+
+/// The tracks of the outcomes of `earlier`, in order.
+fn earlier_tracks<'a>(earlier: &[usize], done: &'a [Option<AgentOutcome>]) -> Vec<&'a Track> {
+    earlier
+        .iter()
+        .filter_map(|&o| done[o].as_ref().map(|d| &d.track))
+        .collect()
+}
+
+/// With [`SwarmSettings::hold_first`]: the first number of delay steps at which the
+/// traditional rollout of agent `i` arrives and keeps the separation from every earlier
+/// track (`Some(0)` when it does at its own start time), `None` when no start up to
+/// `max_delays` steps does. Each rollout gets at most twice the steps of its straight line
+/// at cruise speed, plus 20.
+fn first_clear_start(
+    scene: &Field,
+    agents: &[Agent],
+    i: usize,
+    others: &[&Track],
+    settings: &SwarmSettings,
+) -> Result<Option<usize>, SwarmError> {
+    let field = agent_field(
+        scene,
+        &agents[i],
+        others,
+        settings.separation,
+        settings.repulsion,
+    )
+    .map_err(|source| SwarmError::Field { uav: i, source })?;
+    let steps = if settings.delay_step_s > 0.0 {
+        settings.max_delays
+    } else {
+        0
+    };
+    // A rollout that takes more than twice its straight line at cruise speed (`k_a / mu`),
+    // plus 20 steps, is cut: it is no cheap clear start (a stuck one would run on for the
+    // whole stuck window).
+    let a = &agents[i];
+    let cruise = scene.params().attraction_gain / scene.params().damping;
+    let straight = (a.target - a.start).norm() / (cruise * a.settings.dt);
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a finite, non-negative count of steps, capped below max_steps"
+    )]
+    let cap = (2.0 * straight.ceil() + 20.0).min(a.settings.max_steps as f64) as usize;
+    for k in 0..=steps {
+        let (mut agent, _) = delayed(a, k, settings);
+        agent.settings.max_steps = cap.max(1);
+        let plan = match crate::traditional::plan(&field, agent.start, &agent.settings) {
+            Ok(p) => p,
+            Err(PlanError::InvalidStart(_)) => continue,
+            Err(source) => return Err(SwarmError::Plan { uav: i, source }),
+        };
+        if plan.status != Status::Arrived {
+            continue;
+        }
+        let track = Track::from_plan(&plan, agent.settings.start_time, agent.start);
+        if others
+            .iter()
+            .all(|o| closest_approach(&track, o).distance >= settings.separation)
+        {
+            return Ok(Some(k));
+        }
+    }
+    Ok(None)
+}
+
 /// Plans agent `i` against the outcomes of `earlier` (module doc): its start delayed step by
-/// step while it does not arrive; the first outcome (with its deadlock) when no delay helps.
+/// step while it does not arrive, from the first start that clears its traditional rollout
+/// with [`SwarmSettings::hold_first`] (then the earlier starts); the first outcome (with its
+/// deadlock) when no delay helps.
 fn plan_one(
     scene: &Field,
     agents: &[Agent],
@@ -247,12 +344,20 @@ fn plan_one(
     settings: &SwarmSettings,
 ) -> Result<AgentOutcome, SwarmError> {
     let clock = Instant::now();
+    let steps = if settings.delay_step_s > 0.0 {
+        settings.max_delays
+    } else {
+        0
+    };
+    let k0 = if settings.hold_first {
+        let others = earlier_tracks(earlier, done);
+        first_clear_start(scene, agents, i, &others, settings)?.unwrap_or(0)
+    } else {
+        0
+    };
     let mut first: Option<AgentOutcome> = None;
-    for k in 0..=settings.max_delays {
-        #[allow(clippy::cast_precision_loss, reason = "k <= max_delays, a small count")]
-        let delay = k as f64 * settings.delay_step_s;
-        let mut agent = agents[i].clone();
-        agent.settings.start_time += delay;
+    for k in (k0..=steps).chain(0..k0) {
+        let (agent, delay) = delayed(&agents[i], k, settings);
         let mut outcome = plan_at(scene, &agent, i, earlier, done, settings)?;
         outcome.delay_s = delay;
         if outcome.arrived {
@@ -260,9 +365,6 @@ fn plan_one(
             return Ok(outcome);
         }
         first.get_or_insert(outcome);
-        if settings.delay_step_s <= 0.0 {
-            break;
-        }
     }
     let mut outcome = first.ok_or_else(|| SwarmError::Invalid("no plan was made".into()))?;
     outcome.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
@@ -279,10 +381,7 @@ fn plan_at(
     done: &[Option<AgentOutcome>],
     settings: &SwarmSettings,
 ) -> Result<AgentOutcome, SwarmError> {
-    let others: Vec<&Track> = earlier
-        .iter()
-        .filter_map(|&o| done[o].as_ref().map(|d| &d.track))
-        .collect();
+    let others = earlier_tracks(earlier, done);
     let mut radius = settings.separation;
     let mut attempt = 0;
     loop {

@@ -5,8 +5,8 @@ use apf_field::{Field, FieldParams};
 use nalgebra::Vector3;
 use planner::Settings;
 use planner::swarm::{
-    Agent, SwarmSettings, Track, closest_approach, deadlock, min_separation, pair_approaches,
-    plan_priority,
+    Agent, SwarmSettings, Track, agent_field, closest_approach, deadlock, min_separation,
+    pair_approaches, plan_priority,
 };
 
 use crate::common::v3;
@@ -203,6 +203,63 @@ fn antipodal_swaps_of_16_and_32_keep_the_separation() {
         let closest = plan.closest.expect("pairs");
         assert!(closest.approach.distance >= 2.0, "{n}: {closest:?}");
     }
+}
+
+/// Holding first ([`SwarmSettings::hold_first`], the default): a UAV planned with a later
+/// start is one whose traditional rollout at its own start does not arrive clear of the
+/// earlier UAVs, and at its delayed start that rollout does (both checked here against the
+/// balls of the earlier tracks, exactly as the planner builds them); every UAV arrives
+/// apart, and without holding first the same swap needs no delay at all but detours.
+#[test]
+fn a_uav_holds_at_its_start_only_where_its_traditional_rollout_is_blocked() {
+    let agents = antipodal(16);
+    let settings = SwarmSettings::new(2.0);
+    let plan = plan_priority(&open_field(), &agents, &settings).expect("plans");
+    assert_eq!(plan.arrived(), 16);
+    assert!(plan.closest.expect("pairs").approach.distance >= 2.0);
+    let clear = |i: usize, earlier: &[usize], delay: f64| {
+        let others: Vec<&Track> = earlier.iter().map(|&o| &plan.outcomes[o].track).collect();
+        let field = agent_field(
+            &open_field(),
+            &agents[i],
+            &others,
+            settings.separation,
+            settings.repulsion,
+        )
+        .expect("field");
+        let mut s = agents[i].settings.clone();
+        s.start_time += delay;
+        let p = planner::traditional::plan(&field, agents[i].start, &s).expect("plans");
+        let track = Track::from_plan(&p, s.start_time, agents[i].start);
+        p.status == planner::Status::Arrived
+            && others
+                .iter()
+                .all(|o| closest_approach(&track, o).distance >= 2.0)
+    };
+    let mut held = 0;
+    for (k, &i) in plan.order.iter().enumerate() {
+        let delay = plan.outcomes[i].delay_s;
+        if delay > 0.0 {
+            held += 1;
+            assert!(!clear(i, &plan.order[..k], 0.0), "uav {i} held for nothing");
+            assert!(
+                clear(i, &plan.order[..k], delay),
+                "uav {i} held to no avail"
+            );
+        }
+    }
+    assert!(held > 0, "the swap of 16 holds some UAV");
+    let off = plan_priority(
+        &open_field(),
+        &agents,
+        &SwarmSettings {
+            hold_first: false,
+            ..settings
+        },
+    )
+    .expect("plans");
+    assert_eq!(off.arrived(), 16);
+    assert!(off.outcomes.iter().all(|o| o.delay_s == 0.0));
 }
 
 /// The benchmark of BENCHMARKS.md ("Many UAVs"): priority planning of the antipodal swap of
