@@ -71,6 +71,16 @@ impl Format {
         }
     }
 
+    /// The file name's extension: `plan`, `waypoints`, `geojson` (a swarm's files are
+    /// `<uav>.<extension>`).
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::QgcPlan => "plan",
+            Format::Waypoints => "waypoints",
+            Format::GeoJson => "geojson",
+        }
+    }
+
     /// The default file name: `mission.plan`, `mission.waypoints`, `mission.geojson`.
     pub fn default_file_name(self) -> &'static str {
         match self {

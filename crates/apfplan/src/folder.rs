@@ -1,10 +1,14 @@
-//! Writing output whole: a run's folder ([`write_run`]) and one mission file
+//! Writing output whole: a run's folder ([`write_run`]), a swarm's tree of folders
+//! ([`write_swarm`]), a swarm's mission files ([`write_missions`]) and one mission file
 //! ([`write_file`]).
 //!
 //! A run of `plan` or `track` writes a set of files into its output folder `OUT` (in the
-//! folder `P`, named `N`). After any failure or kill, `OUT` holds either the previous complete
-//! set or the new complete set, never a mix, and what a killed run left beside it is removed
-//! by the next run. [`write_run`] goes through these steps:
+//! folder `P`, named `N`); a swarm's `plan` writes a folder per UAV and `swarm/` into it. After
+//! any failure or kill, `OUT` holds either the previous complete output or the new complete
+//! output, never a mix (for a swarm: every UAV's folder and `swarm/` of one run, and the folders
+//! of UAVs no longer in the scenario gone only with the new run), and what a killed run left
+//! beside it is removed by the next run. The three writers are one mechanism, [`Layout`]
+//! telling only what `OUT` may hold; they go through these steps:
 //!
 //! 1. **Lock.** `P/.N.apfplan-lock`, an empty file, is locked exclusively
 //!    ([`std::fs::File::lock`]) for the rest of the write, so runs into one folder take turns:
@@ -17,16 +21,19 @@
 //!    lock they are provably left by a killed run. If `OUT` is missing and `.N.apfplan-old`
 //!    exists (a kill inside the two-rename fallback of step 5), the previous run is renamed
 //!    back to `OUT`; then both are removed.
-//! 3. **Check.** Every entry of an existing `OUT` must be a file apfplan writes: the run files
-//!    of `plan` and `track` ([`RUN_FILES`]), the mission files of `export`
-//!    ([`MISSION_FILES`]) or a temporary file of the per-file writer (`.apfplan-*.tmp`).
-//!    Anything else (a folder, a file of another name, a link) refuses the run with
-//!    [`OutputError::Foreign`] (exit 2) naming it, before anything is changed. So is an `OUT`
-//!    that is the current folder or holds it.
+//! 3. **Check.** Every entry of an existing `OUT` must be one apfplan writes ([`Layout`]):
+//!    for a run, the run files of `plan`, `track` and `fly` ([`RUN_FILES`]), the mission files
+//!    of `export` ([`MISSION_FILES`]) or a temporary file of the per-file writer
+//!    (`.apfplan-*.tmp`); for a swarm, folders holding only those, the swarm's mission folder
+//!    ([`MISSIONS_FOLDER`]) and what a single run or a per-folder write left; for a swarm's
+//!    missions, `<uav>.plan`, `.waypoints`, `.geojson`. Anything else (a folder, a file of
+//!    another name, a link) refuses the run with [`OutputError::Foreign`] (exit 2) naming
+//!    it, before anything is changed. So is an `OUT` that is the current folder or holds it.
 //! 4. **Stage.** `P/.N.apfplan-new` is created beside `OUT` (so on the same filesystem), every
-//!    file is written into it and synced, the mission files of `OUT` (an `export` into the
-//!    run's folder, which a run does not replace) are hard-linked (or copied) into it, and
-//!    the folder is synced. Old run files and stale temporary files are not carried over.
+//!    file is written into it (a swarm's in their folders) and synced, the files the layout
+//!    carries over (`export`'s mission files, which a run does not replace; a swarm's
+//!    missions; the other formats of a swarm's missions) are hard-linked (or copied) into it,
+//!    and every folder is synced. Old run files and stale temporary files are not carried over.
 //! 5. **Swap.** Without `OUT`, the staging folder is renamed to `OUT`. Otherwise Linux's
 //!    `renameat2(RENAME_EXCHANGE)` swaps the two folders in one step; where the system or the
 //!    filesystem refuses it, `OUT` is renamed to `.N.apfplan-old` and the staging folder to
@@ -37,9 +44,9 @@
 //!
 //! A failure before step 5 removes the staging folder and leaves `OUT` as it was.
 //!
-//! `export` writes one file, which [`write_file`] replaces atomically (a temporary file in the
-//! same folder, synced, renamed into place); it takes no lock, so an `export` into a run's
-//! folder at the same moment as a `plan` into it may be lost with the previous run.
+//! `export` of one UAV writes one file, which [`write_file`] replaces atomically (a temporary
+//! file in the same folder, synced, renamed into place); it takes no lock, so an `export` into
+//! a run's folder at the same moment as a `plan` into it may be lost with the previous run.
 
 use std::ffi::OsString;
 use std::fs::{self, File};
@@ -47,6 +54,12 @@ use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
 use apfplan::output::OutputFile;
+
+mod layout;
+#[cfg(test)]
+mod tests;
+
+pub use layout::Layout;
 
 /// The files a run of `plan`, `track` or `fly` writes: a folder holding only these (and
 /// [`MISSION_FILES`]) is apfplan's to replace.
@@ -71,6 +84,14 @@ pub const RUN_FILES: &[&str] = &[
 /// The default files of `export` (`out/<scenario name>/mission.*`): kept across a run's
 /// replacement of the folder.
 pub const MISSION_FILES: &[&str] = &["mission.plan", "mission.waypoints", "mission.geojson"];
+
+/// The extensions of the mission files, one per format of `export` (a swarm's export writes
+/// `<uav>.<extension>`).
+pub const MISSION_EXTENSIONS: &[&str] = &["plan", "waypoints", "geojson"];
+
+/// The default folder of a swarm's mission files inside the swarm's output folder
+/// (`out/<scenario name>/missions/`): carried over by a `plan` of the swarm.
+pub const MISSIONS_FOLDER: &str = "missions";
 
 /// Why the output could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -198,52 +219,14 @@ fn sync_dir(dir: &Path) -> io::Result<()> {
     }
 }
 
-/// A temporary file of the per-file writer: `.apfplan-*.tmp`.
-fn is_temp_name(name: &str) -> bool {
-    name.starts_with(".apfplan-") && Path::new(name).extension().is_some_and(|x| x == "tmp")
-}
-
-/// The mission files of `OUT` to carry into the new run (step 3 of the module docs).
-fn check_entries(place: &Place) -> Result<Vec<String>, OutputError> {
-    let meta = match fs::symlink_metadata(&place.out) {
-        Ok(m) => m,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(source) => {
-            return Err(OutputError::CreateDir {
-                dir: place.out.clone(),
-                source,
-            });
-        }
-    };
-    if !meta.is_dir() {
-        return Err(OutputError::CreateDir {
-            dir: place.out.clone(),
-            source: io::Error::new(io::ErrorKind::NotADirectory, "it exists and is no folder"),
-        });
-    }
-    let read_err = |source| OutputError::CreateDir {
-        dir: place.out.clone(),
-        source,
-    };
-    let mut keep = Vec::new();
-    for entry in fs::read_dir(&place.out).map_err(read_err)? {
-        let entry = entry.map_err(read_err)?;
-        let name = entry.file_name().to_string_lossy().into_owned();
-        let is_file = entry.file_type().map_err(read_err)?.is_file();
-        let ours = is_file
-            && (RUN_FILES.contains(&name.as_str())
-                || MISSION_FILES.contains(&name.as_str())
-                || is_temp_name(&name));
-        if !ours {
-            return Err(OutputError::Foreign {
-                dir: place.out.clone(),
-                entry: name,
-            });
-        }
-        if MISSION_FILES.contains(&name.as_str()) {
-            keep.push(name);
-        }
-    }
+/// Step 3: the files of `OUT` to carry into the new content, or the foreign entry that
+/// refuses the write.
+fn check_entries(
+    place: &Place,
+    layout: Layout,
+    new_folders: &[&str],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let keep = layout::carried(&place.out, layout, new_folders)?;
     // Replacing the current folder (or one holding it) would pull it from under the shell.
     if let (Ok(out), Ok(cwd)) = (
         fs::canonicalize(&place.out),
@@ -255,22 +238,40 @@ fn check_entries(place: &Place) -> Result<Vec<String>, OutputError> {
             entry: "the current folder".into(),
         });
     }
-    keep.sort();
     Ok(keep)
 }
 
-/// Step 4: the new run's folder at `place.stage`, every file synced.
-fn stage(place: &Place, files: &[OutputFile], keep: &[String]) -> Result<(), OutputError> {
+/// Step 4: the new content at `place.stage`, every file and folder synced. `folders` are
+/// `(folder, files)` with `""` for the top.
+fn stage(
+    place: &Place,
+    folders: &[(&str, &[OutputFile])],
+    keep: &[PathBuf],
+) -> Result<(), OutputError> {
     fs::create_dir(&place.stage).map_err(write_err(&place.stage))?;
-    for f in files {
-        // Errors name the file where the user looks for it.
-        let shown = place.out.join(&f.name);
-        let mut file = File::create(place.stage.join(&f.name)).map_err(write_err(&shown))?;
-        file.write_all(&f.bytes).map_err(write_err(&shown))?;
-        file.sync_all().map_err(write_err(&shown))?;
+    let mut made: Vec<PathBuf> = vec![place.stage.clone()];
+    for &(folder, files) in folders {
+        let dir = place.stage.join(folder);
+        if !folder.is_empty() {
+            fs::create_dir(&dir).map_err(write_err(&place.out.join(folder)))?;
+            made.push(dir.clone());
+        }
+        for f in files {
+            // Errors name the file where the user looks for it.
+            let shown = place.out.join(folder).join(&f.name);
+            let mut file = File::create(dir.join(&f.name)).map_err(write_err(&shown))?;
+            file.write_all(&f.bytes).map_err(write_err(&shown))?;
+            file.sync_all().map_err(write_err(&shown))?;
+        }
     }
-    for name in keep {
-        let (from, to) = (place.out.join(name), place.stage.join(name));
+    for rel in keep {
+        let (from, to) = (place.out.join(rel), place.stage.join(rel));
+        if let Some(dir) = to.parent()
+            && !dir.exists()
+        {
+            fs::create_dir_all(dir).map_err(write_err(dir))?;
+            made.push(dir.to_path_buf());
+        }
         if fs::hard_link(&from, &to).is_err() {
             fs::copy(&from, &to).map_err(write_err(&to))?;
             File::open(&to)
@@ -278,7 +279,11 @@ fn stage(place: &Place, files: &[OutputFile], keep: &[String]) -> Result<(), Out
                 .map_err(write_err(&to))?;
         }
     }
-    sync_dir(&place.stage).map_err(write_err(&place.stage))
+    // The inner folders first, the staging folder last.
+    for dir in made.iter().rev() {
+        sync_dir(dir).map_err(write_err(dir))?;
+    }
+    Ok(())
 }
 
 /// `renameat2(a, b, RENAME_EXCHANGE)`: both exist, their names swap in one step.
@@ -316,6 +321,57 @@ fn swap(place: &Place) -> Result<Option<&Path>, OutputError> {
 /// changed), [`OutputError::CreateDir`] or [`OutputError::Write`] for the first step that
 /// fails (the previous run is then left in place).
 pub fn write_run(out: &Path, files: &[OutputFile]) -> Result<(), OutputError> {
+    write_whole(out, Layout::Run, &[("", files)])
+}
+
+/// Writes a swarm's output as the whole content of the folder `out`: one folder per entry of
+/// `folders` (`(name, files)`: each UAV's and `swarm`), every other UAV folder of the previous
+/// swarm removed, the mission files it holds carried over ([`Layout::Swarm`]); all of it
+/// appears in one step, or none of it.
+///
+/// # Errors
+/// As [`write_run`]; a folder name of `folders` that is not one plain name is
+/// [`OutputError::Write`].
+pub fn write_swarm(out: &Path, folders: &[(String, Vec<OutputFile>)]) -> Result<(), OutputError> {
+    for (name, _) in folders {
+        let mut parts = Path::new(name).components();
+        if !matches!(
+            (parts.next(), parts.next()),
+            (Some(std::path::Component::Normal(_)), None)
+        ) {
+            return Err(OutputError::Write {
+                path: out.join(name),
+                source: io::Error::new(io::ErrorKind::InvalidInput, "not a plain folder name"),
+            });
+        }
+    }
+    let folders: Vec<(&str, &[OutputFile])> = folders
+        .iter()
+        .map(|(n, f)| (n.as_str(), f.as_slice()))
+        .collect();
+    write_whole(out, Layout::Swarm, &folders)
+}
+
+/// Writes the mission files of one format of a swarm's export (`<uav>.<extension>`) as the
+/// whole set of that format in the folder `out`, the files of the other formats kept
+/// ([`Layout::Missions`]).
+///
+/// # Errors
+/// As [`write_run`].
+pub fn write_missions(
+    out: &Path,
+    extension: &'static str,
+    files: &[OutputFile],
+) -> Result<(), OutputError> {
+    write_whole(out, Layout::Missions(extension), &[("", files)])
+}
+
+/// Steps 1 to 6 of the module documentation for the content `folders` of `layout`.
+fn write_whole(
+    out: &Path,
+    layout: Layout,
+    folders: &[(&str, &[OutputFile])],
+) -> Result<(), OutputError> {
     let place = Place::new(out)?;
     fs::create_dir_all(&place.parent).map_err(|source| OutputError::CreateDir {
         dir: out.to_path_buf(),
@@ -333,8 +389,13 @@ pub fn write_run(out: &Path, files: &[OutputFile]) -> Result<(), OutputError> {
     }
     remove_any(&place.stage).map_err(write_err(&place.stage))?;
     remove_any(&place.old).map_err(write_err(&place.old))?;
-    let keep = check_entries(&place)?;
-    let staged = stage(&place, files, &keep).and_then(|()| swap(&place));
+    let new_folders: Vec<&str> = folders
+        .iter()
+        .map(|f| f.0)
+        .filter(|n| !n.is_empty())
+        .collect();
+    let keep = check_entries(&place, layout, &new_folders)?;
+    let staged = stage(&place, folders, &keep).and_then(|()| swap(&place));
     match staged {
         Ok(previous) => {
             // The new run is in place; what follows only tidies up.

@@ -11,6 +11,7 @@ use super::console::{emit_json, say, spinner, warn};
 use super::{Common, InputError};
 use crate::engine::{self, Run};
 use crate::folder;
+use crate::swarm::export::{SwarmExportError, export_swarm};
 use apfplan::export::{ExportError, ExportSettings, Format, MissionOptions};
 
 /// The flags of `apfplan export`.
@@ -23,7 +24,8 @@ pub struct ExportArgs {
     #[arg(long, value_enum)]
     format: FormatArg,
     /// The file to write [default: out/<scenario name>/mission.plan, .waypoints or
-    /// .geojson].
+    /// .geojson]; for a swarm ([[uav]] tables) the folder of its files <uav>.plan,
+    /// .waypoints or .geojson [default: out/<scenario name>/missions].
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
     /// Largest distance of a plan point from its waypoint segment, m (> 0).
@@ -33,7 +35,7 @@ pub struct ExportArgs {
     #[arg(long, value_name = "M", default_value_t = 2.0, value_parser = parse_non_negative, allow_negative_numbers = true)]
     margin: f64,
     /// Which planner makes the plan (guided and auto also leave dead points the improved
-    /// method cannot).
+    /// method cannot); a swarm is planned by priority whatever it says, as by `plan`.
     #[arg(long, value_enum, default_value_t = ExportMethodArg::Improved)]
     method: ExportMethodArg,
     /// Height of the take-off climb above home, m (>= 0.5) [default: the altitude of the
@@ -142,17 +144,43 @@ fn parse_non_negative(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Plans, checks and simplifies the plan, then writes the mission file.
+/// The mission options of the flags.
+fn mission_options(args: &ExportArgs) -> MissionOptions {
+    MissionOptions {
+        takeoff_altitude: args.takeoff_alt,
+        yaw: match args.yaw {
+            YawArg::None => mission::Yaw::Unset,
+            YawArg::Follow => mission::Yaw::FollowLeg,
+        },
+    }
+}
+
+/// The two classes the exit status tells apart are kept as the error itself, so that
+/// `ErrorClass::of` finds them in the chain.
+fn export_error(e: ExportError) -> anyhow::Error {
+    match e {
+        ExportError::Scenario(s) => anyhow::Error::new(s),
+        ExportError::Unflyable(u) => anyhow::Error::new(u),
+        other @ ExportError::Mission(_) => anyhow::Error::new(other),
+    }
+}
+
+/// Plans, checks and simplifies the plan, then writes the mission file (for a swarm, one
+/// per UAV).
 pub fn run(args: ExportArgs) -> Result<()> {
     let settings = ExportSettings {
         format: args.format.format(),
         tolerance: args.tolerance,
         margin: args.margin,
     };
+    let options = mission_options(&args);
     let (run, common) = (args.method.run(), args.common);
     let sc = scenario::load(&args.scenario)?;
     // Without [geo] there is nothing to export: fail before planning.
     apfplan::export::require_geo(&sc)?;
+    if sc.swarm.is_some() {
+        return run_swarm(&sc, args.out, &settings, &options, common);
+    }
     let file = args.out.unwrap_or_else(|| {
         Path::new("out")
             .join(&sc.name)
@@ -165,21 +193,8 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let plan = engine::plan(&sc, run, common.memory_budget_bytes());
     pb.finish_and_clear();
     let plan = plan.with_context(|| format!("the {run} planner failed"))?;
-    // The two classes the exit status tells apart are kept as the error itself, so that
-    // `ErrorClass::of` finds them in the chain.
-    let options = MissionOptions {
-        takeoff_altitude: args.takeoff_alt,
-        yaw: match args.yaw {
-            YawArg::None => mission::Yaw::Unset,
-            YawArg::Follow => mission::Yaw::FollowLeg,
-        },
-    };
     let mut exported =
-        apfplan::export::export_with(&sc, &plan, &settings, &options).map_err(|e| match e {
-            ExportError::Scenario(s) => anyhow::Error::new(s),
-            ExportError::Unflyable(u) => anyhow::Error::new(u),
-            other @ ExportError::Mission(_) => anyhow::Error::new(other),
-        })?;
+        apfplan::export::export_with(&sc, &plan, &settings, &options).map_err(export_error)?;
     exported.report.warnings = crate::report::warnings(&sc);
     folder::write_file(&file, exported.text.as_bytes())?;
     warn(common, &exported.report.warnings);
@@ -187,6 +202,49 @@ pub fn run(args: ExportArgs) -> Result<()> {
     say(
         common,
         &format!("wrote {} ({})", file.display(), settings.format),
+    );
+    if common.json {
+        emit_json(&exported.report.to_json())?;
+    }
+    Ok(())
+}
+
+/// A swarm: planned by priority as `plan` plans it, every UAV's mission checked as a single
+/// export, then all the files of the format written at once into the folder `out`.
+fn run_swarm(
+    sc: &scenario::Scenario,
+    out: Option<PathBuf>,
+    settings: &ExportSettings,
+    options: &MissionOptions,
+    common: Common,
+) -> Result<()> {
+    let dir = out.unwrap_or_else(|| {
+        Path::new("out")
+            .join(&sc.name)
+            .join(folder::MISSIONS_FOLDER)
+    });
+    let pb = spinner(common, "planning the swarm (priority)");
+    let plan = crate::swarm::plan(sc, common.memory_budget_bytes());
+    pb.finish_and_clear();
+    let plan = plan.context("the swarm planner failed")?;
+    let report = crate::swarm::report(sc, &plan);
+    let mut exported =
+        export_swarm(sc, &plan, &report, settings, options).map_err(|e| match e {
+            SwarmExportError::Uav(u) => anyhow::Error::new(u),
+            SwarmExportError::Export(e) => export_error(e),
+        })?;
+    exported.report.warnings = crate::report::warnings(sc);
+    folder::write_missions(&dir, settings.format.extension(), &exported.files)?;
+    warn(common, &exported.report.warnings);
+    say(common, &exported.report.to_text());
+    say(
+        common,
+        &format!(
+            "wrote {} files to {} ({})",
+            exported.files.len(),
+            dir.display(),
+            settings.format
+        ),
     );
     if common.json {
         emit_json(&exported.report.to_json())?;

@@ -3,8 +3,12 @@
 //!
 //! Each UAV's files are those of a single plan, in `OUT/<uav>/` (`<method>.csv` and a
 //! `summary.json` of its one run); the swarm's summary is `OUT/swarm/summary.json`
-//! ([`SwarmReport`]), beside its plots `plan-top.svg` and `profiles.svg`. Each of these folders is written whole by the run writer, one after the
-//! other (a killed run can leave some UAVs' folders from the previous run).
+//! ([`SwarmReport`]), beside its plots `plan-top.svg` and `profiles.svg`. The whole tree is
+//! written as one unit ([`crate::folder::write_swarm`]): after a failure or a kill `OUT` holds
+//! the previous swarm's folders or the new one's, never a mix, and the folder of a UAV no
+//! longer in the scenario goes with the new run.
+
+pub mod export;
 
 use std::path::Path;
 
@@ -203,12 +207,13 @@ pub fn report(sc: &Scenario, plan: &SwarmPlan) -> SwarmReport {
     }
 }
 
-/// Writes each UAV's folder and the swarm's folder under `dir`; the swarm summary's JSON.
+/// Writes each UAV's folder and the swarm's folder under `dir`, all at once
+/// ([`crate::folder::write_swarm`]); returns how many files.
 ///
 /// # Errors
 /// An output folder that cannot be written.
 pub fn write(dir: &Path, sc: &Scenario, plan: &SwarmPlan, report: &SwarmReport) -> Result<usize> {
-    let mut count = 0;
+    let mut folders: Vec<(String, Vec<OutputFile>)> = Vec::new();
     for (o, line) in plan.outcomes.iter().zip(&report.uavs) {
         let summary = Summary {
             scenario: format!("{}/{}", sc.name, line.name),
@@ -220,8 +225,7 @@ pub fn write(dir: &Path, sc: &Scenario, plan: &SwarmPlan, report: &SwarmReport) 
             OutputFile::text(format!("{}.csv", o.plan.method), output::plan_csv(&o.plan)),
             OutputFile::text("summary.json", summary.to_json()),
         ];
-        count += files.len();
-        crate::folder::write_run(&dir.join(&line.name), &files)?;
+        folders.push((line.name.clone(), files));
     }
     let names: Vec<String> = report.uavs.iter().map(|u| u.name.clone()).collect();
     let mut files = vec![OutputFile::text("summary.json", report.to_json())];
@@ -231,7 +235,7 @@ pub fn write(dir: &Path, sc: &Scenario, plan: &SwarmPlan, report: &SwarmReport) 
         plan,
         report.swarm.separation_m,
     )?);
-    count += files.len();
-    crate::folder::write_run(&dir.join(SWARM_FOLDER), &files)?;
-    Ok(count)
+    folders.push((SWARM_FOLDER.to_owned(), files));
+    crate::folder::write_swarm(dir, &folders)?;
+    Ok(folders.iter().map(|f| f.1.len()).sum())
 }

@@ -18,9 +18,9 @@ use crate::common::{Run, golden, root, run, shipped, toml_names};
 
 /// Rounding of a `.plan` or GeoJSON round trip (shortest decimals, exact up to the geodetic
 /// inverse's 1e-14 rad), m.
-const EXACT: f64 = 1e-6;
+pub(crate) const EXACT: f64 = 1e-6;
 /// Rounding of a WPL round trip: 9 decimals of a degree (0.11 mm) and 3 of a metre, m.
-const WPL_ROUNDING: f64 = 1e-3;
+pub(crate) const WPL_ROUNDING: f64 = 1e-3;
 
 fn data() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export")
@@ -62,7 +62,7 @@ fn improved_points(sc: &apfplan::scenario::Scenario) -> (planner::Status, Vec<Ve
     (plan.status, plan.samples.iter().map(|s| s.p).collect())
 }
 
-fn frame(sc: &apfplan::scenario::Scenario) -> LocalFrame {
+pub(crate) fn frame(sc: &apfplan::scenario::Scenario) -> LocalFrame {
     sc.geo.as_ref().expect("the scenario has [geo]").frame
 }
 
@@ -72,7 +72,7 @@ fn frame(sc: &apfplan::scenario::Scenario) -> LocalFrame {
 /// in frame 3. `w_0` is the home position (a start on the ground) or the take-off item's
 /// position (a start in the air), whichever `start` is: the file must hold one of the two
 /// within `eps`.
-fn mission_waypoints(
+pub(crate) fn mission_waypoints(
     m: &Mission,
     frame: &LocalFrame,
     start: &Vector3<f64>,
@@ -125,7 +125,7 @@ fn mission_waypoints(
 
 /// The waypoints are plan points in plan order (the last the plan's end), and every plan point between two of them lies
 /// within `tolerance + eps` of their segment. Returns the plan index of each waypoint.
-fn assert_within_tolerance(
+pub(crate) fn assert_within_tolerance(
     plan: &[Vector3<f64>],
     waypoints: &[Vector3<f64>],
     tolerance: f64,
@@ -162,7 +162,7 @@ fn assert_within_tolerance(
 /// point) but the vertical take-off climb and the final descent keeps `margin` from every
 /// obstacle and the ground (proven by sphere tracing to within 1 mm, plus `eps` of file
 /// rounding).
-fn assert_flown_clear(
+pub(crate) fn assert_flown_clear(
     sc: &apfplan::scenario::Scenario,
     flown: &[Vector3<f64>],
     margin: f64,
@@ -253,7 +253,7 @@ fn every_format_parses_back_to_the_plan_within_the_tolerance() {
 }
 
 /// The `LineString` of a GeoJSON export in local coordinates; checks the document's shape.
-fn geojson_path(text: &str, frame: &LocalFrame) -> Vec<Vector3<f64>> {
+pub(crate) fn geojson_path(text: &str, frame: &LocalFrame) -> Vec<Vector3<f64>> {
     let doc: Value = serde_json::from_str(text).expect("GeoJSON is JSON");
     assert_eq!(doc["type"], "FeatureCollection");
     let features = doc["features"].as_array().expect("features");
