@@ -262,9 +262,10 @@ fn a_uav_holds_at_its_start_only_where_its_traditional_rollout_is_blocked() {
     assert!(off.outcomes.iter().all(|o| o.delay_s == 0.0));
 }
 
-/// The benchmark of BENCHMARKS.md ("Many UAVs"): priority planning of the antipodal swap of
-/// 8, 32 and 128 UAVs, against the baseline of the same UAVs each planned alone, in the same
-/// run. Every swap must keep the separation.
+/// Priority planning of the antipodal swap of 8, 32 and 128 UAVs, against the baseline of the
+/// same UAVs each planned alone, in the same run; every swap must keep the separation.
+/// (BENCHMARKS.md's figures, "Many UAVs", come from `benches/swarm.rs`, which times the same
+/// swaps.)
 ///
 /// ```sh
 /// cargo test --release -p planner --test it swarm::antipodal_benchmark -- --ignored --nocapture
