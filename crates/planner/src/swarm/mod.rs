@@ -20,6 +20,7 @@
 //!   (each UAV moved up at most once), and every plan from there on is planned again.
 //!   A UAV that still does not arrive is reported as not arrived, never as arrived.
 
+pub mod decentralized;
 mod priority;
 mod track;
 
