@@ -50,7 +50,7 @@ use nalgebra::Vector3;
 pub use error::{ErrorKind, ScenarioError};
 pub use moving::{ATTITUDE_RATE_HZ, FlyKeys, SensorKeys, shape_centre, steps_of};
 pub use spans::Position;
-pub use swarm::{Coordination, MAX_UAVS, SwarmKeys, Uav};
+pub use swarm::{Comms, Coordination, MAX_UAVS, SwarmKeys, Uav};
 
 /// The largest scenario file read, bytes (128 MiB).
 const MAX_FILE_BYTES: u64 = 128 * 1024 * 1024;

@@ -25,7 +25,7 @@ pub const ATTITUDE_RATE_HZ: f64 = 500.0;
 const MAX_PHYSICS_RATE: f64 = 100_000.0;
 
 /// The longest simulated flight, s (a day).
-const MAX_FLY_TIME: f64 = 86_400.0;
+pub(crate) const MAX_FLY_TIME: f64 = 86_400.0;
 
 /// The most waypoints of one motion.
 const MAX_WAYPOINTS: usize = 100_000;

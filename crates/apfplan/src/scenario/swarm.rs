@@ -78,6 +78,10 @@ pub(crate) struct RawSwarm {
     pub epsilon: Option<f64>,
     pub decay: Option<f64>,
     pub safety_distance: Option<f64>,
+    pub period: Option<f64>,
+    pub latency: Option<f64>,
+    pub drop_rate: Option<f64>,
+    pub seed: Option<u64>,
 }
 
 /// `coordination = "priority" | "decentralized"`.
@@ -138,6 +142,30 @@ pub struct SwarmKeys {
     /// The repulsion of one UAV on another: `epsilon`, `decay`, `safety_distance` (defaults:
     /// `[field]`'s, so a UAV turns away from another as early as from an obstacle).
     pub repulsion: Repulsion,
+    /// The communication of decentralized coordination (read for either coordination, so
+    /// that `fly --coordination decentralized` flies a priority scene).
+    pub comms: Comms,
+}
+
+/// `period`, `latency`, `drop_rate`, `seed` of `[swarm]`, and the flight's time limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Comms {
+    /// `period`, s: every UAV replans and broadcasts once a period (default `[fly]
+    /// replan_period`); a whole multiple of the physics step.
+    pub period: f64,
+    /// `latency`, s (default 0): a broadcast is received, and the proposals it carries
+    /// committed or not, this long after it is sent; `>= 0`, below the period, a whole number
+    /// of physics steps.
+    pub latency: f64,
+    /// `drop_rate` (default 0): the probability that one broadcast misses one receiver, in
+    /// `[0, 1)`.
+    pub drop_rate: f64,
+    /// `seed` (default 0): the seed of the drops.
+    pub seed: u64,
+    /// The flight's time limit, s: `[fly] max_time` when given, else the latest of the UAVs'
+    /// start time plus four times its straight-line time at the cruise speed plus 60 s, plus
+    /// one period per UAV.
+    pub max_time: f64,
 }
 
 /// The table the mission comes from: `[mission]`, or the first `[[uav]]` of a swarm, with the
@@ -237,7 +265,92 @@ pub(crate) fn check_swarm(
         },
         order,
         repulsion,
+        comms: Comms {
+            period: 0.0,
+            latency: 0.0,
+            drop_rate: 0.0,
+            seed: 0,
+            max_time: 0.0,
+        },
     }))
+}
+
+/// `period`, `latency`, `drop_rate` and `seed` of `[swarm]` against the flight's `[fly]`
+/// keys (the physics step, the replan period, `max_time`); `cruise` is the cruise speed, m/s.
+pub(crate) fn check_comms(
+    ctx: &Ctx<'_>,
+    raw: &RawScenario,
+    swarm: Option<SwarmKeys>,
+    fly: &super::FlyKeys,
+    cruise: f64,
+) -> Result<Option<SwarmKeys>, ScenarioError> {
+    let Some(mut swarm) = swarm else {
+        return Ok(None);
+    };
+    let sp = KeyPath::root().key("swarm");
+    let rs = raw.swarm.as_ref();
+    let rate = fly.physics_rate;
+    let period = match rs.and_then(|s| s.period) {
+        Some(p) => {
+            let p = ctx.positive(&sp.key("period"), p)?;
+            if super::steps_of(p, rate).is_none() {
+                return Err(ctx.invalid(
+                    &sp.key("period"),
+                    format!(
+                        "the period {p} s is not a whole multiple of the physics step 1/{rate} s"
+                    ),
+                ));
+            }
+            p
+        }
+        None => fly.replan_period,
+    };
+    let latency = ctx.non_negative(
+        &sp.key("latency"),
+        rs.and_then(|s| s.latency).unwrap_or(0.0),
+    )?;
+    if latency >= period || (latency > 0.0 && super::steps_of(latency, rate).is_none()) {
+        return Err(ctx.invalid(
+            &sp.key("latency"),
+            format!(
+                "the latency {latency} s must be below the period {period} s and a whole \
+                 number of physics steps 1/{rate} s (a broadcast is answered within its period)"
+            ),
+        ));
+    }
+    let drop_rate = rs.and_then(|s| s.drop_rate).unwrap_or(0.0);
+    if !(0.0..1.0).contains(&drop_rate) {
+        return Err(ctx.invalid(
+            &sp.key("drop_rate"),
+            format!("must be in [0, 1) (the probability of a missed broadcast), got {drop_rate}"),
+        ));
+    }
+    let max_time = if raw.fly.max_time.is_some() {
+        fly.max_time
+    } else {
+        let n = swarm.uavs.len() as f64;
+        let latest = swarm
+            .uavs
+            .iter()
+            .map(|u| {
+                let straight = if cruise > 0.0 {
+                    (u.mission.target - u.mission.start).norm() / cruise
+                } else {
+                    0.0
+                };
+                u.start_time + 4.0 * straight + 60.0
+            })
+            .fold(0.0, f64::max);
+        (latest + n * period).min(super::moving::MAX_FLY_TIME)
+    };
+    swarm.comms = Comms {
+        period,
+        latency,
+        drop_rate,
+        seed: rs.and_then(|s| s.seed).unwrap_or(0),
+        max_time,
+    };
+    Ok(Some(swarm))
 }
 
 /// One `[[uav]]` at `up`; `earlier` are the UAVs before it (for the duplicate name).

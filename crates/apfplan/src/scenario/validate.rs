@@ -213,6 +213,7 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
     };
     let fly =
         super::moving::check_fly(ctx, &raw.fly, sensor.as_ref(), planner_keys.dt, straight_s)?;
+    let swarm = super::swarm::check_comms(ctx, &raw, swarm, &fly, cruise)?;
 
     Ok(Checked {
         name,
