@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 
 use apfplan::output::{self, OutputFile};
 use apfplan::plot::{FlyPoint, FlyTrace};
-use apfplan::scenario::{Scenario, steps_of};
+use apfplan::scenario::{Coordination, Scenario, steps_of};
 
 use super::console::{say, spinner, warn, wrote};
 use super::{Common, InputError, load, out_dir};
@@ -48,6 +48,10 @@ pub struct FlyArgs {
     /// limits what is known, and for guided and auto; window otherwise).
     #[arg(long, value_enum, default_value_t = ReplannerArg::Auto)]
     replanner: ReplannerArg,
+    /// For a swarm: how its UAVs deconflict in flight [default: the scenario's `[swarm]
+    /// coordination`]; `fly` flies `decentralized` (a priority swarm is planned with `plan`).
+    #[arg(long, value_enum, value_name = "HOW")]
+    coordination: Option<CoordinationArg>,
     #[command(flatten)]
     pub(super) common: Common,
 }
@@ -63,6 +67,15 @@ pub enum FlyMethod {
     Guided,
     /// The improved method, falling back to guided when it does not arrive.
     Auto,
+}
+
+/// `--coordination`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CoordinationArg {
+    /// One UAV after the other, offline (`apfplan plan`).
+    Priority,
+    /// Every UAV replans each period against the others' broadcasts.
+    Decentralized,
 }
 
 /// `--replanner`.
@@ -87,16 +100,32 @@ impl FlyMethod {
     }
 }
 
-/// What `fly` refuses before it flies: a swarm, and a replan period that is not a whole
+/// What `fly` refuses before it flies: a swarm that is not flown decentralized (its
+/// coordination, or `coordination` overriding it), and a replan period that is not a whole
 /// multiple of the physics step.
-fn check_input(sc: &Scenario, replan_period: Option<f64>) -> Result<()> {
-    if sc.swarm.is_some() {
-        return Err(InputError(
-            "a swarm scenario ([[uav]] tables) is planned with `apfplan plan`; `fly` flies one \
-             UAV ([mission])"
-                .into(),
-        )
-        .into());
+fn check_input(
+    sc: &Scenario,
+    replan_period: Option<f64>,
+    coordination: Option<CoordinationArg>,
+) -> Result<()> {
+    if let Some(s) = &sc.swarm {
+        let decentralized = match coordination {
+            Some(c) => c == CoordinationArg::Decentralized,
+            None => s.coordination == Coordination::Decentralized,
+        };
+        if !decentralized {
+            return Err(InputError(
+                "a swarm with priority coordination is planned with `apfplan plan`; `fly` \
+                 flies a swarm with decentralized coordination (`[swarm] coordination = \
+                 \"decentralized\"`, or `--coordination decentralized`)"
+                    .into(),
+            )
+            .into());
+        }
+    } else if coordination.is_some() {
+        return Err(
+            InputError("--coordination needs a swarm scenario ([[uav]] tables)".into()).into(),
+        );
     }
     if let Some(p) = replan_period
         && (!p.is_finite() || p <= 0.0 || steps_of(p, sc.fly.physics_rate).is_none())
@@ -121,11 +150,15 @@ pub fn run(args: FlyArgs) -> Result<()> {
         offline,
         view,
         replanner,
+        coordination,
         common,
     } = args;
     let sc = load(scenario.as_deref())?;
-    check_input(&sc, replan_period)?;
+    check_input(&sc, replan_period, coordination)?;
     let dir = out_dir(out, &sc);
+    if sc.swarm.is_some() {
+        return run_swarm(&sc, &dir, method, common);
+    }
     let opts = FlyOptions {
         run: method.run(),
         replan_period,
@@ -199,6 +232,54 @@ pub fn run(args: FlyArgs) -> Result<()> {
     warn(common, &report.warnings);
     say(common, &table(&report.fly));
     wrote(common, files.len(), &dir, &json)
+}
+
+/// A swarm flown decentralized: every UAV's folder and the swarm's (docs/formats.md
+/// section 8).
+fn run_swarm(
+    sc: &Scenario,
+    dir: &std::path::Path,
+    method: FlyMethod,
+    common: Common,
+) -> Result<()> {
+    let planner_method = match method {
+        FlyMethod::Traditional => planner::Method::Traditional,
+        FlyMethod::Improved => planner::Method::Improved,
+        FlyMethod::Guided | FlyMethod::Auto => {
+            return Err(InputError(
+                "a swarm flies its replans with the improved method or the traditional APF; \
+                 guided and auto need a whole-map guide per replan"
+                    .into(),
+            )
+            .into());
+        }
+    };
+    let pb = spinner(common, "flying the swarm (decentralized)");
+    let flown = fly::swarm::fly(sc, planner_method, common.memory_budget_bytes());
+    pb.finish_and_clear();
+    let flown = flown.context("the decentralized flight failed")?;
+    let report = fly::swarm_report::report(sc, &flown);
+    let count = fly::swarm_report::write(dir, sc, &flown, &report)?;
+    let s = &report.swarm;
+    let warnings = crate::report::warnings(sc);
+    warn(common, &warnings);
+    say(
+        common,
+        &format!(
+            "fly (decentralized, every {} s): {} of {} arrived; min separation {} (required {} \
+             m); makespan {:.1} s; replan median {:.2} ms, p99 {:.2} ms",
+            report.decentralized.period_s,
+            s.arrived,
+            s.of,
+            s.min_separation_m
+                .map_or_else(|| "-".to_owned(), |d| format!("{d:.2} m")),
+            s.separation_m,
+            s.makespan_s,
+            s.replan_ms_per_uav.median,
+            s.replan_ms_per_uav.p99,
+        ),
+    );
+    wrote(common, count, dir, &report.to_json())
 }
 
 /// The flight's figures for `summary.json`.

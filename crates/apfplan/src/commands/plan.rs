@@ -72,7 +72,16 @@ pub fn run(args: PlanArgs) -> Result<()> {
     } = args;
     let sc = load(scenario.as_deref())?;
     let dir = out_dir(out, &sc);
-    if sc.swarm.is_some() {
+    if let Some(s) = &sc.swarm {
+        if s.coordination == apfplan::scenario::Coordination::Decentralized {
+            return Err(super::InputError(
+                "a swarm with decentralized coordination replans in flight: fly it with \
+                 `apfplan fly` (or plan it by priority with `[swarm] coordination = \
+                 \"priority\"`)"
+                    .into(),
+            )
+            .into());
+        }
         return run_swarm(&sc, &dir, common);
     }
     let mut plans = Vec::new();

@@ -13,12 +13,15 @@
 //! * [`clearance`]: the certified clearance and the contacts;
 //! * [`replan`]: one replan;
 //! * [`sim`]: the loop and its outcome;
-//! * [`csv`]: `fly.csv` and `obstacles.csv`.
+//! * [`csv`]: `fly.csv` and `obstacles.csv`;
+//! * [`swarm`]: a swarm flown with decentralized coordination, [`swarm_report`] its files.
 
 pub mod clearance;
 pub mod csv;
 pub mod replan;
 pub mod sim;
+pub mod swarm;
+pub mod swarm_report;
 pub mod world;
 
 pub use sim::{FlyOptions, Outcome, fly};

@@ -229,7 +229,7 @@ impl Replanner {
 /// The field the window replanner plans on at `t0`: the true world's obstacles, the map at
 /// its motions (still), every seen obstacle at the constant-velocity prediction from its
 /// look, the others absent; the movers' broad phase swept over the window.
-fn known_field(
+pub(super) fn known_field(
     world: &World<'_>,
     true_world: &Field,
     t0: f64,

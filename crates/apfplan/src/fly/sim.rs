@@ -120,16 +120,17 @@ pub struct Outcome {
 }
 
 /// The periods of the loops, in physics steps.
-struct Steps {
-    h: f64,
-    position: usize,
-    attitude: usize,
-    record: usize,
-    replan: usize,
+pub(super) struct Steps {
+    pub(super) h: f64,
+    pub(super) position: usize,
+    pub(super) attitude: usize,
+    pub(super) record: usize,
+    pub(super) replan: usize,
     sense: Option<usize>,
 }
 
-fn steps(sc: &Scenario, period: f64, controller: &ControllerSettings) -> Result<Steps> {
+/// The loops' periods of `sc` with the replan period `period`.
+pub(super) fn steps(sc: &Scenario, period: f64, controller: &ControllerSettings) -> Result<Steps> {
     let rate = sc.fly.physics_rate;
     let every = |what: &str, p: f64| {
         steps_of(p, rate).with_context(|| {

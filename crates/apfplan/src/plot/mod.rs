@@ -91,14 +91,34 @@ pub fn swarm_plots(
 ) -> Result<Vec<OutputFile>, PlotError> {
     let tracks: Vec<planner::swarm::Track> =
         plan.outcomes.iter().map(|o| o.track.clone()).collect();
+    swarm_track_plots(
+        sc,
+        names,
+        &tracks,
+        &plan.approaches,
+        plan.closest.as_ref(),
+        separation,
+    )
+}
+
+/// The plots of a swarm's `tracks` (planned or flown): `plan-top.svg` with the pair
+/// `closest` marked, and `profiles.svg` of the closest of `approaches` (module doc).
+///
+/// # Errors
+/// [`PlotError`] if the backend fails.
+pub fn swarm_track_plots(
+    sc: &Scenario,
+    names: &[String],
+    tracks: &[planner::swarm::Track],
+    approaches: &[planner::swarm::PairApproach],
+    closest: Option<&planner::swarm::PairApproach>,
+    separation: f64,
+) -> Result<Vec<OutputFile>, PlotError> {
     Ok(vec![
-        named(
-            "plan-top.svg",
-            swarm::swarm_top(sc, names, &tracks, plan.closest.as_ref()),
-        )?,
+        named("plan-top.svg", swarm::swarm_top(sc, names, tracks, closest))?,
         named(
             "profiles.svg",
-            swarm::separation_profiles(sc, names, &tracks, &plan.approaches, separation),
+            swarm::separation_profiles(sc, names, tracks, approaches, separation),
         )?,
     ])
 }
