@@ -24,6 +24,7 @@ mod numbers;
 mod probe;
 mod readme;
 mod scenarios;
+mod swarm_fly;
 mod swarm_keys;
 mod swarm_plan;
 mod swarm_scenes;
