@@ -2,6 +2,7 @@
 
 mod common;
 mod cost;
+mod decentralized;
 mod goal_aware;
 mod guided;
 mod hostile;
