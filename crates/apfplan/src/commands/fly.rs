@@ -157,6 +157,14 @@ pub fn run(args: FlyArgs) -> Result<()> {
     check_input(&sc, replan_period, coordination)?;
     let dir = out_dir(out, &sc);
     if sc.swarm.is_some() {
+        if offline || view || replan_period.is_some() || replanner != ReplannerArg::Auto {
+            return Err(InputError(
+                "a swarm flies online with the window replanner every `[swarm] period`: \
+                 --offline, --view, --replan-period and --replanner are for one UAV"
+                    .into(),
+            )
+            .into());
+        }
         return run_swarm(&sc, &dir, method, common);
     }
     let opts = FlyOptions {

@@ -168,6 +168,13 @@ fn plan_refuses_a_decentralized_swarm_and_fly_a_priority_one() {
     let r = run(dir.path(), &["plan", "c.toml", "--out", "o"]);
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("apfplan fly"), "{}", r.stderr);
+    for flag in [&["--offline"][..], &["--method", "guided"]] {
+        let mut args = vec!["fly", "c.toml", "--out", "o"];
+        args.extend_from_slice(flag);
+        let r = run(dir.path(), &args);
+        assert_eq!(r.code, 2, "{flag:?}: {}", r.stderr);
+    }
+    assert!(!dir.path().join("o").exists());
     let priority = root().join("scenarios/swarm/swarm-antipodal-8.toml");
     let r = run(dir.path(), &["fly", priority.to_str().expect("utf-8")]);
     assert_eq!(r.code, 2, "{}", r.stderr);
