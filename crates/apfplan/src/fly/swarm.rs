@@ -114,6 +114,8 @@ pub struct SwarmFlight {
     pub wall_s: f64,
     /// The physics rate, Hz.
     pub physics_rate: f64,
+    /// The method of every replan.
+    pub method: planner::Method,
 }
 
 /// One UAV in flight.
@@ -448,6 +450,7 @@ pub fn fly(sc: &Scenario, method: planner::Method, memory_budget: u64) -> Result
         duration,
         wall_s: clock.elapsed().as_secs_f64(),
         physics_rate: sc.fly.physics_rate,
+        method,
     })
 }
 

@@ -133,7 +133,7 @@ pub fn report(sc: &Scenario, f: &SwarmFlight) -> DecentralizedReport {
                 name: names[i].clone(),
                 status: u.status.as_str().into(),
                 arrived: u.arrived_at.is_some(),
-                method: "window".into(),
+                method: f.method.as_str().into(),
                 start_time_s: start_time,
                 delay_s: u.first_commit.map_or(0.0, |t| (t - start_time).max(0.0)),
                 end_time_s: u.arrived_at.unwrap_or(f.duration),
@@ -236,7 +236,7 @@ fn uav_summary(sc: &Scenario, world: &World<'_>, i: usize, f: &SwarmFlight) -> F
         fly: FlySummary {
             status: u.status.as_str().into(),
             reason: u.reason.clone(),
-            method: "improved".into(),
+            method: f.method.as_str().into(),
             mode: "decentralized".into(),
             replanner: "window".into(),
             first_window: FirstWindow {
