@@ -25,6 +25,7 @@ mod probe;
 mod readme;
 mod scenarios;
 mod swarm_export;
+mod swarm_fly;
 mod swarm_keys;
 mod swarm_plan;
 mod swarm_scenes;
