@@ -14,7 +14,10 @@
 //! `v_c dt` costs `alpha/2 (v_c dt)^2`; at cruise the field's acceleration vanishes), given to
 //! the LQ as `q/2 |e(n)|^2` with the same gradient at the trajectory's end (`q = c/|ē(n)|`).
 //! A window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
-//! a stop as the improved method does).
+//! a stop as the improved method does); a re-linearisation along a rollout that arrives at
+//! step `k_a` is an LQ over its first `k_a + 1` stages only, the terminal cost at the state
+//! after the arrival step (stages linearised past the arrival, where the rollout holds its
+//! last state, would model a vehicle flying on past the target against the bound).
 //!
 //! Why not the receding-horizon form ([`crate::receding`]): it freezes one linearisation at
 //! the current state for the whole window, a time-invariant model that cannot see where a
@@ -398,26 +401,14 @@ impl Previous {
         // A shift beyond the window keeps nothing.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let s = steps.min(n as f64) as usize;
-        let shift = |u: &[Vector3<f64>], pad: Option<Vector3<f64>>| {
-            let mut out: Vec<Vector3<f64>> = u.iter().skip(s).copied().collect();
-            out.resize(n, pad.unwrap_or_else(Vector3::zeros));
-            out
-        };
+        let mut controls: Vec<Vector3<f64>> = self.u.iter().skip(s).copied().collect();
+        controls.resize(n, Vector3::zeros());
         let lq = self
             .lq
             .as_ref()
             .filter(|(u, _)| !u.is_empty())
-            .map(|(u, z)| {
-                let m = z.len() / u.len();
-                let mut zs: Vec<f64> = z.iter().skip(s * m).copied().collect();
-                let tail: Vec<f64> = z[z.len().saturating_sub(m)..].to_vec();
-                while zs.len() < n * m {
-                    zs.extend_from_slice(&tail);
-                }
-                zs.truncate(n * m);
-                (shift(u, u.last().copied()), zs)
-            });
-        (shift(&self.u, None), lq)
+            .map(|(u, z)| window::fit_warm(u, z, s, n));
+        (controls, lq)
     }
 }
 

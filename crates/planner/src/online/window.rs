@@ -20,6 +20,23 @@ const LINE_SEARCH: usize = 4;
 /// The inputs and the bound's multipliers of an LQ solution (a warm start).
 pub(super) type WarmLq = (Vec<Vector3<f64>>, Vec<f64>);
 
+/// An LQ warm start `(u, z)` (`m = z.len() / u.len()` multipliers per stage) from its stage
+/// `skip` on, fitted to `n` stages: cut, or padded with its last input and its last stage's
+/// multipliers (the bound is usually active at the end of a window: a zero input there is a
+/// point deep inside the ball that the interior point spends iterations leaving).
+pub(super) fn fit_warm(u: &[Vector3<f64>], z: &[f64], skip: usize, n: usize) -> WarmLq {
+    let m = z.len() / u.len().max(1);
+    let mut us: Vec<Vector3<f64>> = u.iter().skip(skip).take(n).copied().collect();
+    us.resize(n, u.last().copied().unwrap_or_else(Vector3::zeros));
+    let mut zs: Vec<f64> = z.iter().skip(skip * m).take(n * m).copied().collect();
+    let tail = &z[z.len().saturating_sub(m)..];
+    while zs.len() < n * m && !tail.is_empty() {
+        zs.extend_from_slice(tail);
+    }
+    zs.truncate(n * m);
+    (us, zs)
+}
+
 /// One rollout of controls over the window on the field.
 #[derive(Clone)]
 pub(super) struct Rollout {
@@ -174,14 +191,26 @@ impl Window<'_, '_> {
         }
     }
 
-    /// Linearises along `xbar` (stage `k` at the world time of step `k`) and solves the LQ
-    /// problem with the terminal cost, warm-started from `warm`; the policy, or `None` when
-    /// the solve ends in a status whose policy is not followed.
-    fn solve(&mut self, xbar: &[Vector6<f64>], warm: Option<&WarmLq>) -> Option<Policy> {
-        let stages = linearise::stages_along(self.model, &xbar[..self.n], self.settings);
+    /// Linearises along the rollout `along` (stage `k` at the world time of step `k`) and
+    /// solves the LQ problem with the terminal cost, warm-started from `warm`; the policy, or
+    /// `None` when the solve ends in a status whose policy is not followed.
+    ///
+    /// A rollout that arrives at step `k_a` is linearised up to its arrival only: the LQ
+    /// horizon is `k_a + 1` stages, the terminal cost at the state after the arrival step,
+    /// and the policy is padded with `u = 0` beyond it (where a rollout that arrives again
+    /// stops). Past the arrival the rollout holds its last state, and stages linearised
+    /// there would model a vehicle under the attraction frozen in one direction, flying on
+    /// past the target for the rest of the window against a bound that cannot hold it: the
+    /// bound active in every stage, multipliers and costs growing along the tail, an LQ the
+    /// interior point does not solve in its iterations, and whose optimum the rollout (which
+    /// stops at the arrival) never flies.
+    fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>) -> Option<Policy> {
+        let xbar = &along.x;
+        let h = along.arrival.map_or(self.n, |(k, _)| (k + 1).min(self.n));
+        let stages = linearise::stages_along(self.model, &xbar[..h], self.settings);
         // The terminal cost `c |e|` as the quadratic `q/2 |e|^2` with the same gradient at
-        // the trajectory's end, `q = c / |ē(n)|` (at least 1 m).
-        let end = xbar[self.n].fixed_rows::<3>(0).norm().max(1.0);
+        // the trajectory's end, `q = c / |ē(h)|` (at least 1 m).
+        let end = xbar[h].fixed_rows::<3>(0).norm().max(1.0);
         let mut q = Matrix6::zeros();
         for i in 0..3 {
             q[(i, i)] = self.terminal_slope / end;
@@ -192,21 +221,24 @@ impl Window<'_, '_> {
             linearise::input_constraint(self.settings)
         };
         let problem = Problem {
-            horizon: self.n,
+            horizon: h,
             x0: self.x0,
             stages,
             terminal: Terminal::new(q),
             input_constraint,
         };
-        let result = match warm.filter(|w| w.0.len() == self.n) {
-            Some((u, z)) => self.solver.solve_warm(
-                &problem,
-                &WarmStart {
-                    u,
-                    input_multipliers: z,
-                    terminal_multiplier: &[],
-                },
-            ),
+        let result = match warm.filter(|w| !w.0.is_empty()) {
+            Some((u, z)) => {
+                let (u, z) = fit_warm(u, z, 0, h);
+                self.solver.solve_warm(
+                    &problem,
+                    &WarmStart {
+                        u: &u,
+                        input_multipliers: &z,
+                        terminal_multiplier: &[],
+                    },
+                )
+            }
             None => self.solver.solve(&problem),
         };
         let outcome = result.as_ref().map(|s| s.status);
@@ -215,9 +247,13 @@ impl Window<'_, '_> {
             return None;
         }
         let sol = result.ok()?;
+        let mut gains = sol.gains.clone();
+        let mut offsets = sol.offsets.clone();
+        gains.resize(self.n, Matrix3x6::zeros());
+        offsets.resize(self.n, Vector3::zeros());
         Some(Policy {
-            gains: sol.gains.clone(),
-            offsets: sol.offsets.clone(),
+            gains,
+            offsets,
             lq: (sol.u.clone(), sol.input_multipliers.clone()),
         })
     }
@@ -235,7 +271,7 @@ impl Window<'_, '_> {
         let mut best = start;
         let mut warm = warm;
         for _ in 0..iterations {
-            let Some(pol) = self.solve(&best.x, warm.as_ref().or(best.lq.as_ref())) else {
+            let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref())) else {
                 break;
             };
             let mut s = 1.0;
@@ -265,5 +301,59 @@ impl Window<'_, '_> {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use apf_field::{Field, FieldParams};
+    use nalgebra::Vector3;
+
+    use super::fit_warm;
+    use crate::Settings;
+    use crate::online::{Replanner, WindowStatus};
+
+    /// Windows of 100 steps of 1 s (the shipped moving scenes' step, the default bound
+    /// `u_m = 0.1`) that reach the target within the window: every LQ solve of a chain of
+    /// replans ends solved within the replanner's iteration cap. (Linearised past the arrival,
+    /// where the rollout holds its last state, the LQ modelled a vehicle flying on past the
+    /// target with the bound active in every stage, and its interior point ended at the cap
+    /// from the first replan on.)
+    #[test]
+    fn windows_that_arrive_are_solved_within_the_iteration_cap() {
+        let target = Vector3::new(150.0, 0.0, 20.0);
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        let settings = Settings {
+            dt: 1.0,
+            parallel: false,
+            ..Settings::default()
+        };
+        let mut r = Replanner::new(settings, 100).unwrap();
+        let (mut p, mut v) = (Vector3::new(0.0, 0.0, 20.0), Vector3::new(5.0, 0.0, 0.0));
+        for i in 0..8 {
+            let t = f64::from(i) * 2.0;
+            let plan = r.replan(&field, t, p, v).unwrap();
+            assert_eq!(plan.status, WindowStatus::Arrived, "{}", plan.reason);
+            let o = plan.lq_outcomes;
+            assert!(o.total() > 0);
+            assert_eq!(o.solved, o.total(), "t = {t}: {o:?}");
+            (p, v, _) = plan.reference(t + 2.0);
+        }
+    }
+
+    /// A warm start is cut to a shorter horizon and padded to a longer one with its last
+    /// input and its last stage's multipliers, from the stage it is shifted to.
+    #[test]
+    fn a_warm_start_is_cut_or_padded_with_its_last_stage() {
+        let u: Vec<Vector3<f64>> = (0..4).map(|k| Vector3::repeat(f64::from(k))).collect();
+        let z: Vec<f64> = (0..4).map(f64::from).collect();
+        let (uc, zc) = fit_warm(&u, &z, 1, 2);
+        assert_eq!(uc, u[1..3].to_vec());
+        assert_eq!(zc, vec![1.0, 2.0]);
+        let (up, zp) = fit_warm(&u, &z, 2, 4);
+        assert_eq!(up, vec![u[2], u[3], u[3], u[3]]);
+        assert_eq!(zp, vec![2.0, 3.0, 3.0, 3.0]);
+        let (ua, za) = fit_warm(&u, &z, 9, 2);
+        assert_eq!((ua, za), (vec![u[3], u[3]], vec![3.0, 3.0]));
     }
 }
