@@ -12,12 +12,14 @@
 //! * [`world`]: the true obstacles, the sensor, the field the planner knows;
 //! * [`clearance`]: the certified clearance and the contacts;
 //! * [`replan`]: one replan;
+//! * [`escape`]: the window flight's memory and its way out of a trap;
 //! * [`sim`]: the loop and its outcome;
 //! * [`csv`]: `fly.csv` and `obstacles.csv`;
 //! * [`swarm`]: a swarm flown with decentralized coordination, [`swarm_report`] its files.
 
 pub mod clearance;
 pub mod csv;
+pub mod escape;
 pub mod replan;
 pub mod sim;
 pub mod swarm;

@@ -17,6 +17,10 @@
 //!   replanner is measured against. Guided and auto flights always replan so (a guide is a
 //!   search over the whole map).
 //!
+//! A window flight remembers every static obstacle it has seen and, when it stops making
+//! progress, attracts its windows to the points of a guide over what it knows
+//! ([`super::escape`]).
+//!
 //! By default ([`Mode::Auto`]) a flight replans whole when nothing moves and no sensor limits
 //! what is known, and by windows otherwise; an offline flight's one plan is whole (the plan
 //! made before take-off, flown blind).
@@ -28,6 +32,7 @@ use apf_field::{Field, Motion};
 use nalgebra::Vector3;
 use quadrotor::{Reference, ReferenceSample};
 
+use super::escape::Escape;
 use super::world::{Seen, World};
 use crate::engine::{self, Run};
 
@@ -79,6 +84,7 @@ enum Inner {
         online: Box<planner::online::Replanner>,
         world: Field,
         window_s: f64,
+        escape: Escape,
     },
 }
 
@@ -133,6 +139,7 @@ impl Replanner {
                 online: Box::new(online),
                 world: sc.field().clone().with_motions(motions)?,
                 window_s: sc.fly.window_steps as f64 * settings.dt,
+                escape: Escape::new(sc.field().target(), settings.stuck_window_s),
             }
         } else {
             Inner::Whole {
@@ -150,6 +157,15 @@ impl Replanner {
         match self.inner {
             Inner::Whole { .. } => "whole",
             Inner::Window { .. } => "window",
+        }
+    }
+
+    /// The flight's progress measure at `p`, `dist` from the target: `(generation, to go)`,
+    /// see [`Escape::progress`] (a whole replanner's is always `(0, dist)`).
+    pub fn progress(&self, p: &Vector3<f64>, dist: f64) -> (usize, f64) {
+        match &self.inner {
+            Inner::Whole { .. } => (0, dist),
+            Inner::Window { escape, .. } => escape.progress(p, dist),
         }
     }
 
@@ -209,16 +225,26 @@ impl Replanner {
                 online,
                 world: true_world,
                 window_s,
+                escape,
             } => {
                 let clock = Instant::now();
-                let known = known_field(world, true_world, t0, seen, *window_s)?;
+                let seen = escape.known(world, seen);
+                let (goal, adopted) = escape.goal(world, t0, p, &seen)?;
+                let mut known = known_field(world, true_world, t0, &seen, *window_s)?;
+                if goal != known.target() {
+                    known = known.with_target(goal)?;
+                }
                 let w = online.replan(&known, t0, p, v)?;
+                let reason = match adopted {
+                    Some(escape) => format!("{escape}; {}", w.reason),
+                    None => w.reason,
+                };
                 Ok(Replanned {
                     reference: reference_of(&w.samples, t0)?,
                     compute_ms: clock.elapsed().as_secs_f64() * 1e3,
                     plan: None,
                     status: w.status.to_string(),
-                    reason: w.reason,
+                    reason,
                     samples: w.samples,
                 })
             }

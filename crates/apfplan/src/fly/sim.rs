@@ -224,6 +224,7 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
         .max(1);
     let mut best = (target - start).norm();
     let mut best_k = 0usize;
+    let mut best_generation = 0usize;
     let mut contact: Option<Contact> = None;
     let mut w_cmd = state.rotor_speeds;
     let mut status = FlyStatus::Timeout;
@@ -300,8 +301,12 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
             reason = format!("arrived at t = {t1:.2} s");
             break;
         }
-        if dist < best - 1.0 {
-            (best, best_k) = (dist, k1);
+        // Progress towards the target, or along an escape's guide (fly::escape).
+        let (generation, to_go) = replanner.progress(&p, dist);
+        if generation != best_generation {
+            (best_generation, best, best_k) = (generation, to_go, k1);
+        } else if to_go < best - 1.0 {
+            (best, best_k) = (to_go, k1);
         } else if k1 - best_k >= stuck_steps {
             (status, k_end) = (FlyStatus::Stuck, k1);
             reason = format!(

@@ -224,7 +224,7 @@ fn offline_flies_the_first_plan_blind_into_crossing_traffic() {
 }
 
 #[test]
-fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle_and_all_but_one_arrive() {
+fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle_and_arrives() {
     let mut scenes: Vec<_> = crate::common::shipped()
         .into_iter()
         .filter(|p| {
@@ -241,25 +241,41 @@ fn every_shipped_moving_scene_is_flown_online_clear_of_every_obstacle_and_all_bu
                 let text = std::fs::read_to_string(file).expect("readable");
                 let j = fly_in(dir.path(), &text, &[]);
                 let f = &j["fly"];
-                // The U-building seen only 50 m ahead: the online improved method, a local
-                // planner over a 100-step window, enters the U before it sees it and stays
-                // stuck there, clear of it; the guide over what it has seen gets it out.
-                let trapped = file.ends_with("moving-sensor-u.toml");
-                let expected = if trapped { "stuck" } else { "arrived" };
-                assert_eq!(f["status"], expected, "{}: {f}", file.display());
+                assert_eq!(f["status"], "arrived", "{}: {f}", file.display());
                 let c = f["min_clearance_m"].as_f64().expect("a clearance");
                 assert!(c > 0.0, "{}: {f}", file.display());
-                if trapped {
-                    let guided = tempfile::tempdir().expect("a temporary folder");
-                    let j = fly_in(guided.path(), &text, &["--method", "guided"]);
-                    let f = &j["fly"];
-                    assert_eq!(f["status"], "arrived", "{}: {f}", file.display());
-                    let c = f["min_clearance_m"].as_f64().expect("a clearance");
-                    assert!(c > 0.0, "{}: {f}", file.display());
-                }
             });
         }
     });
+}
+
+/// The U-building seen only 50 m ahead (`moving-sensor-u`): the online improved flight
+/// searches a guide over what it knows when it first sees the U (`fly::escape`), goes round
+/// the U instead of into it, and arrives. Without the escape the windows, attracting to the
+/// target, flew into the cavity and stopped there 7.6 m from its walls. Checked on the flown
+/// path: no sample of `fly.csv` lies in the cavity.
+#[test]
+fn the_u_seen_late_is_escaped_by_a_guide_over_what_the_sensor_saw() {
+    let text = std::fs::read_to_string(root().join("scenarios/moving-sensor-u.toml"))
+        .expect("the shipped scene");
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let j = fly_in(dir.path(), &text, &[]);
+    let f = &j["fly"];
+    assert_eq!(f["status"], "arrived", "{f}");
+    assert!(f["min_clearance_m"].as_f64().expect("a clearance") > 0.0, "{f}");
+    // The U's frame (the scenario's comment): axis along yaw 30.256 deg through the origin
+    // below, the cavity x' in [-20, 12], |y'| < 12 (the arms' inner faces), 100 m tall.
+    let (c, s) = (30.256_f64.to_radians().cos(), 30.256_f64.to_radians().sin());
+    let origin = (345.50, 451.50);
+    let table = rows(&dir.path().join("out/fly.csv"));
+    let col = |name: &str| table[0].iter().position(|h| h == name).expect(name);
+    let (ix, iy, iz) = (col("x"), col("y"), col("z"));
+    for r in &table[1..] {
+        let (dx, dy) = (num(&r[ix]) - origin.0, num(&r[iy]) - origin.1);
+        let (xl, yl) = (c * dx + s * dy, -s * dx + c * dy);
+        let inside = (-20.0..=12.0).contains(&xl) && yl.abs() < 12.0 && num(&r[iz]) < 100.0;
+        assert!(!inside, "in the U's cavity at t = {}: ({xl:.1}, {yl:.1})", r[0]);
+    }
 }
 
 #[test]
