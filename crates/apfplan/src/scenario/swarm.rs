@@ -494,6 +494,8 @@ impl super::Scenario {
         let u = self.swarm.as_ref()?.uavs.get(i)?;
         let mut s = super::settings_of(&u.vehicle, &u.mission, &self.planner);
         s.start_time = u.start_time;
+        // `[space]` bounds every UAV as it bounds a single plan.
+        s.space = self.settings().space;
         Some(s)
     }
 }

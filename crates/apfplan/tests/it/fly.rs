@@ -262,7 +262,10 @@ fn the_u_seen_late_is_escaped_by_a_guide_over_what_the_sensor_saw() {
     let j = fly_in(dir.path(), &text, &[]);
     let f = &j["fly"];
     assert_eq!(f["status"], "arrived", "{f}");
-    assert!(f["min_clearance_m"].as_f64().expect("a clearance") > 0.0, "{f}");
+    assert!(
+        f["min_clearance_m"].as_f64().expect("a clearance") > 0.0,
+        "{f}"
+    );
     // The U's frame (the scenario's comment): axis along yaw 30.256 deg through the origin
     // below, the cavity x' in [-20, 12], |y'| < 12 (the arms' inner faces), 100 m tall.
     let (c, s) = (30.256_f64.to_radians().cos(), 30.256_f64.to_radians().sin());
@@ -274,7 +277,11 @@ fn the_u_seen_late_is_escaped_by_a_guide_over_what_the_sensor_saw() {
         let (dx, dy) = (num(&r[ix]) - origin.0, num(&r[iy]) - origin.1);
         let (xl, yl) = (c * dx + s * dy, -s * dx + c * dy);
         let inside = (-20.0..=12.0).contains(&xl) && yl.abs() < 12.0 && num(&r[iz]) < 100.0;
-        assert!(!inside, "in the U's cavity at t = {}: ({xl:.1}, {yl:.1})", r[0]);
+        assert!(
+            !inside,
+            "in the U's cavity at t = {}: ({xl:.1}, {yl:.1})",
+            r[0]
+        );
     }
 }
 

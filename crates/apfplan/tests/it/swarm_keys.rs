@@ -98,6 +98,12 @@ fn a_swarm_loads_with_its_defaults() {
     assert_eq!(settings.start_time, 3.0);
     assert_eq!(sc.uav_settings(2).expect("uav 2").u_max, 0.2);
     assert!(sc.uav_settings(3).is_none());
+    // `[space]` bounds every UAV's plan as it bounds a single plan's.
+    for i in 0..3 {
+        let space = sc.uav_settings(i).expect("a uav").space.expect("the space");
+        assert_eq!(space.min, nalgebra::Vector3::new(-100.0, -100.0, 0.0));
+        assert_eq!(space.max, nalgebra::Vector3::new(100.0, 100.0, 80.0));
+    }
 }
 
 #[test]
