@@ -193,13 +193,14 @@ fn next_vertex(points: &[Vector3<f64>], p: &Vector3<f64>) -> Option<Vector3<f64>
     points.get(next).copied()
 }
 
-/// The length along the polyline `points` from its point nearest to `p` to its end, plus the
-/// distance from `p` to that point.
+/// The length left along the polyline `points` from `p`: over its segments, the least sum of
+/// the distance from `p` to the segment's nearest point and the length from there to the end
+/// (past the end, the distance to it: the last segment's nearest point is its end).
 fn length_to_go(points: &[Vector3<f64>], p: &Vector3<f64>) -> f64 {
-    let Some(last) = points.last() else {
-        return 0.0;
-    };
-    let mut best = (p - last).norm();
+    if points.len() < 2 {
+        return points.first().map_or(0.0, |q| (p - q).norm());
+    }
+    let mut best = f64::INFINITY;
     let mut rest = 0.0;
     for w in points.windows(2).rev() {
         let d = w[1] - w[0];
