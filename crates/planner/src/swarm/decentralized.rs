@@ -69,7 +69,7 @@ impl DecentralizedSettings {
     pub fn new(separation: f64) -> Self {
         Self {
             separation,
-            tracking_margin: 1.0,
+            tracking_margin: 2.0,
             brake: 2.0,
             horizon: 5.0,
             repulsion: Repulsion::default(),
