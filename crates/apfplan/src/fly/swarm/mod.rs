@@ -9,7 +9,9 @@
 //! the broadcasts received before the period, and the results are gathered in UAV order, so
 //! a flight is bit-identical on one thread or many. Drops come from a hash of the seed, the
 //! period and the pair ([`planner::swarm::decentralized::delivered`]), never from the order
-//! of the work. Nothing but the reported compute times reads the clock.
+//! of the work. Nothing but the reported compute times reads the clock. Deadlocks: [`deadlock`].
+
+mod deadlock;
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -17,12 +19,15 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 use nalgebra::Vector3;
 use planner::online::{WindowPlan, WindowStatus};
+use planner::swarm::Agent;
 use planner::swarm::decentralized::{
     Broadcast, DecentralizedSettings, Intent, Verdict, commit, delivered, replan_field,
 };
-use planner::swarm::{Agent, Deadlock, Track, deadlock};
 use quadrotor::{Controller, ControllerSettings, Mixer, Reference, State, VehicleParams};
 use rayon::prelude::*;
+
+pub use deadlock::DeadlockEvent;
+use deadlock::detect_deadlocks;
 
 use super::clearance::{Contact, Monitor};
 use super::replan::{TRACKING_MARGIN, known_field, reference_of};
@@ -33,14 +38,6 @@ use apfplan::scenario::{Scenario, SwarmKeys};
 /// A window ending this near its target ends at its target: the intent's tail goes there
 /// and rests, m.
 const APPROACH_M: f64 = 10.0;
-
-/// How long a deadlocked UAV steers to the right of its way, s.
-const DETOUR_S: f64 = 15.0;
-
-/// The deadlock test's window, s, and the progress it asks for, m.
-const DEADLOCK_WINDOW_S: f64 = 20.0;
-/// See [`DEADLOCK_WINDOW_S`].
-const DEADLOCK_PROGRESS_M: f64 = 1.0;
 
 /// What one UAV did.
 pub struct UavFlight {
@@ -82,15 +79,6 @@ pub struct UavFlight {
     pub max_tracking_error: f64,
     /// The length of its flown path, m.
     pub path_m: f64,
-}
-
-/// A deadlock found in flight and what became of it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeadlockEvent {
-    /// The blocked UAV, its blocker and when.
-    pub deadlock: Deadlock,
-    /// Whether the blocked UAV arrived afterwards.
-    pub broken: bool,
 }
 
 /// What a decentralized flight produced.
@@ -577,77 +565,6 @@ fn settle(
         }
     }
     Ok(())
-}
-
-/// The deadlock test at `t` on every UAV underway and not detouring (`planner::swarm::
-/// deadlock` over the positions at the periods of the last window); a deadlocked UAV steers
-/// to a point to the right of its way for [`DETOUR_S`].
-fn detect_deadlocks(
-    flyers: &mut [Flyer],
-    t: f64,
-    ds: &DecentralizedSettings,
-    found: &mut Vec<DeadlockEvent>,
-) {
-    let from = t - DEADLOCK_WINDOW_S;
-    let tracks: Vec<Track> = flyers
-        .iter()
-        .map(|f| {
-            let recent: Vec<&(f64, Vector3<f64>)> =
-                f.trail.iter().filter(|(tk, _)| *tk >= from).collect();
-            let (times, points) = if recent.is_empty() {
-                (vec![t], vec![f.state.position])
-            } else {
-                (
-                    recent.iter().map(|(tk, _)| *tk).collect(),
-                    recent.iter().map(|(_, p)| *p).collect(),
-                )
-            };
-            Track::new(times, points).unwrap_or_else(|_| Track::still(f.state.position))
-        })
-        .collect();
-    let near = ds.threshold(0.0, 0.0) + ds.repulsion.safety_distance;
-    for (i, f) in flyers.iter_mut().enumerate() {
-        let underway = f
-            .out
-            .first_commit
-            .is_some_and(|t0| t - t0 >= DEADLOCK_WINDOW_S)
-            && f.out.arrived_at.is_none()
-            && !f.collided
-            && f.detour.is_none();
-        if !underway {
-            continue;
-        }
-        let Some(d) = deadlock(
-            &tracks,
-            i,
-            &f.target,
-            DEADLOCK_WINDOW_S,
-            DEADLOCK_PROGRESS_M,
-            near,
-        ) else {
-            continue;
-        };
-        // The right-hand rule: a point beside the way, to its right seen from above.
-        let p = f.state.position;
-        let way = (f.target - p)
-            .try_normalize(1e-9)
-            .unwrap_or_else(Vector3::x);
-        let right = way
-            .cross(&Vector3::z())
-            .try_normalize(1e-9)
-            .unwrap_or_else(Vector3::y);
-        let reach = (4.0 * ds.threshold(0.0, 0.0)).max(10.0);
-        f.detour = Some((t + DETOUR_S, p + right * reach + way * (0.5 * reach)));
-        f.online.reset();
-        found.push(DeadlockEvent {
-            deadlock: Deadlock {
-                uav: i,
-                blocker: d.blocker,
-                t,
-            },
-            broken: false,
-        });
-    }
 }
 
 /// One physics step of one UAV from step `k` (time `t`): the newest reference from the next
