@@ -169,19 +169,24 @@ impl Escape {
     }
 }
 
+/// The point of the segment `a`-`b` nearest to `p`.
+fn closest_on_segment(a: &Vector3<f64>, b: &Vector3<f64>, p: &Vector3<f64>) -> Vector3<f64> {
+    let d = b - a;
+    let len2 = d.norm_squared();
+    let s = if len2 > 0.0 {
+        ((p - a).dot(&d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    a + d * s
+}
+
 /// The vertex of the polyline `points` after its point nearest to `p` (the one after that
 /// when `p` is within [`SWITCH_M`] of it and it is not the last).
 fn next_vertex(points: &[Vector3<f64>], p: &Vector3<f64>) -> Option<Vector3<f64>> {
     let mut nearest = (0, f64::INFINITY);
     for (i, w) in points.windows(2).enumerate() {
-        let d = w[1] - w[0];
-        let len2 = d.norm_squared();
-        let s = if len2 > 0.0 {
-            ((p - w[0]).dot(&d) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let dist = (p - (w[0] + d * s)).norm();
+        let dist = (p - closest_on_segment(&w[0], &w[1], p)).norm();
         if dist < nearest.1 {
             nearest = (i, dist);
         }
@@ -203,16 +208,9 @@ fn length_to_go(points: &[Vector3<f64>], p: &Vector3<f64>) -> f64 {
     let mut best = f64::INFINITY;
     let mut rest = 0.0;
     for w in points.windows(2).rev() {
-        let d = w[1] - w[0];
-        let len2 = d.norm_squared();
-        let s = if len2 > 0.0 {
-            ((p - w[0]).dot(&d) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let q = w[0] + d * s;
+        let q = closest_on_segment(&w[0], &w[1], p);
         best = best.min((p - q).norm() + (w[1] - q).norm() + rest);
-        rest += len2.sqrt();
+        rest += (w[1] - w[0]).norm();
     }
     best
 }
