@@ -272,6 +272,15 @@ impl Motion {
         }
     }
 
+    /// A box `(min, max)` holding the displacement `d(t)` at every `t` of `[t0, t1]` (the
+    /// smallest one: the ends of every linear piece): the obstacle over the interval lies in
+    /// its shape at rest moved by any displacement of that box. For `t1 - t0` at least one
+    /// period of a looping or bouncing path it is the box of its keyframes, however long the
+    /// interval.
+    pub fn displacement_range(&self, t0: f64, t1: f64) -> (Vector3<f64>, Vector3<f64>) {
+        self.displacement_bounds(t0, t1)
+    }
+
     /// `(d(t), d'(t))`.
     pub fn state(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         match &self.path {
@@ -532,6 +541,32 @@ mod tests {
         assert!(Motion::keyframes(&[(2e9, Vector3::zeros())], Repeat::Stop).is_err());
         assert!(Motion::keyframes(&[(0.0, v(f64::NAN, 0.0, 0.0))], Repeat::Stop).is_err());
         assert!(Motion::constant_velocity(v(0.0, f64::INFINITY, 0.0)).is_err());
+    }
+
+    /// The range holds the displacement sampled every 0.01 s and is reached by it (within
+    /// a step's travel) on each face, for every repeat and over a billion seconds of a loop.
+    #[test]
+    fn the_displacement_range_holds_every_sampled_displacement_and_is_tight() {
+        let cases = [
+            (Motion::constant_velocity(v(2.0, -1.0, 0.0)).unwrap(), 0.0, 30.0),
+            (Motion::keyframes(&square(), Repeat::Stop).unwrap(), -5.0, 14.0),
+            (Motion::keyframes(&square(), Repeat::Loop).unwrap(), 3.0, 27.0),
+            (Motion::keyframes(&square(), Repeat::Bounce).unwrap(), 1.0, 1e9),
+        ];
+        for (m, t0, t1) in cases {
+            let (lo, hi) = m.displacement_range(t0, t1);
+            let (mut seen_lo, mut seen_hi) = (m.displacement(t0), m.displacement(t0));
+            let end = t1.min(t0 + 100.0);
+            for k in 0..=10_000 {
+                let t = t0 + (end - t0) * f64::from(k) / 10_000.0;
+                let d = m.displacement(t);
+                assert!(d >= lo - v(1e-9, 1e-9, 1e-9) && d <= hi + v(1e-9, 1e-9, 1e-9));
+                seen_lo = seen_lo.inf(&d);
+                seen_hi = seen_hi.sup(&d);
+            }
+            assert_relative_eq!(seen_lo, lo, epsilon = 0.2);
+            assert_relative_eq!(seen_hi, hi, epsilon = 0.2);
+        }
     }
 
     #[test]
