@@ -548,10 +548,26 @@ mod tests {
     #[test]
     fn the_displacement_range_holds_every_sampled_displacement_and_is_tight() {
         let cases = [
-            (Motion::constant_velocity(v(2.0, -1.0, 0.0)).unwrap(), 0.0, 30.0),
-            (Motion::keyframes(&square(), Repeat::Stop).unwrap(), -5.0, 14.0),
-            (Motion::keyframes(&square(), Repeat::Loop).unwrap(), 3.0, 27.0),
-            (Motion::keyframes(&square(), Repeat::Bounce).unwrap(), 1.0, 1e9),
+            (
+                Motion::constant_velocity(v(2.0, -1.0, 0.0)).unwrap(),
+                0.0,
+                30.0,
+            ),
+            (
+                Motion::keyframes(&square(), Repeat::Stop).unwrap(),
+                -5.0,
+                14.0,
+            ),
+            (
+                Motion::keyframes(&square(), Repeat::Loop).unwrap(),
+                3.0,
+                27.0,
+            ),
+            (
+                Motion::keyframes(&square(), Repeat::Bounce).unwrap(),
+                1.0,
+                1e9,
+            ),
         ];
         for (m, t0, t1) in cases {
             let (lo, hi) = m.displacement_range(t0, t1);
