@@ -5,7 +5,9 @@ use anyhow::{Context as _, Result};
 use apfplan::output::TrackRow;
 use apfplan::scenario::Scenario;
 
-use crate::summary::TrackingSummary;
+use crate::summary::{
+    CollisionSummary, MovingRunSummary, RunSummary, TrackClearanceSummary, TrackingSummary,
+};
 
 /// A flown plan: the rows of `track.csv`, the summary figures and a note for a person.
 pub struct Flight {
@@ -54,20 +56,48 @@ pub fn guide_settings(sc: &Scenario) -> planner::guide::GuideSettings {
     }
 }
 
-/// Plans `sc` with `run` from its start, on its field, with its settings and a memory budget
-/// of `memory_budget` bytes.
+/// Plans `sc` with `run` from its start, on its field with the obstacles' motions
+/// ([`apfplan::timed::planning_field`]: step `k` of the plan meets every obstacle at its pose
+/// at `k dt`; the guide of guided and auto searches the world at `t = 0`), with its settings
+/// and a memory budget of `memory_budget` bytes.
 pub fn plan(sc: &Scenario, run: Run, memory_budget: u64) -> Result<planner::Plan> {
     let settings = planner::Settings {
         memory_budget,
         ..sc.settings()
     };
+    let field = apfplan::timed::planning_field(sc)
+        .context("the field of the moving obstacles could not be built")?;
     Ok(plan_on(
-        sc.field(),
+        &field,
         sc.mission.start,
         &settings,
         run,
         &guide_settings(sc),
     )?)
+}
+
+/// The summary of a plan of `sc`: [`RunSummary::of`], and for a scenario with moving
+/// obstacles its closest approach to them at its times ([`apfplan::timed::mover_clearance`]).
+///
+/// # Errors
+/// The field of the movers cannot be built, or the plan's samples are not finite.
+pub fn run_summary(sc: &Scenario, plan: &planner::Plan) -> Result<RunSummary> {
+    let mut run = RunSummary::of(plan);
+    let movers = apfplan::timed::movers(sc).context("the moving obstacles")?;
+    if movers.is_empty() {
+        return Ok(run);
+    }
+    let samples: Vec<_> = plan.samples.iter().map(|s| (s.t, s.p)).collect();
+    let c = apfplan::timed::mover_clearance(sc, &samples)
+        .context("the plan's clearance to the moving obstacles")?;
+    run.moving = Some(MovingRunSummary {
+        obstacles: movers.len(),
+        min_clearance_m: c.map(|c| c.distance),
+        min_clearance_bound_m: c.map(|c| c.lower_bound),
+        obstacle: c.map(|c| sc.obstacles[c.obstacle].name.clone()),
+        t_s: c.map(|c| c.t),
+    });
+    Ok(run)
 }
 
 /// Plans with `run` from `start` on `field` (not necessarily the scenario's: `fly` plans on
@@ -93,13 +123,22 @@ pub fn plan_on(
 /// Flies the default quadrotor ([`quadrotor::VehicleParams::default`], the 1 kg class, with its
 /// default controller) along the plan's samples (cubic Hermite reference through `p`, `v`),
 /// recording every 0.1 s. A reference the vehicle cannot follow is still flown and reported in
-/// the note.
-pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight> {
+/// the note. With moving obstacles in `sc`, the flight's clearance to every obstacle at its
+/// pose at each physics step (the plan's clock: the flight starts at `t = 0`) is checked as
+/// `fly` checks it ([`tracked_clearance`]).
+pub fn track(sc: &Scenario, plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight> {
     use quadrotor::FlightStatus;
     let reference =
         apfplan::flight::reference(plan).context("the plan is not a valid reference")?;
-    let tracker =
-        apfplan::flight::default_tracker().context("the quadrotor's settings are invalid")?;
+    let moving = !apfplan::timed::movers(sc)
+        .context("the moving obstacles")?
+        .is_empty();
+    let tracker = if moving {
+        apfplan::flight::every_step_tracker()
+    } else {
+        apfplan::flight::default_tracker()
+    }
+    .context("the quadrotor's settings are invalid")?;
     let mut progress = |fraction: f64| {
         // fraction is in (0, 1].
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -108,6 +147,12 @@ pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight
     let flight = tracker
         .fly(&reference, None, Some(&mut progress))
         .context("the quadrotor could not fly the plan")?;
+    let (flight, clearance) = if moving {
+        let (thinned, every_step) = apfplan::flight::thin_to_default(flight);
+        (thinned, Some(tracked_clearance(sc, &every_step)))
+    } else {
+        (flight, None)
+    };
     let rows = flight
         .samples
         .iter()
@@ -142,7 +187,61 @@ pub fn track(plan: &planner::Plan, pb: &indicatif::ProgressBar) -> Result<Flight
             rms_error_m: m.rms_error_m,
             max_tilt_deg: m.max_tilt_rad.to_degrees(),
             saturated_time_s: m.saturated_time_s,
+            moving: clearance,
         },
         note,
     })
+}
+
+/// The clearance of a tracked flight (`samples` at every physics step, the plan's clock) to
+/// every obstacle of `sc` at its true pose: `fly`'s [`Monitor`] (a certified bound on the
+/// segments between steps, the vehicle's radius taken off) and its first contact.
+///
+/// [`Monitor`]: crate::fly::clearance::Monitor
+pub fn tracked_clearance(
+    sc: &Scenario,
+    samples: &[quadrotor::TrackSample],
+) -> TrackClearanceSummary {
+    use crate::fly::clearance::{Contact, Monitor};
+    use crate::fly::world::World;
+    let world = World::new(sc);
+    let Some(first) = samples.first() else {
+        return TrackClearanceSummary {
+            min_clearance_m: None,
+            min_clearance_obstacle: None,
+            min_clearance_sampled_m: None,
+            collided_with: None,
+            collision: None,
+        };
+    };
+    let mut monitor = Monitor::new(&world, sc.vehicle.radius, first.t, &first.position);
+    let mut contact: Option<Contact> = None;
+    for w in samples.windows(2) {
+        let (s0, s1) = (&w[0], &w[1]);
+        let inside = monitor.step(&world, s1.t, s1.t - s0.t, &s1.position);
+        match (&mut contact, inside) {
+            (None, Some((index, depth))) => {
+                contact = Some(Contact {
+                    index,
+                    t: s1.t,
+                    depth,
+                });
+            }
+            // The deepest overlap with the first obstacle entered while it is the deepest.
+            (Some(c), Some((index, depth))) if index == c.index => c.depth = c.depth.max(depth),
+            _ => {}
+        }
+    }
+    let finite = |x: f64| x.is_finite().then_some(x);
+    TrackClearanceSummary {
+        min_clearance_m: finite(monitor.min_clearance),
+        min_clearance_obstacle: monitor.min_obstacle.map(|i| world.name(i).to_owned()),
+        min_clearance_sampled_m: finite(monitor.min_sampled),
+        collided_with: contact.as_ref().map(|c| world.name(c.index).to_owned()),
+        collision: contact.map(|c| CollisionSummary {
+            obstacle: world.name(c.index).to_owned(),
+            t_s: c.t,
+            depth_m: c.depth,
+        }),
+    }
 }

@@ -18,6 +18,7 @@ mod commands;
 mod engine;
 mod fly;
 mod folder;
+mod moving;
 mod report;
 mod summary;
 mod swarm;

@@ -65,6 +65,7 @@ pub fn runs_table(sc: &Scenario, summary: &Summary) -> String {
             t.max_error_m, t.rms_error_m, t.max_tilt_deg, t.saturated_time_s
         );
     }
+    s.push_str(&crate::moving::runs_lines(summary));
     s.trim_end().to_owned()
 }
 
@@ -243,6 +244,9 @@ pub struct CheckReport {
     pub ground: String,
     /// The theorem's figures.
     pub theorem: TheoremFigures,
+    /// What the figures cover when obstacles move, appear or vanish; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving: Option<crate::moving::MovingCheck>,
 }
 
 impl CheckReport {
@@ -321,6 +325,9 @@ impl CheckReport {
             let line = format!("  {label:<36} {value:<24} {note}");
             let _ = writeln!(s, "{}", line.trim_end());
         }
+        if let Some(m) = &self.moving {
+            let _ = writeln!(s, "{}", crate::moving::check_lines(m));
+        }
         s.trim_end().to_owned()
     }
 
@@ -338,12 +345,19 @@ pub fn theorem(sc: &Scenario) -> planner::theorem::TheoremReport {
     planner::theorem::theorem_for(sc.field(), &sc.settings())
 }
 
-/// `apfplan check`: the scenario's figures and the appendix theorem on its field.
-pub fn check_report(sc: &Scenario) -> CheckReport {
-    let r = theorem(sc);
+/// `apfplan check`: the scenario's figures and the appendix theorem on its field (with
+/// moving obstacles, on their zones swept over the plans' times: [`crate::moving::theorem`]).
+///
+/// # Errors
+/// The swept zones of the moving obstacles cannot be built.
+pub fn check_report(sc: &Scenario) -> anyhow::Result<CheckReport> {
+    let (r, moving) = match crate::moving::theorem(sc)? {
+        Some((r, m)) => (r, Some(m)),
+        None => (theorem(sc), None),
+    };
     let i = r.input;
     let largest = largest_u_max(&r);
-    CheckReport {
+    Ok(CheckReport {
         scenario: sc.name.clone(),
         valid: true,
         obstacles: sc.obstacles.len(),
@@ -373,7 +387,8 @@ pub fn check_report(sc: &Scenario) -> CheckReport {
             largest_u_max_mps2: largest.as_ref().ok().copied(),
             largest_u_max_reason: largest.err(),
         },
-    }
+        moving,
+    })
 }
 
 /// One obstacle's (or the ground's) term at the probed point.

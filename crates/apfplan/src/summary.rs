@@ -55,6 +55,27 @@ pub struct RunSummary {
     /// The improved method's iteration statistics.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub iterations: Option<IterationSummary>,
+    /// The plan against the moving obstacles at their poses at its times; absent when no
+    /// obstacle moves, appears or vanishes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving: Option<MovingRunSummary>,
+}
+
+/// `moving` of a run: its closest approach to the obstacles that move, appear or vanish, each
+/// at its pose at the plan's time (step `k` at `k dt`), on the segments between the samples.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MovingRunSummary {
+    /// How many obstacles move, appear or vanish.
+    pub obstacles: usize,
+    /// The smallest clearance (m, negative inside) to a moving obstacle along the plan,
+    /// attained at `t_s`; `null` when none exists during the flight.
+    pub min_clearance_m: Option<f64>,
+    /// A proven lower bound of that clearance over every segment, m.
+    pub min_clearance_bound_m: Option<f64>,
+    /// The obstacle of `min_clearance_m`.
+    pub obstacle: Option<String>,
+    /// The plan's time of `min_clearance_m`, s.
+    pub t_s: Option<f64>,
 }
 
 /// `cost`.
@@ -113,7 +134,7 @@ pub struct LqOutcomesSummary {
 }
 
 /// `tracking`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TrackingSummary {
     /// Largest `|position - reference|`, m.
     pub max_error_m: f64,
@@ -123,6 +144,29 @@ pub struct TrackingSummary {
     pub max_tilt_deg: f64,
     /// Time with at least one rotor at its speed limit, s.
     pub saturated_time_s: f64,
+    /// The tracked flight's clearance to every obstacle at its true pose at the tracked
+    /// times; absent when no obstacle moves, appears or vanishes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving: Option<TrackClearanceSummary>,
+}
+
+/// `tracking.moving`: the flown quadrotor (its centre's distance less `[vehicle] radius`)
+/// against every obstacle at its pose at each physics step, the segments between steps
+/// bounded as `fly` bounds them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TrackClearanceSummary {
+    /// The certified lower bound of the clearance over the flight, m; `null` with no
+    /// obstacle.
+    pub min_clearance_m: Option<f64>,
+    /// The obstacle of `min_clearance_m`.
+    pub min_clearance_obstacle: Option<String>,
+    /// The smallest clearance at a physics step, m.
+    pub min_clearance_sampled_m: Option<f64>,
+    /// The obstacle the vehicle's sphere entered first; `null` when none.
+    pub collided_with: Option<String>,
+    /// The first contact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collision: Option<CollisionSummary>,
 }
 
 fn finite_or_none(x: f64) -> Option<f64> {
@@ -172,6 +216,7 @@ impl RunSummary {
                 lq_time_ms: it.lq_time_ms,
                 rollout_time_ms: it.rollout_time_ms,
             }),
+            moving: None,
         }
     }
 }

@@ -22,7 +22,7 @@ pub struct CheckArgs {
 /// Loads the scenario and reports the theorem.
 pub fn run(args: &CheckArgs) -> Result<()> {
     let sc = scenario::load(&args.scenario)?;
-    let report = crate::report::check_report(&sc);
+    let report = crate::report::check_report(&sc)?;
     say(args.common, &report.to_text());
     if args.common.json {
         emit_json(&report.to_json())?;

@@ -12,7 +12,7 @@ use super::console::{say, spinner, warn, wrote};
 use super::{Common, load, out_dir};
 use crate::engine::{self, Run};
 use crate::folder;
-use crate::summary::{RunSummary, Summary};
+use crate::summary::Summary;
 
 /// The flags of `apfplan plan`.
 #[derive(Debug, Args)]
@@ -93,7 +93,10 @@ pub fn run(args: PlanArgs) -> Result<()> {
     }
     let summary = Summary {
         scenario: sc.name.clone(),
-        runs: plans.iter().map(RunSummary::of).collect(),
+        runs: plans
+            .iter()
+            .map(|p| engine::run_summary(&sc, p))
+            .collect::<Result<_>>()?,
         tracking: None,
         warnings: crate::report::warnings(&sc),
     };

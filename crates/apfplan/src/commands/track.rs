@@ -11,7 +11,7 @@ use super::console::{bar, say, spinner, warn, wrote};
 use super::{Common, load, out_dir};
 use crate::engine::{self, Run};
 use crate::folder;
-use crate::summary::{RunSummary, Summary};
+use crate::summary::Summary;
 
 /// The flags of `apfplan track`.
 #[derive(Debug, Args)]
@@ -44,12 +44,12 @@ pub fn run(args: TrackArgs) -> Result<()> {
     pb.finish_and_clear();
     let plan = plan.context("the improved planner failed")?;
     let pb = bar(common, "flying the quadrotor");
-    let flight = engine::track(&plan, &pb);
+    let flight = engine::track(&sc, &plan, &pb);
     pb.finish_and_clear();
     let flight = flight.context("tracking failed")?;
     let summary = Summary {
         scenario: sc.name.clone(),
-        runs: vec![RunSummary::of(&plan)],
+        runs: vec![engine::run_summary(&sc, &plan)?],
         tracking: Some(flight.summary),
         warnings: crate::report::warnings(&sc),
     };

@@ -37,8 +37,22 @@
 //! [`ExportReport::ceiling_amsl_m`]) for the vehicle's own fence altitude parameter. The
 //! `QGC WPL 110` file and the GeoJSON carry no fence; the report has the ceiling all the same.
 //!
+//! # Moving obstacles
+//! A mission file carries no clock: the autopilot flies it when it is started, at its own
+//! speed, so the aircraft meets the world at times the plan does not know. An export is
+//! therefore safe by construction only against every place an obstacle can be: in a scenario
+//! whose obstacles move, appear or vanish, every check above (the simplification, the legs,
+//! the vertical climb and descent) is made against the field in which each such obstacle is
+//! the box its shape sweeps from `t = 0` on ([`crate::timed::swept_field`]; for a looping or
+//! bouncing path, one period's box). A mission that comes closer than the margin to such a
+//! box is refused ([`Unflyable::CrossesMover`], exit 3, no file written), even when the plan,
+//! flown at its own times, passes the obstacle after it left: the plan is clear, its mission
+//! would not be. A scenario without moving obstacles is checked exactly as before.
+//!
 //! The geodetic frame, the simplification and the writers are the `mission` crate's; this
 //! module only chooses and checks.
+
+mod checked;
 
 use std::fmt::{self, Write as _};
 
@@ -49,6 +63,7 @@ use nalgebra::Vector3;
 use serde::Serialize;
 
 use crate::scenario::{ErrorKind, Geo, Scenario, ScenarioError, Shape};
+use checked::Checked;
 
 /// The file formats of `apfplan export --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -168,6 +183,28 @@ pub enum Unflyable {
         /// The margin asked for (m).
         margin: f64,
     },
+    /// A leg of the mission comes closer than the margin to the box a moving obstacle sweeps
+    /// (module doc, "Moving obstacles"): the mission has no clock, so it may be flown when
+    /// the obstacle is there.
+    #[error(
+        "the mission's leg between ({ax:.1}, {ay:.1}, {az:.1}) and ({bx:.1}, {by:.1}, {bz:.1}) \
+         passes {clearance:.3} m from where {what} moves (the box it sweeps from t = 0 on), \
+         closer than the margin of {margin} m: a mission file carries no clock, so the \
+         aircraft may fly the leg when the obstacle is there; no mission file was written",
+        ax = from.x, ay = from.y, az = from.z, bx = to.x, by = to.y, bz = to.z
+    )]
+    CrossesMover {
+        /// The leg's first point (local, m).
+        from: Vector3<f64>,
+        /// Its last point (local, m).
+        to: Vector3<f64>,
+        /// A proven lower bound of its clearance to the swept box (m).
+        clearance: f64,
+        /// The moving obstacle, in words.
+        what: String,
+        /// The margin asked for (m).
+        margin: f64,
+    },
 }
 
 /// Why [`export`] failed.
@@ -220,6 +257,10 @@ pub struct ExportReport {
     pub ceiling_above_home_m: f64,
     /// The space's ceiling above mean sea level, m (above home's position).
     pub ceiling_amsl_m: f64,
+    /// The moving obstacles whose swept boxes the mission was checked against (module doc,
+    /// "Moving obstacles"); absent when no obstacle moves, appears or vanishes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving_obstacles: Option<usize>,
     /// What the export found doubtful about the scene (filled by the command: the binary's scene warnings); absent
     /// when there is nothing.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -252,13 +293,18 @@ pub fn require_geo(sc: &Scenario) -> Result<&Geo, ScenarioError> {
     })
 }
 
-/// The nearest obstacle or the ground of `p`, in words.
-fn nearest_name(sc: &Scenario, p: &Vector3<f64>) -> String {
-    match sc.field().clearance(p).map(|c| c.source) {
-        Some(apf_field::Source::Obstacle(i)) => sc.obstacles.get(i).map_or_else(
-            || format!("obstacle[{i}]"),
-            |o| format!("obstacle[{i}] `{}`", o.name),
-        ),
+/// Obstacle `i` of `sc` in words.
+fn obstacle_name(sc: &Scenario, i: usize) -> String {
+    sc.obstacles.get(i).map_or_else(
+        || format!("obstacle[{i}]"),
+        |o| format!("obstacle[{i}] `{}`", o.name),
+    )
+}
+
+/// The nearest obstacle or the ground of `p` in `checked`, in words.
+fn nearest_name(sc: &Scenario, checked: &Checked<'_>, p: &Vector3<f64>) -> String {
+    match checked.field.clearance(p).map(|c| c.source) {
+        Some(apf_field::Source::Obstacle(j)) => obstacle_name(sc, checked.index(j)),
         Some(apf_field::Source::Ground) => "the ground".into(),
         None => "nothing".into(),
     }
@@ -336,19 +382,31 @@ pub fn footprints_of(
     Ok(())
 }
 
-/// The refusal of the leg `a`–`b`, which comes `clearance` m from its nearest obstacle.
+/// The refusal of the leg `a`–`b`, which comes `clearance` m from its nearest obstacle:
+/// [`Unflyable::CrossesMover`] when that is a moving obstacle's swept box.
 fn too_close(
     sc: &Scenario,
+    checked: &Checked<'_>,
     a: Vector3<f64>,
     b: Vector3<f64>,
     clearance: Option<f64>,
     margin: f64,
 ) -> ExportError {
+    if let Some(i) = checked.mover_nearest(&a, &b) {
+        return Unflyable::CrossesMover {
+            from: a,
+            to: b,
+            clearance: clearance.unwrap_or(f64::INFINITY),
+            what: obstacle_name(sc, i),
+            margin,
+        }
+        .into();
+    }
     Unflyable::TooClose {
         from: a,
         to: b,
         clearance: clearance.unwrap_or(f64::INFINITY),
-        what: nearest_name(sc, &((a + b) / 2.0)),
+        what: nearest_name(sc, checked, &((a + b) / 2.0)),
         margin,
     }
     .into()
@@ -378,28 +436,30 @@ fn foot_below(
 }
 
 /// Checks the vertical leg from `foot` to `top` against every obstacle but the pad it stands
-/// on (an obstacle within `tol` of `foot` whose nearest point is not above it) and without
-/// the ground.
+/// on (an obstacle within `tol` of `foot` whose nearest point is not above it; never a moving
+/// obstacle's swept box) and without the ground.
 ///
 /// # Errors
 /// [`Unflyable::TooClose`] when the leg comes closer than `margin` to another obstacle, and
 /// the field's errors for non-finite input.
 fn vertical_leg(
     sc: &Scenario,
+    checked: &Checked<'_>,
     foot: Vector3<f64>,
     top: Vector3<f64>,
     margin: f64,
     tol: f64,
 ) -> Result<(), ExportError> {
-    let field = sc.field();
+    let field = &*checked.field;
     let others: Vec<apf_field::Obstacle> = field
         .obstacles()
         .iter()
-        .filter(|o| {
+        .enumerate()
+        .filter(|(j, o)| {
             let pr = o.proximity(&foot);
-            !(pr.signed_distance <= 2.0 * tol && pr.point.z <= foot.z + tol)
+            checked.is_swept(*j) || !(pr.signed_distance <= 2.0 * tol && pr.point.z <= foot.z + tol)
         })
-        .cloned()
+        .map(|(_, o)| o.clone())
         .collect();
     if others.is_empty() {
         return Ok(());
@@ -408,7 +468,9 @@ fn vertical_leg(
         .map_err(MissionError::from)?;
     let check = mission::simplify::check_segments(&[foot, top], &without_pad, margin, tol)?;
     match check.first() {
-        Some(c) if !c.clears_margin => Err(too_close(sc, foot, top, c.min_clearance, margin)),
+        Some(c) if !c.clears_margin => {
+            Err(too_close(sc, checked, foot, top, c.min_clearance, margin))
+        }
         _ => Ok(()),
     }
 }
@@ -419,29 +481,31 @@ fn vertical_leg(
 /// their pad and the ground. Returns the checks of the legs.
 fn check_flown(
     sc: &Scenario,
+    checked: &Checked<'_>,
     flown: &[Vector3<f64>],
     margin: f64,
     tol: f64,
 ) -> Result<Vec<mission::simplify::SegmentCheck>, ExportError> {
     let n = flown.len();
-    let legs = mission::simplify::check_segments(&flown[1..n - 1], sc.field(), margin, tol)?;
+    let legs = mission::simplify::check_segments(&flown[1..n - 1], &checked.field, margin, tol)?;
     if let Some((k, c)) = legs.iter().enumerate().find(|(_, c)| !c.clears_margin) {
         return Err(too_close(
             sc,
+            checked,
             flown[1 + k],
             flown[2 + k],
             c.min_clearance,
             margin,
         ));
     }
-    vertical_leg(sc, flown[0], flown[1], margin, tol)?;
+    vertical_leg(sc, checked, flown[0], flown[1], margin, tol)?;
     let target = flown[n - 2];
     let floor_z = sc
         .field()
         .ground_height(target.x, target.y)
         .map_or(flown[n - 1].z, |h| h.min(flown[n - 1].z));
-    let foot = foot_below(sc.field(), &target, floor_z, tol);
-    vertical_leg(sc, foot, target, margin, tol)?;
+    let foot = foot_below(&checked.field, &target, floor_z, tol);
+    vertical_leg(sc, checked, foot, target, margin, tol)?;
     Ok(legs)
 }
 
@@ -475,7 +539,9 @@ pub fn export_with(
         ..SimplifySettings::default()
     };
     let tol = simplify_settings.clearance_tolerance;
-    let simplified = mission::simplify::simplify(&points, sc.field(), &simplify_settings)?;
+    let checked = Checked::new(sc, &points, settings.margin, options.takeoff_altitude)
+        .map_err(MissionError::from)?;
+    let simplified = mission::simplify::simplify(&points, &checked.field, &simplify_settings)?;
     let segs = &simplified.segments;
     // The run of segments below the margin that begins at the start: its waypoints give way
     // to the vertical climb (checked below with everything else that is flown).
@@ -484,6 +550,7 @@ pub fn export_with(
         let s = &segs[0];
         return Err(too_close(
             sc,
+            &checked,
             points[s.from],
             points[s.to],
             s.min_clearance,
@@ -512,7 +579,7 @@ pub fn export_with(
     // The path as flown: home, the top of the climb, the waypoints, the land point.
     let flown = mission.flown_path_local(&geo.frame)?;
     let n = flown.len();
-    let legs = check_flown(sc, &flown, settings.margin, tol)?;
+    let legs = check_flown(sc, &checked, &flown, settings.margin, tol)?;
     let text = match settings.format {
         Format::QgcPlan => {
             mission::qgc_plan::write_plan_fenced(&mission, &[space_fence(sc, geo)?])?
@@ -549,6 +616,7 @@ pub fn export_with(
             mission.home.lon_deg,
             mission.home.alt_m,
         ],
+        moving_obstacles: checked.swept_count(),
         warnings: Vec::new(),
     };
     Ok(Export { text, report })
@@ -623,6 +691,13 @@ impl ExportReport {
                  altitude to the ceiling"
             }
         );
+        if let Some(n) = self.moving_obstacles {
+            let _ = write!(
+                s,
+                "\nmoving obstacles: the mission keeps the margin from the box each of the {n} \
+                 near it sweeps from t = 0 on (a mission file carries no clock)"
+            );
+        }
         if self.segments_below_margin > 0 {
             let _ = write!(
                 s,

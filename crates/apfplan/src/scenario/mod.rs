@@ -232,8 +232,11 @@ pub struct ObstacleSpec {
     pub shape: Shape,
     /// How it moves and when it exists (`motion`, `appear`, `vanish`; still and permanent
     /// without them): the obstacle at time `t` is its shape moved by
-    /// `motion.displacement(t)`. Only `apfplan fly` moves obstacles; every other command
-    /// sees each one where its shape is written.
+    /// `motion.displacement(t)`, present while `motion.present(t)`, for every command alike:
+    /// `plan` plans step `k` against it at `t = k dt`, `track` checks the flight against it at
+    /// each physics step, `check` bounds the theorem's `C1` over the zone it sweeps, `export`
+    /// keeps a mission clear of the box it sweeps from `t = 0` on, `fly` moves it in the
+    /// simulation ([`crate::timed`], docs/method.md 13.8).
     pub motion: apf_field::Motion,
 }
 

@@ -55,9 +55,10 @@ fn export(file: &Path, format: &str, extra: &[&str]) -> (Run, Option<String>) {
 }
 
 /// The improved plan's points, computed as the binary computes them (the same library call
-/// on the same scenario; the planner is deterministic).
+/// on the same scenario, in the field with its motions; the planner is deterministic).
 fn improved_points(sc: &apfplan::scenario::Scenario) -> (planner::Status, Vec<Vector3<f64>>) {
-    let plan = planner::improved::plan(sc.field(), sc.mission.start, &sc.settings())
+    let field = apfplan::timed::planning_field(sc).expect("the field");
+    let plan = planner::improved::plan(&field, sc.mission.start, &sc.settings())
         .expect("the planner accepts a loaded scenario");
     (plan.status, plan.samples.iter().map(|s| s.p).collect())
 }
@@ -322,18 +323,25 @@ fn guided_points(sc: &apfplan::scenario::Scenario) -> (planner::Status, Vec<Vect
         }),
         ..planner::guide::GuideSettings::default()
     };
-    let plan = planner::guided::plan(sc.field(), sc.mission.start, &sc.settings(), &guide)
+    let field = apfplan::timed::planning_field(sc).expect("the field");
+    let plan = planner::guided::plan(&field, sc.mission.start, &sc.settings(), &guide)
         .expect("the planner accepts a loaded scenario");
     (plan.status, plan.samples.iter().map(|s| s.p).collect())
 }
 
 /// Exports `file` with `method` and checks the mission against the plan; when the binary
 /// refuses a plan that did not arrive (exit 3), checks the refusal (nothing written, the
-/// reason said) and returns false.
+/// reason said) and returns false. A scenario with moving obstacles whose mission crosses a
+/// mover's swept box is refused so (nothing written, the mover named) and counts as done.
 fn shipped_export(file: &Path, method: &str) -> bool {
     let sc = apfplan::scenario::load(file).expect("shipped scenarios load");
     let margin = 2.0;
     let (r, text) = export(file, "qgc-plan", &["--json", "--method", method]);
+    let moving = !apfplan::timed::movers(&sc).expect("movers").is_empty();
+    if r.code == 3 && moving && r.stderr.contains("moves (the box it sweeps from t = 0 on)") {
+        assert!(text.is_none(), "{}: no file", sc.name);
+        return true;
+    }
     if r.code == 3 {
         // No mission to fly: nothing written, the reason said.
         assert!(
@@ -792,6 +800,14 @@ fn margins_hold(file: &Path) {
             Err(apfplan::export::ExportError::Unflyable(
                 apfplan::export::Unflyable::TooClose { clearance, .. },
             )) => assert!(clearance < margin, "{} {margin}: {clearance}", sc.name),
+            // With moving obstacles, the box a mover sweeps is the obstacle checked.
+            Err(apfplan::export::ExportError::Unflyable(
+                apfplan::export::Unflyable::CrossesMover { clearance, .. },
+            )) => assert!(
+                clearance < margin && !apfplan::timed::movers(&sc).expect("movers").is_empty(),
+                "{} {margin}: {clearance}",
+                sc.name
+            ),
             Err(e) => panic!("{} {margin}: {e}", sc.name),
             Ok(ex) => {
                 let m = mission::qgc_plan::parse_plan(&ex.text).expect("parses");

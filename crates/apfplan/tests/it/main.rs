@@ -20,6 +20,7 @@ mod guide_keys;
 mod guided;
 mod json_errors;
 mod moving_keys;
+mod moving_offline;
 mod numbers;
 mod probe;
 mod readme;

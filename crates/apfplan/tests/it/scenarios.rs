@@ -363,6 +363,26 @@ fn plan_on_every_shipped_scenario() {
     }
 }
 
+/// `C1` of `check --json`: the bound of the zones at rest; with moving obstacles, of their
+/// zones swept over the plans' times (at least the one at rest), and the report says what it
+/// covers.
+fn check_c1(sc: &apfplan::scenario::Scenario, j: &Value, stderr: &str) {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + b.abs());
+    let c1 = num(&j["theorem"], "c1_n");
+    let at_rest = planner::theorem::repulsion_bound(sc.field());
+    if apfplan::timed::movers(sc).expect("movers").is_empty() {
+        assert!(close(c1, at_rest));
+        assert!(j.get("moving").is_none(), "{}", sc.name);
+        return;
+    }
+    let horizon = f64::from(u32::try_from(sc.planner.max_steps).expect("steps")) * sc.planner.dt;
+    let swept = apfplan::timed::swept_field(sc, 0.0, horizon, None).expect("swept");
+    assert!(close(c1, planner::theorem::repulsion_bound(&swept.field)));
+    assert!(c1 >= at_rest - 1e-12, "{}", sc.name);
+    assert!(close(num(&j["moving"], "c1_at_rest_n"), at_rest));
+    assert!(stderr.contains("moving obstacles: "), "{stderr}");
+}
+
 #[test]
 fn check_reports_the_theorem_for_every_shipped_scenario() {
     for file in scenes() {
@@ -378,10 +398,7 @@ fn check_reports_the_theorem_for_every_shipped_scenario() {
         assert_eq!(j["valid"].as_bool(), Some(true));
         let t = &j["theorem"];
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + b.abs());
-        assert!(close(
-            num(t, "c1_n"),
-            planner::theorem::repulsion_bound(sc.field())
-        ));
+        check_c1(&sc, &j, &r.stderr);
         assert!(
             num(t, "c1_n") <= sc.field().repulsion_sum() + 1e-12,
             "C1 <= sum eps_i l_i"
