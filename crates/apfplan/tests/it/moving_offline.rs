@@ -153,6 +153,33 @@ fn improved_and_auto_plans_clear_every_mover_at_its_true_pose() {
     });
 }
 
+/// The reactive APF flies down the street canyon into the oncoming aircraft: the plan stops
+/// `collided`, its reason naming the aircraft and the time, and its closest approach is
+/// inside it, as sampled against the aircraft's true motion.
+#[test]
+fn a_plan_that_meets_a_mover_is_reported_so() {
+    let file = root().join("scenarios/moving-head-on.toml");
+    let sc = apfplan::scenario::load(&file).expect("loads");
+    let (summary, rows) = plan(&file, "traditional");
+    let r = &summary["runs"][0];
+    assert_eq!(r["status"].as_str(), Some("collided"), "{r}");
+    let reason = r["reason"].as_str().expect("a reason");
+    assert!(
+        reason.contains("(oncoming)") && reason.contains(" at t = "),
+        "{reason}"
+    );
+    let m = &r["moving"];
+    assert_eq!(m["obstacle"].as_str(), Some("oncoming"));
+    let reported = m["min_clearance_m"].as_f64().expect("a clearance");
+    let movers = apfplan::timed::movers(&sc).expect("movers");
+    let (d, t) = sampled_min(&sc, &movers, &rows);
+    assert!(
+        d < 0.0 && reported < 0.0,
+        "{d} at {t} s, reported {reported}"
+    );
+    assert!((reported - d).abs() <= 0.25, "{reported} vs {d}");
+}
+
 /// `moving-crossing` with the truck frozen where it is written: its plan is another one, and
 /// flown at its times against the truck's true motion it comes closer to the truck than the
 /// plan made with the motion (which clears it); the motions are not ignored.
