@@ -4,9 +4,11 @@
 //! Exit status: 0 the run completed (a stuck traditional plan is a result), 2 invalid input
 //! (bad flags, an unreadable or invalid scenario, settings the planner rejects, a scenario
 //! without `[geo]` given to `export`), 3 `export` found no mission to fly (the improved plan
-//! did not arrive, or it passes closer than `--margin` away from its start and target), 4
-//! `batch` ran every row but some failed (a scenario that did not load, a planner that
-//! failed: rows with status `error` in `results.csv`, every file written), 1 any other failure. Human-readable tables and progress go to stderr; `--json` puts the summary JSON
+//! did not arrive, it passes closer than `--margin` away from its start and target, or it
+//! crosses a moving obstacle's swept box), 4 `batch` ran every row but some failed (a
+//! scenario that did not load, a planner that failed: rows with status `error` in
+//! `results.csv`, every file written), 1 any other failure. Human-readable tables and
+//! progress go to stderr; `--json` puts the summary JSON
 //! alone on stdout, or on failure an error object
 //! (`{"error": {"kind", "exit_code", "message", "causes"}}`, [`ErrorClass::to_json`]).
 //!

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use anyhow::Context as _;
 use apfplan::scenario::{self, Scenario, Source};
 
 use super::row::{ERROR, Row, content_hash};
@@ -200,34 +201,30 @@ pub fn run(
         }
         Err(e) => {
             row.metrics[super::row::Metric::UMax as usize] = Some(sc.vehicle.u_max);
-            row.reason = causes(
-                &anyhow::Error::from(e)
-                    .context(format!("the {} planner failed", job.method.name())),
-            );
+            row.reason = causes(&e.context(format!("the {} planner failed", job.method.name())));
             (row, None)
         }
     }
 }
 
 /// Plans `sc` with `method` on the calling thread alone (the batch spreads its jobs over the
-/// threads; the plan is the same either way, `planner::Settings::parallel`).
-fn plan_serial(
-    sc: &Scenario,
-    method: Method,
-    memory_budget: u64,
-) -> Result<planner::Plan, planner::PlanError> {
+/// threads; the plan is the same either way, `planner::Settings::parallel`), in the field with
+/// the obstacles' motions as `apfplan plan` does ([`apfplan::timed::planning_field`]).
+fn plan_serial(sc: &Scenario, method: Method, memory_budget: u64) -> anyhow::Result<planner::Plan> {
     let settings = planner::Settings {
         memory_budget,
         parallel: false,
         ..sc.settings()
     };
-    crate::engine::plan_on(
-        sc.field(),
+    let field = apfplan::timed::planning_field(sc)
+        .context("the field of the moving obstacles could not be built")?;
+    Ok(crate::engine::plan_on(
+        &field,
         sc.mission.start,
         &settings,
         method.run(),
         &crate::engine::guide_settings(sc),
-    )
+    )?)
 }
 
 /// The error and its causes on one line: the first line of each (a scenario error's snippet

@@ -307,3 +307,29 @@ fn a_swept_u_max_is_the_bound_of_its_rows_control() {
         );
     }
 }
+
+/// A batch plans in the world that moves as `apfplan plan` does: the reactive APF down the
+/// street canyon of `moving-head-on` meets the oncoming aircraft, and its row says so (planned
+/// against the aircraft where the scenario writes it, it would fly past where it was).
+#[test]
+fn a_batch_plans_against_the_obstacles_motions() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let scenes = tmp.path().join("scenes");
+    fs::create_dir(&scenes).expect("a folder");
+    let shipped = crate::common::root().join("scenarios/moving-head-on.toml");
+    fs::copy(&shipped, scenes.join("moving-head-on.toml")).expect("copied");
+    batch(
+        tmp.path(),
+        &["scenes", "--method", "traditional", "--out", "out"],
+        0,
+    );
+    let rows = rows(tmp.path(), "out");
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    let (status, reason) = (column(&rows, "status"), column(&rows, "reason"));
+    assert_eq!(rows[1][status], "collided", "{}", rows[1][reason]);
+    assert!(
+        rows[1][reason].contains("(oncoming)"),
+        "{}",
+        rows[1][reason]
+    );
+}
