@@ -142,8 +142,12 @@ pub fn plan(sc: &Scenario, memory_budget: u64) -> Result<SwarmPlan> {
         threads: std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
         ..SwarmSettings::new(s.separation)
     };
+    // Every UAV meets the scenario's obstacles at their poses at its times, as a single plan
+    // does (docs/method.md 13.8).
+    let field = apfplan::timed::planning_field(sc)
+        .context("the field of the moving obstacles could not be built")?;
     Ok(plan_priority(
-        sc.field(),
+        &field,
         &agents(sc, memory_budget),
         &settings,
     )?)

@@ -350,3 +350,57 @@ fn check_says_what_the_theorem_covers_with_moving_obstacles() {
         "{m}"
     );
 }
+
+/// A swarm planned by priority meets the scenario's movers at their poses at its times, as a
+/// single plan does: a ball crossing UAV `a`'s line at the moment `a` gets there (planned
+/// against the ball where it is written, `a` flew through it, 0.9 m deep at a sample).
+#[test]
+fn a_swarm_plans_against_the_obstacles_motions() {
+    const SCENE: &str = r#"name = "swarm-mover"
+
+[space]
+min = [-50.0, -100.0, 0.0]
+max = [250.0, 150.0, 80.0]
+
+[swarm]
+separation = 2.0
+
+[[uav]]
+name = "a"
+start = [0.0, 0.0, 30.0]
+target = [200.0, 0.0, 30.0]
+
+[[uav]]
+name = "b"
+start = [0.0, 60.0, 30.0]
+target = [200.0, 60.0, 30.0]
+
+[[obstacle]]
+name = "truck"
+kind = "ball"
+center = [100.0, 100.0, 30.0]
+radius = 6.0
+motion = { velocity = [0.0, -4.0, 0.0] }
+"#;
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let file = dir.path().join("swarm-mover.toml");
+    std::fs::write(&file, SCENE).expect("writable");
+    let out = dir.path().join("out");
+    let r = run(
+        dir.path(),
+        &[
+            "plan",
+            file.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let sc = apfplan::scenario::load(&file).expect("loads");
+    for uav in ["a", "b"] {
+        let rows = plan_rows(&out.join(uav).join("improved.csv"));
+        let (d, t) = sampled_min(&sc, &[0], &rows);
+        assert!(d > 0.0, "{uav} meets the truck: {d} m at {t} s");
+    }
+}
