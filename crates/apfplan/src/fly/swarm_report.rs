@@ -3,8 +3,8 @@
 //! `first-window.csv` in `OUT/<uav>/`; the swarm's `summary.json` ([`DecentralizedReport`]:
 //! the [`crate::swarm::SwarmReport`] figures with `coordination = "decentralized"` and the
 //! communication's own), `plan-top.svg` and `profiles.svg` over the flown tracks, and
-//! `obstacles.csv` when obstacles move, in `OUT/swarm/`. Each folder is written whole by the
-//! run writer.
+//! `obstacles.csv` when obstacles move, in `OUT/swarm/`. All of them are written as one unit,
+//! as `plan` writes a swarm ([`crate::folder::write_swarm`]).
 
 use std::path::Path;
 
@@ -273,10 +273,13 @@ fn uav_summary(sc: &Scenario, world: &World<'_>, i: usize, f: &SwarmFlight) -> F
     }
 }
 
-/// Writes every UAV's folder and the swarm's folder under `dir`; the number of files.
+/// Writes every UAV's folder and the swarm's folder under `dir`, all of them as one unit
+/// ([`crate::folder::write_swarm`]: after a failure or a kill `dir` holds the previous output
+/// or this one, whole); the number of files.
 ///
 /// # Errors
-/// A plot or a folder that cannot be written.
+/// A plot that cannot be drawn, an output folder that cannot be written or holds what apfplan
+/// did not write.
 pub fn write(
     dir: &Path,
     sc: &Scenario,
@@ -285,15 +288,14 @@ pub fn write(
 ) -> Result<usize> {
     let world = World::new(sc);
     let names = names(sc);
-    let mut count = 0;
+    let mut folders: Vec<(String, Vec<OutputFile>)> = Vec::new();
     for (i, u) in f.uavs.iter().enumerate() {
         let files = vec![
             OutputFile::text("fly.csv", super::csv::fly_csv(&world, &u.rows)),
             OutputFile::text("summary.json", uav_summary(sc, &world, i, f).to_json()),
             OutputFile::text("first-window.csv", output::samples_csv(&u.first_window)),
         ];
-        count += files.len();
-        crate::folder::write_run(&dir.join(&names[i]), &files)?;
+        folders.push((names[i].clone(), files));
     }
     let tracks = tracks(f);
     let approaches: Vec<PairApproach> = pair_approaches(&tracks, 1);
@@ -315,7 +317,7 @@ pub fn write(
             super::csv::obstacles_csv(&world, &u.rows),
         ));
     }
-    count += files.len();
-    crate::folder::write_run(&dir.join(SWARM_FOLDER), &files)?;
-    Ok(count)
+    folders.push((SWARM_FOLDER.to_owned(), files));
+    crate::folder::write_swarm(dir, &folders)?;
+    Ok(folders.iter().map(|f| f.1.len()).sum())
 }

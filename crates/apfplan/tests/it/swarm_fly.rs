@@ -394,3 +394,87 @@ fn fifty_generated_swarms_fly_decentralized_apart() {
         assert_eq!(violations, 0, "{}", kind.name());
     }
 }
+
+/// Every file under `dir` (paths relative to it) with its bytes.
+fn snapshot(dir: &Path) -> std::collections::BTreeMap<std::path::PathBuf, Vec<u8>> {
+    fn walk(
+        root: &Path,
+        dir: &Path,
+        out: &mut std::collections::BTreeMap<std::path::PathBuf, Vec<u8>>,
+    ) {
+        for e in std::fs::read_dir(dir).expect("readable") {
+            let p = e.expect("an entry").path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let rel = p.strip_prefix(root).expect("under the root").to_path_buf();
+                out.insert(rel, std::fs::read(&p).expect("a file"));
+            }
+        }
+    }
+    let mut out = std::collections::BTreeMap::new();
+    walk(dir, dir, &mut out);
+    out
+}
+
+#[test]
+fn a_swarm_flight_replaces_its_folder_whole_or_not_at_all() {
+    // Three, then four, then two UAVs into one folder, each flight 2 s long.
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let scene = |n: usize| {
+        let path = dir.path().join(format!("c{n}.toml"));
+        std::fs::write(&path, circle(n, 30.0, "") + "\n[fly]\nmax_time = 2.0\n").expect("writable");
+        path
+    };
+    let fly_into = |n: usize| {
+        let path = scene(n);
+        run(
+            dir.path(),
+            &["fly", path.to_str().expect("utf-8"), "--out", "out", "-q"],
+        )
+    };
+    let out = dir.path().join("out");
+    let r = fly_into(3);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let first = snapshot(&out);
+    let folders = |s: &std::collections::BTreeMap<std::path::PathBuf, Vec<u8>>| {
+        let mut f: Vec<String> = s
+            .keys()
+            .filter_map(|p| p.parent())
+            .map(|p| p.to_string_lossy().into_owned())
+            .collect();
+        f.dedup();
+        f
+    };
+    assert_eq!(folders(&first), ["swarm", "u00", "u01", "u02"]);
+
+    // A foreign file in the last UAV's folder refuses the next flight before anything is
+    // written: every UAV's folder and the swarm's stay the first flight's, byte for byte.
+    std::fs::write(out.join("u02/notes.txt"), "mine\n").expect("writable");
+    let r = fly_into(4);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("notes.txt"), "{}", r.stderr);
+    std::fs::remove_file(out.join("u02/notes.txt")).expect("removable");
+    assert_eq!(snapshot(&out), first, "a refused flight changed the folder");
+
+    // A flight of two replaces the folder whole: the third UAV's folder goes with it.
+    let r = fly_into(2);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let second = snapshot(&out);
+    assert_eq!(folders(&second), ["swarm", "u00", "u01"]);
+    assert_ne!(
+        second[Path::new("swarm/summary.json")],
+        first[Path::new("swarm/summary.json")]
+    );
+    let beside: Vec<String> = std::fs::read_dir(dir.path())
+        .expect("readable")
+        .map(|e| {
+            e.expect("an entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|n| n.starts_with(".out.") && n != ".out.apfplan-lock")
+        .collect();
+    assert!(beside.is_empty(), "{beside:?}");
+}
