@@ -107,11 +107,20 @@ fn bench(c: &mut Criterion) {
             |mut rs| {
                 for (i, r) in rs.iter_mut().enumerate() {
                     let a = &agents[i];
-                    let f =
-                        replan_field(&field, a, i, &broadcasts[i].committed, 1.0, &received, &ds)
-                            .and_then(|f| f.with_time_window(1.0, 1.0 + WINDOW as f64))
-                            .expect("a field");
                     let (p, v) = states[i];
+                    let f = replan_field(
+                        &field,
+                        a,
+                        i,
+                        &broadcasts[i].committed,
+                        (1.0, p),
+                        &received,
+                        &floors,
+                        2.5,
+                        &ds,
+                    )
+                    .and_then(|f| f.with_time_window(1.0, 1.0 + WINDOW as f64))
+                    .expect("a field");
                     black_box(r.replan(&f, 1.0, p, v).expect("a replan"));
                 }
             },

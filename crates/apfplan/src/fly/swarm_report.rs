@@ -48,10 +48,13 @@ pub struct DecentralizedFigures {
     pub seed: u64,
     /// The tracking margin the check assumes per UAV, m.
     pub tracking_margin_m: f64,
-    /// The largest distance of any UAV from its reference, m: the guarantee holds when it
-    /// is at most `tracking_margin_m`.
+    /// The least margin a pair counts on, m: below `tracking_margin_m` when two UAVs start
+    /// or end nearer than `separation + 4 tracking_margin` (docs/method.md 14.4).
+    pub least_pair_margin_m: f64,
+    /// The largest distance of any UAV from its reference, m.
     pub max_tracking_error_m: f64,
-    /// Whether it was.
+    /// Whether every UAV stayed within the least margin of its pairs (the guarantee holds
+    /// when it did).
     pub within_tracking_margin: bool,
     /// The least distance two references keep by the check, slack aside, m.
     pub threshold_m: f64,
@@ -117,6 +120,14 @@ fn tracks(f: &SwarmFlight) -> Vec<Track> {
             .unwrap_or_else(|_| Track::still(p0))
         })
         .collect()
+}
+
+/// The least tracking margin any pair of flight `f` counts on, m.
+fn least_budget(f: &SwarmFlight) -> f64 {
+    f.uavs
+        .iter()
+        .map(|u| u.tracking_budget)
+        .fold(f.settings.tracking_margin, f64::min)
 }
 
 /// The swarm's report of flight `f` over `sc`.
@@ -188,8 +199,12 @@ pub fn report(sc: &Scenario, f: &SwarmFlight) -> DecentralizedReport {
             drop_rate: f.settings.drop_rate,
             seed: f.settings.seed,
             tracking_margin_m: f.settings.tracking_margin,
+            least_pair_margin_m: least_budget(f),
             max_tracking_error_m: max_err,
-            within_tracking_margin: max_err <= f.settings.tracking_margin,
+            within_tracking_margin: f
+                .uavs
+                .iter()
+                .all(|u| u.max_tracking_error <= u.tracking_budget),
             threshold_m: f.settings.threshold(0.0, 0.0),
             commits: sum(|u| u.commits),
             conflicts: sum(|u| u.conflicts),

@@ -14,8 +14,9 @@
 //! * [`delivered`]: whether a broadcast reaches a receiver, drawn from a hash of
 //!   `(seed, period, sender, receiver)`, so drops do not depend on the order of the work;
 //! * [`commit`]: the check before commit, with the deterministic tie-break by index;
-//! * [`replan_field`]: the field one UAV replans in (the known world plus a ball of radius
-//!   `threshold` along every received intent that comes near).
+//! * [`replan_field`]: the field one UAV replans in (the known world plus a ball along every
+//!   received intent that comes near, as wide as the pair's threshold where the UAV is far
+//!   from it).
 //!
 //! # The guarantee
 //! Every UAV broadcasts each period. UAV `i` adopts its proposal `P_i` at the commit time
@@ -25,9 +26,12 @@
 //! adopted, `P_j` was checked against `P_i` by `j`; only `i`, `P_i` against `C_j` by `i`; only
 //! `j`, `P_j` against `C_i` by `j`; neither, `C_i` and `C_j` kept the threshold before. So the
 //! committed intents keep their pair's threshold over all future time, by induction from
-//! the UAVs holding at their starts. The threshold is `separation + 2 tracking_margin`
-//! plus both intents' slack, so the flown centres keep `separation` while each vehicle stays
-//! within `tracking_margin` of its reference (measured and reported by the flight).
+//! the UAVs holding at their starts (which keep every pair's threshold: it is below their
+//! distance). The threshold is `separation + 2 m` plus both intents' slack, `m` the pair's
+//! margin ([`DecentralizedSettings::pair_margin`]: `tracking_margin`, less for a pair whose
+//! starts or targets are nearer than `separation + 4 tracking_margin`), so the flown centres
+//! keep `separation` while each vehicle stays within its pairs' margin of its reference
+//! (measured and reported by the flight).
 
 use apf_field::{Field, FieldError, Repulsion};
 use nalgebra::Vector3;
@@ -58,6 +62,11 @@ pub struct DecentralizedSettings {
     /// m (default 40): it saves work and never safety (the check before commit is against
     /// every UAV).
     pub neighbourhood: f64,
+    /// The largest acceleration of an intent a UAV proposes, m/s^2 (default 4; finite, `>
+    /// 0`): a window pushed harder than this (by the repulsion of a ball it starts near)
+    /// asks more than the vehicle follows within its tracking margin, so it is not proposed
+    /// ([`DecentralizedSettings::trackable`]).
+    pub max_accel: f64,
     /// The probability that one broadcast misses one receiver, `[0, 1)` (default 0).
     pub drop_rate: f64,
     /// The seed of the drops.
@@ -74,6 +83,7 @@ impl DecentralizedSettings {
             horizon: 5.0,
             repulsion: Repulsion::default(),
             neighbourhood: 40.0,
+            max_accel: 4.0,
             drop_rate: 0.0,
             seed: 0,
         }
@@ -108,15 +118,50 @@ impl DecentralizedSettings {
         if !(self.neighbourhood.is_finite() && self.neighbourhood >= 0.0) {
             return bad("the neighbourhood", self.neighbourhood, "finite and >= 0");
         }
+        if !(self.max_accel.is_finite() && self.max_accel > 0.0) {
+            return bad("the largest acceleration", self.max_accel, "finite and > 0");
+        }
         if !(0.0..1.0).contains(&self.drop_rate) {
             return bad("the drop rate", self.drop_rate, "in [0, 1)");
         }
         Ok(())
     }
 
-    /// The least distance two intents with slacks `a` and `b` must keep, m.
+    /// The least distance two intents with slacks `a` and `b` must keep, m: `s + 2 m_t + a +
+    /// b`, for a pair whose starts and targets are far apart.
     pub fn threshold(&self, a: f64, b: f64) -> f64 {
         self.separation + 2.0 * self.tracking_margin + a + b
+    }
+
+    /// Whether `intent` accelerates at most [`DecentralizedSettings::max_accel`] at every
+    /// sample.
+    pub fn trackable(&self, intent: &Intent) -> bool {
+        intent.samples.iter().all(|s| s.a.norm() <= self.max_accel)
+    }
+
+    /// The tracking margin a pair counts on when the nearer of its starts' and its targets'
+    /// distances is `floor`, m: `min(m_t, (floor - s) / 4)` (never below 0). A pair that
+    /// starts or ends nearer than `s + 4 m_t` cannot keep `s + 2 m_t` there; it keeps half of
+    /// its room above the separation for the vehicles' tracking and leaves the other half to
+    /// move in (with the whole room the pair's starting distance would be the least it may
+    /// ever keep, and no UAV of a tight ring could leave it).
+    pub fn pair_margin(&self, floor: f64) -> f64 {
+        let room = if floor.is_nan() {
+            0.0
+        } else {
+            (floor - self.separation) / 4.0
+        };
+        self.tracking_margin.min(room.max(0.0))
+    }
+
+    /// The least distance two intents with slacks `a` and `b` of a pair with `floor` (the
+    /// nearer of its starts' and targets' distances) must keep, m:
+    /// `s + 2 pair_margin(floor) + a + b`. For a pair far apart at both ends it is
+    /// [`DecentralizedSettings::threshold`]; it is below `floor` for a pair nearer at either
+    /// end (as long as the slacks stay below `(floor - s) / 2`), so the UAVs holding at their
+    /// starts keep it, and so can two UAVs at their targets.
+    pub fn pair_threshold(&self, floor: f64, a: f64, b: f64) -> f64 {
+        self.separation + 2.0 * self.pair_margin(floor) + a + b
     }
 }
 
@@ -384,8 +429,9 @@ pub enum Verdict {
 
 /// The check before commit of UAV `i`'s `proposal` at world time `t_c` (module doc):
 /// `heard[j]` is UAV `j`'s broadcast of this period as received (`None`: dropped; entry `i`
-/// is not read); `floors[j]` the least threshold of the pair beyond which it is not raised
-/// (their starts' or targets' distance when smaller, never below the separation).
+/// is not read); `floors[j]` the nearer of the pair's starts' and targets' distances (a
+/// missing entry: far apart), which sets the pair's threshold
+/// ([`DecentralizedSettings::pair_threshold`]).
 pub fn commit(
     i: usize,
     proposal: &Intent,
@@ -402,12 +448,10 @@ pub fn commit(
         let Some(b) = b else {
             return Verdict::Unheard { other: j };
         };
+        let floor = floors.get(j).copied().unwrap_or(f64::INFINITY);
         let theirs = std::iter::once(&b.committed).chain(b.proposal.iter().filter(|_| j < i));
         for other in theirs {
-            let threshold = settings
-                .threshold(proposal.slack, other.slack)
-                .min(floors.get(j).copied().unwrap_or(f64::INFINITY))
-                .max(settings.separation);
+            let threshold = settings.pair_threshold(floor, proposal.slack, other.slack);
             let distance = closest_approach(&mine, &other.from_time(t_c)).distance;
             if distance < threshold {
                 return Verdict::Conflict {
@@ -421,38 +465,80 @@ pub fn commit(
     Verdict::Adopt
 }
 
-/// The field UAV `i` (as `agent`) replans in at `t0`: `known` (the world it knows) plus a
-/// ball of radius `threshold` along each received intent that comes within the
-/// neighbourhood of its committed intent (`known[j]`: the last broadcast received from `j`;
-/// its proposal too when `j < i`).
+/// How far, m, the ball of a near UAV in the replan's field stays inside the distance of
+/// the replan's start from that UAV (less the replanner's margin), so that the start is
+/// clear of it and each replan may come this much nearer, never nearer than the check allows.
+pub const BALL_GIVE: f64 = 0.5;
+
+/// The field UAV `i` (as `agent`) replans in at `t0` from `p0`: `known` (the world it knows)
+/// plus a ball along each received intent that comes within the neighbourhood of its
+/// committed intent (`received[j]`: the last broadcast received from `j`; its proposal too
+/// when `j < i`).
+///
+/// The replanner keeps its centre `margin` (its clearance margin) outside every ball, so a
+/// ball of radius `r` keeps `r + margin` from the other UAV's centre. The radius is the pair's
+/// threshold without slack, `R = pair_threshold(floors[j], 0, 0)` (as far out as the check
+/// asks, the margin on top), shrunk where the start is nearer: to `|p0 - q_j(t0)| - margin -`
+/// [`BALL_GIVE`], but never below `R - margin`, the check's own distance (a ball of no
+/// positive radius is left out; the check still guards the pair).
 ///
 /// # Errors
 /// [`FieldError`] from building the field.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the replan's inputs, each its own"
+)]
 pub fn replan_field(
     known: &Field,
     agent: &Agent,
     i: usize,
     committed: &Intent,
-    t0: f64,
+    (t0, p0): (f64, Vector3<f64>),
     received: &[Option<&Broadcast>],
+    floors: &[f64],
+    margin: f64,
     settings: &DecentralizedSettings,
 ) -> Result<Field, FieldError> {
     let mine = committed.from_time(t0);
-    let radius = settings.threshold(0.0, 0.0);
-    let reach = radius + settings.repulsion.safety_distance + settings.neighbourhood;
-    let mut balls: Vec<Track> = Vec::new();
+    let reach =
+        settings.threshold(0.0, 0.0) + settings.repulsion.safety_distance + settings.neighbourhood;
+    let mut balls: Vec<(f64, Track)> = Vec::new();
     for (j, b) in received.iter().enumerate() {
         let Some(b) = b.filter(|_| j != i) else {
             continue;
         };
+        let full =
+            settings.pair_threshold(floors.get(j).copied().unwrap_or(f64::INFINITY), 0.0, 0.0);
         let theirs = std::iter::once(&b.committed).chain(b.proposal.iter().filter(|_| j < i));
         for other in theirs {
             let track = other.from_time(t0);
-            if closest_approach(&mine, &track).distance <= reach {
-                balls.push(track);
+            if closest_approach(&mine, &track).distance > reach {
+                continue;
+            }
+            let near = (p0 - track.at(t0)).norm() - margin - BALL_GIVE;
+            let radius = near.min(full).max(full - margin);
+            if radius > 0.0 {
+                balls.push((radius, track));
             }
         }
     }
-    let refs: Vec<&Track> = balls.iter().collect();
-    agent_field(known, agent, &refs, radius, settings.repulsion)
+    // The balls of one radius go into one field (the widest first); each other radius
+    // adds its own on top.
+    balls.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut field: Option<Field> = None;
+    for group in balls.chunk_by(|a, b| a.0.total_cmp(&b.0).is_eq()) {
+        let refs: Vec<&Track> = group.iter().map(|b| &b.1).collect();
+        let scene = field.as_ref().unwrap_or(known);
+        field = Some(agent_field(
+            scene,
+            agent,
+            &refs,
+            group[0].0,
+            settings.repulsion,
+        )?);
+    }
+    match field {
+        Some(f) => Ok(f),
+        None => agent_field(known, agent, &[], 1.0, settings.repulsion),
+    }
 }

@@ -130,3 +130,92 @@ fn the_check_breaks_a_tie_by_index_and_needs_every_broadcast() {
         Verdict::Unheard { other: 2 }
     );
 }
+
+#[test]
+fn a_pair_that_starts_near_keeps_half_its_room_and_may_leave() {
+    let ds = DecentralizedSettings::new(2.0);
+    // Far apart at both ends: the whole threshold s + 2 m_t.
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    assert!(close(
+        ds.pair_threshold(f64::INFINITY, 0.1, 0.2),
+        ds.threshold(0.1, 0.2)
+    ));
+    assert!(close(ds.pair_threshold(10.0, 0.0, 0.0), 6.0));
+    // 4.9 m apart at the start: half of the 2.9 m above the separation for tracking.
+    assert!((ds.pair_margin(4.9) - 0.725).abs() < 1e-12);
+    assert!((ds.pair_threshold(4.9, 0.0, 0.0) - 3.45).abs() < 1e-12);
+    assert!(close(ds.pair_margin(2.0), 0.0));
+    assert!(close(ds.pair_margin(f64::NAN), 0.0));
+
+    // A ring of radius 100 m with neighbours 4.9 m apart: UAV 0 leaves towards the centre
+    // while its neighbours hold. Its way first comes nearer to them (by 2.5 mm, past the
+    // line through them), so a check asking the starting distance would freeze the ring.
+    let angle = 2.0 * (4.9f64 / 200.0).asin();
+    let at = |k: f64| Vector3::new(100.0 * (k * angle).cos(), 100.0 * (k * angle).sin(), 50.0);
+    let hold = |p: Vector3<f64>| Intent::hold(p, 0.0);
+    let inward = Intent::of_window(
+        &cruise(0.0, at(0.0), Vector3::new(-2.0, 0.0, 0.0), 10),
+        5.0,
+        2.0,
+        None,
+    )
+    .expect("an intent");
+    let b = |i: usize, committed: Intent| Broadcast {
+        sender: i,
+        period: 0,
+        committed,
+        proposal: None,
+    };
+    let (b1, b2) = (b(1, hold(at(1.0))), b(2, hold(at(-1.0))));
+    let heard = [None, Some(&b1), Some(&b2)];
+    let floors = [f64::INFINITY, 4.9, 4.9];
+    assert_eq!(
+        commit(0, &inward, 0.0, &heard, &floors, &ds),
+        Verdict::Adopt
+    );
+    // Towards a neighbour, past its half room: refused, the pair's threshold named.
+    let sideways = Intent::of_window(
+        &cruise(0.0, at(0.0), (at(1.0) - at(0.0)) * 0.15, 10),
+        5.0,
+        2.0,
+        None,
+    )
+    .expect("an intent");
+    match commit(0, &sideways, 0.0, &heard, &floors, &ds) {
+        Verdict::Conflict {
+            other, threshold, ..
+        } => {
+            assert_eq!(other, 1);
+            assert!(
+                (threshold - 3.45 - sideways.slack).abs() < 1e-12,
+                "{threshold}"
+            );
+        }
+        v => panic!("{v:?}"),
+    }
+    // The same way checked with the starting distance as the pair's threshold is refused.
+    let strict = DecentralizedSettings {
+        tracking_margin: (4.9 - 2.0) / 2.0,
+        ..ds.clone()
+    };
+    assert!(matches!(
+        commit(0, &inward, 0.0, &heard, &[f64::INFINITY; 3], &strict),
+        Verdict::Conflict { .. }
+    ));
+}
+
+#[test]
+fn an_intent_pushed_harder_than_the_vehicle_follows_is_not_trackable() {
+    let ds = DecentralizedSettings::new(2.0);
+    let mut plan = cruise(0.0, Vector3::zeros(), Vector3::new(3.0, 0.0, 0.0), 6);
+    let calm = Intent::of_window(&plan, 5.0, 2.0, None).expect("an intent");
+    assert!(ds.trackable(&calm));
+    plan.samples[2].a = Vector3::new(0.0, 4.5, 0.0);
+    let pushed = Intent::of_window(&plan, 5.0, 2.0, None).expect("an intent");
+    assert!(!ds.trackable(&pushed));
+    let bad = DecentralizedSettings {
+        max_accel: 0.0,
+        ..ds
+    };
+    assert!(bad.validate().is_err());
+}

@@ -77,6 +77,10 @@ pub struct UavFlight {
     pub first_commit: Option<f64>,
     /// The largest distance between its centre and its reference, m.
     pub max_tracking_error: f64,
+    /// The least tracking margin any of its pairs counts on, m
+    /// ([`DecentralizedSettings::pair_margin`]): its flown separation is guaranteed while
+    /// its tracking error stays within it.
+    pub tracking_budget: f64,
     /// The length of its flown path, m.
     pub path_m: f64,
 }
@@ -242,13 +246,14 @@ pub fn fly(sc: &Scenario, method: planner::Method, memory_budget: u64) -> Result
                 arrived_at: None,
                 first_commit: None,
                 max_tracking_error: 0.0,
+                tracking_budget: ds.tracking_margin,
                 path_m: 0.0,
             },
         });
         let f = flyers.last_mut().context("a flyer")?;
         f.w_cmd = f.state.rotor_speeds;
     }
-    // The floor of each pair's threshold: their starts' and targets' distances.
+    // What sets each pair's threshold: the nearer of their starts' and targets' distances.
     let floors: Vec<Vec<f64>> = swarm
         .uavs
         .iter()
@@ -264,6 +269,14 @@ pub fn fly(sc: &Scenario, method: planner::Method, memory_budget: u64) -> Result
                 .collect()
         })
         .collect();
+    for (i, f) in flyers.iter_mut().enumerate() {
+        f.out.tracking_budget = floors[i]
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, &d)| ds.pair_margin(d))
+            .fold(ds.tracking_margin, f64::min);
+    }
 
     let n_max = (swarm.comms.max_time / st.h).ceil().max(1.0);
     // A whole number of steps, at most a day at 100 kHz.
@@ -290,13 +303,13 @@ pub fn fly(sc: &Scenario, method: planner::Method, memory_budget: u64) -> Result
                     propose(
                         f,
                         i,
-                        t,
-                        t_c,
+                        (t, t_c),
                         latency_steps == 0,
                         &world,
                         &true_world,
                         range,
                         window_s,
+                        &floors[i],
                         &ds,
                     )
                 })
@@ -448,13 +461,13 @@ pub fn fly(sc: &Scenario, method: planner::Method, memory_budget: u64) -> Result
 fn propose(
     f: &mut Flyer,
     i: usize,
-    t: f64,
-    t_c: f64,
+    (t, t_c): (f64, f64),
     measured: bool,
     world: &World<'_>,
     true_world: &apf_field::Field,
     range: Option<f64>,
     window_s: f64,
+    floors: &[f64],
     ds: &DecentralizedSettings,
 ) -> Proposal {
     let idle = Proposal {
@@ -492,10 +505,18 @@ fn propose(
     }
     let received: Vec<Option<&Broadcast>> = f.inbox.iter().map(|b| b.as_deref()).collect();
     let field = known_field(world, true_world, t_c, &seen, window_s).and_then(|known| {
-        Ok(
-            replan_field(&known, &agent, i, &f.committed, t_c, &received, ds)?
-                .with_time_window(t_c, t_c + window_s)?,
-        )
+        Ok(replan_field(
+            &known,
+            &agent,
+            i,
+            &f.committed,
+            (t_c, p0),
+            &received,
+            floors,
+            f.online.margin(),
+            ds,
+        )?
+        .with_time_window(t_c, t_c + window_s)?)
     });
     let backup = f.online.clone();
     let window = field
@@ -511,9 +532,8 @@ fn propose(
     let intent = window
         .as_ref()
         .filter(|w| w.status != WindowStatus::Blocked)
-        .and_then(|w| {
-            Intent::of_window(w, ds.horizon, ds.brake, Some((f.target, APPROACH_M))).ok()
-        });
+        .and_then(|w| Intent::of_window(w, ds.horizon, ds.brake, Some((f.target, APPROACH_M))).ok())
+        .filter(|intent| ds.trackable(intent));
     if intent.is_none() {
         f.out.failures += 1;
     }
