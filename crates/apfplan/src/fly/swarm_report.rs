@@ -3,8 +3,8 @@
 //! `first-window.csv` in `OUT/<uav>/`; the swarm's `summary.json` ([`DecentralizedReport`]:
 //! the [`crate::swarm::SwarmReport`] figures with `coordination = "decentralized"` and the
 //! communication's own), `plan-top.svg` and `profiles.svg` over the flown tracks, and
-//! `obstacles.csv` when obstacles move, in `OUT/swarm/`. Each folder is written whole by the
-//! run writer.
+//! `obstacles.csv` when obstacles move, in `OUT/swarm/`. All of them are written as one unit,
+//! as `plan` writes a swarm ([`crate::folder::write_swarm`]).
 
 use std::path::Path;
 
@@ -48,10 +48,13 @@ pub struct DecentralizedFigures {
     pub seed: u64,
     /// The tracking margin the check assumes per UAV, m.
     pub tracking_margin_m: f64,
-    /// The largest distance of any UAV from its reference, m: the guarantee holds when it
-    /// is at most `tracking_margin_m`.
+    /// The least margin a pair counts on, m: below `tracking_margin_m` when two UAVs start
+    /// or end nearer than `separation + 4 tracking_margin` (docs/method.md 14.4).
+    pub least_pair_margin_m: f64,
+    /// The largest distance of any UAV from its reference, m.
     pub max_tracking_error_m: f64,
-    /// Whether it was.
+    /// Whether every UAV stayed within the least margin of its pairs (the guarantee holds
+    /// when it did).
     pub within_tracking_margin: bool,
     /// The least distance two references keep by the check, slack aside, m.
     pub threshold_m: f64,
@@ -117,6 +120,14 @@ fn tracks(f: &SwarmFlight) -> Vec<Track> {
             .unwrap_or_else(|_| Track::still(p0))
         })
         .collect()
+}
+
+/// The least tracking margin any pair of flight `f` counts on, m.
+fn least_budget(f: &SwarmFlight) -> f64 {
+    f.uavs
+        .iter()
+        .map(|u| u.tracking_budget)
+        .fold(f.settings.tracking_margin, f64::min)
 }
 
 /// The swarm's report of flight `f` over `sc`.
@@ -188,8 +199,12 @@ pub fn report(sc: &Scenario, f: &SwarmFlight) -> DecentralizedReport {
             drop_rate: f.settings.drop_rate,
             seed: f.settings.seed,
             tracking_margin_m: f.settings.tracking_margin,
+            least_pair_margin_m: least_budget(f),
             max_tracking_error_m: max_err,
-            within_tracking_margin: max_err <= f.settings.tracking_margin,
+            within_tracking_margin: f
+                .uavs
+                .iter()
+                .all(|u| u.max_tracking_error <= u.tracking_budget),
             threshold_m: f.settings.threshold(0.0, 0.0),
             commits: sum(|u| u.commits),
             conflicts: sum(|u| u.conflicts),
@@ -273,10 +288,13 @@ fn uav_summary(sc: &Scenario, world: &World<'_>, i: usize, f: &SwarmFlight) -> F
     }
 }
 
-/// Writes every UAV's folder and the swarm's folder under `dir`; the number of files.
+/// Writes every UAV's folder and the swarm's folder under `dir`, all of them as one unit
+/// ([`crate::folder::write_swarm`]: after a failure or a kill `dir` holds the previous output
+/// or this one, whole); the number of files.
 ///
 /// # Errors
-/// A plot or a folder that cannot be written.
+/// A plot that cannot be drawn, an output folder that cannot be written or holds what apfplan
+/// did not write.
 pub fn write(
     dir: &Path,
     sc: &Scenario,
@@ -285,15 +303,14 @@ pub fn write(
 ) -> Result<usize> {
     let world = World::new(sc);
     let names = names(sc);
-    let mut count = 0;
+    let mut folders: Vec<(String, Vec<OutputFile>)> = Vec::new();
     for (i, u) in f.uavs.iter().enumerate() {
         let files = vec![
             OutputFile::text("fly.csv", super::csv::fly_csv(&world, &u.rows)),
             OutputFile::text("summary.json", uav_summary(sc, &world, i, f).to_json()),
             OutputFile::text("first-window.csv", output::samples_csv(&u.first_window)),
         ];
-        count += files.len();
-        crate::folder::write_run(&dir.join(&names[i]), &files)?;
+        folders.push((names[i].clone(), files));
     }
     let tracks = tracks(f);
     let approaches: Vec<PairApproach> = pair_approaches(&tracks, 1);
@@ -315,7 +332,7 @@ pub fn write(
             super::csv::obstacles_csv(&world, &u.rows),
         ));
     }
-    count += files.len();
-    crate::folder::write_run(&dir.join(SWARM_FOLDER), &files)?;
-    Ok(count)
+    folders.push((SWARM_FOLDER.to_owned(), files));
+    crate::folder::write_swarm(dir, &folders)?;
+    Ok(folders.iter().map(|f| f.1.len()).sum())
 }
