@@ -17,11 +17,14 @@
 //!   if the sampled check missed a graze. A UAV that does not arrive, or cannot keep the
 //!   separation, is checked for a deadlock ([`deadlock`]); the rule that breaks it is
 //!   deterministic: the blocked UAV is planned again just before the UAV that blocks it
-//!   (each UAV moved up at most once), and every plan from there on is planned again.
-//!   A UAV that still does not arrive is reported as not arrived, never as arrived.
+//!   (each UAV moved up at most once), and every plan from there on that no longer keeps
+//!   the separation from the tracks before it is planned again. A head-on meeting is broken
+//!   by the right-hand rule (`side.rs`). A UAV that still does not arrive is reported as not
+//!   arrived, never as arrived.
 
 pub mod decentralized;
 mod priority;
+mod side;
 mod track;
 
 pub use priority::{

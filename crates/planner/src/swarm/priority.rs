@@ -6,16 +6,30 @@
 //! detours and iterate every one of them, ten times the work of a plan seeded by an arriving
 //! rollout (the antipodal swap of 32: 14 of its UAVs took 95 to 800 ms each that way, the
 //! others 3 to 65 ms). A UAV is therefore first held at its start (later starts, `delay_step_s`
-//! apart) until its traditional rollout arrives clear of the earlier tracks, a ground delay,
-//! and planned from there; its plan is checked exactly as every plan is. Only when no start up
-//! to `max_delays` clears it is it planned at its own start time with the detours and the
-//! guide, then at the later starts.
+//! apart, up to `hold_delays` of them) until its traditional rollout arrives clear of the
+//! earlier tracks, a ground delay, and planned from there; its plan is checked exactly as
+//! every plan is.
+//!
+//! A UAV that no hold clears is planned in full at no more than
+//! [`SwarmSettings::fallback_starts`] starts, at each first by the right-hand rule (`side.rs`:
+//! two improved plans through a point beside the middle of its straight line, which breaks
+//! the head-on meeting of two UAVs swapping places) and then by the detours and the guide
+//! ([`guided::auto`]); the work a blocked UAV takes is so capped (at 64 UAVs each full plan
+//! costs up to a second).
+//!
+//! The order ([`priority_order`]) puts a UAV whose start another UAV's target lies on right
+//! after that UAV: it must leave before the other arrives and stays, and it does so best
+//! while the air is still free. After a reorder (the deadlock rule, module doc of `swarm`)
+//! every later UAV whose arrived plan still keeps the separation from all the tracks now
+//! before it keeps that plan; only the others are planned again (at 64 UAVs planning every
+//! later UAV again after each of 15 reorders was four fifths of the time).
 
 use std::time::Instant;
 
 use apf_field::{Field, FieldError, FieldParams, Motion, Obstacle, Repulsion};
 use nalgebra::Vector3;
 
+use super::side;
 use super::track::{
     Deadlock, PairApproach, SwarmError, Track, closest_approach, deadlock, min_separation,
     pair_approaches,
@@ -44,7 +58,8 @@ pub struct SwarmSettings {
     /// The repulsion of an earlier UAV's ball on a later UAV.
     pub repulsion: Repulsion,
     /// The UAVs planned first, in that order (indices, each at most once); the others follow
-    /// longest straight line first (ties by index).
+    /// longest straight line first, a UAV whose start another one lands on right after it
+    /// ([`priority_order`]).
     pub order: Vec<usize>,
     /// The guide of the improved method's fallback ([`guided::auto`]).
     pub guide: GuideSettings,
@@ -63,6 +78,20 @@ pub struct SwarmSettings {
     pub delay_step_s: f64,
     /// See `delay_step_s`.
     pub max_delays: usize,
+    /// With [`SwarmSettings::hold_first`]: how many later starts of `delay_step_s` the
+    /// traditional rollout alone is tried at, beyond `max_delays` where it is larger
+    /// (default 24, two minutes: a rollout costs milliseconds).
+    pub hold_delays: usize,
+    /// How many starts a UAV whose rollout clears at none of its `hold_delays` starts (or
+    /// whose plan from the clear start fails) is planned at in full, the detours and the
+    /// guide, among its own start time and the later ones of `delay_step_s` up to
+    /// `max_delays` (default 4): each such plan costs up to a second against many balls, so
+    /// a blocked UAV's work is capped.
+    pub fallback_starts: usize,
+    /// How far to the right of the middle of its straight line a UAV that is planned by the
+    /// right-hand rule passes, m (default 15, half the balls' default safety distance; see
+    /// `side.rs`).
+    pub side_offset_m: f64,
     /// Hold at the start before detouring (default true): a UAV whose traditional rollout
     /// (the cheap first trajectory of the improved method) does not arrive clear of the
     /// earlier UAVs at its own start time is first tried at the later starts of
@@ -88,6 +117,9 @@ impl SwarmSettings {
             threads: 1,
             delay_step_s: 5.0,
             max_delays: 12,
+            hold_delays: 24,
+            fallback_starts: 4,
+            side_offset_m: 15.0,
             hold_first: true,
         }
     }
@@ -139,13 +171,28 @@ impl SwarmPlan {
 }
 
 /// The default order: `given` first, then the rest longest straight line first (ties by
-/// index).
-pub fn priority_order(agents: &[Agent], given: &[usize]) -> Vec<usize> {
+/// index), except that a UAV whose start lies within `2 * separation` of the target of the UAV
+/// just placed comes right after it (the nearest such start, ties by index). That UAV's start
+/// is where the other one ends and stays: it has to leave before the other arrives, and it
+/// does so best while few UAVs are planned before it (the antipodal swap, where every target
+/// is another UAV's start, is planned pair by pair).
+pub fn priority_order(agents: &[Agent], given: &[usize], separation: f64) -> Vec<usize> {
     let mut order: Vec<usize> = given.to_vec();
     let mut rest: Vec<usize> = (0..agents.len()).filter(|i| !given.contains(i)).collect();
     let len = |i: usize| (agents[i].target - agents[i].start).norm();
     rest.sort_by(|&a, &b| len(b).total_cmp(&len(a)).then(a.cmp(&b)));
-    order.extend(rest);
+    let reach = 2.0 * separation;
+    while !rest.is_empty() {
+        let landing = order.last().map(|&i| agents[i].target).and_then(|target| {
+            rest.iter()
+                .enumerate()
+                .map(|(k, &j)| (k, j, (agents[j].start - target).norm()))
+                .filter(|&(_, _, d)| d < reach)
+                .min_by(|a, b| a.2.total_cmp(&b.2).then(a.1.cmp(&b.1)))
+                .map(|(k, _, _)| k)
+        });
+        order.push(rest.remove(landing.unwrap_or(0)));
+    }
     order
 }
 
@@ -214,15 +261,20 @@ pub fn plan_priority(
             )));
         }
     }
-    let mut order = priority_order(agents, &settings.order);
+    let mut order = priority_order(agents, &settings.order, sep);
     let mut done: Vec<Option<AgentOutcome>> = vec![None; agents.len()];
+    // The arrived plans made before a reorder, kept where they still keep the separation.
+    let mut before: Vec<Option<AgentOutcome>> = vec![None; agents.len()];
     let mut moved_up = vec![false; agents.len()];
     let mut reorders = Vec::new();
     let mut pos = 0;
     while pos < order.len() {
         let i = order[pos];
         let earlier: Vec<usize> = order[..pos].to_vec();
-        let outcome = plan_one(scene, agents, i, &earlier, &done, settings)?;
+        let outcome = match before[i].take() {
+            Some(kept) if keeps_apart(&kept.track, &earlier_tracks(&earlier, &done), sep) => kept,
+            _ => plan_one(scene, agents, i, &earlier, &done, settings)?,
+        };
         if !outcome.arrived
             && !moved_up[i]
             && let Some(d) = outcome.deadlock
@@ -233,8 +285,13 @@ pub fn plan_priority(
             reorders.push(d);
             order.remove(pos);
             order.insert(q, i);
+            // The UAVs after it are checked again, in order, against every track now
+            // before them: a plan that keeps the separation from all of them is kept, the
+            // others are planned again.
             for &o in &order[q..] {
-                done[o] = None;
+                if let Some(d) = done[o].take() {
+                    before[o] = Some(d).filter(|d| d.arrived);
+                }
             }
             pos = q;
             continue;
@@ -272,6 +329,13 @@ fn earlier_tracks<'a>(earlier: &[usize], done: &'a [Option<AgentOutcome>]) -> Ve
         .collect()
 }
 
+/// Whether `track` keeps at least `separation` from every one of `others` over all time.
+fn keeps_apart(track: &Track, others: &[&Track], separation: f64) -> bool {
+    others
+        .iter()
+        .all(|o| closest_approach(track, o).distance >= separation)
+}
+
 /// With [`SwarmSettings::hold_first`]: the first number of delay steps at which the
 /// traditional rollout of agent `i` arrives and keeps the separation from every earlier
 /// track (`Some(0)` when it does at its own start time), `None` when no start up to
@@ -293,7 +357,7 @@ fn first_clear_start(
     )
     .map_err(|source| SwarmError::Field { uav: i, source })?;
     let steps = if settings.delay_step_s > 0.0 {
-        settings.max_delays
+        settings.max_delays.max(settings.hold_delays)
     } else {
         0
     };
@@ -321,20 +385,19 @@ fn first_clear_start(
             continue;
         }
         let track = Track::from_plan(&plan, agent.settings.start_time, agent.start);
-        if others
-            .iter()
-            .all(|o| closest_approach(&track, o).distance >= settings.separation)
-        {
+        if keeps_apart(&track, others, settings.separation) {
             return Ok(Some(k));
         }
     }
     Ok(None)
 }
 
-/// Plans agent `i` against the outcomes of `earlier` (module doc): its start delayed step by
-/// step while it does not arrive, from the first start that clears its traditional rollout
-/// with [`SwarmSettings::hold_first`] (then the earlier starts); the first outcome (with its
-/// deadlock) when no delay helps.
+/// Plans agent `i` against the outcomes of `earlier` (module doc): with
+/// [`SwarmSettings::hold_first`] from the first start that clears its traditional rollout;
+/// where there is none, or the plan from it fails, in full at up to
+/// [`SwarmSettings::fallback_starts`] starts spread evenly over its own start time and the
+/// later ones up to `max_delays` steps ([`fallback_starts`]); the first outcome (with its
+/// deadlock) when none arrives.
 fn plan_one(
     scene: &Field,
     agents: &[Agent],
@@ -344,35 +407,75 @@ fn plan_one(
     settings: &SwarmSettings,
 ) -> Result<AgentOutcome, SwarmError> {
     let clock = Instant::now();
-    let steps = if settings.delay_step_s > 0.0 {
-        settings.max_delays
-    } else {
-        0
-    };
-    let k0 = if settings.hold_first {
+    let clear = if settings.hold_first {
         let others = earlier_tracks(earlier, done);
-        first_clear_start(scene, agents, i, &others, settings)?.unwrap_or(0)
+        first_clear_start(scene, agents, i, &others, settings)?
     } else {
-        0
+        None
     };
     let mut first: Option<AgentOutcome> = None;
-    for k in (k0..=steps).chain(0..k0) {
+    // At each fallback start: by the right of the straight line first (two improved plans,
+    // cheap where the way is clear), then the detours and the guide.
+    let fallback = fallback_starts(settings)
+        .into_iter()
+        .filter(|&k| Some(k) != clear)
+        .flat_map(|k| [(k, Way::Right), (k, Way::Auto)]);
+    for (k, way) in clear.map(|k| (k, Way::Auto)).into_iter().chain(fallback) {
         let (agent, delay) = delayed(&agents[i], k, settings);
-        let mut outcome = plan_at(scene, &agent, i, earlier, done, settings)?;
+        let mut outcome = plan_at(scene, &agent, i, earlier, done, settings, way)?;
         outcome.delay_s = delay;
         if outcome.arrived {
             outcome.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
             return Ok(outcome);
         }
-        first.get_or_insert(outcome);
+        // The first failure that found a deadlock (it can be broken by the order), else the
+        // first failure.
+        if first
+            .as_ref()
+            .is_none_or(|f| f.deadlock.is_none() && outcome.deadlock.is_some())
+        {
+            first = Some(outcome);
+        }
     }
     let mut outcome = first.ok_or_else(|| SwarmError::Invalid("no plan was made".into()))?;
     outcome.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
     Ok(outcome)
 }
 
-/// Plans `agent` (UAV `i`) against the outcomes of `earlier`: the ball grown while the exact
-/// check finds a graze.
+/// The delay steps a UAV is planned at in full when holding does not clear it: up to
+/// [`SwarmSettings::fallback_starts`] of `0..=max_delays`, spread evenly, the first at `0`
+/// and the last at `max_delays` (only `0` with a zero delay step).
+fn fallback_starts(settings: &SwarmSettings) -> Vec<usize> {
+    let steps = if settings.delay_step_s > 0.0 {
+        settings.max_delays
+    } else {
+        0
+    };
+    let n = settings.fallback_starts.clamp(1, steps + 1);
+    let mut ks: Vec<usize> = (0..n)
+        .map(|j| {
+            if n == 1 {
+                0
+            } else {
+                (j * steps + (n - 1) / 2) / (n - 1)
+            }
+        })
+        .collect();
+    ks.dedup();
+    ks
+}
+
+/// How one plan of a UAV is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Way {
+    /// [`guided::auto`]: the improved method, the guide where it does not arrive.
+    Auto,
+    /// By the right of the straight line ([`side::plan_by_the_right`]).
+    Right,
+}
+
+/// Plans `agent` (UAV `i`) against the outcomes of `earlier` the `way` given: the ball grown
+/// while the exact check finds a graze.
 fn plan_at(
     scene: &Field,
     agent: &Agent,
@@ -380,6 +483,7 @@ fn plan_at(
     earlier: &[usize],
     done: &[Option<AgentOutcome>],
     settings: &SwarmSettings,
+    way: Way,
 ) -> Result<AgentOutcome, SwarmError> {
     let others = earlier_tracks(earlier, done);
     let mut radius = settings.separation;
@@ -387,16 +491,23 @@ fn plan_at(
     loop {
         let field = agent_field(scene, agent, &others, radius, settings.repulsion)
             .map_err(|source| SwarmError::Field { uav: i, source })?;
-        let plan = match guided::auto(&field, agent.start, &agent.settings, &settings.guide) {
+        let planned = match way {
+            Way::Auto => guided::auto(&field, agent.start, &agent.settings, &settings.guide),
+            Way::Right => side::plan_by_the_right(
+                &field,
+                agent.start,
+                &agent.settings,
+                settings.side_offset_m,
+            ),
+        };
+        let plan = match planned {
             Ok(p) => p,
             // An earlier UAV over the start when it starts: the UAV does not get away.
             Err(PlanError::InvalidStart(reason)) => held_plan(agent, &reason),
             Err(source) => return Err(SwarmError::Plan { uav: i, source }),
         };
         let track = Track::from_plan(&plan, agent.settings.start_time, agent.start);
-        let keeps = others
-            .iter()
-            .all(|o| closest_approach(&track, o).distance >= settings.separation);
+        let keeps = keeps_apart(&track, &others, settings.separation);
         let arrived = plan.status == Status::Arrived && keeps;
         if arrived || attempt >= settings.regrow || keeps {
             let deadlock = if arrived {
