@@ -7,10 +7,11 @@
 //!
 //! Criterion times the baseline and the swaps of 8 and 32; before timing, each of them is
 //! planned once (the swap of 128 once, after timing) and its outcome printed (how
-//! many arrived, the exact least separation over continuous time, the delays and reorders,
-//! the wall-clock time and the process's CPU time, in all and per UAV): a swap that does not
-//! keep the separation fails the bench. On a machine shared with other work the wall-clock
-//! time measures the others too; the CPU time (Linux: `/proc/self/stat`, 10 ms ticks) measures
+//! many arrived, the exact least separation over continuous time, the delays, the UAVs
+//! planned by the right-hand rule and the reorders,
+//! the wall-clock time and the process's CPU time, in all and per UAV): a swap in which two
+//! UAVs that arrived do not keep the separation fails the bench. On a machine shared with
+//! other work the wall-clock time measures the others too; the CPU time (Linux: `/proc/self/stat`, 10 ms ticks) measures
 //! the planning alone.
 
 use std::time::Instant;
@@ -76,12 +77,24 @@ fn outcome(field: &Field, n: usize, alone: bool, settings: &SwarmSettings) {
     let ms = clock.elapsed().as_secs_f64() * 1e3;
     let cpu_ms = cpu_s().zip(cpu0).map(|(b, a)| (b - a) * 1e3);
     let uavs = agents.len();
-    let least = plan.closest.map_or(f64::INFINITY, |c| c.approach.distance);
+    // The least separation between two UAVs that both arrived (a UAV that did not arrive is
+    // reported so and may sit where another passes).
+    let least = plan
+        .approaches
+        .iter()
+        .filter(|p| plan.outcomes[p.pair.0].arrived && plan.outcomes[p.pair.1].arrived)
+        .map(|p| p.approach.distance)
+        .fold(f64::INFINITY, f64::min);
     let shown = plan.closest.map_or_else(
         || "none (one UAV)".to_owned(),
         |c| format!("{:.3} m", c.approach.distance),
     );
     let delayed = plan.outcomes.iter().filter(|o| o.delay_s > 0.0).count();
+    let right = plan
+        .outcomes
+        .iter()
+        .filter(|o| o.plan.reason.starts_with("by the right"))
+        .count();
     #[allow(clippy::cast_precision_loss, reason = "a small count")]
     let per_uav = |x: f64| x / uavs as f64;
     let cpu = cpu_ms.map_or_else(
@@ -95,7 +108,8 @@ fn outcome(field: &Field, n: usize, alone: bool, settings: &SwarmSettings) {
     };
     println!(
         "{what}: {} of {uavs} arrived, least separation {shown} (required {} m), {delayed} \
-         delayed, {} reorders; wall {ms:.0} ms ({:.1} per UAV), {cpu}",
+         delayed, {right} by the right-hand rule, {} reorders; wall {ms:.0} ms ({:.1} per \
+         UAV), {cpu}; least between arrived UAVs {least:.3} m",
         plan.arrived(),
         settings.separation,
         plan.reorders.len(),
@@ -125,7 +139,7 @@ fn swarm(c: &mut Criterion) {
         });
     }
     group.finish();
-    // Last, since it takes minutes: the swap of 128, once.
+    // Last, since it takes a minute or more: the swap of 128, once.
     outcome(&field, 128, false, &settings);
 }
 
