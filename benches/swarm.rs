@@ -79,12 +79,7 @@ fn outcome(field: &Field, n: usize, alone: bool, settings: &SwarmSettings) {
     let uavs = agents.len();
     // The least separation between two UAVs that both arrived (a UAV that did not arrive is
     // reported so and may sit where another passes).
-    let least = plan
-        .approaches
-        .iter()
-        .filter(|p| plan.outcomes[p.pair.0].arrived && plan.outcomes[p.pair.1].arrived)
-        .map(|p| p.approach.distance)
-        .fold(f64::INFINITY, f64::min);
+    let least = plan.least_between_arrived();
     let shown = plan.closest.map_or_else(
         || "none (one UAV)".to_owned(),
         |c| format!("{:.3} m", c.approach.distance),

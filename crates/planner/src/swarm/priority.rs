@@ -168,6 +168,17 @@ impl SwarmPlan {
     pub fn arrived(&self) -> usize {
         self.outcomes.iter().filter(|o| o.arrived).count()
     }
+
+    /// The least closest approach between two UAVs that both arrived, m (infinite for fewer
+    /// than two): every such pair keeps the separation, while a UAV that did not arrive may
+    /// sit where another passes.
+    pub fn least_between_arrived(&self) -> f64 {
+        self.approaches
+            .iter()
+            .filter(|p| self.outcomes[p.pair.0].arrived && self.outcomes[p.pair.1].arrived)
+            .map(|p| p.approach.distance)
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// The default order: `given` first, then the rest longest straight line first (ties by

@@ -343,12 +343,7 @@ fn antipodal_benchmark() {
         let least = plan.closest.expect("pairs").approach.distance;
         // Between UAVs that both arrived (one that did not is reported so, and may sit where
         // another passes: the swap of 128 leaves 8 so).
-        let apart = plan
-            .approaches
-            .iter()
-            .filter(|p| plan.outcomes[p.pair.0].arrived && plan.outcomes[p.pair.1].arrived)
-            .map(|p| p.approach.distance)
-            .fold(f64::INFINITY, f64::min);
+        let apart = plan.least_between_arrived();
         println!(
             "| {n} | {} | {least:.3} | {:.0} | {:.1} | {alone:.0} |",
             plan.arrived(),
