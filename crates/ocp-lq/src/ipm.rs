@@ -138,20 +138,24 @@ where
     /// from `warm` if given. A warm start that does not end in [`Status::Solved`] or a proof of
     /// [`Status::Infeasible`] (an error, a breakdown, the iteration limit: a guess of absurd
     /// magnitude, say) is dropped and the cold start decides, so a warm start never changes
-    /// what a problem is reported to be.
+    /// what a problem is reported to be; without `fallback` the warm run's end is the answer.
     pub(crate) fn solve_ipm<S: InputSet<NU> + ?Sized>(
         &mut self,
         problem: &Problem<NX, NU>,
         set: &S,
         warm: Option<&WarmStart<'_, NU>>,
+        fallback: bool,
     ) -> Result<(), LqError> {
-        if warm.is_some()
-            && matches!(
-                self.ipm_run(problem, set, warm),
-                Ok(()) if matches!(self.sol.status, Status::Solved | Status::Infeasible)
-            )
-        {
-            return Ok(());
+        if warm.is_some() {
+            let run = self.ipm_run(problem, set, warm);
+            if !fallback
+                || matches!(
+                    run,
+                    Ok(()) if matches!(self.sol.status, Status::Solved | Status::Infeasible)
+                )
+            {
+                return run;
+            }
         }
         self.ipm_run(problem, set, None)
     }

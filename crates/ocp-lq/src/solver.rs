@@ -262,7 +262,7 @@ where
     /// An infeasible combination of input constraint and terminal equality is not an error but
     /// [`Status::Infeasible`].
     pub fn solve(&mut self, problem: &Problem<NX, NU>) -> Result<&Solution<NX, NU>, LqError> {
-        self.solve_from(problem, None)
+        self.solve_from(problem, None, true)
     }
 
     /// Solves `problem` like [`Solver::solve`], the interior-point method starting from
@@ -281,14 +281,35 @@ where
         problem: &Problem<NX, NU>,
         warm: &WarmStart<'_, NU>,
     ) -> Result<&Solution<NX, NU>, LqError> {
-        self.solve_from(problem, Some(warm))
+        self.solve_from(problem, Some(warm), true)
     }
 
-    /// [`Solver::solve`] with an optional warm start of the interior point.
+    /// Solves `problem` like [`Solver::solve_warm`], from `warm`, but reports how the
+    /// interior point ends from there, without the cold start [`Solver::solve_warm`] falls
+    /// back on when the warm run does not end in [`Status::Solved`] or [`Status::Infeasible`]:
+    /// a [`Status::MaxIterations`] or [`Status::NumericalError`] here is the warm run's own
+    /// (the caller decides whether a cold start is worth its iterations). Where the warm run
+    /// ends solved or infeasible, the answer is that of [`Solver::solve_warm`], bit for bit.
+    ///
+    /// # Errors
+    /// As [`Solver::solve_warm`], and [`LqError::NotPositiveDefinite`] also when the warm
+    /// start's first factorisation fails (which [`Solver::solve_warm`] answers with the cold
+    /// start).
+    pub fn solve_warm_once(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        warm: &WarmStart<'_, NU>,
+    ) -> Result<&Solution<NX, NU>, LqError> {
+        self.solve_from(problem, Some(warm), false)
+    }
+
+    /// [`Solver::solve`] with an optional warm start of the interior point, falling back on
+    /// the cold start if `fallback` (see [`Solver::solve_warm`]).
     fn solve_from(
         &mut self,
         problem: &Problem<NX, NU>,
         warm: Option<&WarmStart<'_, NU>>,
+        fallback: bool,
     ) -> Result<&Solution<NX, NU>, LqError> {
         self.reusable = None;
         self.prepare(problem)?;
@@ -306,8 +327,12 @@ where
             }
             (_, InputMode::Clip) => self.solve_clipped(problem)?,
             // One monomorphised interior point per set: no dynamic dispatch in its loops.
-            (Some(AnySet::Box(set)), InputMode::Optimal) => self.solve_ipm(problem, &set, warm)?,
-            (Some(AnySet::Ball(set)), InputMode::Optimal) => self.solve_ipm(problem, &set, warm)?,
+            (Some(AnySet::Box(set)), InputMode::Optimal) => {
+                self.solve_ipm(problem, &set, warm, fallback)?;
+            }
+            (Some(AnySet::Ball(set)), InputMode::Optimal) => {
+                self.solve_ipm(problem, &set, warm, fallback)?;
+            }
         }
         Ok(&self.sol)
     }

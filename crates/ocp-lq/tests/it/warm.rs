@@ -278,3 +278,36 @@ fn bad_warm_starts_are_errors() {
     };
     assert_eq!(err.to_string(), "warm start: u entry 7 is not finite");
 }
+
+/// `solve_warm_once` is `solve_warm` where the warm run converges (bit for bit), and where it
+/// runs out of iterations it reports that run's own end: `MaxIterations` after exactly the
+/// limit, at an iterate other than the cold start's, which `solve_warm` falls back on.
+#[test]
+fn a_warm_run_once_ends_where_it_ends() {
+    for ball in [false, true] {
+        let p = planner_sized(5, ball);
+        let q = nearby(&p);
+        let mut solver = Solver::for_problem(&p, Settings::default()).unwrap();
+        let first = solver.solve(&p).unwrap().clone();
+        assert_eq!(first.status, Status::Solved);
+        let warm = WarmStart::from_solution(&first);
+        let fallback = solver.solve_warm(&q, &warm).unwrap().clone();
+        assert_eq!(fallback.status, Status::Solved, "ball {ball}");
+        assert_eq!(&fallback, solver.solve_warm_once(&q, &warm).unwrap());
+
+        // Two iterations are too few from either start.
+        let limit = 2;
+        let capped = Settings {
+            max_iterations: limit,
+            ..Settings::default()
+        };
+        solver.set_settings(capped).unwrap();
+        let cold = solver.solve(&q).unwrap().clone();
+        assert_eq!(cold.status, Status::MaxIterations, "ball {ball}");
+        assert_eq!(&cold, solver.solve_warm(&q, &warm).unwrap(), "ball {ball}");
+        let once = solver.solve_warm_once(&q, &warm).unwrap();
+        assert_eq!(once.status, Status::MaxIterations, "ball {ball}");
+        assert_eq!(once.iterations, limit);
+        assert_ne!(once.u, cold.u, "ball {ball}: the warm run's iterate");
+    }
+}
