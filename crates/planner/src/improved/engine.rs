@@ -53,15 +53,27 @@ impl<'m, 'f> Engine<'m, 'f> {
         })
     }
 
-    /// Sets the interior point's tolerance (valid: both constants are in `ocp-lq`'s range).
+    /// Sets the interior point's tolerance.
     pub(super) fn set_lq_tolerance(&mut self, tolerance: f64) {
-        let settings = ocp_lq::Settings {
+        self.set_lq_settings(ocp_lq::Settings {
             tolerance,
             ..*self.solver.settings()
-        };
-        if self.solver.set_settings(settings).is_err() {
-            debug_assert!(false, "tolerance {tolerance} out of ocp-lq's range");
-        }
+        });
+    }
+
+    /// Sets the interior point's iteration limit.
+    pub(super) fn set_lq_max_iterations(&mut self, max_iterations: usize) {
+        self.set_lq_settings(ocp_lq::Settings {
+            max_iterations,
+            ..*self.solver.settings()
+        });
+    }
+
+    /// Replaces the LQ solver's settings (valid: every tolerance and limit the planner sets
+    /// is in `ocp-lq`'s range).
+    fn set_lq_settings(&mut self, settings: ocp_lq::Settings) {
+        let valid = self.solver.set_settings(settings).is_ok();
+        debug_assert!(valid, "LQ settings out of ocp-lq's range: {settings:?}");
     }
 
     /// A second engine for another thread: the same model, settings and start, its own LQ

@@ -4,11 +4,11 @@
 use std::time::Instant;
 
 use nalgebra::{Vector3, Vector6};
-use ocp_lq::Problem;
+use ocp_lq::{Problem, Solution, Status};
 
-use super::ELASTIC_WEIGHT;
 use super::engine::Engine;
 use super::horizon::resample3;
+use super::{ELASTIC_MAX_ITERATIONS, ELASTIC_WEIGHT};
 use crate::TerminalVelocity;
 use crate::linearise::{self, Nu, Nx};
 use crate::lq_outcome::{self, Verdict};
@@ -102,16 +102,34 @@ impl Engine<'_, '_> {
                     input_multipliers: &w.z,
                     terminal_multiplier: &w.nu,
                 };
-                self.solver.solve_warm(&problem, &start)
+                // The warm run's own end: one out of iterations is followed as a cold run's
+                // would be; only a breakdown or a refusal is worth a cold start.
+                let warm_end = self.solver.solve_warm_once(&problem, &start);
+                if matches!(
+                    warm_end,
+                    Err(_)
+                        | Ok(Solution {
+                            status: Status::NumericalError,
+                            ..
+                        })
+                ) {
+                    self.solver.solve(&problem)
+                } else {
+                    Ok(self.solver.solution())
+                }
             }
             None => self.solver.solve(&problem),
         };
         let outcome = result.as_ref().map(|s| s.status);
         self.stats.lq_outcomes.count(outcome);
         let mut verdict = lq_outcome::verdict(outcome, true);
+        let mut exact_settings = None;
         if verdict == Verdict::Relax {
             problem.terminal = linearise::terminal_penalty(zero_v, ELASTIC_WEIGHT);
             self.stats.lq_solves += 1;
+            let settings = *self.solver.settings();
+            self.set_lq_max_iterations(ELASTIC_MAX_ITERATIONS);
+            exact_settings = Some(settings);
             result = self.solver.solve(&problem);
             let outcome = result.as_ref().map(|s| s.status);
             self.stats.lq_outcomes.count(outcome);
@@ -121,6 +139,9 @@ impl Engine<'_, '_> {
             (Verdict::Follow, Ok(solution)) => Some(policy(solution)),
             _ => None,
         };
+        if let Some(settings) = exact_settings {
+            self.set_lq_max_iterations(settings.max_iterations);
+        }
         self.stats.lq_time_ms += t1.elapsed().as_secs_f64() * 1e3;
         followed
     }
@@ -134,6 +155,7 @@ mod tests {
     use nalgebra::Matrix3x6;
 
     use super::*;
+    use crate::improved::LQ_MAX_ITERATIONS;
     use crate::memory::{TRIALS_ALIVE, lq_bytes_per_stage, trial_bytes_per_stage};
     use crate::model::Model;
     use crate::{Horizon, Settings};
@@ -172,6 +194,32 @@ mod tests {
         assert_eq!(engine.stats.lq_outcomes.total(), engine.stats.lq_solves);
         assert_eq!(engine.stats.lq_outcomes.error, 2);
     }
+    #[test]
+    fn an_elastic_solve_stops_at_its_own_limit_and_the_exact_limit_comes_back_after_it() {
+        let field = free_field();
+        let settings = Settings::default();
+        let model = Model::new(&field, &settings).expect("valid settings");
+        let start = Vector3::new(-900.0, 0.0, 0.0);
+        let mut engine = Engine::new(&model, &settings, start).expect("valid");
+        // A horizon far too short for the distance: the terminal equality cannot hold with
+        // the bound (proven infeasible), and the elastic problem is solved instead.
+        let n = 40;
+        let xbar = vec![engine.x0; n + 1];
+        let followed = engine.solve_lq(&xbar, n, None);
+        let counted = engine.stats.lq_outcomes;
+        assert_eq!(counted.infeasible, 1, "{counted:?}");
+        assert_eq!(engine.stats.lq_solves, 2);
+        // Cold against a 900 m terminal error the interior point is still far from the
+        // optimum at the elastic limit (the exact limit is twice it), and that policy is
+        // followed.
+        let elastic = engine.solver.solution();
+        assert_eq!(elastic.status, ocp_lq::Status::MaxIterations);
+        assert_eq!(elastic.iterations, ELASTIC_MAX_ITERATIONS);
+        assert_eq!(counted.max_iterations, 1, "{counted:?}");
+        assert!(followed.is_some());
+        assert_eq!(engine.solver.settings().max_iterations, LQ_MAX_ITERATIONS);
+    }
+
     /// Stated factor: the estimate per stage and thread is at most this many times the bytes
     /// of the vectors one horizon's solve and rollout visibly allocate (the solver's internal
     /// buffers and the other trials kept alive are the rest).

@@ -18,14 +18,18 @@
 //!    `max_iterations`.
 //!
 //! Each LQ solve after the first of a run starts its interior point from the previous
-//! solution (`ocp_lq::Solver::solve_warm`): the same optimum in fewer iterations (BENCHMARKS.md
-//! has the counts).
+//! solution (`ocp_lq::Solver::solve_warm_once`): the same optimum in fewer iterations
+//! (BENCHMARKS.md has the counts). A warm run that ends out of iterations is followed as it
+//! is, as a cold run out of iterations is (a cold start after it, as `solve_warm` makes,
+//! cost as many iterations again and on these problems ended within the rollout's judgement
+//! of the warm one); only a warm run that breaks down or is refused is solved again cold.
 //! When the bound and the terminal equality cannot hold together on the linear model
 //! (`ocp-lq` proves it with a certificate), when the interior point breaks down on it (its
 //! policy is then not meaningful) or when the solver refuses it, that iteration uses an elastic
 //! terminal condition (a heavy terminal weight instead of the equality, docs/method.md section
-//! 10.5); if the elastic problem ends so as well, the run of the iteration stops at the plan it
-//! has. Every outcome is counted in [`crate::IterationStats::lq_outcomes`]. Arrival is judged
+//! 10.5), solved from the cold start with at most `ELASTIC_MAX_ITERATIONS` (15)
+//! interior-point iterations; if the elastic problem ends so as well, the run of the iteration
+//! stops at the plan it has. Every outcome is counted in [`crate::IterationStats::lq_outcomes`]. Arrival is judged
 //! on the rollout in every case.
 //!
 //! # Initial trajectories (docs/method.md section 10.2)
@@ -139,6 +143,13 @@ const LQ_TOLERANCE: f64 = 1e-7;
 /// shipped scenes (BENCHMARKS.md); one that has not converged by then is a horizon the bound and the terminal
 /// condition barely admit, whose policy is still rolled out and judged on the true field.
 const LQ_MAX_ITERATIONS: usize = 30;
+/// Interior-point iterations of an elastic solve, at most. Started cold against a terminal
+/// error of hundreds of metres at weight `ELASTIC_WEIGHT`, the interior point takes steps of
+/// 10^-5 to 10^-2 of its direction on such a problem, and 172 of the 196 elastic solves of the
+/// 40 generated family scenes ended at the cap of `LQ_MAX_ITERATIONS` (BENCHMARKS.md): their
+/// policy is followed as it is (judged by its rollout on the true field), so iterations past
+/// this limit buy little; the elastic solves that do converge take 18-30.
+const ELASTIC_MAX_ITERATIONS: usize = 15;
 /// A steering rollout is dropped when it has not arrived within this many times the steps of
 /// its path (start, waypoint, target) at cruise speed, unless no trajectory of controls
 /// arrives: then it gets the whole step budget.
