@@ -219,29 +219,15 @@ pub fn tracked_clearance(
     for w in samples.windows(2) {
         let (s0, s1) = (&w[0], &w[1]);
         let inside = monitor.step(&world, s1.t, s1.t - s0.t, &s1.position);
-        match (&mut contact, inside) {
-            (None, Some((index, depth))) => {
-                contact = Some(Contact {
-                    index,
-                    t: s1.t,
-                    depth,
-                });
-            }
-            // The deepest overlap with the first obstacle entered while it is the deepest.
-            (Some(c), Some((index, depth))) if index == c.index => c.depth = c.depth.max(depth),
-            _ => {}
-        }
+        Contact::note(&mut contact, s1.t, inside);
     }
-    let finite = |x: f64| x.is_finite().then_some(x);
     TrackClearanceSummary {
-        min_clearance_m: finite(monitor.min_clearance),
+        min_clearance_m: monitor.least().map(|(c, _)| c),
         min_clearance_obstacle: monitor.min_obstacle.map(|i| world.name(i).to_owned()),
-        min_clearance_sampled_m: finite(monitor.min_sampled),
+        min_clearance_sampled_m: monitor.least_sampled(),
         collided_with: contact.as_ref().map(|c| world.name(c.index).to_owned()),
-        collision: contact.map(|c| CollisionSummary {
-            obstacle: world.name(c.index).to_owned(),
-            t_s: c.t,
-            depth_m: c.depth,
-        }),
+        collision: contact
+            .as_ref()
+            .map(|c| CollisionSummary::of(c, |i| world.name(i).to_owned())),
     }
 }

@@ -1,5 +1,6 @@
 //! The output files of docs/formats.md section 4, `<method>.csv` and `track.csv`, rendered into
 //! memory ([`OutputFile`], which the plots render into too); the `apfplan` binary writes them.
+//! Every JSON document and report is [`pretty_json`].
 
 use std::fmt::Write as _;
 
@@ -26,6 +27,17 @@ impl OutputFile {
             bytes: text.into_bytes(),
         }
     }
+}
+
+/// `value` as pretty JSON with a final newline: `summary.json`, the swarm's and the reports'
+/// documents, and `--json` on stdout.
+pub fn pretty_json(value: &impl serde::Serialize) -> String {
+    let mut s = serde_json::to_string_pretty(value).unwrap_or_else(|e| {
+        // Serialising plain numbers and strings cannot fail; keep a valid document anyway.
+        format!("{{\"error\": \"{e}\"}}")
+    });
+    s.push('\n');
+    s
 }
 
 /// `<method>.csv`: the header [`PLAN_CSV_HEADER`] and one row per sample of the plan

@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use apfplan::output::pretty_json as pretty;
 use apfplan::scenario::{GroundShape, Scenario};
 
 use crate::summary::Summary;
@@ -120,13 +121,6 @@ pub fn markdown_table(summaries: &[Summary]) -> String {
             );
         }
     }
-    s
-}
-
-fn pretty<T: Serialize>(value: &T) -> String {
-    let mut s =
-        serde_json::to_string_pretty(value).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-    s.push('\n');
     s
 }
 

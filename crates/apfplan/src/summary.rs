@@ -1,6 +1,7 @@
 //! `summary.json` (docs/formats.md section 3.1): the figures of each run of `plan` and `track`,
 //! and the flight's after `track`; also what `table --json` prints.
 
+use apfplan::output::pretty_json;
 use serde::Serialize;
 
 /// `summary.json` (docs/formats.md section 3.1): the runs, the tracking figures after `track`
@@ -228,16 +229,6 @@ impl Summary {
     }
 }
 
-/// `value` as pretty JSON with a final newline.
-fn pretty_json(value: &impl Serialize) -> String {
-    let mut s = serde_json::to_string_pretty(value).unwrap_or_else(|e| {
-        // Serialising plain numbers and strings cannot fail; keep a valid document anyway.
-        format!("{{\"error\": \"{e}\"}}")
-    });
-    s.push('\n');
-    s
-}
-
 /// `summary.json` of `apfplan fly` (docs/formats.md section 3.1): the first plan as a run
 /// (for whole replans), the flight's figures and the scene's warnings.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -331,6 +322,17 @@ pub struct CollisionSummary {
     pub t_s: f64,
     /// The deepest overlap of the vehicle's sphere with it, m.
     pub depth_m: f64,
+}
+
+impl CollisionSummary {
+    /// The summary of `contact`, its obstacle named by `name`.
+    pub fn of(contact: &crate::fly::clearance::Contact, name: impl Fn(usize) -> String) -> Self {
+        CollisionSummary {
+            obstacle: name(contact.index),
+            t_s: contact.t,
+            depth_m: contact.depth,
+        }
+    }
 }
 
 /// `median`, `p99` and `max` of a sample.

@@ -320,11 +320,7 @@ fn summary_of(
         clearance_check: "lipschitz".into(),
         clearance_queries: f.queries,
         collided_with: f.contact.as_ref().map(|c| name(c.index)),
-        collision: f.contact.as_ref().map(|c| CollisionSummary {
-            obstacle: name(c.index),
-            t_s: c.t,
-            depth_m: c.depth,
-        }),
+        collision: f.contact.as_ref().map(|c| CollisionSummary::of(c, name)),
         replans: f.replans,
         replan_failures: f.replan_failures,
         replans_kept: f.replans_kept,

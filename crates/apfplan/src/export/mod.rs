@@ -568,12 +568,7 @@ pub fn export_with(
 impl ExportReport {
     /// Pretty JSON with a final newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).unwrap_or_else(|e| {
-            // Serialising plain numbers and strings cannot fail; keep a valid document anyway.
-            format!("{{\"error\": \"{e}\"}}")
-        });
-        s.push('\n');
-        s
+        crate::output::pretty_json(self)
     }
 
     /// The report for a person (stderr).

@@ -37,6 +37,19 @@ pub struct Contact {
     pub depth: f64,
 }
 
+impl Contact {
+    /// Notes what [`Monitor::step`] found at `t` (`inside`: the obstacle the vehicle's sphere
+    /// is deepest inside, and the depth) in the first contact `first`: the first obstacle
+    /// entered starts it, and its depth grows while it stays the deepest.
+    pub fn note(first: &mut Option<Contact>, t: f64, inside: Option<(usize, f64)>) {
+        match (first, inside) {
+            (first @ None, Some((index, depth))) => *first = Some(Contact { index, t, depth }),
+            (Some(c), Some((index, depth))) if index == c.index => c.depth = c.depth.max(depth),
+            _ => {}
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct Track {
     /// Exact distance (vehicle centre to surface) at the last query, or a lower bound.
@@ -105,6 +118,18 @@ impl Monitor {
             }
         }
         m
+    }
+
+    /// The certified clearance so far and its obstacle; `None` while no obstacle was met.
+    pub fn least(&self) -> Option<(f64, Option<usize>)> {
+        self.min_clearance
+            .is_finite()
+            .then_some((self.min_clearance, self.min_obstacle))
+    }
+
+    /// The smallest clearance at a physics step so far; `None` while no obstacle was met.
+    pub fn least_sampled(&self) -> Option<f64> {
+        self.min_sampled.is_finite().then_some(self.min_sampled)
     }
 
     fn note(&mut self, i: usize, bound: f64, sampled: f64) {

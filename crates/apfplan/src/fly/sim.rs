@@ -259,17 +259,7 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
         }
         let p = state.position;
         let inside = monitor.step(&world, t1, st.h, &p);
-        match (&mut contact, inside) {
-            (None, Some((i, depth))) => {
-                contact = Some(Contact {
-                    index: i,
-                    t: t1,
-                    depth,
-                });
-            }
-            (Some(c), Some((i, depth))) if i == c.index => c.depth = c.depth.max(depth),
-            _ => {}
-        }
+        Contact::note(&mut contact, t1, inside);
         if k1 % st.record == 0 {
             let r = reference.eval(t1);
             rows.push(record(
@@ -357,20 +347,13 @@ pub fn fly(sc: &Scenario, opts: &FlyOptions) -> Result<Outcome> {
             pending_ms.take(),
         ));
     }
-    let min_clearance = monitor
-        .min_clearance
-        .is_finite()
-        .then_some((monitor.min_clearance, monitor.min_obstacle));
     Ok(Outcome {
         status,
         reason,
         rows,
         contact,
-        min_clearance,
-        min_sampled: monitor
-            .min_sampled
-            .is_finite()
-            .then_some(monitor.min_sampled),
+        min_clearance: monitor.least(),
+        min_sampled: monitor.least_sampled(),
         first,
         replans,
         replan_failures: failures,

@@ -92,10 +92,7 @@ pub struct DeadlockLine {
 impl DecentralizedReport {
     /// Pretty JSON with a final newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        apfplan::output::pretty_json(self)
     }
 }
 
@@ -269,11 +266,7 @@ fn uav_summary(sc: &Scenario, world: &World<'_>, i: usize, f: &SwarmFlight) -> F
             clearance_check: "lipschitz".into(),
             clearance_queries: u.queries,
             collided_with: u.contact.as_ref().map(|c| name(c.index)),
-            collision: u.contact.as_ref().map(|c| CollisionSummary {
-                obstacle: name(c.index),
-                t_s: c.t,
-                depth_m: c.depth,
-            }),
+            collision: u.contact.as_ref().map(|c| CollisionSummary::of(c, name)),
             replans: u.replans,
             replan_failures: u.failures,
             replans_kept: u.conflicts + u.unheard,

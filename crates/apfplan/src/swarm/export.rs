@@ -209,10 +209,7 @@ pub fn export_swarm(
 impl SwarmExportReport {
     /// Pretty JSON with a final newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        apfplan::output::pretty_json(self)
     }
 
     /// The report for a person (stderr): a line per UAV, then the swarm's separation and

@@ -94,10 +94,7 @@ pub struct UavFigures {
 impl SwarmReport {
     /// Pretty JSON with a final newline.
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        apfplan::output::pretty_json(self)
     }
 }
 

@@ -420,13 +420,9 @@ pub fn fly(sc: &Scenario, method: planner::Method, memory_budget: u64) -> Result
                 let row = record(&mut f, &world, &vehicle, duration, &r);
                 f.out.rows.push(row);
             }
-            let m = &f.monitor;
-            f.out.min_clearance = m
-                .min_clearance
-                .is_finite()
-                .then_some((m.min_clearance, m.min_obstacle));
-            f.out.min_sampled = m.min_sampled.is_finite().then_some(m.min_sampled);
-            f.out.queries = m.queries;
+            f.out.min_clearance = f.monitor.least();
+            f.out.min_sampled = f.monitor.least_sampled();
+            f.out.queries = f.monitor.queries;
             f.out.path_m = f
                 .out
                 .rows
