@@ -229,6 +229,13 @@ impl Motion {
         self.appear == f64::NEG_INFINITY && self.vanish == f64::INFINITY
     }
 
+    /// Whether the obstacle is where its shape is written at every time: still, permanent
+    /// and not displaced. [`crate::Field::with_motions`] keeps such an obstacle in the static
+    /// broad phase; every other one is a mover ([`crate::Field::moving_obstacles`]).
+    pub fn is_static(&self) -> bool {
+        self.is_still() && self.is_permanent() && self.displacement(0.0) == Vector3::zeros()
+    }
+
     /// Whether the obstacle exists at time `t`: `appear <= t < vanish`.
     pub fn present(&self, t: f64) -> bool {
         self.appear <= t && t < self.vanish

@@ -83,7 +83,7 @@ pub fn plan(sc: &Scenario, run: Run, memory_budget: u64) -> Result<planner::Plan
 /// The field of the movers cannot be built, or the plan's samples are not finite.
 pub fn run_summary(sc: &Scenario, plan: &planner::Plan) -> Result<RunSummary> {
     let mut run = RunSummary::of(plan);
-    let movers = apfplan::timed::movers(sc).context("the moving obstacles")?;
+    let movers = apfplan::timed::movers(sc);
     if movers.is_empty() {
         return Ok(run);
     }
@@ -130,9 +130,7 @@ pub fn track(sc: &Scenario, plan: &planner::Plan, pb: &indicatif::ProgressBar) -
     use quadrotor::FlightStatus;
     let reference =
         apfplan::flight::reference(plan).context("the plan is not a valid reference")?;
-    let moving = !apfplan::timed::movers(sc)
-        .context("the moving obstacles")?
-        .is_empty();
+    let moving = !apfplan::timed::movers(sc).is_empty();
     let tracker = if moving {
         apfplan::flight::every_step_tracker()
     } else {

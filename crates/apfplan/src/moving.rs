@@ -34,7 +34,7 @@ pub struct MovingCheck {
 /// # Errors
 /// The swept field cannot be built.
 pub fn theorem(sc: &Scenario) -> Result<Option<(planner::theorem::TheoremReport, MovingCheck)>> {
-    let movers = apfplan::timed::movers(sc).context("the moving obstacles")?;
+    let movers = apfplan::timed::movers(sc);
     if movers.is_empty() {
         return Ok(None);
     }

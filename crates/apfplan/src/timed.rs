@@ -16,11 +16,12 @@
 //!   interval: each mover replaced by the box its shape sweeps, for the bounds that must hold
 //!   at every time (the appendix theorem's `C1`, a mission flown without a clock).
 //!
+//! [`Motion`]: apf_field::Motion
 //! [`ObstacleSpec::motion`]: crate::scenario::ObstacleSpec::motion
 
 use std::borrow::Cow;
 
-use apf_field::{Bounds, Field, FieldError, Motion, Obstacle, Source};
+use apf_field::{Bounds, Field, FieldError, Obstacle, Source};
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::scenario::Scenario;
@@ -43,25 +44,20 @@ const THIN: f64 = 1e-6;
 /// # Errors
 /// [`FieldError`] when the moving field cannot be built.
 pub fn planning_field(sc: &Scenario) -> Result<Cow<'_, Field>, FieldError> {
-    if sc.obstacles.iter().all(|o| o.motion == Motion::still()) {
+    if movers(sc).is_empty() {
         return Ok(Cow::Borrowed(sc.field()));
     }
     let motions = sc.obstacles.iter().map(|o| o.motion.clone()).collect();
-    let field = sc.field().clone().with_motions(motions)?;
-    Ok(if field.has_motion() {
-        Cow::Owned(field)
-    } else {
-        Cow::Borrowed(sc.field())
-    })
+    Ok(Cow::Owned(sc.field().clone().with_motions(motions)?))
 }
 
-/// The indices of the scenario's obstacles that move, appear or vanish (increasing), as
-/// [`Field::moving_obstacles`] of the [`planning_field`] counts them.
-///
-/// # Errors
-/// As [`planning_field`].
-pub fn movers(sc: &Scenario) -> Result<Vec<usize>, FieldError> {
-    Ok(planning_field(sc)?.moving_obstacles())
+/// The indices of the scenario's obstacles that move, appear or vanish (increasing): those
+/// whose motion is not [`apf_field::Motion::is_static`], which [`Field::moving_obstacles`] of the
+/// [`planning_field`] counts.
+pub fn movers(sc: &Scenario) -> Vec<usize> {
+    (0..sc.obstacles.len())
+        .filter(|&i| !sc.obstacles[i].motion.is_static())
+        .collect()
 }
 
 /// A plan's closest approach to the moving obstacles.
@@ -93,7 +89,7 @@ pub fn mover_clearance(
     sc: &Scenario,
     samples: &[(f64, Vector3<f64>)],
 ) -> Result<Option<MoverClearance>, FieldError> {
-    let indices = movers(sc)?;
+    let indices = movers(sc);
     if indices.is_empty() {
         return Ok(None);
     }
@@ -169,7 +165,7 @@ pub fn swept_field(
     clip: Option<&Bounds>,
 ) -> Result<Swept, FieldError> {
     let all = sc.field();
-    let moving = movers(sc)?;
+    let moving = movers(sc);
     let mut obstacles = Vec::with_capacity(all.obstacles().len());
     let (mut index, mut swept) = (Vec::new(), Vec::new());
     for (i, o) in all.obstacles().iter().enumerate() {
@@ -272,7 +268,7 @@ appear = 2.0
         let sc = scene();
         let f = planning_field(&sc).expect("a field");
         assert!(matches!(f, Cow::Owned(_)));
-        assert_eq!(movers(&sc).expect("movers"), vec![1]);
+        assert_eq!(movers(&sc), vec![1]);
         // At t = 10 s the car is at y = 0: 4 m from (100, 0, 18) on its surface.
         let c = f
             .clearance_at(&Vector3::new(100.0, 0.0, 16.0), 10.0)

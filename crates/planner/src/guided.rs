@@ -152,15 +152,22 @@ impl Leg {
 
 /// The field of one leg: the same obstacles, ground and parameters, attracting to `goal`,
 /// under the goal-aware repulsion about `goal` (docs/method.md 1.1), so that a goal beside an
-/// obstacle is still the leg's equilibrium. The obstacles keep their motions.
-fn leg_field(field: &Field, goal: Vector3<f64>) -> Result<Field, PlanError> {
+/// obstacle is still the leg's equilibrium. The obstacles keep their motions. A field that
+/// cannot be built is [`PlanError::InvalidSetting`] named `name`, its reason naming `what`
+/// the goal is.
+pub(crate) fn leg_field(
+    field: &Field,
+    goal: Vector3<f64>,
+    name: &'static str,
+    what: &str,
+) -> Result<Field, PlanError> {
     field
         .clone()
         .with_target(goal)
         .and_then(|f| f.with_repulsion_law(field.repulsion_law().to_goal_aware()))
         .map_err(|e| PlanError::InvalidSetting {
-            name: "guide",
-            reason: format!("the field of a subgoal could not be built: {e}"),
+            name,
+            reason: format!("the field of {what} could not be built: {e}"),
         })
 }
 
@@ -435,7 +442,7 @@ fn fly_legs(
             if last && field.repulsion_law() == field.repulsion_law().to_goal_aware() {
                 field
             } else {
-                sub_field = leg_field(field, goal)?;
+                sub_field = leg_field(field, goal, "guide", "a subgoal")?;
                 &sub_field
             };
         let sub = leg_settings(settings, guide_settings, (v, t0), k0, last);

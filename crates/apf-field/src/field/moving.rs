@@ -108,11 +108,6 @@ pub(crate) struct Movers {
     window: Option<Window>,
 }
 
-/// Whether an obstacle with this motion belongs to the static broad phase.
-fn is_static(m: &Motion) -> bool {
-    m.is_still() && m.is_permanent() && m.displacement(0.0) == Vector3::zeros()
-}
-
 /// Whether an obstacle with this motion exists at some time.
 fn ever_present(m: &Motion) -> bool {
     m.appear() < m.vanish() && m.appear() < f64::INFINITY
@@ -304,7 +299,7 @@ impl Field {
             });
         }
         let statics: Vec<usize> = (0..motions.len())
-            .filter(|&i| is_static(&motions[i]))
+            .filter(|&i| motions[i].is_static())
             .collect();
         if statics.len() == self.obstacles.len() {
             if self.slots.is_some() {
@@ -318,7 +313,7 @@ impl Field {
         self.movers = Movers::new(
             &self.obstacles,
             &motions,
-            (0..motions.len()).filter(|&i| !is_static(&motions[i])),
+            (0..motions.len()).filter(|&i| !motions[i].is_static()),
         )?;
         self.motions = motions;
         Ok(self)

@@ -38,7 +38,7 @@ impl<'s> Checked<'s> {
         margin: f64,
         takeoff: Option<f64>,
     ) -> Result<Self, FieldError> {
-        if crate::timed::movers(sc)?.is_empty() {
+        if crate::timed::movers(sc).is_empty() {
             return Ok(Checked {
                 field: Cow::Borrowed(sc.field()),
                 swept: None,

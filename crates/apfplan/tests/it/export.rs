@@ -337,7 +337,7 @@ fn shipped_export(file: &Path, method: &str) -> bool {
     let sc = apfplan::scenario::load(file).expect("shipped scenarios load");
     let margin = 2.0;
     let (r, text) = export(file, "qgc-plan", &["--json", "--method", method]);
-    let moving = !apfplan::timed::movers(&sc).expect("movers").is_empty();
+    let moving = !apfplan::timed::movers(&sc).is_empty();
     if r.code == 3 && moving && r.stderr.contains("moves (the box it sweeps from t = 0 on)") {
         assert!(text.is_none(), "{}: no file", sc.name);
         return true;
@@ -804,7 +804,7 @@ fn margins_hold(file: &Path) {
             Err(apfplan::export::ExportError::Unflyable(
                 apfplan::export::Unflyable::CrossesMover { clearance, .. },
             )) => assert!(
-                clearance < margin && !apfplan::timed::movers(&sc).expect("movers").is_empty(),
+                clearance < margin && !apfplan::timed::movers(&sc).is_empty(),
                 "{} {margin}: {clearance}",
                 sc.name
             ),

@@ -18,7 +18,7 @@ fn moving_scenes() -> Vec<PathBuf> {
         .into_iter()
         .filter(|f| {
             let sc = apfplan::scenario::load(f).expect("loads");
-            !apfplan::timed::movers(&sc).expect("movers").is_empty()
+            !apfplan::timed::movers(&sc).is_empty()
         })
         .collect();
     assert!(v.len() >= 6, "the shipped moving scenes: {v:?}");
@@ -114,7 +114,7 @@ fn plan(file: &Path, method: &str) -> (Value, Vec<(f64, Vector3<f64>)>) {
 /// the sampling's reach.
 fn clears_every_mover(file: &Path, method: &str) {
     let sc = apfplan::scenario::load(file).expect("loads");
-    let movers = apfplan::timed::movers(&sc).expect("movers");
+    let movers = apfplan::timed::movers(&sc);
     let (summary, rows) = plan(file, method);
     let r = &summary["runs"][0];
     assert_eq!(
@@ -171,7 +171,7 @@ fn a_plan_that_meets_a_mover_is_reported_so() {
     let m = &r["moving"];
     assert_eq!(m["obstacle"].as_str(), Some("oncoming"));
     let reported = m["min_clearance_m"].as_f64().expect("a clearance");
-    let movers = apfplan::timed::movers(&sc).expect("movers");
+    let movers = apfplan::timed::movers(&sc);
     let (d, t) = sampled_min(&sc, &movers, &rows);
     assert!(
         d < 0.0 && reported < 0.0,

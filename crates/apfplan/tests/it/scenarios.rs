@@ -370,7 +370,7 @@ fn check_c1(sc: &apfplan::scenario::Scenario, j: &Value, stderr: &str) {
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + b.abs());
     let c1 = num(&j["theorem"], "c1_n");
     let at_rest = planner::theorem::repulsion_bound(sc.field());
-    if apfplan::timed::movers(sc).expect("movers").is_empty() {
+    if apfplan::timed::movers(sc).is_empty() {
         assert!(close(c1, at_rest));
         assert!(j.get("moving").is_none(), "{}", sc.name);
         return;

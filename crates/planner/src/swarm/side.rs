@@ -48,14 +48,7 @@ pub fn plan_by_the_right(
 ) -> Result<Plan, PlanError> {
     let target = field.target();
     let w = side_point(&start, &target, offset);
-    let side_field = field
-        .clone()
-        .with_target(w)
-        .and_then(|f| f.with_repulsion_law(field.repulsion_law().to_goal_aware()))
-        .map_err(|e| PlanError::InvalidSetting {
-            name: "side point",
-            reason: format!("the field of the side point could not be built: {e}"),
-        })?;
+    let side_field = crate::guided::leg_field(field, w, "side point", "the side point")?;
     let to_side = Settings {
         arrive_tolerance: SIDE_SWITCH_RADIUS,
         terminal_velocity: TerminalVelocity::Free,
