@@ -40,7 +40,7 @@ use crate::memory::{grow, resize_exact};
 use crate::riccati::Riccati;
 use crate::sets::InputSet;
 use crate::solver::{Mat, Vect};
-use crate::{LqAllocator, LqError, Problem, Solver, Status, WarmStart};
+use crate::{LqAllocator, LqError, Problem, Residuals, Solver, Status, WarmStart};
 
 /// The interior-point state: slacks, multipliers, their directions, the barrier terms of the
 /// Newton systems and the step targets.
@@ -194,8 +194,13 @@ where
         let mut status = Status::MaxIterations;
         let mut iterations = 0;
         let mut stalls = 0;
+        // The residuals of the last convergence test while the iterate has not moved since
+        // (the final report then reuses them instead of computing them again).
+        let mut tested = None;
         for it in 0..=self.settings.max_iterations {
-            match self.ipm_converged(problem, set, m, d_scale, value_scale) {
+            let (check, residuals) = self.ipm_converged(problem, set, m, d_scale, value_scale);
+            tested = Some(residuals);
+            match check {
                 Check::Converged => {
                     status = Status::Solved;
                     break;
@@ -243,6 +248,7 @@ where
                 break;
             }
             self.ipm_update(problem, m, alpha);
+            tested = None;
             // Infeasibility shows as short steps (the terminal residual cannot shrink): look
             // for a certificate then, not on every healthy iteration.
             if has_eq && alpha < 0.5 && self.infeasibility_certificate(problem, set) {
@@ -259,7 +265,7 @@ where
         {
             status = Status::Infeasible;
         }
-        self.ipm_finish(problem, status, iterations);
+        self.ipm_finish(problem, status, iterations, tested);
         Ok(())
     }
 
@@ -313,7 +319,8 @@ where
         (tau * a_max).min(1.0)
     }
 
-    /// Computes the residuals (`r_p` into `self.ipm.rp`) and tests them against the tolerance.
+    /// Computes the residuals (`r_p` into `self.ipm.rp`) and tests them against the tolerance;
+    /// the verdict and the residuals.
     /// Every part of the iterate (`x`, `u`, `s`, `z`, `nu`) enters some residual, and the
     /// residuals keep a NaN ([`nan_max`]), so a non-finite iterate shows here.
     fn ipm_converged<S: InputSet<NU> + ?Sized>(
@@ -323,7 +330,7 @@ where
         m: usize,
         d_scale: f64,
         value_scale: f64,
-    ) -> Check {
+    ) -> (Check, Residuals) {
         let n = problem.horizon;
         let nm = n * m;
         let tol = self.settings.tolerance;
@@ -344,7 +351,7 @@ where
             .fold(0.0_f64, |a, v| nan_max(a, v.abs()));
         let scale = 1.0 + stationarity_scale;
         let parts = [res.stationarity, res.terminal, rp_max, res.complementarity];
-        if parts.iter().any(|v| v.is_nan()) {
+        let check = if parts.iter().any(|v| v.is_nan()) {
             Check::NonFinite
         } else if res.stationarity <= tol * scale
             && res.terminal <= tol * (1.0 + d_scale)
@@ -354,7 +361,8 @@ where
             Check::Converged
         } else {
             Check::Continue
-        }
+        };
+        (check, res)
     }
 
     /// Takes the step `alpha` towards the targets and along `ds`, `dz`.
@@ -442,8 +450,15 @@ where
         true
     }
 
-    /// Policy, multiplier, cost and residuals of the last interior-point iterate.
-    fn ipm_finish(&mut self, problem: &Problem<NX, NU>, status: Status, iterations: usize) {
+    /// Policy, multiplier, cost and residuals of the last interior-point iterate (`tested`: its
+    /// residuals, when the last convergence test was made on it).
+    fn ipm_finish(
+        &mut self,
+        problem: &Problem<NX, NU>,
+        status: Status,
+        iterations: usize,
+        tested: Option<Residuals>,
+    ) {
         let n = problem.horizon;
         // The policy of the final factorisation, with k(k) = u(k) - K(k) x(k).
         for k in 0..n {
@@ -463,7 +478,10 @@ where
         self.sol.status = status;
         self.sol.iterations = iterations;
         self.sol.cost = cost(problem, &self.sol.x, &self.sol.u);
-        self.sol.residuals = self.ipm_residuals(problem).residuals;
+        self.sol.residuals = match tested {
+            Some(residuals) => residuals,
+            None => self.ipm_residuals(problem).residuals,
+        };
     }
 
     /// The KKT residuals of the interior-point iterate (`r_d(k)` into the workspace).

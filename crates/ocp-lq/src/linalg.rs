@@ -130,9 +130,7 @@ pub(crate) fn gemm_nn<R: Dim, K: Dim, C: Dim>(
             cj.fill(0.0);
         }
         for (ak, &bkj) in as_.chunks_exact(nr).zip(bj) {
-            for (ci, ai) in cj.iter_mut().zip(ak) {
-                *ci += ai * bkj;
-            }
+            axpy(cj, ak, bkj);
         }
     }
 }
@@ -268,6 +266,22 @@ pub(crate) fn gemv_t<R: Dim, C: Dim>(
         y.fill(0.0);
     }
     gemv_t_cols(y, a, x, a.ncols());
+}
+
+/// `y += a x` on equal-length slices, two entries at a time (each entry's arithmetic is the
+/// scalar one, so the result is the same bit for bit; the pairs let the compiler use packed
+/// instructions).
+#[inline]
+fn axpy(y: &mut [f64], a: &[f64], x: f64) {
+    let mut yc = y.chunks_exact_mut(2);
+    let mut ac = a.chunks_exact(2);
+    for (yi, ai) in (&mut yc).zip(&mut ac) {
+        yi[0] += ai[0] * x;
+        yi[1] += ai[1] * x;
+    }
+    for (yi, ai) in yc.into_remainder().iter_mut().zip(ac.remainder()) {
+        *yi += ai * x;
+    }
 }
 
 /// `a . b` of two equal-length slices.
