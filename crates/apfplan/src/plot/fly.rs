@@ -5,7 +5,6 @@
 
 use nalgebra::Vector3;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
     BUILDING, BUILDING_FILL, FLOWN, FONT, IMPROVED, Res, THREAT, equal_aspect, time_panel,
@@ -13,6 +12,7 @@ use super::common::{
 };
 use super::geometry::footprint;
 use super::legend::{Entry, LEGEND_WIDTH, Swatch, draw_legend_right};
+use super::movers::{MARK_COLOURS, MARKS, Movers, draw_movers};
 use super::scene::draw_start_target;
 use crate::scenario::Scenario;
 
@@ -46,18 +46,6 @@ pub struct FlyTrace<'a> {
     /// The title's description of the flight (`online improved`, ...).
     pub label: String,
 }
-
-/// The number of marked times on the top view.
-const MARKS: usize = 5;
-
-/// Marker colours of the marked times, early to late.
-const MARK_COLOURS: [RGBColor; MARKS] = [
-    RGBColor(68, 1, 84),
-    RGBColor(59, 82, 139),
-    RGBColor(33, 145, 140),
-    RGBColor(94, 201, 98),
-    RGBColor(200, 170, 20),
-];
 
 /// The marked times: `MARKS` instants spread over the flight, each a recorded point.
 fn marks(points: &[FlyPoint]) -> Vec<usize> {
@@ -106,7 +94,13 @@ pub(super) fn fly_top(sc: &Scenario, tr: &FlyTrace<'_>) -> Res<String> {
             ));
         }
         let idx = marks(tr.points);
-        draw_movers(&mut chart, sc, tr, &idx, &mut entries)?;
+        let times: Vec<f64> = tr.points.iter().map(|p| p.t).collect();
+        let marked: Vec<f64> = idx.iter().map(|&i| tr.points[i].t).collect();
+        let movers = Movers {
+            moving: tr.moving,
+            displacement: tr.displacement,
+        };
+        draw_movers(&mut chart, sc, &movers, &times, &marked, &mut entries)?;
         let band = IMPROVED.mix(0.6);
         chart.draw_series(DashedLineSeries::new(
             plan.iter().copied(),
@@ -134,62 +128,6 @@ pub(super) fn fly_top(sc: &Scenario, tr: &FlyTrace<'_>) -> Res<String> {
         figure.present()?;
     }
     Ok(buf)
-}
-
-/// The moving obstacles: each one's centre track (thin) and its footprint at every marked
-/// time it exists (outlined in the time's colour, with the time written at its centre).
-fn draw_movers(
-    chart: &mut super::common::Chart2<'_, '_>,
-    sc: &Scenario,
-    tr: &FlyTrace<'_>,
-    idx: &[usize],
-    entries: &mut Vec<Entry>,
-) -> Res<()> {
-    let mut any = false;
-    for (i, o) in sc.obstacles.iter().enumerate() {
-        if !tr.moving[i] {
-            continue;
-        }
-        any = true;
-        let centre = crate::scenario::shape_centre(&o.shape);
-        let track: Vec<(f64, f64)> = tr
-            .points
-            .iter()
-            .filter_map(|p| (tr.displacement)(i, p.t).map(|d| (centre.x + d.x, centre.y + d.y)))
-            .collect();
-        chart.draw_series(LineSeries::new(track, THREAT.mix(0.7).stroke_width(1)))?;
-        for (k, &j) in idx.iter().enumerate() {
-            let t = tr.points[j].t;
-            let Some(d) = (tr.displacement)(i, t) else {
-                continue;
-            };
-            let c = MARK_COLOURS[k];
-            for poly in footprint(&o.shape) {
-                let moved: Vec<(f64, f64)> =
-                    poly.iter().map(|&(x, y)| (x + d.x, y + d.y)).collect();
-                chart.draw_series([Polygon::new(moved.clone(), THREAT.mix(0.18).filled())])?;
-                let mut ring = moved.clone();
-                ring.extend(moved.first().copied());
-                chart.draw_series([PathElement::new(ring, c.stroke_width(2))])?;
-            }
-            let style = (FONT, 11)
-                .into_font()
-                .color(&c)
-                .pos(Pos::new(HPos::Center, VPos::Center));
-            chart.draw_series([Text::new(
-                format!("{t:.0}"),
-                (centre.x + d.x, centre.y + d.y),
-                style,
-            )])?;
-        }
-    }
-    if any {
-        entries.push((
-            "moving obstacle: track, footprint at a marked time".into(),
-            Swatch::Line(THREAT.mix(0.7), 1, false),
-        ));
-    }
-    Ok(())
 }
 
 /// `fly-profiles.svg`: clearance with the safety distance, speed, commanded acceleration.

@@ -31,6 +31,7 @@ mod common;
 mod fly;
 mod geometry;
 mod legend;
+mod movers;
 mod plan_3d;
 mod plan_top;
 mod profiles;

@@ -6,6 +6,7 @@ use super::common::{
     FONT, Res, equal_aspect, method_color, method_label, top_chart, xy, xy_extent,
 };
 use super::legend::{LEGEND_WIDTH, Swatch, draw_legend_right};
+use super::movers;
 use super::scene::{draw_scene_top, draw_start_target};
 use crate::scenario::Scenario;
 
@@ -33,6 +34,12 @@ fn coincides(path: &[(f64, f64)], other: &[(f64, f64)], tol: f64) -> bool {
     2 * on >= path.len()
 }
 
+/// The sample of `samples` (in time order) at or just before `t`; the last one after the end.
+fn sample_at(samples: &[planner::Sample], t: f64) -> Option<&planner::Sample> {
+    let i = samples.partition_point(|s| s.t <= t);
+    samples.get(i.saturating_sub(1))
+}
+
 /// `plan-top.svg`: a plan drawn on an identical earlier one is dashed, so that both show; the
 /// markers of plans that stop short are drawn last, over every path.
 pub(super) fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
@@ -51,6 +58,11 @@ pub(super) fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         let mut chart = top_chart(&map, extent, LEGEND_WIDTH, 14)?;
         let mut entries = Vec::new();
         draw_scene_top(&mut chart, sc, &refs, &mut entries)?;
+        let t_end = plans
+            .iter()
+            .filter_map(|p| p.samples.last().map(|s| s.t))
+            .fold(0.0, f64::max);
+        let marks = movers::draw_scene_movers(&mut chart, sc, t_end, &mut entries)?;
         let tol = 3e-3 * (x1 - x0).max(y1 - y0);
         let mut stops = Vec::new();
         for (i, (plan, path)) in plans.iter().zip(&paths).enumerate() {
@@ -77,6 +89,14 @@ pub(super) fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
                 ));
             }
         }
+        // Each plan where it is at the movers' marked times.
+        let at = |t: f64| -> Vec<(f64, f64)> {
+            plans
+                .iter()
+                .filter_map(|p| sample_at(&p.samples, t).map(|s| (s.p.x, s.p.y)))
+                .collect()
+        };
+        movers::draw_marks(&mut chart, &marks, &at, &mut entries)?;
         draw_start_target(&mut chart, sc, &mut entries)?;
         // Earlier markers larger, so that markers on one point nest.
         for (k, (end, c)) in stops.into_iter().enumerate() {

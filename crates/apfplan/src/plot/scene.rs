@@ -24,8 +24,8 @@ pub(super) fn terrain_color(t: f64) -> RGBColor {
     RGBColor(lerp(222, 150), lerp(240, 110), lerp(206, 70))
 }
 
-/// Draws the terrain shading (inside the planning space) and the obstacle footprints on a
-/// top-view chart; each obstacle's name goes above its footprint, or below where fewer points
+/// Draws the terrain shading (inside the planning space) and the footprints of the obstacles
+/// that stand still on a top-view chart; each obstacle's name goes above its footprint, or below where fewer points
 /// of the `avoid` paths would run through it.
 #[allow(
     clippy::too_many_lines,
@@ -125,6 +125,11 @@ pub(super) fn draw_scene_top(
     // (name, centre x, top y, bottom y) of each named obstacle.
     let mut names: Vec<(String, f64, f64, f64)> = Vec::new();
     for (i, o) in sc.obstacles.iter().enumerate() {
+        // The obstacles that move, appear or vanish are drawn where they are at marked times
+        // (`super::movers`), not where their shapes are written.
+        if !o.motion.is_static() {
+            continue;
+        }
         let polys = footprint(&o.shape);
         if o.name != format!("obstacle[{i}]") {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);

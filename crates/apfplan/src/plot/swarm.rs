@@ -54,6 +54,8 @@ pub(super) fn swarm_top(
         let mut chart = top_chart(&map, extent, LEGEND_WIDTH, 14)?;
         let mut entries = Vec::new();
         draw_scene_top(&mut chart, sc, &refs, &mut entries)?;
+        let t_end = tracks.iter().map(Track::end_time).fold(0.0, f64::max);
+        let marks = super::movers::draw_scene_movers(&mut chart, sc, t_end, &mut entries)?;
         let n = tracks.len();
         for (i, path) in paths.iter().enumerate() {
             let c = uav_color(i, n);
@@ -95,6 +97,17 @@ pub(super) fn swarm_top(
                 Swatch::Cross(BLACK),
             ));
         }
+        // Every UAV where it is at the movers' marked times.
+        let at = |t: f64| -> Vec<(f64, f64)> {
+            tracks
+                .iter()
+                .map(|tr| {
+                    let p = tr.at(t);
+                    (p.x, p.y)
+                })
+                .collect()
+        };
+        super::movers::draw_marks(&mut chart, &marks, &at, &mut entries)?;
         draw_legend_right(&root, &chart, &entries)?;
         root.present()?;
     }

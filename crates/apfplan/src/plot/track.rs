@@ -6,6 +6,7 @@ use super::common::{
     FLOWN, FONT, IMPROVED, Res, equal_aspect, time_panel, top_chart, xy, xy_extent,
 };
 use super::legend::{LEGEND_WIDTH, Swatch, draw_legend_right};
+use super::movers;
 use super::scene::{draw_scene_top, draw_start_target};
 use crate::output::TrackRow;
 use crate::scenario::Scenario;
@@ -44,6 +45,7 @@ pub(super) fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow])
             let mut chart = top_chart(&map, extent, LEGEND_WIDTH, 13)?;
             let mut entries = Vec::new();
             draw_scene_top(&mut chart, sc, &[&plan_xy, &flown_xy], &mut entries)?;
+            let marks = movers::draw_scene_movers(&mut chart, sc, t_end, &mut entries)?;
             // The plan a wide pale band, the flight a thin line on it: both show where they
             // coincide.
             let band = IMPROVED.mix(0.35);
@@ -63,6 +65,15 @@ pub(super) fn track_plot(sc: &Scenario, plan: &planner::Plan, rows: &[TrackRow])
                 "flown by the quadrotor".into(),
                 Swatch::Line(FLOWN.to_rgba(), 2, false),
             ));
+            // The flight where it is at the movers' marked times.
+            let at = |t: f64| -> Vec<(f64, f64)> {
+                let i = rows.partition_point(|r| r.t <= t);
+                rows.get(i.saturating_sub(1))
+                    .map(|r| (r.position[0], r.position[1]))
+                    .into_iter()
+                    .collect()
+            };
+            movers::draw_marks(&mut chart, &marks, &at, &mut entries)?;
             draw_start_target(&mut chart, sc, &mut entries)?;
             draw_legend_right(&figure, &chart, &entries)?;
         }

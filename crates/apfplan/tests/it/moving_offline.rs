@@ -404,3 +404,51 @@ motion = { velocity = [0.0, -4.0, 0.0] }
         assert!(d > 0.0, "{uav} meets the truck: {d} m at {t} s");
     }
 }
+
+/// The marked times `t = X s` in a top view's legend.
+fn marked_times(svg: &str) -> Vec<f64> {
+    svg.split("t = ")
+        .skip(1)
+        .filter_map(|rest| rest.split(" s").next()?.trim().parse().ok())
+        .collect()
+}
+
+/// `plan-top.svg` draws a moving obstacle along its track with its footprint at five times
+/// spread over the longest plan, and the plans where they are then; a scene where nothing
+/// moves draws neither (its obstacles where they are written).
+#[test]
+fn the_plan_top_view_draws_the_movers_where_they_are_at_marked_times() {
+    let file = root().join("scenarios/moving-crossing.toml");
+    let text = std::fs::read_to_string(&file).expect("reads");
+    let frozen_text = text.replace("motion = { velocity = [0.0, 4.0, 0.0] }\n", "");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let frozen = dir.path().join("frozen.toml");
+    std::fs::write(&frozen, frozen_text).expect("writes");
+    let top = |scene: &Path, out: &str| -> (String, f64) {
+        let out = dir.path().join(out);
+        let (_, summary) = run_json("plan", scene, &out, &["--quiet"]);
+        let mut t_end = 0.0_f64;
+        for r in summary["runs"].as_array().expect("runs") {
+            let name = r["method"].as_str().expect("a method");
+            let rows = plan_rows(&out.join(format!("{name}.csv")));
+            t_end = t_end.max(rows.last().expect("a row").0);
+        }
+        (
+            std::fs::read_to_string(out.join("plan-top.svg")).expect("plan-top.svg"),
+            t_end,
+        )
+    };
+    let legend = "moving obstacle: track, footprint at a marked time";
+    let (svg, t_end) = top(&file, "moving");
+    assert!(svg.contains(legend), "the movers' legend entry");
+    let marks = marked_times(&svg);
+    assert_eq!(marks.len(), 5, "{marks:?}");
+    assert!(marks[0].abs() < 1e-9, "{marks:?}");
+    assert!(
+        (marks[4] - t_end).abs() <= 0.05,
+        "{marks:?} against {t_end}"
+    );
+    let (still, _) = top(&frozen, "frozen");
+    assert!(!still.contains(legend), "nothing moves in the frozen scene");
+    assert!(marked_times(&still).is_empty());
+}
