@@ -250,7 +250,11 @@ function legendHtml(mode) {
   } else {
     DATA.uavs.forEach((u, k) => row(hex(uavColour(k)), esc(u.name) + ' (flown; marker at the slider\'s time)', true));
   }
-  if (DATA.movers.length) { row(hex(COLOURS.building), DATA.movers.length + ' moving obstacle(s), drawn where they are at the slider\'s time'); }
+  // Movers in the colour their shape is drawn in: balls as threat zones, solids as buildings.
+  const movingBalls = DATA.movers.filter((m) => m.shape.kind === 'ball').length;
+  const movingSolids = DATA.movers.length - movingBalls;
+  if (movingSolids) { row(hex(COLOURS.building), movingSolids + ' moving obstacle(s), drawn where they are at the slider\'s time'); }
+  if (movingBalls) { row(hex(COLOURS.threat), movingBalls + ' moving ball(s) (threat zones), drawn where they are at the slider\'s time'); }
   if (DATA.sensor_range) { rows.push('<div class="note">sensor range ' + DATA.sensor_range + ' m (wire sphere)</div>'); }
   if (DATA.closest_approach) {
     const ca = DATA.closest_approach;
