@@ -75,7 +75,9 @@ mod velocity;
 
 pub use bounds::Bounds;
 pub use error::FieldError;
-pub use field::{Breakdown, BroadPhase, Clearance, Field, SegmentClearance, Source, Term};
+pub use field::{
+    Breakdown, BroadPhase, Clearance, ClearanceBound, Field, SegmentClearance, Source, Term,
+};
 pub use goal::RepulsionLaw;
 pub use ground::Ground;
 pub use motion::{Motion, Repeat};

@@ -5,7 +5,7 @@
 //! obstacles at their poses then (docs/method.md, "A world that moves"). For a field without
 //! motions the time changes nothing, bit for bit.
 
-use apf_field::{Field, Source};
+use apf_field::{ClearanceBound, Field, Source};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::{PlanError, Settings};
@@ -40,9 +40,10 @@ pub(crate) struct ForceParts {
 ///
 /// The end of a step is where the rollout evaluates the field next: without the
 /// velocity-aware repulsion the check takes the field force there in the same query as the
-/// clearance (`Field::field_force_and_clearance_at`, one search of the ground for both), and
-/// [`StepCheck::force`] and [`StepCheck::acceleration`] return it, bit for bit what
-/// `Field::field_force_at` and [`Model::acceleration`] give.
+/// clearance, known up to the step's reach (`Field::field_force_and_clearance_below_at`: near
+/// the obstacles from those the force visits, no search of its own), and [`StepCheck::force`]
+/// and [`StepCheck::acceleration`] return it, bit for bit what `Field::field_force_at` and
+/// [`Model::acceleration`] give.
 #[derive(Default)]
 pub(crate) struct StepCheck {
     /// The end of the last step checked.
@@ -56,8 +57,8 @@ struct StepEnd {
     p: Vector3<f64>,
     /// The world time, s.
     t: f64,
-    /// The clearance (`None`: no obstacle, no ground), m.
-    clearance: Option<f64>,
+    /// The clearance, exact or bounded below.
+    clearance: ClearanceBound,
     /// The field force there, if found with the clearance, N.
     force: Option<Vector3<f64>>,
 }
@@ -109,17 +110,53 @@ impl StepCheck {
         t0: f64,
         t1: f64,
     ) -> Option<String> {
-        let clearance =
-            |p: &Vector3<f64>, t: f64| model.field.clearance_at(p, t).map(|c| c.distance);
+        if self.covered(model, a, b, t0, t1) {
+            None
+        } else {
+            model.collision_on_segment(a, b, t0, t1)
+        }
+    }
+
+    /// Whether the clearances of the ends prove the step `a -> b` over `[t0, t1]` clear
+    /// (`c(a) + c(b) >= |b - a| + w`, the type doc), with the step's end kept for the next.
+    ///
+    /// The clearances need be known only up to the step's reach `L = |b - a| + w`: a
+    /// [`ClearanceBound::AtLeast`] bound `c >= L` in place of the exact `x >= c` gives the
+    /// verdict of the exact clearances. Both verdicts hold exactly when the other end's
+    /// clearance `y` is `>= 0`: the exact sum rounds to at least the bound's (`x + y >= c + y`
+    /// and rounding is monotone), which rounds to at least `c >= L` as `y >= 0`; and `y < 0`
+    /// fails both. So the end `b` is asked with the cap `L`
+    /// ([`Field::field_force_and_clearance_below_at`]), and the start's bound, kept from the
+    /// previous step, is used only if it reaches this step's `L` (else `a` is asked exactly).
+    fn covered(
+        &mut self,
+        model: &Model<'_>,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        t0: f64,
+        t1: f64,
+    ) -> bool {
+        let lipschitz = model.motion_lipschitz(t0, t1);
+        let reach = (b - a).norm() + lipschitz.unwrap_or(0.0);
+        let exact =
+            |p: &Vector3<f64>, t: f64| ClearanceBound::exact(model.field.clearance_at(p, t));
         let ca = match self.last {
-            Some(end) if end.p == a && end.t.to_bits() == t0.to_bits() => end.clearance,
-            _ => clearance(&a, t0),
+            Some(end)
+                if end.p == a
+                    && end.t.to_bits() == t0.to_bits()
+                    && !matches!(end.clearance, ClearanceBound::AtLeast(c) if c < reach) =>
+            {
+                end.clearance
+            }
+            _ => exact(&a, t0),
         };
         let (cb, fb) = if model.field.velocity_repulsion().is_none() {
-            let (f, c) = model.field.field_force_and_clearance_at(&b, t1);
-            (c.map(|c| c.distance), Some(f))
+            let (f, c) = model
+                .field
+                .field_force_and_clearance_below_at(&b, t1, reach);
+            (c, Some(f))
         } else {
-            (clearance(&b, t1), None)
+            (exact(&b, t1), None)
         };
         self.last = Some(StepEnd {
             p: b,
@@ -128,11 +165,11 @@ impl StepCheck {
             force: fb,
         });
         let finite = a.iter().chain(b.iter()).all(|v| v.is_finite());
-        let covered = match (ca, cb) {
+        let covered = match (ca.value(), cb.value()) {
             (Some(x), Some(y)) => {
                 x >= 0.0
                     && y >= 0.0
-                    && match model.motion_lipschitz(t0, t1) {
+                    && match lipschitz {
                         Some(w) => x + y >= (b - a).norm() + w,
                         None => false,
                     }
@@ -140,11 +177,7 @@ impl StepCheck {
             (None, None) => !model.field.has_motion(),
             _ => false,
         };
-        if finite && covered {
-            None
-        } else {
-            model.collision_on_segment(a, b, t0, t1)
-        }
+        finite && covered
     }
 }
 
@@ -497,3 +530,208 @@ impl<'a> Model<'a> {
 /// Depth below which a segment counts as entering an obstacle, m: touching (a start on the
 /// ground) is not a collision.
 pub(crate) const COLLISION_TOLERANCE: f64 = 1e-6;
+
+#[cfg(test)]
+mod tests {
+    use apf_field::{
+        FieldParams, Ground, HeightGrid, Motion, Obstacle, Repeat, Repulsion, VelocityRepulsion,
+    };
+    use nalgebra::{UnitQuaternion, Vector2};
+
+    use super::*;
+
+    /// A deterministic pseudo-random sequence in [0, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
+        Vector3::new(x, y, z)
+    }
+
+    /// The verdict of [`StepCheck`]'s covering test from the exact clearances of both ends.
+    fn exact_covered(
+        model: &Model<'_>,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        t0: f64,
+        t1: f64,
+    ) -> bool {
+        let c = |p: &Vector3<f64>, t: f64| model.field.clearance_at(p, t).map(|c| c.distance);
+        let finite = a.iter().chain(b.iter()).all(|v| v.is_finite());
+        let covered = match (c(&a, t0), c(&b, t1)) {
+            (Some(x), Some(y)) => {
+                x >= 0.0
+                    && y >= 0.0
+                    && model
+                        .motion_lipschitz(t0, t1)
+                        .is_some_and(|w| x + y >= (b - a).norm() + w)
+            }
+            (None, None) => !model.field.has_motion(),
+            _ => false,
+        };
+        finite && covered
+    }
+
+    fn terrain() -> Ground {
+        let (rows, cols) = (20, 20);
+        let heights = (0..rows * cols)
+            .map(|k| {
+                let (x, y) = ((k % cols) as f64 * 10.0, (k / cols) as f64 * 10.0);
+                10.0 * (x / 35.0).sin() * (y / 50.0).cos() + 0.05 * x
+            })
+            .collect();
+        let grid = HeightGrid {
+            rows,
+            cols,
+            origin: Vector2::new(0.0, 0.0),
+            cell_size: 10.0,
+            heights,
+        };
+        Ground::height_field(&grid)
+            .unwrap()
+            .with_repulsion(Repulsion::new(20.0, 0.1, 5.0).unwrap())
+    }
+
+    /// Static obstacles and movers (constant velocity, a bouncing path, a pop-up) over
+    /// `ground`, the movers' broad phase swept over `[0, 12]` s when `window`.
+    fn world(ground: Option<Ground>, movers: bool, window: bool) -> Field {
+        let rep = |d0: f64| Repulsion::new(15.0, 0.1, d0).unwrap();
+        let rot = UnitQuaternion::from_euler_angles(0.0, 0.1, 0.5);
+        let mut obstacles = vec![
+            Obstacle::ball(v(50.0, 50.0, 25.0), 8.0)
+                .unwrap()
+                .with_repulsion(rep(6.0)),
+            Obstacle::cuboid(v(110.0, 60.0, 20.0), v(12.0, 6.0, 20.0), rot)
+                .unwrap()
+                .with_repulsion(rep(9.0)),
+        ];
+        let mut motions = vec![Motion::still(), Motion::still()];
+        if movers {
+            let frames = [(0.0, v(0.0, 0.0, 0.0)), (5.0, v(30.0, 20.0, 0.0))];
+            for (k, motion) in [
+                Motion::constant_velocity(v(2.0, 1.5, 0.0)).unwrap(),
+                Motion::keyframes(&frames, Repeat::Bounce).unwrap(),
+                Motion::constant_velocity(v(-1.0, 0.0, 0.0))
+                    .unwrap()
+                    .with_window(Some(4.0), Some(9.0))
+                    .unwrap(),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let c = v(60.0 + 25.0 * k as f64, 100.0 - 15.0 * k as f64, 30.0);
+                obstacles.push(
+                    Obstacle::ball(c, 5.0 + k as f64)
+                        .unwrap()
+                        .with_repulsion(rep(4.0 + 3.0 * k as f64)),
+                );
+                motions.push(motion);
+            }
+        }
+        let field = Field::new(
+            FieldParams::default(),
+            v(190.0, 190.0, 30.0),
+            obstacles,
+            ground,
+        )
+        .unwrap()
+        .with_motions(motions)
+        .unwrap();
+        if window {
+            field.with_time_window(0.0, 12.0).unwrap()
+        } else {
+            field
+        }
+    }
+
+    /// The step check's covering verdict is the one of the exact clearances, and its force
+    /// the field force bit for bit, on rollouts of random steps (short and long, a new
+    /// rollout now and then) near and far from static obstacles, movers and the ground
+    /// (terrain, plane, none), with and without the movers' window and the velocity-aware
+    /// repulsion.
+    #[test]
+    fn step_check_verdicts_are_those_of_the_exact_clearances() {
+        let plane = Ground::plane(1.0)
+            .unwrap()
+            .with_repulsion(Repulsion::new(10.0, 0.2, 3.0).unwrap());
+        let mut rng = Lcg(11);
+        let (mut covered, mut open, mut bounded) = (0, 0, 0);
+        for ground in [Some(terrain()), Some(plane), None] {
+            for (movers, window, velocity) in [
+                (true, true, false),
+                (true, false, false),
+                (false, false, false),
+                (true, true, true),
+            ] {
+                let field = world(ground.clone(), movers, window)
+                    .with_velocity_repulsion(velocity.then(|| VelocityRepulsion::new(0.5).unwrap()))
+                    .unwrap();
+                let model = Model::new(&field, &Settings::default()).unwrap();
+                let mut steps = StepCheck::default();
+                let (mut a, mut t0) = (v(0.0, 0.0, 0.0), 0.0);
+                for k in 0..3000 {
+                    if k % 40 == 0 {
+                        a = v(
+                            rng.range(0.0, 200.0),
+                            rng.range(0.0, 200.0),
+                            rng.range(-2.0, 60.0),
+                        );
+                        t0 = rng.range(-1.0, 12.0);
+                    }
+                    let length = if rng.range(0.0, 1.0) < 0.1 {
+                        rng.range(5.0, 30.0)
+                    } else {
+                        rng.range(0.0, 2.0)
+                    };
+                    let dir = v(
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-0.5, 0.5),
+                    );
+                    let b = a + dir.normalize() * length;
+                    let t1 = t0 + rng.range(0.0, 0.3);
+                    let verdict = steps.covered(&model, a, b, t0, t1);
+                    assert_eq!(
+                        verdict,
+                        exact_covered(&model, a, b, t0, t1),
+                        "{a:?} {b:?} {t0} {t1}"
+                    );
+                    let f = steps.force(&model, b, t1);
+                    let exact = field.field_force_at(&b, t1);
+                    assert!(
+                        f.iter()
+                            .zip(exact.iter())
+                            .all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "{b:?} {t1}"
+                    );
+                    if steps
+                        .last
+                        .is_some_and(|end| matches!(end.clearance, ClearanceBound::AtLeast(_)))
+                    {
+                        bounded += 1;
+                    }
+                    if verdict {
+                        covered += 1;
+                    } else {
+                        open += 1;
+                    }
+                    (a, t0) = (b, t1);
+                }
+            }
+        }
+        // Both verdicts, and ends known only up to their bound, were met often.
+        assert!(
+            covered > 10_000 && open > 2000 && bounded > 10_000,
+            "{covered} {open} {bounded}"
+        );
+    }
+}

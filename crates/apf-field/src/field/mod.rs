@@ -17,11 +17,13 @@ use crate::params::{FieldParams, Proximity, Repulsion};
 use crate::velocity::VelocityRepulsion;
 
 mod moving;
+mod near;
 mod segment;
 mod segment_moving;
 mod sensing;
 
 use moving::Movers;
+pub use near::ClearanceBound;
 
 /// How a field evaluation finds the obstacles within their `d0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -138,6 +140,8 @@ pub struct Field {
     movers: Movers,
     /// The velocity-aware repulsion, if any.
     velocity: Option<VelocityRepulsion>,
+    /// The smallest `d0` of any obstacle (m; infinite without obstacles).
+    least_safety_distance: f64,
 }
 
 fn aabb(b: &Bounds) -> Aabb {
@@ -187,6 +191,10 @@ impl Field {
             .collect::<Result<_, FieldError>>()?;
         let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
         let tight_aabbs: Vec<Aabb> = obstacles.iter().map(|o| aabb(&o.bounds())).collect();
+        let least_safety_distance = obstacles
+            .iter()
+            .map(|o| o.repulsion().safety_distance)
+            .fold(f64::INFINITY, f64::min);
         Ok(Self {
             params,
             target,
@@ -202,6 +210,7 @@ impl Field {
             motions: Vec::new(),
             movers: Movers::default(),
             velocity: None,
+            least_safety_distance,
         })
     }
 

@@ -271,6 +271,11 @@ impl Movers {
         self.list.iter().map(|m| m.index)
     }
 
+    /// Whether some mover is present at its pose.
+    pub(crate) fn any_present(&self, poses: &impl Poses) -> bool {
+        self.list.iter().any(|m| poses.pose(m.index).is_some())
+    }
+
     /// Whether there is no mover.
     pub(crate) fn is_empty(&self) -> bool {
         self.list.is_empty()
