@@ -76,7 +76,8 @@ mod velocity;
 pub use bounds::Bounds;
 pub use error::FieldError;
 pub use field::{
-    Breakdown, BroadPhase, Clearance, ClearanceBound, Field, SegmentClearance, Source, Term,
+    Breakdown, BroadPhase, Clearance, ClearanceBound, Field, MoverCache, SegmentClearance, Source,
+    Term,
 };
 pub use goal::RepulsionLaw;
 pub use ground::Ground;

@@ -5,7 +5,7 @@
 //! obstacles at their poses then (docs/method.md, "A world that moves"). For a field without
 //! motions the time changes nothing, bit for bit.
 
-use apf_field::{ClearanceBound, Field, Source};
+use apf_field::{ClearanceBound, Field, MoverCache, Source};
 use nalgebra::{Matrix3, Vector3};
 
 use crate::{PlanError, Settings};
@@ -40,14 +40,17 @@ pub(crate) struct ForceParts {
 ///
 /// The end of a step is where the rollout evaluates the field next: without the
 /// velocity-aware repulsion the check takes the field force there in the same query as the
-/// clearance, known up to the step's reach (`Field::field_force_and_clearance_below_at`: near
-/// the obstacles from those the force visits, no search of its own), and [`StepCheck::force`]
+/// clearance, known up to the step's reach (`Field::field_force_and_clearance_below_cached`:
+/// near the obstacles from those the force visits, no search of its own; the movers near the
+/// rollout kept between its steps), and [`StepCheck::force`]
 /// and [`StepCheck::acceleration`] return it, bit for bit what `Field::field_force_at` and
 /// [`Model::acceleration`] give.
 #[derive(Default)]
 pub(crate) struct StepCheck {
     /// The end of the last step checked.
     last: Option<StepEnd>,
+    /// The movers near the last ends, for the next (the field's answers bit for bit).
+    movers: MoverCache,
 }
 
 /// The end of a checked step: what [`StepCheck`] keeps of it.
@@ -126,7 +129,7 @@ impl StepCheck {
     /// clearance `y` is `>= 0`: the exact sum rounds to at least the bound's (`x + y >= c + y`
     /// and rounding is monotone), which rounds to at least `c >= L` as `y >= 0`; and `y < 0`
     /// fails both. So the end `b` is asked with the cap `L`
-    /// ([`Field::field_force_and_clearance_below_at`]), and the start's bound, kept from the
+    /// ([`Field::field_force_and_clearance_below_cached`]), and the start's bound, kept from the
     /// previous step, is used only if it reaches this step's `L` (else `a` is asked exactly).
     fn covered(
         &mut self,
@@ -151,9 +154,10 @@ impl StepCheck {
             _ => exact(&a, t0),
         };
         let (cb, fb) = if model.field.velocity_repulsion().is_none() {
-            let (f, c) = model
-                .field
-                .field_force_and_clearance_below_at(&b, t1, reach);
+            let (f, c) =
+                model
+                    .field
+                    .field_force_and_clearance_below_cached(&b, t1, reach, &mut self.movers);
             (c, Some(f))
         } else {
             (exact(&b, t1), None)

@@ -22,6 +22,7 @@ mod segment;
 mod segment_moving;
 mod sensing;
 
+pub use moving::MoverCache;
 use moving::Movers;
 pub use near::ClearanceBound;
 
@@ -333,17 +334,19 @@ impl Field {
             .ground
             .as_ref()
             .and_then(|g| g.proximity_within(p, g.repulsion().safety_distance));
-        self.for_each_active_given(p, poses, jacobian, ground, f);
+        self.for_each_active_given(p, poses, jacobian, ground, None, f);
     }
 
     /// [`Field::for_each_active_with`] with the ground's nearest point within its `d0` (or
-    /// holding `p`) given: `ground` is what `proximity_within(p, d0)` returns.
+    /// holding `p`) given: `ground` is what `proximity_within(p, d0)` returns; the movers
+    /// through `cache` if given (the same terms in the same order, see [`MoverCache`]).
     fn for_each_active_given(
         &self,
         p: &Vector3<f64>,
         poses: &impl moving::Poses,
         jacobian: bool,
         ground: Option<Proximity>,
+        cache: Option<&mut MoverCache>,
         mut f: impl FnMut(Source, &Repulsion, &Proximity, &Vector3<f64>),
     ) {
         let still = Vector3::zeros();
@@ -377,7 +380,7 @@ impl Field {
             }
         }
         self.movers
-            .for_each_active(&self.obstacles, p, poses, jacobian, &mut f);
+            .for_each_active(&self.obstacles, p, poses, jacobian, &mut f, cache);
         if let (Some(g), Some(prox)) = (&self.ground, ground) {
             f(Source::Ground, g.repulsion(), &prox, &still);
         }
@@ -571,7 +574,7 @@ impl Field {
             (prox.signed_distance <= g.repulsion().safety_distance).then_some(prox)
         });
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active_given(p, &poses, false, active, |_, rep, prox, _| {
+        self.for_each_active_given(p, &poses, false, active, None, |_, rep, prox, _| {
             f += repulsion_term(self.law, &self.target, p, rep, prox, false).0;
         });
         (f, self.clearance_given(p, &poses, nearest))

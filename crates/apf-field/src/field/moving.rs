@@ -12,9 +12,12 @@
 //! the zone (`p - d(t)` against the zone at rest): a presence test, one displacement and a
 //! sphere test per mover. [`Field::with_time_window`] adds a BVH over each mover's zone swept
 //! over a time interval, so that a query at a time inside it descends to the few movers whose
-//! swept box holds the point; the results are those of the scan.
+//! swept box holds the point; the results are those of the scan. A [`MoverCache`] keeps the
+//! movers near a rollout's last step end for its next, skipping the descent (the same terms
+//! in the same order).
 
 use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::Vector3;
 use parry3d_f64::bounding_volume::Aabb;
@@ -99,6 +102,56 @@ struct Window {
     t1: f64,
     grown: Bvh,
     tight: Bvh,
+    /// The grown swept box of each mover (the leaves of `grown`).
+    grown_boxes: Vec<Aabb>,
+    /// This window's number, unique in the process (a clone keeps it, as it keeps the boxes).
+    id: u64,
+}
+
+/// The numbers of the windows built so far.
+static WINDOWS: AtomicU64 = AtomicU64::new(0);
+
+/// The radius of a [`MoverCache`]'s neighbourhood (m): it lists the movers whose grown
+/// swept box comes within this of its centre and serves the points within half of it.
+const CACHE_RADIUS: f64 = 8.0;
+
+/// The movers a run of nearby queries may meet, kept between them
+/// ([`Field::field_force_and_clearance_below_cached`]): a rollout's step ends lie a step
+/// apart, and its force queries then skip the descent of the movers' BVH.
+///
+/// It lists, for one time window ([`Field::with_time_window`]; each window built has a
+/// number of its own, which a clone of the field keeps with the same boxes), the movers whose
+/// grown swept box comes within 8 m of a centre, in the order the BVH's depth-first traversal
+/// reaches them (a node's box holds its children's, so its distance is at most theirs and
+/// the traversal pruned by distance reaches every such leaf, in that order). A point within
+/// 4 m of the centre lies in no other mover's box (the margin of 4 m is far above any
+/// rounding of the distance), so the listed movers whose box holds it are the BVH's answer,
+/// in its order, and the field sums the same terms in the same order, bit for bit. A point
+/// farther away, or another window, rebuilds the list there; a query without a window (or
+/// at a time outside it, or at a non-finite point) does not use it.
+#[derive(Debug, Clone, Default)]
+pub struct MoverCache {
+    /// The window the list is for (`None`: empty).
+    window: Option<u64>,
+    center: Vector3<f64>,
+    leaves: Vec<u32>,
+}
+
+impl MoverCache {
+    /// The listed movers for a query at `p` (finite) in `win`, rebuilt if needed.
+    fn leaves_for(&mut self, win: &Window, p: &Vector3<f64>) -> &[u32] {
+        if self.window != Some(win.id) || (p - self.center).norm() > 0.5 * CACHE_RADIUS {
+            let pc = to_parry(p);
+            self.leaves.clear();
+            self.leaves.extend(
+                win.grown
+                    .leaves(|node| node.aabb().distance_to_local_point(pc, true) <= CACHE_RADIUS),
+            );
+            self.window = Some(win.id);
+            self.center = *p;
+        }
+        &self.leaves
+    }
 }
 
 /// The obstacles that move or appear and vanish.
@@ -152,6 +205,7 @@ impl Movers {
         poses: &impl Poses,
         jacobian: bool,
         f: &mut impl FnMut(Source, &Repulsion, &Proximity, &Vector3<f64>),
+        cache: Option<&mut MoverCache>,
     ) {
         let mut visit = |m: &Mover| {
             let Some((d, w)) = poses.pose(m.index) else {
@@ -170,11 +224,22 @@ impl Movers {
         };
         if let Some(win) = self.window_at(poses.time()) {
             let pp = to_parry(p);
-            for leaf in win
-                .grown
-                .leaves(|node| node.aabb().contains_local_point(pp))
-            {
-                visit(&self.list[leaf as usize]);
+            match cache {
+                Some(cache) if p.iter().all(|x| x.is_finite()) => {
+                    for &leaf in cache.leaves_for(win, p) {
+                        if win.grown_boxes[leaf as usize].contains_local_point(pp) {
+                            visit(&self.list[leaf as usize]);
+                        }
+                    }
+                }
+                _ => {
+                    for leaf in win
+                        .grown
+                        .leaves(|node| node.aabb().contains_local_point(pp))
+                    {
+                        visit(&self.list[leaf as usize]);
+                    }
+                }
             }
         } else {
             self.list.iter().for_each(visit);
@@ -392,6 +457,8 @@ impl Field {
             t1,
             grown: Bvh::from_leaves(BvhBuildStrategy::Binned, &grown),
             tight: Bvh::from_leaves(BvhBuildStrategy::Binned, &tight),
+            grown_boxes: grown,
+            id: WINDOWS.fetch_add(1, Ordering::Relaxed),
         });
         Ok(self)
     }

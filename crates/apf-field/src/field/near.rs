@@ -11,7 +11,7 @@
 
 use nalgebra::Vector3;
 
-use super::{Clearance, Field, Source, attraction, moving};
+use super::{Clearance, Field, MoverCache, Source, attraction, moving};
 use crate::goal::repulsion_term;
 
 /// The clearance at a point, known exactly up to a cap
@@ -65,6 +65,30 @@ impl Field {
         t: f64,
         cap: f64,
     ) -> (Vector3<f64>, ClearanceBound) {
+        self.force_and_bound(p, t, cap, None)
+    }
+
+    /// [`Field::field_force_and_clearance_below_at`] bit for bit, the movers of the time
+    /// window found through `cache` (kept between the queries of a rollout, see
+    /// [`MoverCache`]) instead of a descent of their BVH.
+    pub fn field_force_and_clearance_below_cached(
+        &self,
+        p: &Vector3<f64>,
+        t: f64,
+        cap: f64,
+        cache: &mut MoverCache,
+    ) -> (Vector3<f64>, ClearanceBound) {
+        self.force_and_bound(p, t, cap, Some(cache))
+    }
+
+    /// [`Field::field_force_and_clearance_below_at`], the movers through `cache` if given.
+    fn force_and_bound(
+        &self,
+        p: &Vector3<f64>,
+        t: f64,
+        cap: f64,
+        cache: Option<&mut MoverCache>,
+    ) -> (Vector3<f64>, ClearanceBound) {
         let reach = self.near_reach();
         // A NaN or infinite cap takes the exact search.
         if !cap.is_finite() || cap > reach {
@@ -81,7 +105,7 @@ impl Field {
         });
         let mut least = ground.map_or(f64::INFINITY, |(_, prox)| prox.signed_distance);
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active_given(p, &poses, false, active, |source, rep, prox, _| {
+        self.for_each_active_given(p, &poses, false, active, cache, |source, rep, prox, _| {
             f += repulsion_term(self.law, &self.target, p, rep, prox, false).0;
             if matches!(source, Source::Obstacle(_)) && prox.signed_distance < least {
                 least = prox.signed_distance;
@@ -296,5 +320,69 @@ mod tests {
             exact_below > 1000 && bounded > 1000,
             "{exact_below} {bounded}"
         );
+    }
+
+    /// Through a [`MoverCache`] the answers are the uncached ones bit for bit, on walks of
+    /// steps of up to 3 m (the cache's own list) and jumps (a new list) among 300 overlapping
+    /// movers of all sizes and speeds, at times within and beyond their window, and for a
+    /// cache moved to another field.
+    #[test]
+    fn cached_movers_give_the_uncached_answers_bit_for_bit() {
+        let mut rng = Lcg(5);
+        let mut traffic = |climb: f64| {
+            let (mut obstacles, mut motions) = (Vec::new(), Vec::new());
+            for k in 0..300 {
+                let c = v(
+                    rng.range(0.0, 300.0),
+                    rng.range(-100.0, 100.0),
+                    rng.range(0.0, 60.0),
+                );
+                let r = if k % 60 == 0 {
+                    40.0
+                } else {
+                    rng.range(1.0, 8.0)
+                };
+                let rep = Repulsion::new(10.0, 0.2, rng.range(4.0, 25.0)).unwrap();
+                obstacles.push(Obstacle::ball(c, r).unwrap().with_repulsion(rep));
+                let w = v(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0), climb);
+                motions.push(Motion::constant_velocity(w).unwrap());
+            }
+            Field::new(FieldParams::default(), v(400.0, 0.0, 30.0), obstacles, None)
+                .unwrap()
+                .with_motions(motions)
+                .unwrap()
+                .with_time_window(0.0, 10.0)
+                .unwrap()
+        };
+        let fields = [traffic(0.0), traffic(0.5)];
+        let bits = |f: &Vector3<f64>| f.map(f64::to_bits);
+        let mut cache = MoverCache::default();
+        let mut p = v(0.0, 0.0, 30.0);
+        let mut near = 0;
+        for k in 0..6000 {
+            let field = &fields[(k / 1500) % 2];
+            if k % 50 == 0 {
+                p = v(
+                    rng.range(-20.0, 320.0),
+                    rng.range(-120.0, 120.0),
+                    rng.range(-10.0, 70.0),
+                );
+            } else {
+                let step = v(
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
+                p += step * rng.range(0.0, 3.0) / step.norm().max(1e-9);
+            }
+            let t = rng.range(-0.5, 10.5);
+            let cap = rng.range(0.0, 3.0);
+            let plain = field.field_force_and_clearance_below_at(&p, t, cap);
+            let cached = field.field_force_and_clearance_below_cached(&p, t, cap, &mut cache);
+            assert_eq!(bits(&plain.0), bits(&cached.0), "{k} {p:?} {t}");
+            assert_eq!(plain.1, cached.1, "{k} {p:?} {t}");
+            near += usize::from(matches!(plain.1, ClearanceBound::Exact(_)));
+        }
+        assert!(near > 300, "{near}");
     }
 }
