@@ -75,7 +75,10 @@ mod velocity;
 
 pub use bounds::Bounds;
 pub use error::FieldError;
-pub use field::{Breakdown, BroadPhase, Clearance, Field, SegmentClearance, Source, Term};
+pub use field::{
+    Breakdown, BroadPhase, Clearance, ClearanceBound, Field, MoverCache, SegmentClearance, Source,
+    Term,
+};
 pub use goal::RepulsionLaw;
 pub use ground::Ground;
 pub use motion::{Motion, Repeat};

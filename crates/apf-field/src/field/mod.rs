@@ -17,11 +17,14 @@ use crate::params::{FieldParams, Proximity, Repulsion};
 use crate::velocity::VelocityRepulsion;
 
 mod moving;
+mod near;
 mod segment;
 mod segment_moving;
 mod sensing;
 
+pub use moving::MoverCache;
 use moving::Movers;
+pub use near::ClearanceBound;
 
 /// How a field evaluation finds the obstacles within their `d0`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -138,6 +141,8 @@ pub struct Field {
     movers: Movers,
     /// The velocity-aware repulsion, if any.
     velocity: Option<VelocityRepulsion>,
+    /// The smallest `d0` of any obstacle (m; infinite without obstacles).
+    least_safety_distance: f64,
 }
 
 fn aabb(b: &Bounds) -> Aabb {
@@ -187,6 +192,10 @@ impl Field {
             .collect::<Result<_, FieldError>>()?;
         let grown_aabbs: Vec<Aabb> = zones.iter().map(|z| aabb(&z.bounds)).collect();
         let tight_aabbs: Vec<Aabb> = obstacles.iter().map(|o| aabb(&o.bounds())).collect();
+        let least_safety_distance = obstacles
+            .iter()
+            .map(|o| o.repulsion().safety_distance)
+            .fold(f64::INFINITY, f64::min);
         Ok(Self {
             params,
             target,
@@ -202,6 +211,7 @@ impl Field {
             motions: Vec::new(),
             movers: Movers::default(),
             velocity: None,
+            least_safety_distance,
         })
     }
 
@@ -324,17 +334,19 @@ impl Field {
             .ground
             .as_ref()
             .and_then(|g| g.proximity_within(p, g.repulsion().safety_distance));
-        self.for_each_active_given(p, poses, jacobian, ground, f);
+        self.for_each_active_given(p, poses, jacobian, ground, None, f);
     }
 
     /// [`Field::for_each_active_with`] with the ground's nearest point within its `d0` (or
-    /// holding `p`) given: `ground` is what `proximity_within(p, d0)` returns.
+    /// holding `p`) given: `ground` is what `proximity_within(p, d0)` returns; the movers
+    /// through `cache` if given (the same terms in the same order, see [`MoverCache`]).
     fn for_each_active_given(
         &self,
         p: &Vector3<f64>,
         poses: &impl moving::Poses,
         jacobian: bool,
         ground: Option<Proximity>,
+        cache: Option<&mut MoverCache>,
         mut f: impl FnMut(Source, &Repulsion, &Proximity, &Vector3<f64>),
     ) {
         let still = Vector3::zeros();
@@ -368,7 +380,7 @@ impl Field {
             }
         }
         self.movers
-            .for_each_active(&self.obstacles, p, poses, jacobian, &mut f);
+            .for_each_active(&self.obstacles, p, poses, jacobian, &mut f, cache);
         if let (Some(g), Some(prox)) = (&self.ground, ground) {
             f(Source::Ground, g.repulsion(), &prox, &still);
         }
@@ -562,7 +574,7 @@ impl Field {
             (prox.signed_distance <= g.repulsion().safety_distance).then_some(prox)
         });
         let (mut f, _) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active_given(p, &poses, false, active, |_, rep, prox, _| {
+        self.for_each_active_given(p, &poses, false, active, None, |_, rep, prox, _| {
             f += repulsion_term(self.law, &self.target, p, rep, prox, false).0;
         });
         (f, self.clearance_given(p, &poses, nearest))
