@@ -26,6 +26,7 @@
 //! `w = f(p̄) + g(p̄, v̄) - (G_p + dg/dp) ē - (dg/dv) v̄`; the SDC form freezes it at the
 //! linearisation point, `w = g(p̄, v̄)`.
 
+use apf_field::MoverCache;
 use nalgebra::{Matrix3, Matrix3x6, Matrix6, Matrix6x3, Vector3, Vector6};
 use ocp_lq::{InputConstraint, Stage, Terminal, TerminalEquality};
 
@@ -58,10 +59,26 @@ pub(crate) fn linearise(
     t: f64,
     kind: Linearisation,
 ) -> Linear {
+    linearise_with(model, p, v, t, kind, None)
+}
+
+/// [`linearise`] bit for bit, the moving obstacles found through `cache` if given (kept
+/// between the points of one trajectory, [`apf_field::MoverCache`]).
+fn linearise_with(
+    model: &Model<'_>,
+    p: Vector3<f64>,
+    v: Vector3<f64>,
+    t: f64,
+    kind: Linearisation,
+    cache: Option<&mut MoverCache>,
+) -> Linear {
     let e = p - model.target();
     let (gp, w) = match kind {
         Linearisation::Jacobian => {
-            let (f, j) = model.field_accel_and_jacobian(p, t);
+            let (f, j) = match cache {
+                Some(cache) => model.field_accel_and_jacobian_cached(p, t, cache),
+                None => model.field_accel_and_jacobian(p, t),
+            };
             (j, f - j * e)
         }
         Linearisation::Sdc => {
@@ -135,12 +152,21 @@ pub(crate) fn stages_along(
     settings: &Settings,
 ) -> Vec<Stage<Nx, Nu>> {
     let target = model.target();
+    // Consecutive states lie close together: the movers near one are near the next.
+    let mut cache = MoverCache::default();
     xbar.iter()
         .enumerate()
         .map(|(k, x)| {
             let p = x.fixed_rows::<3>(0) + target;
             let v = x.fixed_rows::<3>(3).into();
-            let lin = linearise(model, p, v, model.time(k), settings.linearisation);
+            let lin = linearise_with(
+                model,
+                p,
+                v,
+                model.time(k),
+                settings.linearisation,
+                Some(&mut cache),
+            );
             stage(&lin, settings.dt, settings.alpha, settings.beta)
         })
         .collect()

@@ -372,6 +372,17 @@ impl<'a> Model<'a> {
         self.field.field_and_jacobian_at(&p, t)
     }
 
+    /// [`Model::field_accel_and_jacobian`] bit for bit, the movers found through `cache`
+    /// (kept between the points of one trajectory).
+    pub fn field_accel_and_jacobian_cached(
+        &self,
+        p: Vector3<f64>,
+        t: f64,
+        cache: &mut MoverCache,
+    ) -> (Vector3<f64>, Matrix3<f64>) {
+        self.field.field_and_jacobian_at_cached(&p, t, cache)
+    }
+
     /// The velocity-aware repulsion's acceleration and derivatives at `(p, v, t)`, if the
     /// field has the term.
     pub fn velocity_term(

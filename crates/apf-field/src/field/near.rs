@@ -9,7 +9,7 @@
 //! above any rounding of the broad phase's tests, so the grid, the BVHs and the movers' swept
 //! boxes all hand it to the force.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::{Clearance, Field, MoverCache, Source, attraction, moving};
 use crate::goal::repulsion_term;
@@ -79,6 +79,29 @@ impl Field {
         cache: &mut MoverCache,
     ) -> (Vector3<f64>, ClearanceBound) {
         self.force_and_bound(p, t, cap, Some(cache))
+    }
+
+    /// [`Field::field_and_jacobian_at`] bit for bit, the movers of the time window found
+    /// through `cache` (kept between the queries along a trajectory, see [`MoverCache`])
+    /// instead of a descent of their BVH.
+    pub fn field_and_jacobian_at_cached(
+        &self,
+        p: &Vector3<f64>,
+        t: f64,
+        cache: &mut MoverCache,
+    ) -> (Vector3<f64>, Matrix3<f64>) {
+        let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
+        let poses = moving::AtTime::new(&self.motions, t);
+        let ground = self
+            .ground
+            .as_ref()
+            .and_then(|g| g.proximity_within(p, g.repulsion().safety_distance));
+        self.for_each_active_given(p, &poses, true, ground, Some(cache), |_, rep, prox, _| {
+            let (fi, ji) = repulsion_term(self.law, &self.target, p, rep, prox, true);
+            f += fi;
+            jac += ji;
+        });
+        (f / self.params.mass, jac / self.params.mass)
     }
 
     /// [`Field::field_force_and_clearance_below_at`], the movers through `cache` if given.
@@ -382,6 +405,12 @@ mod tests {
             assert_eq!(bits(&plain.0), bits(&cached.0), "{k} {p:?} {t}");
             assert_eq!(plain.1, cached.1, "{k} {p:?} {t}");
             near += usize::from(matches!(plain.1, ClearanceBound::Exact(_)));
+            // The field and its Jacobian through the same cache, as a linearisation along a
+            // trajectory asks them (the points near a mover, counted above, take its terms).
+            let (f, j) = field.field_and_jacobian_at(&p, t);
+            let (fc, jc) = field.field_and_jacobian_at_cached(&p, t, &mut cache);
+            assert_eq!(bits(&f), bits(&fc), "{k} {p:?} {t}");
+            assert_eq!(j.map(f64::to_bits), jc.map(f64::to_bits), "{k} {p:?} {t}");
         }
         assert!(near > 300, "{near}");
     }
