@@ -9,15 +9,29 @@
 //! linearised at stage `k` against the obstacles' predicted poses at `t0 + k dt`, the bound
 //! `|u| <= u_m` solved to optimality, every policy rolled out on the nonlinear field with the
 //! moving segment checks. The target is usually beyond the window, so the terminal equality
-//! `e(n) = 0` is replaced by a terminal cost, the cost-to-go of flying the rest of the way at
-//! the cruise speed `v_c = k_a/mu`: `c |e(n)|` with `c = alpha v_c dt / 2` (each step of
-//! `v_c dt` costs `alpha/2 (v_c dt)^2`; at cruise the field's acceleration vanishes), given to
-//! the LQ as `q/2 |e(n)|^2` with the same gradient at the trajectory's end (`q = c/|ē(n)|`).
+//! `e(n) = 0` is replaced by a terminal cost towards the target, `c |e(n)|`, whose slope is
+//! the marginal cost of a metre flown at the cruise speed `v_c = k_a/mu`: a step of length
+//! `l` costs `alpha/2 l^2`, whose derivative at `l = v_c dt` is `c = alpha v_c dt` (at cruise
+//! the field's acceleration vanishes). The window's own cost and the cost-to-go then trade a
+//! metre for a metre at cruise, so that in free space the field's own flight is the LQ's
+//! optimum, with the bound inactive; with half that slope (the cost-to-go's mean per metre,
+//! `alpha v_c dt / 2`) every window braked against the bound towards half the cruise speed,
+//! the bound active at nearly every stage. The cost is given to the LQ as `q/2 |e(n)|^2` with
+//! the same gradient at the trajectory's end (`q = c/|ē(n)|`).
 //! A window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
 //! a stop as the improved method does); a re-linearisation along a rollout that arrives at
 //! step `k_a` is an LQ over its first `k_a + 1` stages only, the terminal cost at the state
 //! after the arrival step (stages linearised past the arrival, where the rollout holds its
-//! last state, would model a vehicle flying on past the target against the bound).
+//! last state, would model a vehicle flying on past the target against the bound). A rollout
+//! that passes within a step's reach of the target (`v_c dt` plus the arrival tolerance)
+//! without arriving is re-linearised with the offline plan's terminal equality at the
+//! window's end instead (`e(n) = 0`, with `v(n) = 0` when asked): the constant-magnitude
+//! attraction holds an orbit around the target that the terminal cost does not break.
+//!
+//! Each LQ problem whose warm start keeps every input well inside the bound is solved first
+//! without it (one Riccati pass); when that optimum keeps the bound it is the exact one (a
+//! convex problem whose unconstrained minimiser is feasible) and the interior point is
+//! skipped.
 //!
 //! Why not the receding-horizon form ([`crate::receding`]): it freezes one linearisation at
 //! the current state for the whole window, a time-invariant model that cannot see where a
@@ -361,7 +375,7 @@ impl Replanner {
             outcomes: &mut outcomes,
             x0: state(p, v, model.target()),
             n,
-            terminal_slope: 0.5 * settings.alpha * model.cruise_speed() * settings.dt,
+            terminal_slope: settings.alpha * model.cruise_speed() * settings.dt,
             margin: self.margin,
             projected: self.bound == BoundSolve::Projected,
         };

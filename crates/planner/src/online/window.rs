@@ -6,16 +6,19 @@
 use nalgebra::{Matrix3x6, Matrix6, Vector3, Vector6};
 use ocp_lq::{Problem, Solver, Terminal, WarmStart};
 
-use crate::Settings;
 use crate::linearise::{self, Nu, Nx, state};
 use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, StepCheck, step};
 use crate::result::LqOutcomes;
+use crate::{ControlBound, Settings, TerminalVelocity};
 
 /// The merit of a colliding rollout per step of the window it does not fly clear.
 const COLLISION_PENALTY: f64 = 1e12;
 /// Line-search steps per re-linearisation.
 const LINE_SEARCH: usize = 4;
+/// A warm start whose inputs all lie within this fraction of the bound has the bound
+/// inactive everywhere, likely so in the next problem too: solve it without the bound first.
+const WELL_INSIDE: f64 = 0.99;
 
 /// The inputs and the bound's multipliers of an LQ solution (a warm start).
 pub(super) type WarmLq = (Vec<Vector3<f64>>, Vec<f64>);
@@ -75,6 +78,19 @@ impl Policy {
     }
 }
 
+/// The affine policy of an LQ solution, padded to `n` stages with `u = 0`.
+fn policy(sol: &ocp_lq::Solution<Nx, Nu>, n: usize) -> Policy {
+    let mut gains = sol.gains.clone();
+    let mut offsets = sol.offsets.clone();
+    gains.resize(n, Matrix3x6::zeros());
+    offsets.resize(n, Vector3::zeros());
+    Policy {
+        gains,
+        offsets,
+        lq: (sol.u.clone(), sol.input_multipliers.clone()),
+    }
+}
+
 /// The window's solver, model and statistics for one replan.
 pub(super) struct Window<'a, 'f> {
     pub(super) model: &'a Model<'f>,
@@ -85,8 +101,8 @@ pub(super) struct Window<'a, 'f> {
     pub(super) x0: Vector6<f64>,
     /// The window's steps.
     pub(super) n: usize,
-    /// The slope `c` (J/m) of the terminal cost `c |e(n)|`, the cost-to-go of flying the rest
-    /// of the way at cruise speed.
+    /// The slope `c` (J/m) of the terminal cost `c |e(n)|`, the marginal cost of a metre flown
+    /// at cruise speed (module doc of `online`).
     pub(super) terminal_slope: f64,
     /// A step ending nearer than this (m) to an obstacle counts as a collision (0: off).
     pub(super) margin: f64,
@@ -204,6 +220,14 @@ impl Window<'_, '_> {
     /// bound active in every stage, multipliers and costs growing along the tail, an LQ the
     /// interior point does not solve in its iterations, and whose optimum the rollout (which
     /// stops at the arrival) never flies.
+    ///
+    /// A rollout that passes within a step's reach of the target without arriving
+    /// ([`Window::misses_target`]) is linearised over the whole window with the offline plan's
+    /// terminal equality in place of the terminal cost: `e(n) = 0` (and `v(n) = 0` with
+    /// [`crate::TerminalVelocity::Zero`]). Near the target the constant-magnitude attraction
+    /// holds an orbit around it that the field's own flight never leaves, and the terminal
+    /// cost, a slope towards the target, does not ask the LQ to end there. When that problem's
+    /// policy is not followed (infeasible within the window, say), the terminal cost decides.
     fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>) -> Option<Policy> {
         let xbar = &along.x;
         let h = along.arrival.map_or(self.n, |(k, _)| (k + 1).min(self.n));
@@ -215,19 +239,69 @@ impl Window<'_, '_> {
         for i in 0..3 {
             q[(i, i)] = self.terminal_slope / end;
         }
+        let cost = Terminal::new(q);
+        if along.arrival.is_none() && self.misses_target(xbar) {
+            let zero_velocity = self.settings.terminal_velocity == TerminalVelocity::Zero;
+            let equality = linearise::terminal_equality(zero_velocity);
+            if let Some(pol) = self.solve_problem(h, stages.clone(), equality, warm) {
+                return Some(pol);
+            }
+        }
+        self.solve_problem(h, stages, cost, warm)
+    }
+
+    /// Whether the rollout `x` (error coordinates) passes within a step's reach of the
+    /// target, `|e(k)| <= v_c dt + arrive_tolerance` at some step, without arriving.
+    fn misses_target(&self, x: &[Vector6<f64>]) -> bool {
+        let reach = self.model.cruise_speed() * self.settings.dt + self.settings.arrive_tolerance;
+        x.iter().any(|xk| xk.fixed_rows::<3>(0).norm() <= reach)
+    }
+
+    /// Solves the LQ problem of `stages` over `h` stages with `terminal`, warm-started from
+    /// `warm` (module doc of `online`, "Starts"); the policy, padded to the window with
+    /// `u = 0`, or `None` when the solve ends in a status whose policy is not followed.
+    ///
+    /// With the bound solved exactly and the warm start's inputs all well inside it
+    /// ([`WELL_INSIDE`]), the problem is solved first without the bound (one Riccati pass):
+    /// if that optimum keeps the bound at every stage it is the bounded problem's optimum
+    /// (the problem is convex, and its unconstrained minimiser is feasible), and the interior
+    /// point is not needed. Otherwise, and for the paper's clip, the interior point decides.
+    fn solve_problem(
+        &mut self,
+        h: usize,
+        stages: Vec<ocp_lq::Stage<Nx, Nu>>,
+        terminal: Terminal<Nx>,
+        warm: Option<&WarmLq>,
+    ) -> Option<Policy> {
         let input_constraint = if self.projected {
             ocp_lq::InputConstraint::None
         } else {
             linearise::input_constraint(self.settings)
         };
-        let problem = Problem {
+        let bounded = !matches!(input_constraint, ocp_lq::InputConstraint::None);
+        let mut problem = Problem {
             horizon: h,
             x0: self.x0,
             stages,
-            terminal: Terminal::new(q),
-            input_constraint,
+            terminal,
+            input_constraint: ocp_lq::InputConstraint::None,
         };
-        let result = match warm.filter(|w| !w.0.is_empty()) {
+        let warm = warm.filter(|w| !w.0.is_empty());
+        let free_first = bounded
+            && self.settings.control_bound != ControlBound::PaperClip
+            && warm.is_some_and(|(u, _)| u.iter().all(|u| self.well_inside(u)));
+        if free_first {
+            let free = self.solver.solve(&problem);
+            if let Ok(sol) = &free
+                && lq_outcome::verdict(Ok(sol.status), false) == Verdict::Follow
+                && sol.u.iter().all(|u| self.settings.project(*u) == *u)
+            {
+                self.outcomes.count(Ok(sol.status));
+                return Some(policy(sol, self.n));
+            }
+        }
+        problem.input_constraint = input_constraint;
+        let result = match warm {
             Some((u, z)) => {
                 let (u, z) = fit_warm(u, z, 0, h);
                 self.solver.solve_warm(
@@ -246,16 +320,17 @@ impl Window<'_, '_> {
         if lq_outcome::verdict(outcome, false) != Verdict::Follow {
             return None;
         }
-        let sol = result.ok()?;
-        let mut gains = sol.gains.clone();
-        let mut offsets = sol.offsets.clone();
-        gains.resize(self.n, Matrix3x6::zeros());
-        offsets.resize(self.n, Vector3::zeros());
-        Some(Policy {
-            gains,
-            offsets,
-            lq: (sol.u.clone(), sol.input_multipliers.clone()),
-        })
+        Some(policy(result.ok()?, self.n))
+    }
+
+    /// Whether the input `u` lies well inside the bound (`|u|`, or its largest component for
+    /// a box, below [`WELL_INSIDE`] `u_m`).
+    fn well_inside(&self, u: &Vector3<f64>) -> bool {
+        let size = match self.settings.control_bound {
+            ControlBound::Ball => u.norm(),
+            ControlBound::Box | ControlBound::PaperClip => u.amax(),
+        };
+        size < WELL_INSIDE * self.settings.u_max
     }
 
     /// The sequential LQ iteration from `start` (a rollout), at most `iterations`
@@ -309,9 +384,114 @@ mod tests {
     use apf_field::{Field, FieldParams};
     use nalgebra::Vector3;
 
-    use super::fit_warm;
-    use crate::Settings;
+    use super::{Policy, Window, fit_warm};
+    use crate::linearise::state;
+    use crate::model::Model;
     use crate::online::{Replanner, WindowStatus};
+    use crate::result::LqOutcomes;
+    use crate::{ControlBound, Settings};
+
+    /// A field with nothing but `target` and a replanner over windows of 100 steps of 1 s
+    /// (the shipped moving scenes' step, the default bound `u_m = 0.1`).
+    fn open_space(target: Vector3<f64>) -> (Field, Replanner) {
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        let settings = Settings {
+            dt: 1.0,
+            parallel: false,
+            ..Settings::default()
+        };
+        (field, Replanner::new(settings, 100).unwrap())
+    }
+
+    /// A chain of window replans (100 steps of 1 s) from an orbit around the target, 1.5 m
+    /// from it at 1.7 m/s across (the state a generated open traffic scene circled in): the
+    /// windows end at the target within a few replans. (With the terminal cost alone the
+    /// constant-magnitude attraction held the orbit in every window, and the flight ended
+    /// stuck 2.5 m from the target.)
+    #[test]
+    fn a_window_that_orbits_the_target_ends_at_it() {
+        let target = Vector3::new(100.0, 0.0, 40.0);
+        let (field, mut r) = open_space(target);
+        let (mut p, mut v) = (
+            target + Vector3::new(1.5, 0.0, 0.0),
+            Vector3::new(0.0, 1.7, 0.0),
+        );
+        let mut arrived = None;
+        for i in 0..10 {
+            let t = f64::from(i);
+            let plan = r.replan(&field, t, p, v).unwrap();
+            if plan.status == WindowStatus::Arrived {
+                arrived = Some(i);
+                break;
+            }
+            (p, v, _) = plan.reference(t + 1.0);
+        }
+        assert!(arrived.is_some(), "no window of 10 arrived");
+    }
+
+    /// The unconstrained optimum, when it keeps the bound, is the bounded problem's optimum:
+    /// the window's LQ solved by one Riccati pass (warm start well inside the bound) gives the
+    /// interior point's inputs (cold) to its tolerance, `1e-6` m/s^2 here.
+    #[test]
+    fn the_free_optimum_inside_the_bound_is_the_interior_point_optimum() {
+        let target = Vector3::new(300.0, 50.0, 40.0);
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        for bound in [ControlBound::Ball, ControlBound::Box] {
+            let settings = Settings {
+                dt: 0.5,
+                u_max: 5.0,
+                control_bound: bound,
+                parallel: false,
+                ..Settings::default()
+            };
+            let model = Model::new(&field, &settings).unwrap();
+            let n = 40;
+            let mut solver = ocp_lq::Solver::new(
+                nalgebra::Const::<6>,
+                nalgebra::Const::<3>,
+                n,
+                ocp_lq::Settings {
+                    tolerance: super::super::LQ_TOLERANCE,
+                    max_iterations: 50,
+                    ..ocp_lq::Settings::default()
+                },
+            )
+            .unwrap();
+            let mut outcomes = LqOutcomes::default();
+            let x0 = state(
+                Vector3::new(0.0, 0.0, 40.0),
+                Vector3::new(1.0, 0.5, 0.0),
+                target,
+            );
+            let mut window = Window {
+                model: &model,
+                settings: &settings,
+                solver: &mut solver,
+                outcomes: &mut outcomes,
+                x0,
+                n,
+                terminal_slope: settings.alpha * model.cruise_speed() * settings.dt,
+                margin: 0.0,
+                projected: false,
+            };
+            let zeros = vec![Vector3::zeros(); n];
+            let along = window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
+            let warm = (zeros.clone(), Vec::new());
+            let free = window.solve(&along, Some(&warm)).unwrap().lq.0;
+            let ipm = window.solve(&along, None).unwrap().lq.0;
+            let largest = free.iter().map(nalgebra::Matrix::norm).fold(0.0, f64::max);
+            assert!(
+                largest > 0.05 && largest < 0.99 * settings.u_max,
+                "{largest}"
+            );
+            let gap = free
+                .iter()
+                .zip(&ipm)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(gap <= 1e-6, "{bound:?}: {gap:e}");
+        }
+    }
 
     /// Windows of 100 steps of 1 s (the shipped moving scenes' step, the default bound
     /// `u_m = 0.1`) that reach the target within the window: every LQ solve of a chain of
@@ -321,14 +501,7 @@ mod tests {
     /// from the first replan on.)
     #[test]
     fn windows_that_arrive_are_solved_within_the_iteration_cap() {
-        let target = Vector3::new(150.0, 0.0, 20.0);
-        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
-        let settings = Settings {
-            dt: 1.0,
-            parallel: false,
-            ..Settings::default()
-        };
-        let mut r = Replanner::new(settings, 100).unwrap();
+        let (field, mut r) = open_space(Vector3::new(150.0, 0.0, 20.0));
         let (mut p, mut v) = (Vector3::new(0.0, 0.0, 20.0), Vector3::new(5.0, 0.0, 0.0));
         for i in 0..8 {
             let t = f64::from(i) * 2.0;
