@@ -65,6 +65,8 @@ pub(super) struct Policy {
     pub(super) gains: Vec<Matrix3x6<f64>>,
     pub(super) offsets: Vec<Vector3<f64>>,
     pub(super) lq: WarmLq,
+    /// The states the LQ solution plans (its linear model), empty for an open-loop policy.
+    pub(super) planned: Vec<Vector6<f64>>,
 }
 
 impl Policy {
@@ -74,8 +76,18 @@ impl Policy {
             gains: vec![Matrix3x6::zeros(); u.len()],
             offsets: u.to_vec(),
             lq: (Vec::new(), Vec::new()),
+            planned: Vec::new(),
         }
     }
+}
+
+/// The largest distance between the positions of two trajectories (error coordinates) over
+/// their common steps, m.
+fn largest_move(a: &[Vector6<f64>], b: &[Vector6<f64>]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (a.fixed_rows::<3>(0) - b.fixed_rows::<3>(0)).norm())
+        .fold(0.0, f64::max)
 }
 
 /// The affine policy of an LQ solution, padded to `n` stages with `u = 0`.
@@ -88,6 +100,7 @@ fn policy(sol: &ocp_lq::Solution<Nx, Nu>, n: usize) -> Policy {
         gains,
         offsets,
         lq: (sol.u.clone(), sol.input_multipliers.clone()),
+        planned: sol.x.clone(),
     }
 }
 
@@ -336,7 +349,11 @@ impl Window<'_, '_> {
     /// The sequential LQ iteration from `start` (a rollout), at most `iterations`
     /// re-linearisations: each policy is rolled out with a backtracking step on the
     /// feed-forward change and accepted when the merit falls; it stops when no planned
-    /// position moves by more than the convergence tolerance or no step helps.
+    /// position moves by more than the convergence tolerance or no step helps. An LQ
+    /// solution whose own planned positions stay within the convergence tolerance of the
+    /// trajectory it was linearised along is converged without a rollout (the rollout would
+    /// retrace that trajectory, and no step would lower the merit beyond rounding): the
+    /// trajectory is kept, with that solution as the next warm start.
     pub(super) fn iterate(
         &mut self,
         start: Rollout,
@@ -349,6 +366,10 @@ impl Window<'_, '_> {
             let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref())) else {
                 break;
             };
+            if largest_move(&pol.planned, &best.x) < self.settings.convergence_tolerance {
+                best.lq = Some(pol.lq);
+                break;
+            }
             let mut s = 1.0;
             let mut found = None;
             for _ in 0..LINE_SEARCH {
@@ -364,12 +385,7 @@ impl Window<'_, '_> {
             };
             trial.lq = Some(pol.lq);
             warm = None;
-            let change = trial
-                .x
-                .iter()
-                .zip(&best.x)
-                .map(|(a, b)| (a.fixed_rows::<3>(0) - b.fixed_rows::<3>(0)).norm())
-                .fold(0.0, f64::max);
+            let change = largest_move(&trial.x, &best.x);
             best = trial;
             if change < self.settings.convergence_tolerance {
                 break;
