@@ -9,24 +9,25 @@
 //! linearised at stage `k` against the obstacles' predicted poses at `t0 + k dt`, the bound
 //! `|u| <= u_m` solved to optimality, every policy rolled out on the nonlinear field with the
 //! moving segment checks. The target is usually beyond the window, so the terminal equality
-//! `e(n) = 0` is replaced by a terminal cost towards the target, `c |e(n)|`, whose slope is
-//! the marginal cost of a metre flown at the cruise speed `v_c = k_a/mu`: a step of length
-//! `l` costs `alpha/2 l^2`, whose derivative at `l = v_c dt` is `c = alpha v_c dt` (at cruise
-//! the field's acceleration vanishes). The window's own cost and the cost-to-go then trade a
-//! metre for a metre at cruise, so that in free space the field's own flight is the LQ's
-//! optimum, with the bound inactive; with half that slope (the cost-to-go's mean per metre,
-//! `alpha v_c dt / 2`) every window braked against the bound towards half the cruise speed,
-//! the bound active at nearly every stage. The cost is given to the LQ as `q/2 |e(n)|^2` with
-//! the same gradient at the trajectory's end (`q = c/|ē(n)|`).
+//! `e(n) = 0` is replaced by a terminal cost, the cost-to-go of flying the rest of the way at
+//! the cruise speed `v_c = k_a/mu`: `c |e(n)|` with `c = alpha v_c dt / 2` (each step of
+//! `v_c dt` costs `alpha/2 (v_c dt)^2`; at cruise the field's acceleration vanishes), given to
+//! the LQ as `q/2 |e(n)|^2` with the same gradient at the trajectory's end (`q = c/|ē(n)|`).
+//! (Twice that slope, the marginal cost of a metre at cruise, makes the field's own flight
+//! the LQ's optimum in free space, the bound inactive and the replan cheaper, but a window
+//! then no longer brakes against the bound, and the paper's example 2 flown as a swarm
+//! stalls in the ridge's trap: every UAV of six, against five arriving with this slope.)
 //! A window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
 //! a stop as the improved method does); a re-linearisation along a rollout that arrives at
 //! step `k_a` is an LQ over its first `k_a + 1` stages only, the terminal cost at the state
 //! after the arrival step (stages linearised past the arrival, where the rollout holds its
-//! last state, would model a vehicle flying on past the target against the bound). A rollout
-//! that passes within a step's reach of the target (`v_c dt` plus the arrival tolerance)
-//! without arriving is re-linearised with the offline plan's terminal equality at the
-//! window's end instead (`e(n) = 0`, with `v(n) = 0` when asked): the constant-magnitude
-//! attraction holds an orbit around the target that the terminal cost does not break.
+//! last state, would model a vehicle flying on past the target against the bound). A clear
+//! result that passes within a step's reach of the target (`v_c dt` plus the arrival
+//! tolerance) without arriving is re-linearised once more with the offline plan's terminal
+//! equality at the window's end (`e(n) = 0`, with `v(n) = 0` when asked), kept when its
+//! rollout lowers the merit: the constant-magnitude attraction, stepped at `dt`, holds an
+//! orbit around the target that the terminal cost does not break. Only such windows change:
+//! every other window is planned with the terminal cost alone.
 //!
 //! Each LQ problem whose warm start keeps every input well inside the bound is solved first
 //! without it (one Riccati pass); when that optimum keeps the bound it is the exact one (a
@@ -48,7 +49,12 @@
 //! # Starts
 //! The iteration starts from the previous plan's controls shifted to `t0` (padded with
 //! zeros), or from the field's own flight (`u = 0`) without a previous plan or when the
-//! shifted one collides and the field's own flight is better (by merit); the LQ's interior
+//! shifted one collides and the field's own flight is better (by merit). From a start within
+//! a step's reach of the target, a previous plan that arrived is tracked by its LQ policy's
+//! feedback gains, `u(k) + K(k) (x - x(k))`, rather than replayed open loop (when the replan
+//! falls a whole number of steps after it): replayed from a measured state a few centimetres
+//! off the plan, the open-loop controls miss the arrival ball the plan grazed and the window
+//! orbits again. The LQ's interior
 //! point starts from the previous solution shifted likewise, its inputs padded with the last
 //! one and its multipliers with the last stage's (the bound is usually active at the end of
 //! a window: a zero input there is a point deep inside the ball that the interior point
@@ -99,8 +105,19 @@ const LQ_TOLERANCE: f64 = 1e-5;
 /// followed and judged by its rollout).
 const LQ_MAX_ITERATIONS: usize = 15;
 
-/// The previous plan's controls shifted to a new start, and its LQ warm start.
-type Shifted = (Vec<Vector3<f64>>, Option<WarmLq>);
+/// A plan's states (error coordinates) and its policy's feedback gains, to track it by.
+type Track = (Vec<nalgebra::Vector6<f64>>, Vec<nalgebra::Matrix3x6<f64>>);
+
+/// The previous plan shifted to a new start.
+struct Shifted {
+    /// Its controls.
+    u: Vec<Vector3<f64>>,
+    /// Its LQ warm start.
+    lq: Option<WarmLq>,
+    /// Its states (error coordinates) and its policy's feedback gains, when it followed an LQ
+    /// policy and the new start lies a whole number of steps after its own.
+    track: Option<Track>,
+}
 
 /// How each replan's LQ problems treat the bound `|u| <= u_m`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -199,6 +216,10 @@ struct Previous {
     t0: f64,
     u: Vec<Vector3<f64>>,
     lq: Option<WarmLq>,
+    /// The states `x(0..=n)` of its rollout (error coordinates).
+    x: Vec<nalgebra::Vector6<f64>>,
+    /// The feedback gains of the LQ policy it followed, if any.
+    gains: Option<Vec<nalgebra::Matrix3x6<f64>>>,
 }
 
 /// The online replanner: settings, a window, an LQ solver allocated once, the last plan.
@@ -375,7 +396,7 @@ impl Replanner {
             outcomes: &mut outcomes,
             x0: state(p, v, model.target()),
             n,
-            terminal_slope: settings.alpha * model.cruise_speed() * settings.dt,
+            terminal_slope: 0.5 * settings.alpha * model.cruise_speed() * settings.dt,
             margin: self.margin,
             projected: self.bound == BoundSolve::Projected,
         };
@@ -390,6 +411,8 @@ impl Replanner {
             t0,
             u: best.u.clone(),
             lq: best.lq.clone(),
+            x: best.x.clone(),
+            gains: best.gains.clone().filter(|_| best.arrival.is_some()),
         });
         let (samples, status, reason) = finish(&model, &settings, &best);
         Ok(WindowPlan {
@@ -409,9 +432,12 @@ impl Replanner {
 impl Previous {
     /// The controls and LQ warm start shifted to start at `t0` (by the whole steps between
     /// the two starts), padded to `n` stages: the controls with zeros, the LQ's inputs with
-    /// its last input and its multipliers with the last stage's (module doc, "Starts").
+    /// its last input and its multipliers with the last stage's (module doc, "Starts"); when
+    /// `t0` lies a whole number of steps after the plan's start, its states (padded with the
+    /// last) and feedback gains (padded with zeros) too.
     fn shifted(&self, t0: f64, dt: f64, n: usize) -> Shifted {
-        let steps = ((t0 - self.t0) / dt).round().max(0.0);
+        let exact = (t0 - self.t0) / dt;
+        let steps = exact.round().max(0.0);
         // A shift beyond the window keeps nothing.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let s = steps.min(n as f64) as usize;
@@ -422,7 +448,20 @@ impl Previous {
             .as_ref()
             .filter(|(u, _)| !u.is_empty())
             .map(|(u, z)| window::fit_warm(u, z, s, n));
-        (controls, lq)
+        let whole = (exact - steps).abs() <= 1e-9 * exact.abs().max(1.0);
+        let track = self.gains.as_ref().filter(|_| whole).map(|gains| {
+            let mut x: Vec<_> = self.x.iter().skip(s).copied().collect();
+            let last = self.x.last().copied().unwrap_or_default();
+            x.resize(n + 1, last);
+            let mut k: Vec<_> = gains.iter().skip(s).copied().collect();
+            k.resize(n, nalgebra::Matrix3x6::zeros());
+            (x, k)
+        });
+        Shifted {
+            u: controls,
+            lq,
+            track,
+        }
     }
 }
 
@@ -436,9 +475,18 @@ fn improve(
     let still =
         |window: &Window<'_, '_>| window.rollout(&Policy::open_loop(zeros), xbar0, zeros, 1.0);
     let (start, warm, iterations) = match shifted {
-        Some((u, lq)) => {
-            // The shifted plan, unless it collides where the field's own flight does not.
-            let warm_start = window.rollout(&Policy::open_loop(&u), xbar0, zeros, 1.0);
+        Some(Shifted { u, lq, track }) => {
+            // The shifted plan (tracked by its policy's feedback where it has one), unless it
+            // collides where the field's own flight does not.
+            let warm_start = match track.filter(|_| window.within_reach(&window.x0)) {
+                Some((x, gains)) => {
+                    let mut r =
+                        window.rollout(&Policy::tracking(&x, &u, gains.clone()), &x, &u, 1.0);
+                    r.gains = Some(gains);
+                    r
+                }
+                None => window.rollout(&Policy::open_loop(&u), xbar0, zeros, 1.0),
+            };
             let start = if warm_start.collision.is_some() {
                 let own = still(window);
                 if own.merit < warm_start.merit {

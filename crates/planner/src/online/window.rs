@@ -58,6 +58,8 @@ pub(super) struct Rollout {
     pub(super) collision: Option<String>,
     /// The inputs and multipliers of the LQ solution it followed (for the warm start).
     pub(super) lq: Option<WarmLq>,
+    /// The feedback gains `K(0..n)` of the policy it followed, `None` for an open-loop one.
+    pub(super) gains: Option<Vec<Matrix3x6<f64>>>,
 }
 
 /// An affine policy `u = K x + k` over the window.
@@ -65,29 +67,48 @@ pub(super) struct Policy {
     pub(super) gains: Vec<Matrix3x6<f64>>,
     pub(super) offsets: Vec<Vector3<f64>>,
     pub(super) lq: WarmLq,
-    /// The states the LQ solution plans (its linear model), empty for an open-loop policy.
-    pub(super) planned: Vec<Vector6<f64>>,
 }
 
 impl Policy {
+    /// The policy that tracks the trajectory `x` (error coordinates) flown with the controls
+    /// `u` by the feedback gains `gains`: `u(k) + K(k) (x - x(k))`, as [`Window::rollout`]
+    /// reads it with `xbar = x`, `ubar = u` and the step 1.
+    pub(super) fn tracking(
+        x: &[Vector6<f64>],
+        u: &[Vector3<f64>],
+        gains: Vec<Matrix3x6<f64>>,
+    ) -> Self {
+        let offsets = u
+            .iter()
+            .zip(x)
+            .zip(&gains)
+            .map(|((u, x), k)| u - k * x)
+            .collect();
+        Policy {
+            gains,
+            offsets,
+            lq: (Vec::new(), Vec::new()),
+        }
+    }
+
     /// The open-loop policy of the controls `u`.
     pub(super) fn open_loop(u: &[Vector3<f64>]) -> Self {
         Policy {
             gains: vec![Matrix3x6::zeros(); u.len()],
             offsets: u.to_vec(),
             lq: (Vec::new(), Vec::new()),
-            planned: Vec::new(),
         }
     }
 }
 
-/// The largest distance between the positions of two trajectories (error coordinates) over
-/// their common steps, m.
-fn largest_move(a: &[Vector6<f64>], b: &[Vector6<f64>]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(a, b)| (a.fixed_rows::<3>(0) - b.fixed_rows::<3>(0)).norm())
-        .fold(0.0, f64::max)
+/// How an LQ problem of the window ends.
+#[derive(Clone, Copy)]
+enum End {
+    /// The terminal cost `c |e(n)|` towards the target.
+    Cost,
+    /// The offline plan's terminal equality `e(n) = 0` (and `v(n) = 0` with
+    /// [`crate::TerminalVelocity::Zero`]).
+    Equality,
 }
 
 /// The affine policy of an LQ solution, padded to `n` stages with `u = 0`.
@@ -100,7 +121,6 @@ fn policy(sol: &ocp_lq::Solution<Nx, Nu>, n: usize) -> Policy {
         gains,
         offsets,
         lq: (sol.u.clone(), sol.input_multipliers.clone()),
-        planned: sol.x.clone(),
     }
 }
 
@@ -114,8 +134,8 @@ pub(super) struct Window<'a, 'f> {
     pub(super) x0: Vector6<f64>,
     /// The window's steps.
     pub(super) n: usize,
-    /// The slope `c` (J/m) of the terminal cost `c |e(n)|`, the marginal cost of a metre flown
-    /// at cruise speed (module doc of `online`).
+    /// The slope `c` (J/m) of the terminal cost `c |e(n)|`, the cost-to-go of flying the rest
+    /// of the way at cruise speed (module doc of `online`).
     pub(super) terminal_slope: f64,
     /// A step ending nearer than this (m) to an obstacle counts as a collision (0: off).
     pub(super) margin: f64,
@@ -217,6 +237,7 @@ impl Window<'_, '_> {
             merit,
             collision,
             lq: None,
+            gains: None,
         }
     }
 
@@ -234,40 +255,41 @@ impl Window<'_, '_> {
     /// interior point does not solve in its iterations, and whose optimum the rollout (which
     /// stops at the arrival) never flies.
     ///
-    /// A rollout that passes within a step's reach of the target without arriving
-    /// ([`Window::misses_target`]) is linearised over the whole window with the offline plan's
-    /// terminal equality in place of the terminal cost: `e(n) = 0` (and `v(n) = 0` with
-    /// [`crate::TerminalVelocity::Zero`]). Near the target the constant-magnitude attraction
-    /// holds an orbit around it that the field's own flight never leaves, and the terminal
-    /// cost, a slope towards the target, does not ask the LQ to end there. When that problem's
-    /// policy is not followed (infeasible within the window, say), the terminal cost decides.
-    fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>) -> Option<Policy> {
+    /// With `end` [`End::Equality`] (a rollout that does not arrive) the window ends with the
+    /// offline plan's terminal equality instead (module doc of `online`).
+    fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>, end: End) -> Option<Policy> {
         let xbar = &along.x;
         let h = along.arrival.map_or(self.n, |(k, _)| (k + 1).min(self.n));
         let stages = linearise::stages_along(self.model, &xbar[..h], self.settings);
-        // The terminal cost `c |e|` as the quadratic `q/2 |e|^2` with the same gradient at
-        // the trajectory's end, `q = c / |ē(h)|` (at least 1 m).
-        let end = xbar[h].fixed_rows::<3>(0).norm().max(1.0);
-        let mut q = Matrix6::zeros();
-        for i in 0..3 {
-            q[(i, i)] = self.terminal_slope / end;
-        }
-        let cost = Terminal::new(q);
-        if along.arrival.is_none() && self.misses_target(xbar) {
-            let zero_velocity = self.settings.terminal_velocity == TerminalVelocity::Zero;
-            let equality = linearise::terminal_equality(zero_velocity);
-            if let Some(pol) = self.solve_problem(h, stages.clone(), equality, warm) {
-                return Some(pol);
+        let terminal = match end {
+            End::Cost => {
+                // The terminal cost `c |e|` as the quadratic `q/2 |e|^2` with the same
+                // gradient at the trajectory's end, `q = c / |ē(h)|` (at least 1 m).
+                let last = xbar[h].fixed_rows::<3>(0).norm().max(1.0);
+                let mut q = Matrix6::zeros();
+                for i in 0..3 {
+                    q[(i, i)] = self.terminal_slope / last;
+                }
+                Terminal::new(q)
             }
-        }
-        self.solve_problem(h, stages, cost, warm)
+            End::Equality => linearise::terminal_equality(
+                self.settings.terminal_velocity == TerminalVelocity::Zero,
+            ),
+        };
+        self.solve_problem(h, stages, terminal, warm)
     }
 
     /// Whether the rollout `x` (error coordinates) passes within a step's reach of the
-    /// target, `|e(k)| <= v_c dt + arrive_tolerance` at some step, without arriving.
+    /// target ([`Window::within_reach`]) at some step (the caller knows it does not arrive).
     fn misses_target(&self, x: &[Vector6<f64>]) -> bool {
+        x.iter().any(|xk| self.within_reach(xk))
+    }
+
+    /// Whether the state `x` (error coordinates) lies within a step's reach of the target,
+    /// `|e| <= v_c dt + arrive_tolerance`.
+    pub(super) fn within_reach(&self, x: &Vector6<f64>) -> bool {
         let reach = self.model.cruise_speed() * self.settings.dt + self.settings.arrive_tolerance;
-        x.iter().any(|xk| xk.fixed_rows::<3>(0).norm() <= reach)
+        x.fixed_rows::<3>(0).norm() <= reach
     }
 
     /// Solves the LQ problem of `stages` over `h` stages with `terminal`, warm-started from
@@ -346,14 +368,32 @@ impl Window<'_, '_> {
         size < WELL_INSIDE * self.settings.u_max
     }
 
+    /// The rollout of `pol` along `best` with a backtracking step on the feed-forward change
+    /// ([`LINE_SEARCH`] steps from 1, halving), the first whose merit falls below `best`'s,
+    /// with `pol`'s solution as its warm start.
+    fn line_search(&self, pol: Policy, best: &Rollout) -> Option<Rollout> {
+        let mut s = 1.0;
+        for _ in 0..LINE_SEARCH {
+            let mut trial = self.rollout(&pol, &best.x, &best.u, s);
+            if trial.merit < best.merit {
+                trial.lq = Some(pol.lq);
+                trial.gains = Some(pol.gains);
+                return Some(trial);
+            }
+            s *= 0.5;
+        }
+        None
+    }
+
     /// The sequential LQ iteration from `start` (a rollout), at most `iterations`
-    /// re-linearisations: each policy is rolled out with a backtracking step on the
-    /// feed-forward change and accepted when the merit falls; it stops when no planned
-    /// position moves by more than the convergence tolerance or no step helps. An LQ
-    /// solution whose own planned positions stay within the convergence tolerance of the
-    /// trajectory it was linearised along is converged without a rollout (the rollout would
-    /// retrace that trajectory, and no step would lower the merit beyond rounding): the
-    /// trajectory is kept, with that solution as the next warm start.
+    /// re-linearisations with the terminal cost: each policy is rolled out with a
+    /// backtracking step ([`Window::line_search`]) and accepted when the merit falls; it
+    /// stops when no planned position moves by more than the convergence tolerance or no step
+    /// helps. A clear result that passes within a step's reach of the target without arriving
+    /// ([`Window::misses_target`]) is re-linearised once more with the terminal equality
+    /// ([`End::Equality`]) and that policy kept when its rollout lowers the merit: near the
+    /// target the constant-magnitude attraction, stepped at `dt`, holds an orbit around it
+    /// that the terminal cost, a slope towards the target, does not ask the LQ to leave.
     pub(super) fn iterate(
         &mut self,
         start: Rollout,
@@ -363,32 +403,31 @@ impl Window<'_, '_> {
         let mut best = start;
         let mut warm = warm;
         for _ in 0..iterations {
-            let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref())) else {
+            let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref()), End::Cost) else {
                 break;
             };
-            if largest_move(&pol.planned, &best.x) < self.settings.convergence_tolerance {
-                best.lq = Some(pol.lq);
-                break;
-            }
-            let mut s = 1.0;
-            let mut found = None;
-            for _ in 0..LINE_SEARCH {
-                let trial = self.rollout(&pol, &best.x, &best.u, s);
-                if trial.merit < best.merit {
-                    found = Some(trial);
-                    break;
-                }
-                s *= 0.5;
-            }
-            let Some(mut trial) = found else {
+            let Some(trial) = self.line_search(pol, &best) else {
                 break;
             };
-            trial.lq = Some(pol.lq);
             warm = None;
-            let change = largest_move(&trial.x, &best.x);
+            let change = trial
+                .x
+                .iter()
+                .zip(&best.x)
+                .map(|(a, b)| (a.fixed_rows::<3>(0) - b.fixed_rows::<3>(0)).norm())
+                .fold(0.0, f64::max);
             best = trial;
             if change < self.settings.convergence_tolerance {
                 break;
+            }
+        }
+        if best.arrival.is_none() && best.collision.is_none() && self.misses_target(&best.x) {
+            let warm = warm.as_ref().or(best.lq.as_ref()).cloned();
+            if let Some(pol) = self.solve(&best, warm.as_ref(), End::Equality)
+                && let Some(trial) = self.line_search(pol, &best)
+                && trial.arrival.is_some()
+            {
+                best = trial;
             }
         }
         best
@@ -400,7 +439,7 @@ mod tests {
     use apf_field::{Field, FieldParams};
     use nalgebra::Vector3;
 
-    use super::{Policy, Window, fit_warm};
+    use super::{End, Policy, Window, fit_warm};
     use crate::linearise::state;
     use crate::model::Model;
     use crate::online::{Replanner, WindowStatus};
@@ -417,6 +456,43 @@ mod tests {
             ..Settings::default()
         };
         (field, Replanner::new(settings, 100).unwrap())
+    }
+
+    /// Runs `f` on a window of `n` steps over `field` from `(0, 0, 40)` at `v0`, the terminal
+    /// slope and the solver's tolerance as the replanner sets them (50 interior-point
+    /// iterations), no margin, the bound solved exactly.
+    fn with_window<R>(
+        field: &Field,
+        settings: &Settings,
+        n: usize,
+        v0: Vector3<f64>,
+        f: impl FnOnce(&mut Window<'_, '_>) -> R,
+    ) -> R {
+        let model = Model::new(field, settings).unwrap();
+        let mut solver = ocp_lq::Solver::new(
+            nalgebra::Const::<6>,
+            nalgebra::Const::<3>,
+            n,
+            ocp_lq::Settings {
+                tolerance: super::super::LQ_TOLERANCE,
+                max_iterations: 50,
+                ..ocp_lq::Settings::default()
+            },
+        )
+        .unwrap();
+        let mut outcomes = LqOutcomes::default();
+        let mut window = Window {
+            model: &model,
+            settings,
+            solver: &mut solver,
+            outcomes: &mut outcomes,
+            x0: state(Vector3::new(0.0, 0.0, 40.0), v0, field.target()),
+            n,
+            terminal_slope: 0.5 * settings.alpha * model.cruise_speed() * settings.dt,
+            margin: 0.0,
+            projected: false,
+        };
+        f(&mut window)
     }
 
     /// A chain of window replans (100 steps of 1 s) from an orbit around the target, 1.5 m
@@ -445,6 +521,85 @@ mod tests {
         assert!(arrived.is_some(), "no window of 10 arrived");
     }
 
+    /// Near the target, a chain of replans each flown from a state a little off the last
+    /// plan (a tracking error of 5 cm and 5 cm/s, in a new direction at each replan) keeps
+    /// arriving once a window has arrived: the shifted plan is tracked by its policy's
+    /// feedback, not replayed open loop.
+    #[test]
+    fn near_the_target_an_arriving_window_keeps_arriving_off_its_plan() {
+        let target = Vector3::new(100.0, 0.0, 40.0);
+        let (field, mut r) = open_space(target);
+        let (mut p, mut v) = (
+            target + Vector3::new(4.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.5, 0.0),
+        );
+        let mut first = None;
+        for i in 0..20 {
+            let t = f64::from(i);
+            let plan = r.replan(&field, t, p, v).unwrap();
+            if first.is_some() {
+                assert_eq!(
+                    plan.status,
+                    WindowStatus::Arrived,
+                    "replan {i}: {}",
+                    plan.reason
+                );
+            } else if plan.status == WindowStatus::Arrived {
+                first = Some(i);
+            }
+            if plan.samples.len() <= 2 {
+                break;
+            }
+            let (p1, v1, _) = plan.reference(t + 1.0);
+            let angle = f64::from(i) * 2.0;
+            let off = 0.05 * Vector3::new(angle.cos(), angle.sin(), (0.5 * angle).cos());
+            (p, v) = (p1 + off, v1 - off);
+        }
+        assert!(first.is_some(), "no window of 20 arrived");
+    }
+
+    /// The tracking policy of a rollout flown by an LQ policy, rolled out from the same
+    /// start, retraces it (to rounding).
+    #[test]
+    fn the_tracking_policy_retraces_its_trajectory() {
+        let target = Vector3::new(60.0, 20.0, 40.0);
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        let settings = Settings {
+            dt: 1.0,
+            parallel: false,
+            ..Settings::default()
+        };
+        let n = 30;
+        let (best, again) = with_window(
+            &field,
+            &settings,
+            n,
+            Vector3::new(0.0, 3.0, 0.0),
+            |window| {
+                let x0 = window.x0;
+                let zeros = vec![Vector3::zeros(); n];
+                let start =
+                    window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
+                let best = window.iterate(start, None, 4);
+                let gains = best.gains.clone().expect("an LQ policy was followed");
+                let again = window.rollout(
+                    &Policy::tracking(&best.x, &best.u, gains),
+                    &best.x,
+                    &best.u,
+                    1.0,
+                );
+                (best, again)
+            },
+        );
+        let gap = again
+            .x
+            .iter()
+            .zip(&best.x)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(gap <= 1e-9, "{gap:e}");
+    }
+
     /// The unconstrained optimum, when it keeps the bound, is the bounded problem's optimum:
     /// the window's LQ solved by one Riccati pass (warm start well inside the bound) gives the
     /// interior point's inputs (cold) to its tolerance, `1e-6` m/s^2 here.
@@ -460,41 +615,23 @@ mod tests {
                 parallel: false,
                 ..Settings::default()
             };
-            let model = Model::new(&field, &settings).unwrap();
             let n = 40;
-            let mut solver = ocp_lq::Solver::new(
-                nalgebra::Const::<6>,
-                nalgebra::Const::<3>,
+            let (free, ipm) = with_window(
+                &field,
+                &settings,
                 n,
-                ocp_lq::Settings {
-                    tolerance: super::super::LQ_TOLERANCE,
-                    max_iterations: 50,
-                    ..ocp_lq::Settings::default()
-                },
-            )
-            .unwrap();
-            let mut outcomes = LqOutcomes::default();
-            let x0 = state(
-                Vector3::new(0.0, 0.0, 40.0),
                 Vector3::new(1.0, 0.5, 0.0),
-                target,
+                |window| {
+                    let x0 = window.x0;
+                    let zeros = vec![Vector3::zeros(); n];
+                    let along =
+                        window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
+                    let warm = (zeros.clone(), Vec::new());
+                    let free = window.solve(&along, Some(&warm), End::Cost).unwrap().lq.0;
+                    let ipm = window.solve(&along, None, End::Cost).unwrap().lq.0;
+                    (free, ipm)
+                },
             );
-            let mut window = Window {
-                model: &model,
-                settings: &settings,
-                solver: &mut solver,
-                outcomes: &mut outcomes,
-                x0,
-                n,
-                terminal_slope: settings.alpha * model.cruise_speed() * settings.dt,
-                margin: 0.0,
-                projected: false,
-            };
-            let zeros = vec![Vector3::zeros(); n];
-            let along = window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
-            let warm = (zeros.clone(), Vec::new());
-            let free = window.solve(&along, Some(&warm)).unwrap().lq.0;
-            let ipm = window.solve(&along, None).unwrap().lq.0;
             let largest = free.iter().map(nalgebra::Matrix::norm).fold(0.0, f64::max);
             assert!(
                 largest > 0.05 && largest < 0.99 * settings.u_max,
