@@ -21,13 +21,7 @@
 //! a stop as the improved method does); a re-linearisation along a rollout that arrives at
 //! step `k_a` is an LQ over its first `k_a + 1` stages only, the terminal cost at the state
 //! after the arrival step (stages linearised past the arrival, where the rollout holds its
-//! last state, would model a vehicle flying on past the target against the bound). A clear
-//! result that passes within a step's reach of the target (`v_c dt` plus the arrival
-//! tolerance) without arriving is re-linearised once more with the offline plan's terminal
-//! equality at the window's end (`e(n) = 0`, with `v(n) = 0` when asked), kept when its
-//! rollout lowers the merit: the constant-magnitude attraction, stepped at `dt`, holds an
-//! orbit around the target that the terminal cost does not break. Only such windows change:
-//! every other window is planned with the terminal cost alone.
+//! last state, would model a vehicle flying on past the target against the bound).
 //!
 //! Each LQ problem whose warm start keeps every input well inside the bound is solved first
 //! without it (one Riccati pass); when that optimum keeps the bound it is the exact one (a
@@ -50,7 +44,7 @@
 //! The iteration starts from the previous plan's controls shifted to `t0` (padded with
 //! zeros), or from the field's own flight (`u = 0`) without a previous plan or when the
 //! shifted one collides and the field's own flight is better (by merit). From a start within
-//! a step's reach of the target, a previous plan that arrived is tracked by its LQ policy's
+//! a step's reach of the target (`v_c dt` plus the arrival tolerance), a previous plan that arrived is tracked by its LQ policy's
 //! feedback gains, `u(k) + K(k) (x - x(k))`, rather than replayed open loop (when the replan
 //! falls a whole number of steps after it): replayed from a measured state a few centimetres
 //! off the plan, the open-loop controls miss the arrival ball the plan grazed and the window

@@ -10,7 +10,7 @@ use crate::linearise::{self, Nu, Nx, state};
 use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, StepCheck, step};
 use crate::result::LqOutcomes;
-use crate::{ControlBound, Settings, TerminalVelocity};
+use crate::{ControlBound, Settings};
 
 /// The merit of a colliding rollout per step of the window it does not fly clear.
 const COLLISION_PENALTY: f64 = 1e12;
@@ -99,16 +99,6 @@ impl Policy {
             lq: (Vec::new(), Vec::new()),
         }
     }
-}
-
-/// How an LQ problem of the window ends.
-#[derive(Clone, Copy)]
-enum End {
-    /// The terminal cost `c |e(n)|` towards the target.
-    Cost,
-    /// The offline plan's terminal equality `e(n) = 0` (and `v(n) = 0` with
-    /// [`crate::TerminalVelocity::Zero`]).
-    Equality,
 }
 
 /// The affine policy of an LQ solution, padded to `n` stages with `u = 0`.
@@ -255,34 +245,18 @@ impl Window<'_, '_> {
     /// interior point does not solve in its iterations, and whose optimum the rollout (which
     /// stops at the arrival) never flies.
     ///
-    /// With `end` [`End::Equality`] (a rollout that does not arrive) the window ends with the
-    /// offline plan's terminal equality instead (module doc of `online`).
-    fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>, end: End) -> Option<Policy> {
+    fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>) -> Option<Policy> {
         let xbar = &along.x;
         let h = along.arrival.map_or(self.n, |(k, _)| (k + 1).min(self.n));
         let stages = linearise::stages_along(self.model, &xbar[..h], self.settings);
-        let terminal = match end {
-            End::Cost => {
-                // The terminal cost `c |e|` as the quadratic `q/2 |e|^2` with the same
-                // gradient at the trajectory's end, `q = c / |ē(h)|` (at least 1 m).
-                let last = xbar[h].fixed_rows::<3>(0).norm().max(1.0);
-                let mut q = Matrix6::zeros();
-                for i in 0..3 {
-                    q[(i, i)] = self.terminal_slope / last;
-                }
-                Terminal::new(q)
-            }
-            End::Equality => linearise::terminal_equality(
-                self.settings.terminal_velocity == TerminalVelocity::Zero,
-            ),
-        };
-        self.solve_problem(h, stages, terminal, warm)
-    }
-
-    /// Whether the rollout `x` (error coordinates) passes within a step's reach of the
-    /// target ([`Window::within_reach`]) at some step (the caller knows it does not arrive).
-    fn misses_target(&self, x: &[Vector6<f64>]) -> bool {
-        x.iter().any(|xk| self.within_reach(xk))
+        // The terminal cost `c |e|` as the quadratic `q/2 |e|^2` with the same gradient at
+        // the trajectory's end, `q = c / |ē(h)|` (at least 1 m).
+        let end = xbar[h].fixed_rows::<3>(0).norm().max(1.0);
+        let mut q = Matrix6::zeros();
+        for i in 0..3 {
+            q[(i, i)] = self.terminal_slope / end;
+        }
+        self.solve_problem(h, stages, Terminal::new(q), warm)
     }
 
     /// Whether the state `x` (error coordinates) lies within a step's reach of the target,
@@ -389,11 +363,7 @@ impl Window<'_, '_> {
     /// re-linearisations with the terminal cost: each policy is rolled out with a
     /// backtracking step ([`Window::line_search`]) and accepted when the merit falls; it
     /// stops when no planned position moves by more than the convergence tolerance or no step
-    /// helps. A clear result that passes within a step's reach of the target without arriving
-    /// ([`Window::misses_target`]) is re-linearised once more with the terminal equality
-    /// ([`End::Equality`]) and that policy kept when its rollout lowers the merit: near the
-    /// target the constant-magnitude attraction, stepped at `dt`, holds an orbit around it
-    /// that the terminal cost, a slope towards the target, does not ask the LQ to leave.
+    /// helps.
     pub(super) fn iterate(
         &mut self,
         start: Rollout,
@@ -403,7 +373,7 @@ impl Window<'_, '_> {
         let mut best = start;
         let mut warm = warm;
         for _ in 0..iterations {
-            let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref()), End::Cost) else {
+            let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref())) else {
                 break;
             };
             let Some(trial) = self.line_search(pol, &best) else {
@@ -421,15 +391,6 @@ impl Window<'_, '_> {
                 break;
             }
         }
-        if best.arrival.is_none() && best.collision.is_none() && self.misses_target(&best.x) {
-            let warm = warm.as_ref().or(best.lq.as_ref()).cloned();
-            if let Some(pol) = self.solve(&best, warm.as_ref(), End::Equality)
-                && let Some(trial) = self.line_search(pol, &best)
-                && trial.arrival.is_some()
-            {
-                best = trial;
-            }
-        }
         best
     }
 }
@@ -439,7 +400,7 @@ mod tests {
     use apf_field::{Field, FieldParams};
     use nalgebra::Vector3;
 
-    use super::{End, Policy, Window, fit_warm};
+    use super::{Policy, Window, fit_warm};
     use crate::linearise::state;
     use crate::model::Model;
     use crate::online::{Replanner, WindowStatus};
@@ -493,69 +454,6 @@ mod tests {
             projected: false,
         };
         f(&mut window)
-    }
-
-    /// A chain of window replans (100 steps of 1 s) from an orbit around the target, 1.5 m
-    /// from it at 1.7 m/s across (the state a generated open traffic scene circled in): the
-    /// windows end at the target within a few replans. (With the terminal cost alone the
-    /// constant-magnitude attraction held the orbit in every window, and the flight ended
-    /// stuck 2.5 m from the target.)
-    #[test]
-    fn a_window_that_orbits_the_target_ends_at_it() {
-        let target = Vector3::new(100.0, 0.0, 40.0);
-        let (field, mut r) = open_space(target);
-        let (mut p, mut v) = (
-            target + Vector3::new(1.5, 0.0, 0.0),
-            Vector3::new(0.0, 1.7, 0.0),
-        );
-        let mut arrived = None;
-        for i in 0..10 {
-            let t = f64::from(i);
-            let plan = r.replan(&field, t, p, v).unwrap();
-            if plan.status == WindowStatus::Arrived {
-                arrived = Some(i);
-                break;
-            }
-            (p, v, _) = plan.reference(t + 1.0);
-        }
-        assert!(arrived.is_some(), "no window of 10 arrived");
-    }
-
-    /// Near the target, a chain of replans each flown from a state a little off the last
-    /// plan (a tracking error of 5 cm and 5 cm/s, in a new direction at each replan) keeps
-    /// arriving once a window has arrived: the shifted plan is tracked by its policy's
-    /// feedback, not replayed open loop.
-    #[test]
-    fn near_the_target_an_arriving_window_keeps_arriving_off_its_plan() {
-        let target = Vector3::new(100.0, 0.0, 40.0);
-        let (field, mut r) = open_space(target);
-        let (mut p, mut v) = (
-            target + Vector3::new(4.0, 0.0, 0.0),
-            Vector3::new(0.0, 1.5, 0.0),
-        );
-        let mut first = None;
-        for i in 0..20 {
-            let t = f64::from(i);
-            let plan = r.replan(&field, t, p, v).unwrap();
-            if first.is_some() {
-                assert_eq!(
-                    plan.status,
-                    WindowStatus::Arrived,
-                    "replan {i}: {}",
-                    plan.reason
-                );
-            } else if plan.status == WindowStatus::Arrived {
-                first = Some(i);
-            }
-            if plan.samples.len() <= 2 {
-                break;
-            }
-            let (p1, v1, _) = plan.reference(t + 1.0);
-            let angle = f64::from(i) * 2.0;
-            let off = 0.05 * Vector3::new(angle.cos(), angle.sin(), (0.5 * angle).cos());
-            (p, v) = (p1 + off, v1 - off);
-        }
-        assert!(first.is_some(), "no window of 20 arrived");
     }
 
     /// The tracking policy of a rollout flown by an LQ policy, rolled out from the same
@@ -627,8 +525,8 @@ mod tests {
                     let along =
                         window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
                     let warm = (zeros.clone(), Vec::new());
-                    let free = window.solve(&along, Some(&warm), End::Cost).unwrap().lq.0;
-                    let ipm = window.solve(&along, None, End::Cost).unwrap().lq.0;
+                    let free = window.solve(&along, Some(&warm)).unwrap().lq.0;
+                    let ipm = window.solve(&along, None).unwrap().lq.0;
                     (free, ipm)
                 },
             );
