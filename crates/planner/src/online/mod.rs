@@ -44,11 +44,13 @@
 //! The iteration starts from the previous plan's controls shifted to `t0` (padded with
 //! zeros), or from the field's own flight (`u = 0`) without a previous plan or when the
 //! shifted one collides and the field's own flight is better (by merit). From a start within
-//! a step's reach of the target (`v_c dt` plus the arrival tolerance), a previous plan that arrived is tracked by its LQ policy's
-//! feedback gains, `u(k) + K(k) (x - x(k))`, rather than replayed open loop (when the replan
-//! falls a whole number of steps after it): replayed from a measured state a few centimetres
-//! off the plan, the open-loop controls miss the arrival ball the plan grazed and the window
-//! orbits again. The LQ's interior
+//! a step's reach of the target (`v_c dt` plus the arrival tolerance), a previous plan that
+//! arrived is tracked by its LQ policy's feedback gains, `u(k) + K(k) (x - x(k))`, rather
+//! than replayed open loop (when the replan falls a whole number of steps after it):
+//! replayed from a measured state a few centimetres off the plan, the open-loop controls
+//! miss the arrival ball the plan grazed and the window orbits again (the terminal cost does
+//! not break the orbit that the constant-magnitude attraction, stepped at `dt`, holds around
+//! the target; that orbit is not cured, docs/method.md 13.6). The LQ's interior
 //! point starts from the previous solution shifted likewise, its inputs padded with the last
 //! one and its multipliers with the last stage's (the bound is usually active at the end of
 //! a window: a zero input there is a point deep inside the ball that the interior point

@@ -244,7 +244,6 @@ impl Window<'_, '_> {
     /// bound active in every stage, multipliers and costs growing along the tail, an LQ the
     /// interior point does not solve in its iterations, and whose optimum the rollout (which
     /// stops at the arrival) never flies.
-    ///
     fn solve(&mut self, along: &Rollout, warm: Option<&WarmLq>) -> Option<Policy> {
         let xbar = &along.x;
         let h = along.arrival.map_or(self.n, |(k, _)| (k + 1).min(self.n));
