@@ -13,11 +13,20 @@
 //! the cruise speed `v_c = k_a/mu`: `c |e(n)|` with `c = alpha v_c dt / 2` (each step of
 //! `v_c dt` costs `alpha/2 (v_c dt)^2`; at cruise the field's acceleration vanishes), given to
 //! the LQ as `q/2 |e(n)|^2` with the same gradient at the trajectory's end (`q = c/|ē(n)|`).
+//! (Twice that slope, the marginal cost of a metre at cruise, makes the field's own flight
+//! the LQ's optimum in free space, the bound inactive and the replan cheaper, but a window
+//! then no longer brakes against the bound, and the paper's example 2 flown as a swarm
+//! stalls in the ridge's trap: every UAV of six, against five arriving with this slope.)
 //! A window that reaches the target ends at its arrival (and with `v(n) = 0` asked, brakes to
 //! a stop as the improved method does); a re-linearisation along a rollout that arrives at
 //! step `k_a` is an LQ over its first `k_a + 1` stages only, the terminal cost at the state
 //! after the arrival step (stages linearised past the arrival, where the rollout holds its
 //! last state, would model a vehicle flying on past the target against the bound).
+//!
+//! Each LQ problem whose warm start keeps every input well inside the bound is solved first
+//! without it (one Riccati pass); when that optimum keeps the bound it is the exact one (a
+//! convex problem whose unconstrained minimiser is feasible) and the interior point is
+//! skipped.
 //!
 //! Why not the receding-horizon form ([`crate::receding`]): it freezes one linearisation at
 //! the current state for the whole window, a time-invariant model that cannot see where a
@@ -34,7 +43,14 @@
 //! # Starts
 //! The iteration starts from the previous plan's controls shifted to `t0` (padded with
 //! zeros), or from the field's own flight (`u = 0`) without a previous plan or when the
-//! shifted one collides and the field's own flight is better (by merit); the LQ's interior
+//! shifted one collides and the field's own flight is better (by merit). From a start within
+//! a step's reach of the target (`v_c dt` plus the arrival tolerance), a previous plan that
+//! arrived is tracked by its LQ policy's feedback gains, `u(k) + K(k) (x - x(k))`, rather
+//! than replayed open loop (when the replan falls a whole number of steps after it):
+//! replayed from a measured state a few centimetres off the plan, the open-loop controls
+//! miss the arrival ball the plan grazed and the window orbits again (the terminal cost does
+//! not break the orbit that the constant-magnitude attraction, stepped at `dt`, holds around
+//! the target; that orbit is not cured, docs/method.md 13.6). The LQ's interior
 //! point starts from the previous solution shifted likewise, its inputs padded with the last
 //! one and its multipliers with the last stage's (the bound is usually active at the end of
 //! a window: a zero input there is a point deep inside the ball that the interior point
@@ -85,8 +101,19 @@ const LQ_TOLERANCE: f64 = 1e-5;
 /// followed and judged by its rollout).
 const LQ_MAX_ITERATIONS: usize = 15;
 
-/// The previous plan's controls shifted to a new start, and its LQ warm start.
-type Shifted = (Vec<Vector3<f64>>, Option<WarmLq>);
+/// A plan's states (error coordinates) and its policy's feedback gains, to track it by.
+type Track = (Vec<nalgebra::Vector6<f64>>, Vec<nalgebra::Matrix3x6<f64>>);
+
+/// The previous plan shifted to a new start.
+struct Shifted {
+    /// Its controls.
+    u: Vec<Vector3<f64>>,
+    /// Its LQ warm start.
+    lq: Option<WarmLq>,
+    /// Its states (error coordinates) and its policy's feedback gains, when it followed an LQ
+    /// policy and the new start lies a whole number of steps after its own.
+    track: Option<Track>,
+}
 
 /// How each replan's LQ problems treat the bound `|u| <= u_m`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -185,6 +212,10 @@ struct Previous {
     t0: f64,
     u: Vec<Vector3<f64>>,
     lq: Option<WarmLq>,
+    /// The states `x(0..=n)` of its rollout (error coordinates).
+    x: Vec<nalgebra::Vector6<f64>>,
+    /// The feedback gains of the LQ policy it followed, if any.
+    gains: Option<Vec<nalgebra::Matrix3x6<f64>>>,
 }
 
 /// The online replanner: settings, a window, an LQ solver allocated once, the last plan.
@@ -376,6 +407,8 @@ impl Replanner {
             t0,
             u: best.u.clone(),
             lq: best.lq.clone(),
+            x: best.x.clone(),
+            gains: best.gains.clone().filter(|_| best.arrival.is_some()),
         });
         let (samples, status, reason) = finish(&model, &settings, &best);
         Ok(WindowPlan {
@@ -395,9 +428,12 @@ impl Replanner {
 impl Previous {
     /// The controls and LQ warm start shifted to start at `t0` (by the whole steps between
     /// the two starts), padded to `n` stages: the controls with zeros, the LQ's inputs with
-    /// its last input and its multipliers with the last stage's (module doc, "Starts").
+    /// its last input and its multipliers with the last stage's (module doc, "Starts"); when
+    /// `t0` lies a whole number of steps after the plan's start, its states (padded with the
+    /// last) and feedback gains (padded with zeros) too.
     fn shifted(&self, t0: f64, dt: f64, n: usize) -> Shifted {
-        let steps = ((t0 - self.t0) / dt).round().max(0.0);
+        let exact = (t0 - self.t0) / dt;
+        let steps = exact.round().max(0.0);
         // A shift beyond the window keeps nothing.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let s = steps.min(n as f64) as usize;
@@ -408,7 +444,20 @@ impl Previous {
             .as_ref()
             .filter(|(u, _)| !u.is_empty())
             .map(|(u, z)| window::fit_warm(u, z, s, n));
-        (controls, lq)
+        let whole = (exact - steps).abs() <= 1e-9 * exact.abs().max(1.0);
+        let track = self.gains.as_ref().filter(|_| whole).map(|gains| {
+            let mut x: Vec<_> = self.x.iter().skip(s).copied().collect();
+            let last = self.x.last().copied().unwrap_or_default();
+            x.resize(n + 1, last);
+            let mut k: Vec<_> = gains.iter().skip(s).copied().collect();
+            k.resize(n, nalgebra::Matrix3x6::zeros());
+            (x, k)
+        });
+        Shifted {
+            u: controls,
+            lq,
+            track,
+        }
     }
 }
 
@@ -422,9 +471,18 @@ fn improve(
     let still =
         |window: &Window<'_, '_>| window.rollout(&Policy::open_loop(zeros), xbar0, zeros, 1.0);
     let (start, warm, iterations) = match shifted {
-        Some((u, lq)) => {
-            // The shifted plan, unless it collides where the field's own flight does not.
-            let warm_start = window.rollout(&Policy::open_loop(&u), xbar0, zeros, 1.0);
+        Some(Shifted { u, lq, track }) => {
+            // The shifted plan (tracked by its policy's feedback where it has one), unless it
+            // collides where the field's own flight does not.
+            let warm_start = match track.filter(|_| window.within_reach(&window.x0)) {
+                Some((x, gains)) => {
+                    let mut r =
+                        window.rollout(&Policy::tracking(&x, &u, gains.clone()), &x, &u, 1.0);
+                    r.gains = Some(gains);
+                    r
+                }
+                None => window.rollout(&Policy::open_loop(&u), xbar0, zeros, 1.0),
+            };
             let start = if warm_start.collision.is_some() {
                 let own = still(window);
                 if own.merit < warm_start.merit {

@@ -6,16 +6,19 @@
 use nalgebra::{Matrix3x6, Matrix6, Vector3, Vector6};
 use ocp_lq::{Problem, Solver, Terminal, WarmStart};
 
-use crate::Settings;
 use crate::linearise::{self, Nu, Nx, state};
 use crate::lq_outcome::{self, Verdict};
 use crate::model::{Model, StepCheck, step};
 use crate::result::LqOutcomes;
+use crate::{ControlBound, Settings};
 
 /// The merit of a colliding rollout per step of the window it does not fly clear.
 const COLLISION_PENALTY: f64 = 1e12;
 /// Line-search steps per re-linearisation.
 const LINE_SEARCH: usize = 4;
+/// A warm start whose inputs all lie within this fraction of the bound has the bound
+/// inactive everywhere, likely so in the next problem too: solve it without the bound first.
+const WELL_INSIDE: f64 = 0.99;
 
 /// The inputs and the bound's multipliers of an LQ solution (a warm start).
 pub(super) type WarmLq = (Vec<Vector3<f64>>, Vec<f64>);
@@ -55,6 +58,8 @@ pub(super) struct Rollout {
     pub(super) collision: Option<String>,
     /// The inputs and multipliers of the LQ solution it followed (for the warm start).
     pub(super) lq: Option<WarmLq>,
+    /// The feedback gains `K(0..n)` of the policy it followed, `None` for an open-loop one.
+    pub(super) gains: Option<Vec<Matrix3x6<f64>>>,
 }
 
 /// An affine policy `u = K x + k` over the window.
@@ -65,6 +70,27 @@ pub(super) struct Policy {
 }
 
 impl Policy {
+    /// The policy that tracks the trajectory `x` (error coordinates) flown with the controls
+    /// `u` by the feedback gains `gains`: `u(k) + K(k) (x - x(k))`, as [`Window::rollout`]
+    /// reads it with `xbar = x`, `ubar = u` and the step 1.
+    pub(super) fn tracking(
+        x: &[Vector6<f64>],
+        u: &[Vector3<f64>],
+        gains: Vec<Matrix3x6<f64>>,
+    ) -> Self {
+        let offsets = u
+            .iter()
+            .zip(x)
+            .zip(&gains)
+            .map(|((u, x), k)| u - k * x)
+            .collect();
+        Policy {
+            gains,
+            offsets,
+            lq: (Vec::new(), Vec::new()),
+        }
+    }
+
     /// The open-loop policy of the controls `u`.
     pub(super) fn open_loop(u: &[Vector3<f64>]) -> Self {
         Policy {
@@ -72,6 +98,19 @@ impl Policy {
             offsets: u.to_vec(),
             lq: (Vec::new(), Vec::new()),
         }
+    }
+}
+
+/// The affine policy of an LQ solution, padded to `n` stages with `u = 0`.
+fn policy(sol: &ocp_lq::Solution<Nx, Nu>, n: usize) -> Policy {
+    let mut gains = sol.gains.clone();
+    let mut offsets = sol.offsets.clone();
+    gains.resize(n, Matrix3x6::zeros());
+    offsets.resize(n, Vector3::zeros());
+    Policy {
+        gains,
+        offsets,
+        lq: (sol.u.clone(), sol.input_multipliers.clone()),
     }
 }
 
@@ -86,7 +125,7 @@ pub(super) struct Window<'a, 'f> {
     /// The window's steps.
     pub(super) n: usize,
     /// The slope `c` (J/m) of the terminal cost `c |e(n)|`, the cost-to-go of flying the rest
-    /// of the way at cruise speed.
+    /// of the way at cruise speed (module doc of `online`).
     pub(super) terminal_slope: f64,
     /// A step ending nearer than this (m) to an obstacle counts as a collision (0: off).
     pub(super) margin: f64,
@@ -188,6 +227,7 @@ impl Window<'_, '_> {
             merit,
             collision,
             lq: None,
+            gains: None,
         }
     }
 
@@ -215,19 +255,61 @@ impl Window<'_, '_> {
         for i in 0..3 {
             q[(i, i)] = self.terminal_slope / end;
         }
+        self.solve_problem(h, stages, Terminal::new(q), warm)
+    }
+
+    /// Whether the state `x` (error coordinates) lies within a step's reach of the target,
+    /// `|e| <= v_c dt + arrive_tolerance`.
+    pub(super) fn within_reach(&self, x: &Vector6<f64>) -> bool {
+        let reach = self.model.cruise_speed() * self.settings.dt + self.settings.arrive_tolerance;
+        x.fixed_rows::<3>(0).norm() <= reach
+    }
+
+    /// Solves the LQ problem of `stages` over `h` stages with `terminal`, warm-started from
+    /// `warm` (module doc of `online`, "Starts"); the policy, padded to the window with
+    /// `u = 0`, or `None` when the solve ends in a status whose policy is not followed.
+    ///
+    /// With the bound solved exactly and the warm start's inputs all well inside it
+    /// ([`WELL_INSIDE`]), the problem is solved first without the bound (one Riccati pass):
+    /// if that optimum keeps the bound at every stage it is the bounded problem's optimum
+    /// (the problem is convex, and its unconstrained minimiser is feasible), and the interior
+    /// point is not needed. Otherwise, and for the paper's clip, the interior point decides.
+    fn solve_problem(
+        &mut self,
+        h: usize,
+        stages: Vec<ocp_lq::Stage<Nx, Nu>>,
+        terminal: Terminal<Nx>,
+        warm: Option<&WarmLq>,
+    ) -> Option<Policy> {
         let input_constraint = if self.projected {
             ocp_lq::InputConstraint::None
         } else {
             linearise::input_constraint(self.settings)
         };
-        let problem = Problem {
+        let bounded = !matches!(input_constraint, ocp_lq::InputConstraint::None);
+        let mut problem = Problem {
             horizon: h,
             x0: self.x0,
             stages,
-            terminal: Terminal::new(q),
-            input_constraint,
+            terminal,
+            input_constraint: ocp_lq::InputConstraint::None,
         };
-        let result = match warm.filter(|w| !w.0.is_empty()) {
+        let warm = warm.filter(|w| !w.0.is_empty());
+        let free_first = bounded
+            && self.settings.control_bound != ControlBound::PaperClip
+            && warm.is_some_and(|(u, _)| u.iter().all(|u| self.well_inside(u)));
+        if free_first {
+            let free = self.solver.solve(&problem);
+            if let Ok(sol) = &free
+                && lq_outcome::verdict(Ok(sol.status), false) == Verdict::Follow
+                && sol.u.iter().all(|u| self.settings.project(*u) == *u)
+            {
+                self.outcomes.count(Ok(sol.status));
+                return Some(policy(sol, self.n));
+            }
+        }
+        problem.input_constraint = input_constraint;
+        let result = match warm {
             Some((u, z)) => {
                 let (u, z) = fit_warm(u, z, 0, h);
                 self.solver.solve_warm(
@@ -246,22 +328,41 @@ impl Window<'_, '_> {
         if lq_outcome::verdict(outcome, false) != Verdict::Follow {
             return None;
         }
-        let sol = result.ok()?;
-        let mut gains = sol.gains.clone();
-        let mut offsets = sol.offsets.clone();
-        gains.resize(self.n, Matrix3x6::zeros());
-        offsets.resize(self.n, Vector3::zeros());
-        Some(Policy {
-            gains,
-            offsets,
-            lq: (sol.u.clone(), sol.input_multipliers.clone()),
-        })
+        Some(policy(result.ok()?, self.n))
+    }
+
+    /// Whether the input `u` lies well inside the bound (`|u|`, or its largest component for
+    /// a box, below [`WELL_INSIDE`] `u_m`).
+    fn well_inside(&self, u: &Vector3<f64>) -> bool {
+        let size = match self.settings.control_bound {
+            ControlBound::Ball => u.norm(),
+            ControlBound::Box | ControlBound::PaperClip => u.amax(),
+        };
+        size < WELL_INSIDE * self.settings.u_max
+    }
+
+    /// The rollout of `pol` along `best` with a backtracking step on the feed-forward change
+    /// ([`LINE_SEARCH`] steps from 1, halving), the first whose merit falls below `best`'s,
+    /// with `pol`'s solution as its warm start.
+    fn line_search(&self, pol: Policy, best: &Rollout) -> Option<Rollout> {
+        let mut s = 1.0;
+        for _ in 0..LINE_SEARCH {
+            let mut trial = self.rollout(&pol, &best.x, &best.u, s);
+            if trial.merit < best.merit {
+                trial.lq = Some(pol.lq);
+                trial.gains = Some(pol.gains);
+                return Some(trial);
+            }
+            s *= 0.5;
+        }
+        None
     }
 
     /// The sequential LQ iteration from `start` (a rollout), at most `iterations`
-    /// re-linearisations: each policy is rolled out with a backtracking step on the
-    /// feed-forward change and accepted when the merit falls; it stops when no planned
-    /// position moves by more than the convergence tolerance or no step helps.
+    /// re-linearisations with the terminal cost: each policy is rolled out with a
+    /// backtracking step ([`Window::line_search`]) and accepted when the merit falls; it
+    /// stops when no planned position moves by more than the convergence tolerance or no step
+    /// helps.
     pub(super) fn iterate(
         &mut self,
         start: Rollout,
@@ -274,20 +375,9 @@ impl Window<'_, '_> {
             let Some(pol) = self.solve(&best, warm.as_ref().or(best.lq.as_ref())) else {
                 break;
             };
-            let mut s = 1.0;
-            let mut found = None;
-            for _ in 0..LINE_SEARCH {
-                let trial = self.rollout(&pol, &best.x, &best.u, s);
-                if trial.merit < best.merit {
-                    found = Some(trial);
-                    break;
-                }
-                s *= 0.5;
-            }
-            let Some(mut trial) = found else {
+            let Some(trial) = self.line_search(pol, &best) else {
                 break;
             };
-            trial.lq = Some(pol.lq);
             warm = None;
             let change = trial
                 .x
@@ -309,9 +399,149 @@ mod tests {
     use apf_field::{Field, FieldParams};
     use nalgebra::Vector3;
 
-    use super::fit_warm;
-    use crate::Settings;
+    use super::{Policy, Window, fit_warm};
+    use crate::linearise::state;
+    use crate::model::Model;
     use crate::online::{Replanner, WindowStatus};
+    use crate::result::LqOutcomes;
+    use crate::{ControlBound, Settings};
+
+    /// A field with nothing but `target` and a replanner over windows of 100 steps of 1 s
+    /// (the shipped moving scenes' step, the default bound `u_m = 0.1`).
+    fn open_space(target: Vector3<f64>) -> (Field, Replanner) {
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        let settings = Settings {
+            dt: 1.0,
+            parallel: false,
+            ..Settings::default()
+        };
+        (field, Replanner::new(settings, 100).unwrap())
+    }
+
+    /// Runs `f` on a window of `n` steps over `field` from `(0, 0, 40)` at `v0`, the terminal
+    /// slope and the solver's tolerance as the replanner sets them (50 interior-point
+    /// iterations), no margin, the bound solved exactly.
+    fn with_window<R>(
+        field: &Field,
+        settings: &Settings,
+        n: usize,
+        v0: Vector3<f64>,
+        f: impl FnOnce(&mut Window<'_, '_>) -> R,
+    ) -> R {
+        let model = Model::new(field, settings).unwrap();
+        let mut solver = ocp_lq::Solver::new(
+            nalgebra::Const::<6>,
+            nalgebra::Const::<3>,
+            n,
+            ocp_lq::Settings {
+                tolerance: super::super::LQ_TOLERANCE,
+                max_iterations: 50,
+                ..ocp_lq::Settings::default()
+            },
+        )
+        .unwrap();
+        let mut outcomes = LqOutcomes::default();
+        let mut window = Window {
+            model: &model,
+            settings,
+            solver: &mut solver,
+            outcomes: &mut outcomes,
+            x0: state(Vector3::new(0.0, 0.0, 40.0), v0, field.target()),
+            n,
+            terminal_slope: 0.5 * settings.alpha * model.cruise_speed() * settings.dt,
+            margin: 0.0,
+            projected: false,
+        };
+        f(&mut window)
+    }
+
+    /// The tracking policy of a rollout flown by an LQ policy, rolled out from the same
+    /// start, retraces it (to rounding).
+    #[test]
+    fn the_tracking_policy_retraces_its_trajectory() {
+        let target = Vector3::new(60.0, 20.0, 40.0);
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        let settings = Settings {
+            dt: 1.0,
+            parallel: false,
+            ..Settings::default()
+        };
+        let n = 30;
+        let (best, again) = with_window(
+            &field,
+            &settings,
+            n,
+            Vector3::new(0.0, 3.0, 0.0),
+            |window| {
+                let x0 = window.x0;
+                let zeros = vec![Vector3::zeros(); n];
+                let start =
+                    window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
+                let best = window.iterate(start, None, 4);
+                let gains = best.gains.clone().expect("an LQ policy was followed");
+                let again = window.rollout(
+                    &Policy::tracking(&best.x, &best.u, gains),
+                    &best.x,
+                    &best.u,
+                    1.0,
+                );
+                (best, again)
+            },
+        );
+        let gap = again
+            .x
+            .iter()
+            .zip(&best.x)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(gap <= 1e-9, "{gap:e}");
+    }
+
+    /// The unconstrained optimum, when it keeps the bound, is the bounded problem's optimum:
+    /// the window's LQ solved by one Riccati pass (warm start well inside the bound) gives the
+    /// interior point's inputs (cold) to its tolerance, `1e-6` m/s^2 here.
+    #[test]
+    fn the_free_optimum_inside_the_bound_is_the_interior_point_optimum() {
+        let target = Vector3::new(300.0, 50.0, 40.0);
+        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
+        for bound in [ControlBound::Ball, ControlBound::Box] {
+            let settings = Settings {
+                dt: 0.5,
+                u_max: 5.0,
+                control_bound: bound,
+                parallel: false,
+                ..Settings::default()
+            };
+            let n = 40;
+            let (free, ipm) = with_window(
+                &field,
+                &settings,
+                n,
+                Vector3::new(1.0, 0.5, 0.0),
+                |window| {
+                    let x0 = window.x0;
+                    let zeros = vec![Vector3::zeros(); n];
+                    let along =
+                        window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
+                    let warm = (zeros.clone(), Vec::new());
+                    let free = window.solve(&along, Some(&warm)).unwrap().lq.0;
+                    let ipm = window.solve(&along, None).unwrap().lq.0;
+                    (free, ipm)
+                },
+            );
+            let largest = free.iter().map(nalgebra::Matrix::norm).fold(0.0, f64::max);
+            assert!(
+                largest > 0.05 && largest < 0.99 * settings.u_max,
+                "{largest}"
+            );
+            let gap = free
+                .iter()
+                .zip(&ipm)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(gap <= 1e-6, "{bound:?}: {gap:e}");
+        }
+    }
 
     /// Windows of 100 steps of 1 s (the shipped moving scenes' step, the default bound
     /// `u_m = 0.1`) that reach the target within the window: every LQ solve of a chain of
@@ -321,14 +551,7 @@ mod tests {
     /// from the first replan on.)
     #[test]
     fn windows_that_arrive_are_solved_within_the_iteration_cap() {
-        let target = Vector3::new(150.0, 0.0, 20.0);
-        let field = Field::new(FieldParams::default(), target, Vec::new(), None).unwrap();
-        let settings = Settings {
-            dt: 1.0,
-            parallel: false,
-            ..Settings::default()
-        };
-        let mut r = Replanner::new(settings, 100).unwrap();
+        let (field, mut r) = open_space(Vector3::new(150.0, 0.0, 20.0));
         let (mut p, mut v) = (Vector3::new(0.0, 0.0, 20.0), Vector3::new(5.0, 0.0, 0.0));
         for i in 0..8 {
             let t = f64::from(i) * 2.0;
