@@ -350,7 +350,15 @@ pub fn check_report(sc: &Scenario) -> anyhow::Result<CheckReport> {
         None => (theorem(sc), None),
     };
     let i = r.input;
-    let largest = largest_u_max(&r);
+    let largest = if sc.field().velocity_repulsion().is_some() {
+        Err(
+            "[field] velocity_gain: the velocity-aware repulsion grows with the approach \
+             speed and C1 does not bound it, so no u_max guarantees the bounds"
+                .to_owned(),
+        )
+    } else {
+        largest_u_max(&r)
+    };
     Ok(CheckReport {
         scenario: sc.name.clone(),
         valid: true,
@@ -377,7 +385,7 @@ pub fn check_report(sc: &Scenario) -> anyhow::Result<CheckReport> {
             initial_speed_ok: r.initial_speed_ok,
             speed_condition: r.speed_condition,
             accel_condition: r.accel_condition,
-            bounds_guaranteed: r.guaranteed,
+            bounds_guaranteed: r.guaranteed && sc.field().velocity_repulsion().is_none(),
             largest_u_max_mps2: largest.as_ref().ok().copied(),
             largest_u_max_reason: largest.err(),
         },

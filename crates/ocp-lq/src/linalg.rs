@@ -273,6 +273,7 @@ pub(crate) fn gemv_t<R: Dim, C: Dim>(
 /// instructions).
 #[inline]
 fn axpy(y: &mut [f64], a: &[f64], x: f64) {
+    debug_assert_eq!(y.len(), a.len(), "axpy on slices of one length");
     let mut yc = y.chunks_exact_mut(2);
     let mut ac = a.chunks_exact(2);
     for (yi, ai) in (&mut yc).zip(&mut ac) {

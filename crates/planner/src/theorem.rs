@@ -176,7 +176,8 @@ fn arrangement_depth(zones: &[(Bounds, f64)]) -> f64 {
 /// `C2 = k_a`, `u_m` the bound on `|u|` that the settings enforce (`u_max` for the ball,
 /// `sqrt(3) u_max` for the box and the paper's clip), `v_m`, `a_m`, `dt` and `|v(0)|` from
 /// the settings. Its `largest_u_max` is in the units of `Settings::u_max` (per component for
-/// the box readings), so it can be written into a scenario as it is.
+/// the box readings), so it can be written into a scenario as it is. A field with the
+/// velocity-aware repulsion is never `guaranteed`: `C1` bounds the paper's repulsion only.
 pub fn theorem_for(field: &Field, settings: &Settings) -> TheoremReport {
     let params = field.params();
     let u_norm = match settings.control_bound {
@@ -197,6 +198,11 @@ pub fn theorem_for(field: &Field, settings: &Settings) -> TheoremReport {
     // Reported in the units of `Settings::u_max`: per component for the box readings.
     if settings.control_bound != ControlBound::Ball {
         report.largest_u_max /= 3f64.sqrt();
+    }
+    // The velocity-aware repulsion grows with the approach speed: `C1` does not bound it, so
+    // nothing is guaranteed (docs/method.md 13.5).
+    if field.velocity_repulsion().is_some() {
+        report.guaranteed = false;
     }
     report
 }

@@ -113,8 +113,8 @@ impl Field {
         cache: Option<&mut MoverCache>,
     ) -> (Vector3<f64>, ClearanceBound) {
         let reach = self.near_reach();
-        // A NaN or infinite cap takes the exact search.
-        if !cap.is_finite() || cap > reach {
+        // A NaN or infinite cap, or a point that is not finite, takes the exact search.
+        if !cap.is_finite() || cap > reach || !p.iter().all(|c| c.is_finite()) {
             let (f, c) = self.field_force_and_clearance_at(p, t);
             return (f, ClearanceBound::exact(c));
         }
@@ -334,6 +334,15 @@ mod tests {
                                 other => panic!("{other:?} at {p:?} {t} {cap}"),
                             }
                         }
+                    }
+                    // A point that is not finite takes the exact search, whatever the cap.
+                    for p in [
+                        Vector3::new(f64::NAN, 0.0, 10.0),
+                        Vector3::new(f64::INFINITY, 5.0, 10.0),
+                    ] {
+                        let exact = ClearanceBound::exact(field.clearance_at(&p, 1.0));
+                        let (_, bound) = field.field_force_and_clearance_below_at(&p, 1.0, 1.0);
+                        assert_eq!(format!("{bound:?}"), format!("{exact:?}"), "{p:?}");
                     }
                 }
             }

@@ -121,6 +121,7 @@ impl<'s> World<'s> {
         }
         Field::new(*f.params(), f.target(), obstacles, f.ground().cloned())
             .and_then(|g| g.with_repulsion_law(f.repulsion_law()))
+            .and_then(|g| g.with_velocity_repulsion(f.velocity_repulsion()))
             .context("the planner's field of the moving world")
     }
 

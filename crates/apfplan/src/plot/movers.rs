@@ -60,8 +60,9 @@ fn spread(t_end: f64, n: usize) -> Vec<f64> {
     (0..=n).map(|k| t_end * k as f64 / n as f64).collect()
 }
 
-/// Draws every moving obstacle: its centre's track at `times` (thin) and its footprint at
-/// every one of `marks` at which it exists. Adds one legend entry when any obstacle moves.
+/// Draws every moving obstacle: its centre's track at `times` (thin), its footprint at every
+/// one of `marks` at which it exists (at the first of `times` it exists when at none), and its
+/// name. Adds one legend entry when any obstacle moves.
 pub(super) fn draw_movers(
     chart: &mut Chart2<'_, '_>,
     sc: &Scenario,
@@ -82,10 +83,21 @@ pub(super) fn draw_movers(
             .filter_map(|&t| (movers.displacement)(i, t).map(|d| (centre.x + d.x, centre.y + d.y)))
             .collect();
         chart.draw_series(LineSeries::new(track, THREAT.mix(0.7).stroke_width(1)))?;
-        for (&t, &c) in marks.iter().zip(MARK_COLOURS.iter()) {
-            let Some(d) = (movers.displacement)(i, t) else {
-                continue;
-            };
+        // Its footprints at the marked times it exists; one that exists at none of them (a
+        // pop-up between two marks) at the first drawn time it exists, in the track's colour.
+        let mut shown: Vec<(f64, Vector3<f64>, RGBColor)> = marks
+            .iter()
+            .zip(MARK_COLOURS.iter())
+            .filter_map(|(&t, &c)| (movers.displacement)(i, t).map(|d| (t, d, c)))
+            .collect();
+        if shown.is_empty()
+            && let Some((t, d)) = times
+                .iter()
+                .find_map(|&t| (movers.displacement)(i, t).map(|d| (t, d)))
+        {
+            shown.push((t, d, THREAT));
+        }
+        for &(t, d, c) in &shown {
             for poly in footprint(&o.shape) {
                 let moved: Vec<(f64, f64)> =
                     poly.iter().map(|&(x, y)| (x + d.x, y + d.y)).collect();
@@ -99,10 +111,28 @@ pub(super) fn draw_movers(
                 .color(&c)
                 .pos(Pos::new(HPos::Center, VPos::Center));
             chart.draw_series([Text::new(
-                format!("{t:.0}"),
+                format!("{t:.1}"),
                 (centre.x + d.x, centre.y + d.y),
                 style,
             )])?;
+        }
+        // Its name beside its first footprint drawn (unless it has none of its own).
+        if let Some(&(_, d, _)) = shown.first()
+            && o.name != format!("obstacle[{i}]")
+        {
+            let style = (FONT, 12)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Bottom));
+            let (lo, hi) = footprint(&o.shape)
+                .iter()
+                .flatten()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p.0), hi.max(p.1))
+                });
+            if lo.is_finite() && hi.is_finite() {
+                chart.draw_series([Text::new(o.name.clone(), (lo + d.x, hi + d.y), style)])?;
+            }
         }
     }
     if any {
@@ -115,8 +145,9 @@ pub(super) fn draw_movers(
 }
 
 /// The scenario's moving obstacles over `[0, t_end]` ([`draw_movers`] with the scenario's own
-/// motions, tracks at [`TRACK_SAMPLES`] + 1 times, footprints at [`MARKS`] times, both spread over it); the marked times, empty
-/// when nothing moves (and nothing is drawn).
+/// motions, tracks at [`TRACK_SAMPLES`] + 1 times, footprints at [`MARKS`] times, both spread
+/// over it; one mark at `0` when `t_end` is not positive); the marked times, empty when nothing
+/// moves (and nothing is drawn).
 pub(super) fn draw_scene_movers(
     chart: &mut Chart2<'_, '_>,
     sc: &Scenario,
@@ -132,7 +163,12 @@ pub(super) fn draw_scene_movers(
         moving: &moving,
         displacement: &shift,
     };
-    let marks = spread(t_end, MARKS - 1);
+    // One mark for a plan without duration, five otherwise.
+    let marks = if t_end > 0.0 {
+        spread(t_end, MARKS - 1)
+    } else {
+        vec![0.0]
+    };
     draw_movers(
         chart,
         sc,

@@ -137,6 +137,7 @@ pub(crate) fn build(ctx: &Ctx<'_>, c: &Checked) -> Result<Built, ScenarioError> 
     };
     let field = Field::new(params, c.mission.target, obstacles, ground)
         .and_then(|f| f.with_repulsion_law(c.field.repulsion_law))
+        .and_then(|f| f.with_velocity_repulsion(c.field.velocity_repulsion))
         .map_err(|e| ctx.invalid(&root.key("field"), e.to_string()))?;
     // The planner's own check of its settings, as a second line behind the loader's.
     let settings = super::settings_of(&c.vehicle, &c.mission, &c.planner);

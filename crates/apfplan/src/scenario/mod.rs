@@ -155,6 +155,9 @@ pub struct FieldDefaults {
     pub repulsion: Repulsion,
     /// `repulsion` and `goal_power`: the paper's law (default) or the goal-aware one.
     pub repulsion_law: apf_field::RepulsionLaw,
+    /// `velocity_gain` `k_v` (s/m): the velocity-aware repulsion of docs/method.md 13.5, `None`
+    /// for `0` (the default: the paper's position-only repulsion).
+    pub velocity_repulsion: Option<apf_field::VelocityRepulsion>,
 }
 
 /// A convex shape or an obstacle shape, in world coordinates (m, degrees for rotations).

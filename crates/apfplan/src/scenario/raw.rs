@@ -195,6 +195,7 @@ pub(crate) struct RawField {
     pub safety_distance: f64,
     pub repulsion: RepulsionName,
     pub goal_power: Option<f64>,
+    pub velocity_gain: f64,
 }
 
 /// `repulsion = "paper" | "goal-aware"`.
@@ -216,6 +217,7 @@ impl Default for RawField {
             safety_distance: 30.0,
             repulsion: RepulsionName::Paper,
             goal_power: None,
+            velocity_gain: 0.0,
         }
     }
 }

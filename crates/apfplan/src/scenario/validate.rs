@@ -137,6 +137,7 @@ pub(crate) fn check(ctx: &Ctx<'_>, raw: RawScenario) -> Result<Checked, Scenario
             safety_distance: ctx.positive(&fp.key("safety_distance"), rf.safety_distance)?,
         },
         repulsion_law: repulsion_law(ctx, &fp, rf)?,
+        velocity_repulsion: velocity_repulsion(ctx, &fp, rf.velocity_gain)?,
     };
 
     let pp = root.key("planner");
@@ -555,6 +556,32 @@ fn srtm_ground(
         grid,
         source: TerrainSource::Srtm(files),
     })
+}
+
+/// The largest `[field] velocity_gain` (s/m): at an approach speed of `1/k_v` the term equals
+/// the paper's force, so beyond this it would be that force at 1 mm/s.
+const MAX_VELOCITY_GAIN: f64 = 1000.0;
+
+/// `[field] velocity_gain`: `k_v` in `[0, 1000]` s/m; `0` (the default) is no term.
+fn velocity_repulsion(
+    ctx: &Ctx<'_>,
+    fp: &KeyPath,
+    gain: f64,
+) -> Result<Option<apf_field::VelocityRepulsion>, ScenarioError> {
+    let key = fp.key("velocity_gain");
+    let gain = ctx.non_negative(&key, gain)?;
+    if gain > MAX_VELOCITY_GAIN {
+        return Err(ctx.invalid(
+            &key,
+            format!("must be at most {MAX_VELOCITY_GAIN} s/m, got {gain}"),
+        ));
+    }
+    if gain == 0.0 {
+        return Ok(None);
+    }
+    apf_field::VelocityRepulsion::new(gain)
+        .map(Some)
+        .map_err(|e| ctx.invalid(&key, e.to_string()))
 }
 
 /// `[field] repulsion` and `goal_power`: the paper's law, or the goal-aware one with power

@@ -234,3 +234,111 @@ fn a_motion_is_velocity_or_waypoints() {
     let text = scene("motion = { speed = 3.0 }", "");
     fails_with(&text, "unknown field `speed`");
 }
+
+/// `[field] velocity_gain` turns on the velocity-aware repulsion with that gain (off by
+/// default); a negative, too large or non-number gain exits 2 at the value.
+#[test]
+fn velocity_gain_sets_the_velocity_aware_repulsion() {
+    let plain = load(&scene("", "")).expect("loads");
+    assert!(plain.field().velocity_repulsion().is_none());
+    let text = scene("", "[field]\nvelocity_gain = 0.5");
+    let sc = load(&text).expect("loads");
+    assert_eq!(
+        sc.field().velocity_repulsion().map(|v| v.gain),
+        Some(0.5),
+        "the gain as written"
+    );
+    // Closing in on the ball (its nearest point 5 m ahead) the field pushes back harder with
+    // the term; at rest the two fields agree.
+    let p = Vector3::new(90.0, -50.0, 20.0);
+    let v = Vector3::new(4.0, 0.0, 0.0);
+    let (with, without) = (
+        sc.field().acceleration_at(&p, &v, 0.0),
+        plain.field().acceleration_at(&p, &v, 0.0),
+    );
+    assert!(with.x < without.x - 1e-6, "{with} against {without}");
+    let rest = Vector3::zeros();
+    assert_eq!(
+        sc.field().acceleration_at(&p, &rest, 0.0),
+        plain.field().acceleration_at(&p, &rest, 0.0)
+    );
+    for bad in ["-0.5", "2000.0", "\"fast\""] {
+        let text = scene("", &format!("[field]\nvelocity_gain = {bad}"));
+        refused(&text, "velocity_gain", bad, "velocity_gain");
+    }
+}
+
+/// `fly` flies the velocity-aware field when the scenario asks for it: the flight of the
+/// crossing truck changes, and still ends clear of it.
+#[test]
+fn fly_flies_the_velocity_aware_field() {
+    let file = crate::common::root().join("scenarios/moving-crossing.toml");
+    let text = std::fs::read_to_string(&file).expect("reads");
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let with = text.replacen("[field]\n", "[field]\nvelocity_gain = 0.5\n", 1);
+    assert_ne!(
+        with, text,
+        "the scene has a [field] table to put the key in"
+    );
+    std::fs::write(dir.path().join("plain.toml"), &text).expect("writes");
+    std::fs::write(dir.path().join("with.toml"), &with).expect("writes");
+    let fly = |name: &str| -> (serde_json::Value, String) {
+        let out = dir.path().join(format!("out-{name}"));
+        let r = run(
+            dir.path(),
+            &[
+                "fly",
+                &format!("{name}.toml"),
+                "--out",
+                out.to_str().expect("utf-8"),
+                "--json",
+                "--quiet",
+            ],
+        );
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let rows = std::fs::read_to_string(out.join("fly.csv")).expect("fly.csv");
+        // The flown states, without the wall-clock column.
+        let states: String = rows
+            .lines()
+            .map(|l| l.split(',').take(7).collect::<Vec<_>>().join(","))
+            .collect::<Vec<_>>()
+            .join("\n");
+        (serde_json::from_str(&r.stdout).expect("JSON"), states)
+    };
+    let (plain, plain_rows) = fly("plain");
+    let (aware, aware_rows) = fly("with");
+    assert_ne!(plain_rows, aware_rows, "the term changes the flight");
+    for j in [&plain, &aware] {
+        let f = &j["fly"];
+        assert!(
+            f["min_clearance_m"].as_f64().expect("a clearance") > 0.0,
+            "{f}"
+        );
+    }
+}
+
+/// `check` guarantees nothing with the velocity-aware repulsion (its `C1` bounds the paper's
+/// repulsion only) and says why; the same scene without it keeps its verdict.
+#[test]
+fn check_guarantees_nothing_with_the_velocity_aware_repulsion() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let plain = scene("", "[vehicle]\nu_max = 0.01\n[field]\nepsilon = 1.0");
+    let aware = scene(
+        "",
+        "[vehicle]\nu_max = 0.01\n[field]\nepsilon = 1.0\nvelocity_gain = 0.5",
+    );
+    let verdict = |text: &str| -> serde_json::Value {
+        std::fs::write(dir.path().join("s.toml"), text).expect("writes");
+        let r = run(dir.path(), &["check", "s.toml", "--json"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        serde_json::from_str(&r.stdout).expect("JSON")
+    };
+    let p = verdict(&plain);
+    assert_eq!(p["theorem"]["bounds_guaranteed"], true, "{p}");
+    let a = verdict(&aware);
+    assert_eq!(a["theorem"]["bounds_guaranteed"], false, "{a}");
+    let reason = a["theorem"]["largest_u_max_reason"]
+        .as_str()
+        .expect("a reason");
+    assert!(reason.contains("velocity_gain"), "{reason}");
+}

@@ -46,7 +46,8 @@
 //! shifted one collides and the field's own flight is better (by merit). From a start within
 //! a step's reach of the target (`v_c dt` plus the arrival tolerance), a previous plan that
 //! arrived is tracked by its LQ policy's feedback gains, `u(k) + K(k) (x - x(k))`, rather
-//! than replayed open loop (when the replan falls a whole number of steps after it):
+//! than replayed open loop (when the replan falls a whole number of steps after it and aims
+//! at the same target):
 //! replayed from a measured state a few centimetres off the plan, the open-loop controls
 //! miss the arrival ball the plan grazed and the window orbits again (the terminal cost does
 //! not break the orbit that the constant-magnitude attraction, stepped at `dt`, holds around
@@ -55,9 +56,9 @@
 //! one and its multipliers with the last stage's (the bound is usually active at the end of
 //! a window: a zero input there is a point deep inside the ball that the interior point
 //! spends iterations leaving; the optimum is the same, to the solver's tolerance, from any
-//! start). When the result still collides in the
-//! predicted world, it starts again from evasive rollouts (the full `u_m` left, right, up,
-//! down, braking, speeding up), iterates the best of them and keeps the better. A window in which every start collides is
+//! start). When the result still collides in the predicted world, it starts again from
+//! evasive rollouts (the full `u_m` left, right, up, down, braking, speeding up), iterates the
+//! best of them and keeps the better. A window in which every start collides is
 //! [`WindowStatus::Blocked`]; its plan is the one that collides latest.
 //!
 //! [`BoundSolve::Projected`] solves each LQ problem without the bound (one Riccati pass) and
@@ -212,8 +213,10 @@ struct Previous {
     t0: f64,
     u: Vec<Vector3<f64>>,
     lq: Option<WarmLq>,
-    /// The states `x(0..=n)` of its rollout (error coordinates).
+    /// The states `x(0..=n)` of its rollout (error coordinates, from `target`).
     x: Vec<nalgebra::Vector6<f64>>,
+    /// The target its error coordinates are measured from.
+    target: Vector3<f64>,
     /// The feedback gains of the LQ policy it followed, if any.
     gains: Option<Vec<nalgebra::Matrix3x6<f64>>>,
 }
@@ -383,7 +386,7 @@ impl Replanner {
         let shifted = self
             .previous
             .as_ref()
-            .map(|prev| prev.shifted(t0, settings.dt, n));
+            .map(|prev| prev.shifted(t0, settings.dt, n, &model.target()));
         let mut outcomes = LqOutcomes::default();
         let mut window = Window {
             model: &model,
@@ -408,6 +411,7 @@ impl Replanner {
             u: best.u.clone(),
             lq: best.lq.clone(),
             x: best.x.clone(),
+            target: model.target(),
             gains: best.gains.clone().filter(|_| best.arrival.is_some()),
         });
         let (samples, status, reason) = finish(&model, &settings, &best);
@@ -430,8 +434,10 @@ impl Previous {
     /// the two starts), padded to `n` stages: the controls with zeros, the LQ's inputs with
     /// its last input and its multipliers with the last stage's (module doc, "Starts"); when
     /// `t0` lies a whole number of steps after the plan's start, its states (padded with the
-    /// last) and feedback gains (padded with zeros) too.
-    fn shifted(&self, t0: f64, dt: f64, n: usize) -> Shifted {
+    /// last) and feedback gains (padded with zeros) too, if its target is `target` (its
+    /// states are error coordinates from its own target: towards another, such as the next
+    /// vertex of a guide, they would feed back a bogus offset).
+    fn shifted(&self, t0: f64, dt: f64, n: usize, target: &Vector3<f64>) -> Shifted {
         let exact = (t0 - self.t0) / dt;
         let steps = exact.round().max(0.0);
         // A shift beyond the window keeps nothing.
@@ -445,14 +451,19 @@ impl Previous {
             .filter(|(u, _)| !u.is_empty())
             .map(|(u, z)| window::fit_warm(u, z, s, n));
         let whole = (exact - steps).abs() <= 1e-9 * exact.abs().max(1.0);
-        let track = self.gains.as_ref().filter(|_| whole).map(|gains| {
-            let mut x: Vec<_> = self.x.iter().skip(s).copied().collect();
-            let last = self.x.last().copied().unwrap_or_default();
-            x.resize(n + 1, last);
-            let mut k: Vec<_> = gains.iter().skip(s).copied().collect();
-            k.resize(n, nalgebra::Matrix3x6::zeros());
-            (x, k)
-        });
+        let same_target = self.target == *target;
+        let track = self
+            .gains
+            .as_ref()
+            .filter(|_| whole && same_target)
+            .map(|gains| {
+                let mut x: Vec<_> = self.x.iter().skip(s).copied().collect();
+                let last = self.x.last().copied().unwrap_or_default();
+                x.resize(n + 1, last);
+                let mut k: Vec<_> = gains.iter().skip(s).copied().collect();
+                k.resize(n, nalgebra::Matrix3x6::zeros());
+                (x, k)
+            });
         Shifted {
             u: controls,
             lq,
