@@ -34,10 +34,21 @@ fn coincides(path: &[(f64, f64)], other: &[(f64, f64)], tol: f64) -> bool {
     2 * on >= path.len()
 }
 
-/// The sample of `samples` (in time order) at or just before `t`; the last one after the end.
-fn sample_at(samples: &[planner::Sample], t: f64) -> Option<&planner::Sample> {
+/// The plan's position (x, y) at `t`, linear between its samples (in time order); its first
+/// before them and its last after them.
+fn position_at(samples: &[planner::Sample], t: f64) -> Option<(f64, f64)> {
     let i = samples.partition_point(|s| s.t <= t);
-    samples.get(i.saturating_sub(1))
+    match (
+        i.checked_sub(1).and_then(|j| samples.get(j)),
+        samples.get(i),
+    ) {
+        (Some(a), Some(b)) if b.t > a.t => {
+            let w = (t - a.t) / (b.t - a.t);
+            Some((a.p.x + w * (b.p.x - a.p.x), a.p.y + w * (b.p.y - a.p.y)))
+        }
+        (Some(s), _) | (None, Some(s)) => Some((s.p.x, s.p.y)),
+        (None, None) => None,
+    }
 }
 
 /// `plan-top.svg`: a plan drawn on an identical earlier one is dashed, so that both show; the
@@ -93,7 +104,7 @@ pub(super) fn plan_top(sc: &Scenario, plans: &[planner::Plan]) -> Res<String> {
         let at = |t: f64| -> Vec<(f64, f64)> {
             plans
                 .iter()
-                .filter_map(|p| sample_at(&p.samples, t).map(|s| (s.p.x, s.p.y)))
+                .filter_map(|p| position_at(&p.samples, t))
                 .collect()
         };
         movers::draw_marks(&mut chart, &marks, &at, &mut entries)?;

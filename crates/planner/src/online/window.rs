@@ -524,9 +524,13 @@ mod tests {
                     let along =
                         window.rollout(&Policy::open_loop(&zeros), &vec![x0; n + 1], &zeros, 1.0);
                     let warm = (zeros.clone(), Vec::new());
-                    let free = window.solve(&along, Some(&warm)).unwrap().lq.0;
-                    let ipm = window.solve(&along, None).unwrap().lq.0;
-                    (free, ipm)
+                    let free = window.solve(&along, Some(&warm)).unwrap().lq;
+                    let ipm = window.solve(&along, None).unwrap().lq;
+                    // The warm start took the free path (no input multipliers, no interior
+                    // point), the cold one the interior point.
+                    assert!(free.1.is_empty(), "{bound:?}: the free path");
+                    assert!(!ipm.1.is_empty(), "{bound:?}: the interior point");
+                    (free.0, ipm.0)
                 },
             );
             let largest = free.iter().map(nalgebra::Matrix::norm).fold(0.0, f64::max);
