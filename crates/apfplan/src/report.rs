@@ -385,7 +385,7 @@ pub fn check_report(sc: &Scenario) -> anyhow::Result<CheckReport> {
             initial_speed_ok: r.initial_speed_ok,
             speed_condition: r.speed_condition,
             accel_condition: r.accel_condition,
-            bounds_guaranteed: r.guaranteed && sc.field().velocity_repulsion().is_none(),
+            bounds_guaranteed: r.guaranteed,
             largest_u_max_mps2: largest.as_ref().ok().copied(),
             largest_u_max_reason: largest.err(),
         },

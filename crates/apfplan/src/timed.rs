@@ -211,7 +211,8 @@ pub fn swept_field(
         obstacles,
         all.ground().cloned(),
     )?
-    .with_repulsion_law(all.repulsion_law())?;
+    .with_repulsion_law(all.repulsion_law())?
+    .with_velocity_repulsion(all.velocity_repulsion())?;
     Ok(Swept {
         field,
         index,

@@ -75,10 +75,7 @@ fn linearise_with(
     let e = p - model.target();
     let (gp, w) = match kind {
         Linearisation::Jacobian => {
-            let (f, j) = match cache {
-                Some(cache) => model.field_accel_and_jacobian_cached(p, t, cache),
-                None => model.field_accel_and_jacobian(p, t),
-            };
+            let (f, j) = model.field_accel_and_jacobian(p, t, cache);
             (j, f - j * e)
         }
         Linearisation::Sdc => {

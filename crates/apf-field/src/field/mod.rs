@@ -434,8 +434,24 @@ impl Field {
     /// Jacobian in `p` at fixed `t`; the velocity-aware repulsion is not part of it: see
     /// [`Field::velocity_term_at`]).
     pub fn field_and_jacobian_at(&self, p: &Vector3<f64>, t: f64) -> (Vector3<f64>, Matrix3<f64>) {
+        self.field_and_jacobian_given(p, t, None)
+    }
+
+    /// [`Field::field_and_jacobian_at`], the movers through `cache` if given (the same terms
+    /// in the same order, see [`MoverCache`]).
+    pub(crate) fn field_and_jacobian_given(
+        &self,
+        p: &Vector3<f64>,
+        t: f64,
+        cache: Option<&mut MoverCache>,
+    ) -> (Vector3<f64>, Matrix3<f64>) {
         let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
-        self.for_each_active(p, t, true, |_, rep, prox| {
+        let poses = moving::AtTime::new(&self.motions, t);
+        let ground = self
+            .ground
+            .as_ref()
+            .and_then(|g| g.proximity_within(p, g.repulsion().safety_distance));
+        self.for_each_active_given(p, &poses, true, ground, cache, |_, rep, prox, _| {
             let (fi, ji) = repulsion_term(self.law, &self.target, p, rep, prox, true);
             f += fi;
             jac += ji;

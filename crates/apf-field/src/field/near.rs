@@ -90,18 +90,7 @@ impl Field {
         t: f64,
         cache: &mut MoverCache,
     ) -> (Vector3<f64>, Matrix3<f64>) {
-        let (mut f, mut jac) = attraction(self.params.attraction_gain, &self.target, p);
-        let poses = moving::AtTime::new(&self.motions, t);
-        let ground = self
-            .ground
-            .as_ref()
-            .and_then(|g| g.proximity_within(p, g.repulsion().safety_distance));
-        self.for_each_active_given(p, &poses, true, ground, Some(cache), |_, rep, prox, _| {
-            let (fi, ji) = repulsion_term(self.law, &self.target, p, rep, prox, true);
-            f += fi;
-            jac += ji;
-        });
-        (f / self.params.mass, jac / self.params.mass)
+        self.field_and_jacobian_given(p, t, Some(cache))
     }
 
     /// [`Field::field_force_and_clearance_below_at`], the movers through `cache` if given.

@@ -78,6 +78,7 @@ pub(super) fn draw_movers(
         }
         any = true;
         let centre = crate::scenario::shape_centre(&o.shape);
+        let polys = footprint(&o.shape);
         let track: Vec<(f64, f64)> = times
             .iter()
             .filter_map(|&t| (movers.displacement)(i, t).map(|d| (centre.x + d.x, centre.y + d.y)))
@@ -98,7 +99,7 @@ pub(super) fn draw_movers(
             shown.push((t, d, THREAT));
         }
         for &(t, d, c) in &shown {
-            for poly in footprint(&o.shape) {
+            for poly in &polys {
                 let moved: Vec<(f64, f64)> =
                     poly.iter().map(|&(x, y)| (x + d.x, y + d.y)).collect();
                 chart.draw_series([Polygon::new(moved.clone(), THREAT.mix(0.18).filled())])?;
@@ -124,7 +125,7 @@ pub(super) fn draw_movers(
                 .into_font()
                 .color(&BLACK)
                 .pos(Pos::new(HPos::Left, VPos::Bottom));
-            let (lo, hi) = footprint(&o.shape)
+            let (lo, hi) = polys
                 .iter()
                 .flatten()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {

@@ -209,24 +209,18 @@ impl<'a> Model<'a> {
         self.field.field_acceleration_at(&p, t)
     }
 
-    /// `f(p, t)` and its Jacobian `df/dp`.
+    /// `f(p, t)` and its Jacobian `df/dp`, the movers found through `cache` if given (kept
+    /// between the points of one trajectory; the same numbers, bit for bit).
     pub fn field_accel_and_jacobian(
         &self,
         p: Vector3<f64>,
         t: f64,
+        cache: Option<&mut MoverCache>,
     ) -> (Vector3<f64>, Matrix3<f64>) {
-        self.field.field_and_jacobian_at(&p, t)
-    }
-
-    /// [`Model::field_accel_and_jacobian`] bit for bit, the movers found through `cache`
-    /// (kept between the points of one trajectory).
-    pub fn field_accel_and_jacobian_cached(
-        &self,
-        p: Vector3<f64>,
-        t: f64,
-        cache: &mut MoverCache,
-    ) -> (Vector3<f64>, Matrix3<f64>) {
-        self.field.field_and_jacobian_at_cached(&p, t, cache)
+        match cache {
+            Some(cache) => self.field.field_and_jacobian_at_cached(&p, t, cache),
+            None => self.field.field_and_jacobian_at(&p, t),
+        }
     }
 
     /// The velocity-aware repulsion's acceleration and derivatives at `(p, v, t)`, if the
